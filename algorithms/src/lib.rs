@@ -1,0 +1,7 @@
+//! Everything that learns in c2hrl: the environment interface the learners see, and (as
+//! the project grows) networks, replay memories, agents and the methods a table row names.
+//!
+//! This crate does no I/O and knows nothing about MuJoCo; `harness` implements [`env::Env`]
+//! for the Gymnasium tasks. Spec: `spec/ALGORITHMS.md` (in the project's shared folder).
+
+pub mod env;

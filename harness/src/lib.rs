@@ -1,0 +1,9 @@
+//! Everything in c2hrl that touches the world: MuJoCo through FFI, the six Gymnasium v4
+//! locomotion tasks, their conformance check against Gymnasium's own rollouts, and the
+//! throughput benchmarks.
+
+pub mod assets;
+pub mod bench;
+pub mod conformance;
+pub mod mujoco;
+pub mod tasks;

@@ -1,0 +1,46 @@
+//! MuJoCo 2.2.2 through FFI, and the small safe layer the tasks are written against.
+//!
+//! This is the only module of the project that contains `unsafe` code. The raw
+//! declarations in [`bindings`] are generated from Debian's `libmujoco-dev` headers by
+//! `scripts/gen-mujoco-bindings.sh` and committed (no bindgen or libclang at build time).
+//!
+//! The call sequence the tasks need, and nothing else, is exposed (spec/ENVIRONMENTS.md
+//! §3): load a model, make data, `mj_resetData`, `mj_forward`, `mj_step`,
+//! `mj_rnePostConstraint`, and typed slices of the fields the tasks read and write.
+#![allow(unsafe_code)]
+
+#[allow(
+    non_camel_case_types,
+    non_snake_case,
+    non_upper_case_globals,
+    dead_code,
+    unused_imports,
+    missing_debug_implementations,
+    clippy::all,
+    clippy::pedantic
+)]
+mod bindings;
+mod data;
+mod error;
+mod model;
+
+pub use data::{Data, Warning, WarningKind};
+pub use error::MujocoError;
+pub use model::Model;
+
+/// The MuJoCo version this project is pinned to (spec/ENVIRONMENTS.md §6): physics is
+/// bit-identical to Gymnasium's reference rollouts only on 2.2.x/2.3.1.
+pub const REQUIRED_VERSION: i32 = 222;
+
+/// The version of the linked MuJoCo library, as `mj_version()` reports it (222 = 2.2.2).
+#[must_use]
+pub fn library_version() -> i32 {
+    // SAFETY: mj_version takes no arguments and only returns a constant.
+    unsafe { bindings::mj_version() }
+}
+
+/// `222` → `"2.2.2"`.
+#[must_use]
+pub fn version_string(version: i32) -> String {
+    format!("{}.{}.{}", version / 100, (version / 10) % 10, version % 10)
+}

@@ -1,0 +1,166 @@
+//! One function per subcommand: call the harness, print the result.
+
+use std::path::Path;
+use std::process::ExitCode;
+use std::str::FromStr;
+
+use algorithms::env::Env;
+use anyhow::{Context, Result};
+use harness::tasks::{self, TaskId, TaskOptions};
+use harness::{assets, bench, conformance, mujoco};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+pub fn demo(episodes: usize, seed: u64) -> Result<ExitCode> {
+    println!(
+        "MuJoCo {} · models from {}",
+        mujoco::version_string(mujoco::library_version()),
+        assets::assets_dir().display()
+    );
+    println!(
+        "{:<12} {:>4} {:>4} {:>7} {:>7} {:>10}  warnings",
+        "task", "obs", "act", "episode", "steps", "return"
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for task in TaskId::ALL {
+        let mut env = tasks::make(task, TaskOptions::default())?;
+        let bounds = env.action_bounds().clone();
+        let mut action = vec![0.0; env.action_dim()];
+        for episode in 0..episodes {
+            env.reset(&mut rng)?;
+            let (mut steps, mut total) = (0, 0.0);
+            loop {
+                for (a, (lo, hi)) in action.iter_mut().zip(bounds.low.iter().zip(&bounds.high)) {
+                    *a = rng.random_range(*lo..*hi);
+                }
+                let outcome = env.step(&action)?;
+                steps += 1;
+                total += outcome.reward;
+                if outcome.done() {
+                    break;
+                }
+            }
+            let warnings = env.warnings();
+            let warnings = if warnings.is_empty() {
+                "none".to_owned()
+            } else {
+                warnings.join("; ")
+            };
+            println!(
+                "{:<12} {:>4} {:>4} {:>7} {:>7} {:>10.2}  {warnings}",
+                task.name(),
+                env.observation_dim(),
+                env.action_dim(),
+                episode,
+                steps,
+                total
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn env_list() -> Result<ExitCode> {
+    println!(
+        "{:<12} {:<15} {:>4} {:>4} {:>4} {:>4} {:>6} {:>10}  action bounds",
+        "task", "gymnasium id", "obs", "act", "nq", "nv", "skip", "dt"
+    );
+    for task in TaskId::ALL {
+        let env = tasks::make(task, TaskOptions::default())?;
+        let spec = env.spec();
+        let bounds = env.action_bounds();
+        let symmetric = bounds.low.iter().zip(&bounds.high).all(|(l, h)| {
+            (l + h).abs() < f64::EPSILON && (h - bounds.high[0]).abs() < f64::EPSILON
+        });
+        let bounds_text = if symmetric {
+            // The bounds are float32 in Gymnasium (a Box); print them as such.
+            format!(
+                "[{}, {}]^{}",
+                bounds.low[0] as f32,
+                bounds.high[0] as f32,
+                env.action_dim()
+            )
+        } else {
+            format!("low {:?} high {:?}", bounds.low, bounds.high)
+        };
+        println!(
+            "{:<12} {:<15} {:>4} {:>4} {:>4} {:>4} {:>6} {:>10}  {bounds_text}",
+            spec.name,
+            spec.gym_id,
+            env.observation_dim(),
+            env.action_dim(),
+            env.qpos().len(),
+            env.qvel().len(),
+            spec.frame_skip,
+            env.dt()
+        );
+    }
+    println!(
+        "ant with use_contact_forces: obs {}",
+        tasks::make(
+            TaskId::Ant,
+            TaskOptions {
+                use_contact_forces: true,
+                ..TaskOptions::default()
+            }
+        )?
+        .observation_dim()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn env_conformance(dir: &Path) -> Result<ExitCode> {
+    let reports = conformance::check_folder(dir, &assets::assets_dir())
+        .with_context(|| format!("conformance check of {}", dir.display()))?;
+    println!(
+        "max relative error per column group (tolerance: state {:e}, rewards {:e}, flags exact)",
+        conformance::STATE_TOLERANCE,
+        conformance::REWARD_TOLERANCE
+    );
+    println!("{}", conformance::VariantReport::header());
+    for report in &reports {
+        println!("{report}");
+    }
+    let failed = reports.iter().filter(|r| !r.passed()).count();
+    println!(
+        "{} variants, {} steps: {} passed, {} failed",
+        reports.len(),
+        reports.iter().map(|r| r.steps_checked).sum::<usize>(),
+        reports.len() - failed,
+        failed
+    );
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+pub fn bench_env(task: Option<&str>, steps: usize, trials: usize) -> Result<ExitCode> {
+    anyhow::ensure!(
+        steps > 0 && trials > 0,
+        "--steps and --trials must be positive"
+    );
+    let tasks = match task {
+        Some(name) => vec![TaskId::from_str(name)?],
+        None => TaskId::ALL.to_vec(),
+    };
+    println!("{steps} random-action steps per trial, {trials} interleaved trials, medians");
+    println!(
+        "{:<12} {:>14} {:>14} {:>7} {:>9}",
+        "task", "task steps/s", "bare steps/s", "ratio", "episodes"
+    );
+    for task in tasks {
+        let mut env = tasks::make(task, TaskOptions::default())?;
+        let result = bench::env::bench_env(&mut env, steps, trials, 0)?;
+        println!(
+            "{:<12} {:>14.0} {:>14.0} {:>7.3} {:>9}",
+            result.task,
+            result.task_steps_per_sec,
+            result.bare_steps_per_sec,
+            result.ratio(),
+            result.episodes_per_trial
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,85 @@
+//! `c2hrl`: the command line. Thin by design: it parses arguments, calls `harness`, and
+//! prints what comes back.
+
+mod commands;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Reproducible experiments for Competitive and Cooperative Heterogeneous Deep RL (C2HRL).
+#[derive(Debug, Parser)]
+#[command(name = "c2hrl", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Load every task, run random-policy episodes, print dimensions and returns.
+    Demo {
+        /// Episodes per task.
+        #[arg(long, default_value_t = 1)]
+        episodes: usize,
+        /// Seed of the reset noise and the random actions.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
+    /// The MuJoCo tasks.
+    #[command(subcommand)]
+    Env(EnvCommand),
+    /// Throughput benchmarks.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum EnvCommand {
+    /// List the tasks with their dimensions, action bounds and dt.
+    List,
+    /// Replay Gymnasium reference rollouts and compare every column.
+    Conformance {
+        /// A folder with manifest.json and NAME.init.csv / NAME.steps.csv files.
+        #[arg(default_value = "tests/data/conformance")]
+        dir: PathBuf,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// Task-layer steps/s against a bare mj_step loop on the same model.
+    Env {
+        /// One task (default: all six).
+        #[arg(long)]
+        task: Option<String>,
+        /// Environment steps per trial.
+        #[arg(long, default_value_t = 20_000)]
+        steps: usize,
+        /// Interleaved trials (medians are reported).
+        #[arg(long, default_value_t = 5)]
+        trials: usize,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Demo { episodes, seed } => commands::demo(episodes, seed),
+        Command::Env(EnvCommand::List) => commands::env_list(),
+        Command::Env(EnvCommand::Conformance { dir }) => commands::env_conformance(&dir),
+        Command::Bench(BenchCommand::Env {
+            task,
+            steps,
+            trials,
+        }) => commands::bench_env(task.as_deref(), steps, trials),
+    };
+    match result {
+        Ok(code) => code,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
