@@ -1,18 +1,14 @@
 //! Links Debian's MuJoCo 2.2.2 (`libmujoco-dev`), or the one in `$MUJOCO_LIB_DIR`.
 //!
 //! A missing library is a build error that names the fix, instead of the linker's
-//! "unable to find library -lmujoco".
+//! `unable to find library -lmujoco`.
 
 use std::env;
 use std::path::{Path, PathBuf};
 
 /// Where Debian (and most distributions) put the linkable `libmujoco.so`.
-const SYSTEM_LIB_DIRS: &[&str] = &[
-    "/usr/lib/x86_64-linux-gnu",
-    "/usr/lib/aarch64-linux-gnu",
-    "/usr/lib",
-    "/usr/local/lib",
-];
+const SYSTEM_LIB_DIRS: &[&str] =
+    &["/usr/lib/x86_64-linux-gnu", "/usr/lib/aarch64-linux-gnu", "/usr/lib", "/usr/local/lib"];
 
 fn main() {
     println!("cargo:rerun-if-env-changed=MUJOCO_LIB_DIR");

@@ -41,11 +41,7 @@ pub fn demo(episodes: usize, seed: u64) -> Result<ExitCode> {
                 }
             }
             let warnings = env.warnings();
-            let warnings = if warnings.is_empty() {
-                "none".to_owned()
-            } else {
-                warnings.join("; ")
-            };
+            let warnings = if warnings.is_empty() { "none".to_owned() } else { warnings.join("; ") };
             println!(
                 "{:<12} {:>4} {:>4} {:>7} {:>7} {:>10.2}  {warnings}",
                 task.name(),
@@ -69,17 +65,14 @@ pub fn env_list() -> Result<ExitCode> {
         let env = tasks::make(task, TaskOptions::default())?;
         let spec = env.spec();
         let bounds = env.action_bounds();
-        let symmetric = bounds.low.iter().zip(&bounds.high).all(|(l, h)| {
-            (l + h).abs() < f64::EPSILON && (h - bounds.high[0]).abs() < f64::EPSILON
-        });
+        let symmetric = bounds
+            .low
+            .iter()
+            .zip(&bounds.high)
+            .all(|(l, h)| (l + h).abs() < f64::EPSILON && (h - bounds.high[0]).abs() < f64::EPSILON);
         let bounds_text = if symmetric {
             // The bounds are float32 in Gymnasium (a Box); print them as such.
-            format!(
-                "[{}, {}]^{}",
-                bounds.low[0] as f32,
-                bounds.high[0] as f32,
-                env.action_dim()
-            )
+            format!("[{}, {}]^{}", bounds.low[0] as f32, bounds.high[0] as f32, env.action_dim())
         } else {
             format!("low {:?} high {:?}", bounds.low, bounds.high)
         };
@@ -97,14 +90,8 @@ pub fn env_list() -> Result<ExitCode> {
     }
     println!(
         "ant with use_contact_forces: obs {}",
-        tasks::make(
-            TaskId::Ant,
-            TaskOptions {
-                use_contact_forces: true,
-                ..TaskOptions::default()
-            }
-        )?
-        .observation_dim()
+        tasks::make(TaskId::Ant, TaskOptions { use_contact_forces: true, ..TaskOptions::default() })?
+            .observation_dim()
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -129,27 +116,17 @@ pub fn env_conformance(dir: &Path) -> Result<ExitCode> {
         reports.len() - failed,
         failed
     );
-    Ok(if failed == 0 {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
+    Ok(if failed == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
 pub fn bench_env(task: Option<&str>, steps: usize, trials: usize) -> Result<ExitCode> {
-    anyhow::ensure!(
-        steps > 0 && trials > 0,
-        "--steps and --trials must be positive"
-    );
+    anyhow::ensure!(steps > 0 && trials > 0, "--steps and --trials must be positive");
     let tasks = match task {
         Some(name) => vec![TaskId::from_str(name)?],
         None => TaskId::ALL.to_vec(),
     };
     println!("{steps} random-action steps per trial, {trials} interleaved trials, medians");
-    println!(
-        "{:<12} {:>14} {:>14} {:>7} {:>9}",
-        "task", "task steps/s", "bare steps/s", "ratio", "episodes"
-    );
+    println!("{:<12} {:>14} {:>14} {:>7} {:>9}", "task", "task steps/s", "bare steps/s", "ratio", "episodes");
     for task in tasks {
         let mut env = tasks::make(task, TaskOptions::default())?;
         let result = bench::env::bench_env(&mut env, steps, trials, 0)?;

@@ -49,7 +49,7 @@ enum EnvCommand {
 
 #[derive(Debug, Subcommand)]
 enum BenchCommand {
-    /// Task-layer steps/s against a bare mj_step loop on the same model.
+    /// Task-layer steps/s against a bare `mj_step` loop on the same model.
     Env {
         /// One task (default: all six).
         #[arg(long)]
@@ -69,11 +69,9 @@ fn main() -> ExitCode {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
         Command::Env(EnvCommand::List) => commands::env_list(),
         Command::Env(EnvCommand::Conformance { dir }) => commands::env_conformance(&dir),
-        Command::Bench(BenchCommand::Env {
-            task,
-            steps,
-            trials,
-        }) => commands::bench_env(task.as_deref(), steps, trials),
+        Command::Bench(BenchCommand::Env { task, steps, trials }) => {
+            commands::bench_env(task.as_deref(), steps, trials)
+        }
     };
     match result {
         Ok(code) => code,

@@ -52,10 +52,7 @@ impl ActionBounds {
     /// symmetric, spec/ALGORITHMS.md §1.1).
     #[must_use]
     pub fn max_abs(&self) -> f64 {
-        self.low
-            .iter()
-            .chain(&self.high)
-            .fold(0.0, |m, &b| m.max(b.abs()))
+        self.low.iter().chain(&self.high).fold(0.0, |m, &b| m.max(b.abs()))
     }
 }
 
@@ -63,19 +60,11 @@ impl ActionBounds {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EnvError {
     #[error("{env}: action has {got} values, but the action space has {expected}")]
-    ActionLength {
-        env: String,
-        expected: usize,
-        got: usize,
-    },
+    ActionLength { env: String, expected: usize, got: usize },
     #[error(
         "{env}: action[{index}] is {value}; actions must be finite (a NaN or inf here usually means the policy diverged)"
     )]
-    NonFiniteAction {
-        env: String,
-        index: usize,
-        value: f64,
-    },
+    NonFiniteAction { env: String, index: usize, value: f64 },
     #[error("{env}: step() called after the episode ended; call reset() first")]
     EpisodeOver { env: String },
     #[error("{env}: step() called before the first reset()")]
@@ -109,18 +98,10 @@ pub trait Env {
 /// Checks an action's length and finiteness; shared by every `Env` implementation.
 pub fn check_action(env: &str, expected: usize, action: &[f64]) -> Result<(), EnvError> {
     if action.len() != expected {
-        return Err(EnvError::ActionLength {
-            env: env.to_owned(),
-            expected,
-            got: action.len(),
-        });
+        return Err(EnvError::ActionLength { env: env.to_owned(), expected, got: action.len() });
     }
     match action.iter().position(|a| !a.is_finite()) {
-        Some(index) => Err(EnvError::NonFiniteAction {
-            env: env.to_owned(),
-            index,
-            value: action[index],
-        }),
+        Some(index) => Err(EnvError::NonFiniteAction { env: env.to_owned(), index, value: action[index] }),
         None => Ok(()),
     }
 }
@@ -134,26 +115,16 @@ mod tests {
         assert!(check_action("t", 2, &[0.0, 1.0]).is_ok());
         assert_eq!(
             check_action("t", 2, &[0.0]),
-            Err(EnvError::ActionLength {
-                env: "t".into(),
-                expected: 2,
-                got: 1
-            })
+            Err(EnvError::ActionLength { env: "t".into(), expected: 2, got: 1 })
         );
         let err = check_action("t", 2, &[0.0, f64::NAN]).unwrap_err();
-        assert!(
-            matches!(err, EnvError::NonFiniteAction { index: 1, .. }),
-            "{err}"
-        );
+        assert!(matches!(err, EnvError::NonFiniteAction { index: 1, .. }), "{err}");
         assert!(check_action("t", 1, &[f64::NEG_INFINITY]).is_err());
     }
 
     #[test]
     fn max_abs_is_the_largest_bound_magnitude() {
-        let bounds = ActionBounds {
-            low: vec![-0.4, -0.3],
-            high: vec![0.2, 0.4],
-        };
+        let bounds = ActionBounds { low: vec![-0.4, -0.3], high: vec![0.2, 0.4] };
         assert!((bounds.max_abs() - 0.4).abs() < f64::EPSILON);
     }
 }

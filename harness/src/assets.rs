@@ -20,49 +20,30 @@ pub enum AssetError {
     #[error("MuJoCo model file {} not found; run `just setup` to fetch the six Gymnasium models (or set {ASSETS_DIR_VAR} to a folder holding them)", path.display())]
     Missing { path: PathBuf },
     #[error("cannot read MuJoCo model file {}: {source}", path.display())]
-    Unreadable {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Unreadable { path: PathBuf, source: std::io::Error },
     #[error("MuJoCo model file {} has sha256 {found}, expected {expected} (gymnasium 1.4.0); delete it and run `just setup` to fetch the right one", path.display())]
-    Checksum {
-        path: PathBuf,
-        expected: String,
-        found: String,
-    },
+    Checksum { path: PathBuf, expected: String, found: String },
 }
 
 /// Where model files are looked for: `$C2HRL_ASSETS_DIR`, else the project's `assets/mujoco`.
 #[must_use]
 pub fn assets_dir() -> PathBuf {
-    std::env::var_os(ASSETS_DIR_VAR)
-        .map_or_else(|| PathBuf::from(DEFAULT_ASSETS_DIR), PathBuf::from)
+    std::env::var_os(ASSETS_DIR_VAR).map_or_else(|| PathBuf::from(DEFAULT_ASSETS_DIR), PathBuf::from)
 }
 
 /// The path of `file_name` in `dir`, after checking that its sha256 is `expected_sha256`.
-pub fn verified_file(
-    dir: &Path,
-    file_name: &str,
-    expected_sha256: &str,
-) -> Result<PathBuf, AssetError> {
+pub fn verified_file(dir: &Path, file_name: &str, expected_sha256: &str) -> Result<PathBuf, AssetError> {
     let path = dir.join(file_name);
     let bytes = std::fs::read(&path).map_err(|source| {
         if source.kind() == std::io::ErrorKind::NotFound {
             AssetError::Missing { path: path.clone() }
         } else {
-            AssetError::Unreadable {
-                path: path.clone(),
-                source,
-            }
+            AssetError::Unreadable { path: path.clone(), source }
         }
     })?;
     let found = sha256_hex(&bytes);
     if found != expected_sha256 {
-        return Err(AssetError::Checksum {
-            path,
-            expected: expected_sha256.to_owned(),
-            found,
-        });
+        return Err(AssetError::Checksum { path, expected: expected_sha256.to_owned(), found });
     }
     Ok(path)
 }
@@ -71,12 +52,10 @@ pub fn verified_file(
 #[must_use]
 pub fn sha256_hex(bytes: &[u8]) -> String {
     use std::fmt::Write;
-    Sha256::digest(bytes)
-        .iter()
-        .fold(String::with_capacity(64), |mut hex, byte| {
-            let _ = write!(hex, "{byte:02x}");
-            hex
-        })
+    Sha256::digest(bytes).iter().fold(String::with_capacity(64), |mut hex, byte| {
+        let _ = write!(hex, "{byte:02x}");
+        hex
+    })
 }
 
 #[cfg(test)]
@@ -86,20 +65,14 @@ mod tests {
     #[test]
     fn sha256_of_a_known_string() {
         // `printf abc | sha256sum`
-        assert_eq!(
-            sha256_hex(b"abc"),
-            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
-        );
+        assert_eq!(sha256_hex(b"abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
     }
 
     #[test]
     fn a_missing_file_names_the_path_and_the_fix() {
         let err = verified_file(Path::new("/nonexistent"), "hopper.xml", "00").unwrap_err();
         let text = err.to_string();
-        assert!(
-            text.contains("/nonexistent/hopper.xml") && text.contains("just setup"),
-            "{text}"
-        );
+        assert!(text.contains("/nonexistent/hopper.xml") && text.contains("just setup"), "{text}");
     }
 
     #[test]

@@ -28,7 +28,7 @@ pub struct EnvBenchResult {
     pub trials: usize,
     /// Environment steps per second through [`LocomotionEnv`].
     pub task_steps_per_sec: f64,
-    /// Environment steps (frame_skip × mj_step each) per second, bare.
+    /// Environment steps (`frame_skip` × `mj_step` each) per second, bare.
     pub bare_steps_per_sec: f64,
     /// Episodes the task loop started per trial (resets on termination or time limit).
     pub episodes_per_trial: usize,

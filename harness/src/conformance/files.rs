@@ -51,14 +51,9 @@ pub struct EpisodeRecord {
 impl Manifest {
     pub fn read(dir: &Path) -> Result<Self, ConformanceError> {
         let path = dir.join("manifest.json");
-        let text = std::fs::read_to_string(&path).map_err(|source| ConformanceError::Io {
-            path: path.clone(),
-            source,
-        })?;
-        serde_json::from_str(&text).map_err(|e| ConformanceError::Format {
-            path,
-            message: e.to_string(),
-        })
+        let text = std::fs::read_to_string(&path)
+            .map_err(|source| ConformanceError::Io { path: path.clone(), source })?;
+        serde_json::from_str(&text).map_err(|e| ConformanceError::Format { path, message: e.to_string() })
     }
 }
 
@@ -72,10 +67,7 @@ pub struct Table {
 
 impl Table {
     pub fn read(path: PathBuf) -> Result<Self, ConformanceError> {
-        let format = |message: String| ConformanceError::Format {
-            path: path.clone(),
-            message,
-        };
+        let format = |message: String| ConformanceError::Format { path: path.clone(), message };
         let mut reader = csv::Reader::from_path(&path).map_err(|e| format(e.to_string()))?;
         let columns = reader
             .headers()
@@ -91,35 +83,26 @@ impl Table {
             let row = record
                 .iter()
                 .map(|field| {
-                    field.parse::<f64>().map_err(|_| {
-                        format(format!("line {}: {field:?} is not a number", line + 2))
-                    })
+                    field
+                        .parse::<f64>()
+                        .map_err(|_| format(format!("line {}: {field:?} is not a number", line + 2)))
                 })
                 .collect::<Result<Vec<_>, _>>()?;
             rows.push(row);
         }
-        Ok(Self {
-            path,
-            columns,
-            rows,
-        })
+        Ok(Self { path, columns, rows })
     }
 
     /// The index of column `name`.
     pub fn column(&self, name: &str) -> Result<usize, ConformanceError> {
-        self.columns
-            .get(name)
-            .copied()
-            .ok_or_else(|| ConformanceError::Format {
-                path: self.path.clone(),
-                message: format!("missing column {name:?}"),
-            })
+        self.columns.get(name).copied().ok_or_else(|| ConformanceError::Format {
+            path: self.path.clone(),
+            message: format!("missing column {name:?}"),
+        })
     }
 
     /// The indices of `prefix0 … prefix{n-1}`.
     pub fn vector_columns(&self, prefix: &str, n: usize) -> Result<Vec<usize>, ConformanceError> {
-        (0..n)
-            .map(|i| self.column(&format!("{prefix}{i}")))
-            .collect()
+        (0..n).map(|i| self.column(&format!("{prefix}{i}"))).collect()
     }
 }

@@ -25,17 +25,11 @@ pub const REWARD_TOLERANCE: f64 = 1e-10;
 #[derive(Debug, thiserror::Error)]
 pub enum ConformanceError {
     #[error("cannot read {}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Io { path: PathBuf, source: std::io::Error },
     #[error("{}: {message}", path.display())]
     Format { path: PathBuf, message: String },
     #[error("variant {variant}: {message}")]
     Variant { variant: String, message: String },
     #[error("variant {variant}: {source}")]
-    Task {
-        variant: String,
-        source: crate::tasks::TaskError,
-    },
+    Task { variant: String, source: crate::tasks::TaskError },
 }

@@ -1,10 +1,10 @@
 //! Replaying a conformance variant through [`LocomotionEnv`] and comparing every column.
 
-use std::fmt;
+use std::fmt::{self, Write as _};
 use std::path::Path;
 use std::str::FromStr;
 
-use algorithms::env::Env;
+use algorithms::env::{Env, StepOutcome};
 
 use super::files::{Manifest, Table, Variant};
 use super::{ConformanceError, REWARD_TOLERANCE, STATE_TOLERANCE};
@@ -23,15 +23,8 @@ pub enum ColumnGroup {
 }
 
 impl ColumnGroup {
-    pub const ALL: [Self; 7] = [
-        Self::Observation,
-        Self::Qpos,
-        Self::Qvel,
-        Self::Reward,
-        Self::Components,
-        Self::Info,
-        Self::Flags,
-    ];
+    pub const ALL: [Self; 7] =
+        [Self::Observation, Self::Qpos, Self::Qvel, Self::Reward, Self::Components, Self::Info, Self::Flags];
 
     #[must_use]
     pub fn label(self) -> &'static str {
@@ -103,35 +96,20 @@ impl VariantReport {
     /// The header line matching [`fmt::Display`]'s columns.
     #[must_use]
     pub fn header() -> String {
-        let groups: String = ColumnGroup::ALL
-            .iter()
-            .map(|g| format!(" {:>8}", g.label()))
-            .collect();
-        format!(
-            "{:<16} {:>5} {:>6}{groups}  result",
-            "variant", "eps", "steps"
-        )
+        let groups = ColumnGroup::ALL.iter().fold(String::new(), |mut line, g| {
+            let _ = write!(line, " {:>8}", g.label());
+            line
+        });
+        format!("{:<16} {:>5} {:>6}{groups}  result", "variant", "eps", "steps")
     }
 }
 
 impl fmt::Display for VariantReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{:<16} {:>5} {:>6}",
-            self.name, self.episodes, self.steps_checked
-        )?;
+        write!(f, "{:<16} {:>5} {:>6}", self.name, self.episodes, self.steps_checked)?;
         for (group, result) in &self.groups {
             if *group == ColumnGroup::Flags {
-                write!(
-                    f,
-                    " {:>8}",
-                    if result.first_failure.is_none() {
-                        "exact"
-                    } else {
-                        "DIFFER"
-                    }
-                )?;
+                write!(f, " {:>8}", if result.first_failure.is_none() { "exact" } else { "DIFFER" })?;
             } else {
                 write!(f, " {:>8.1e}", result.worst)?;
             }
@@ -159,11 +137,7 @@ impl fmt::Display for VariantReport {
 /// Replays every variant of the folder `dir` with the models in `assets_dir`.
 pub fn check_folder(dir: &Path, assets_dir: &Path) -> Result<Vec<VariantReport>, ConformanceError> {
     let manifest = Manifest::read(dir)?;
-    manifest
-        .variants
-        .iter()
-        .map(|variant| check_variant(dir, assets_dir, variant))
-        .collect()
+    manifest.variants.iter().map(|variant| check_variant(dir, assets_dir, variant)).collect()
 }
 
 /// Accumulates the comparisons of one variant.
@@ -173,38 +147,17 @@ struct Comparison {
 
 impl Comparison {
     fn new() -> Self {
-        Self {
-            groups: ColumnGroup::ALL
-                .iter()
-                .map(|&g| (g, GroupResult::default()))
-                .collect(),
-        }
+        Self { groups: ColumnGroup::ALL.iter().map(|&g| (g, GroupResult::default())).collect() }
     }
 
-    fn record(
-        &mut self,
-        group: ColumnGroup,
-        at: (usize, usize),
-        column: &str,
-        ours: f64,
-        reference: f64,
-    ) {
+    fn record(&mut self, group: ColumnGroup, at: (usize, usize), column: &str, ours: f64, reference: f64) {
         let error = relative_error(ours, reference);
-        let result = &mut self
-            .groups
-            .iter_mut()
-            .find(|(g, _)| *g == group)
-            .expect("every group is tracked")
-            .1;
+        let result =
+            &mut self.groups.iter_mut().find(|(g, _)| *g == group).expect("every group is tracked").1;
         result.worst = result.worst.max(error);
         if error > group.tolerance() && result.first_failure.is_none() {
-            result.first_failure = Some(Mismatch {
-                episode: at.0,
-                step: at.1,
-                column: column.to_owned(),
-                ours,
-                reference,
-            });
+            result.first_failure =
+                Some(Mismatch { episode: at.0, step: at.1, column: column.to_owned(), ours, reference });
         }
     }
 
@@ -234,43 +187,7 @@ fn check_variant(
     assets_dir: &Path,
     variant: &Variant,
 ) -> Result<VariantReport, ConformanceError> {
-    let fail = |message: String| ConformanceError::Variant {
-        variant: variant.name.clone(),
-        message,
-    };
-    let task_error = |source| ConformanceError::Task {
-        variant: variant.name.clone(),
-        source,
-    };
-    let task = TaskId::from_str(&variant.env_id).map_err(task_error)?;
-    if variant.xml_sha256 != task.spec().xml_sha256 {
-        return Err(fail(format!(
-            "recorded with a model of sha256 {}, ours is {}",
-            variant.xml_sha256,
-            task.spec().xml_sha256
-        )));
-    }
-    let options = TaskOptions {
-        terminate_when_unhealthy: variant.make_kwargs.terminate_when_unhealthy.unwrap_or(true),
-        use_contact_forces: variant.make_kwargs.use_contact_forces.unwrap_or(false),
-        max_episode_steps: variant.max_episode_steps,
-        ..TaskOptions::default()
-    };
-    let model = tasks::load_model(task, assets_dir).map_err(task_error)?;
-    let mut env = LocomotionEnv::new(task, options, model).map_err(task_error)?;
-    let dims = (
-        env.observation_dim(),
-        env.qpos().len(),
-        env.qvel().len(),
-        env.action_dim(),
-    );
-    if dims != (variant.obs_dim, variant.nq, variant.nv, variant.nu) {
-        return Err(fail(format!(
-            "dimensions (obs, nq, nv, nu) are {dims:?} here but {:?} in the manifest",
-            (variant.obs_dim, variant.nq, variant.nv, variant.nu)
-        )));
-    }
-
+    let mut env = open_env(assets_dir, variant)?;
     let init = Table::read(dir.join(format!("{}.init.csv", variant.name)))?;
     let steps = Table::read(dir.join(format!("{}.steps.csv", variant.name)))?;
     let init_cols = InitColumns::find(&init, variant)?;
@@ -283,19 +200,12 @@ fn check_variant(
         let episode = init_row[init_cols.episode] as usize;
         let qpos: Vec<f64> = init_cols.qpos.iter().map(|&c| init_row[c]).collect();
         let qvel: Vec<f64> = init_cols.qvel.iter().map(|&c| init_row[c]).collect();
-        env.reset_to(&qpos, &qvel)
-            .map_err(|e| fail(e.to_string()))?;
-        comparison.vector(
-            ColumnGroup::Observation,
-            (episode, 0),
-            "obs_",
-            env.observation(),
-            init_row,
-            &init_cols.obs,
-        );
+        env.reset_to(&qpos, &qvel).map_err(|e| variant_error(variant, e.to_string()))?;
+        let at = (episode, 0);
+        comparison.vector(ColumnGroup::Observation, at, "obs_", env.observation(), init_row, &init_cols.obs);
         comparison.vector(
             ColumnGroup::Qpos,
-            (episode, 0),
+            at,
             "qpos_after_forward_",
             env.qpos(),
             init_row,
@@ -306,10 +216,10 @@ fn check_variant(
         while let Some(row) = rows.next_if(|row| row[step_cols.episode] as usize == episode) {
             let at = (episode, row[step_cols.step] as usize);
             let action: Vec<f64> = step_cols.action.iter().map(|&c| row[c]).collect();
-            let outcome = match env.step(&action) {
-                Ok(outcome) => outcome,
+            match env.step(&action) {
+                Ok(outcome) => compare_step(&mut comparison, &env, variant, &step_cols, row, at, outcome),
                 Err(error) => {
-                    // Our episode ended earlier than the reference's: a flag difference.
+                    // Our episode ended before the reference's did: a flag difference.
                     comparison.record(
                         ColumnGroup::Flags,
                         at,
@@ -317,85 +227,17 @@ fn check_variant(
                         0.0,
                         1.0,
                     );
-                    while rows
-                        .next_if(|r| r[step_cols.episode] as usize == episode)
-                        .is_some()
-                    {}
+                    while rows.next_if(|r| r[step_cols.episode] as usize == episode).is_some() {}
                     break;
                 }
-            };
+            }
             episode_steps += 1;
-            comparison.vector(
-                ColumnGroup::Observation,
-                at,
-                "obs_",
-                env.observation(),
-                row,
-                &step_cols.obs,
-            );
-            comparison.vector(
-                ColumnGroup::Qpos,
-                at,
-                "qpos_",
-                env.qpos(),
-                row,
-                &step_cols.qpos,
-            );
-            comparison.vector(
-                ColumnGroup::Qvel,
-                at,
-                "qvel_",
-                env.qvel(),
-                row,
-                &step_cols.qvel,
-            );
-            comparison.record(
-                ColumnGroup::Reward,
-                at,
-                "reward",
-                outcome.reward,
-                row[step_cols.reward],
-            );
-            let c = outcome.components;
-            for (name, ours, column) in [
-                ("comp_forward", c.forward, step_cols.components[0]),
-                ("comp_healthy", c.healthy, step_cols.components[1]),
-                ("comp_ctrl_cost", c.ctrl_cost, step_cols.components[2]),
-                ("comp_contact_cost", c.contact_cost, step_cols.components[3]),
-            ] {
-                comparison.record(ColumnGroup::Components, at, name, ours, row[column]);
-            }
-            for (key, &column) in variant.info_keys.iter().zip(&step_cols.info) {
-                let ours = env.info_value(key).unwrap_or(f64::NAN);
-                comparison.record(
-                    ColumnGroup::Info,
-                    at,
-                    &format!("info_{key}"),
-                    ours,
-                    row[column],
-                );
-            }
-            for (name, ours, column) in [
-                ("terminated", outcome.terminated, step_cols.terminated),
-                ("truncated", outcome.truncated, step_cols.truncated),
-            ] {
-                comparison.record(
-                    ColumnGroup::Flags,
-                    at,
-                    name,
-                    f64::from(u8::from(ours)),
-                    row[column],
-                );
-            }
         }
         steps_checked += episode_steps;
         if let Some(record) = variant.episodes.iter().find(|e| e.episode == episode)
             && record.steps != episode_steps
         {
-            let column = format!(
-                "episode length (manifest: {} steps, ended {})",
-                record.steps, record.end
-            );
+            let column = format!("episode length (manifest: {} steps, ended {})", record.steps, record.end);
             comparison.record(
                 ColumnGroup::Flags,
                 (episode, episode_steps),
@@ -406,10 +248,8 @@ fn check_variant(
         }
     }
     if rows.next().is_some() {
-        return Err(fail(
-            "the steps file has rows for an episode that is not in the init file, or out of order"
-                .into(),
-        ));
+        let message = "the steps file has rows for an episode missing from the init file, or out of order";
+        return Err(variant_error(variant, message.into()));
     }
     Ok(VariantReport {
         name: variant.name.clone(),
@@ -418,6 +258,74 @@ fn check_variant(
         groups: comparison.groups,
         warnings: env.warnings(),
     })
+}
+
+fn variant_error(variant: &Variant, message: String) -> ConformanceError {
+    ConformanceError::Variant { variant: variant.name.clone(), message }
+}
+
+/// Makes the environment a variant was recorded with, and checks its dimensions.
+fn open_env(assets_dir: &Path, variant: &Variant) -> Result<LocomotionEnv, ConformanceError> {
+    let task_error = |source| ConformanceError::Task { variant: variant.name.clone(), source };
+    let task = TaskId::from_str(&variant.env_id).map_err(task_error)?;
+    let ours = task.spec().xml_sha256;
+    if variant.xml_sha256 != ours {
+        let message = format!("recorded with a model of sha256 {}, ours is {ours}", variant.xml_sha256);
+        return Err(variant_error(variant, message));
+    }
+    let options = TaskOptions {
+        terminate_when_unhealthy: variant.make_kwargs.terminate_when_unhealthy.unwrap_or(true),
+        use_contact_forces: variant.make_kwargs.use_contact_forces.unwrap_or(false),
+        max_episode_steps: variant.max_episode_steps,
+        ..TaskOptions::default()
+    };
+    let model = tasks::load_model(task, assets_dir).map_err(task_error)?;
+    let env = LocomotionEnv::new(task, options, model).map_err(task_error)?;
+    let dims = (env.observation_dim(), env.qpos().len(), env.qvel().len(), env.action_dim());
+    let recorded = (variant.obs_dim, variant.nq, variant.nv, variant.nu);
+    if dims != recorded {
+        let message =
+            format!("dimensions (obs, nq, nv, nu) are {dims:?} here but {recorded:?} in the manifest");
+        return Err(variant_error(variant, message));
+    }
+    Ok(env)
+}
+
+/// Compares every column of one recorded step with what our step produced.
+fn compare_step(
+    comparison: &mut Comparison,
+    env: &LocomotionEnv,
+    variant: &Variant,
+    cols: &StepColumns,
+    row: &[f64],
+    at: (usize, usize),
+    outcome: StepOutcome,
+) {
+    comparison.vector(ColumnGroup::Observation, at, "obs_", env.observation(), row, &cols.obs);
+    comparison.vector(ColumnGroup::Qpos, at, "qpos_", env.qpos(), row, &cols.qpos);
+    comparison.vector(ColumnGroup::Qvel, at, "qvel_", env.qvel(), row, &cols.qvel);
+    comparison.record(ColumnGroup::Reward, at, "reward", outcome.reward, row[cols.reward]);
+    let c = outcome.components;
+    let components = [
+        ("comp_forward", c.forward),
+        ("comp_healthy", c.healthy),
+        ("comp_ctrl_cost", c.ctrl_cost),
+        ("comp_contact_cost", c.contact_cost),
+    ];
+    for ((name, ours), &column) in components.into_iter().zip(&cols.components) {
+        comparison.record(ColumnGroup::Components, at, name, ours, row[column]);
+    }
+    for (key, &column) in variant.info_keys.iter().zip(&cols.info) {
+        let ours = env.info_value(key).unwrap_or(f64::NAN);
+        comparison.record(ColumnGroup::Info, at, &format!("info_{key}"), ours, row[column]);
+    }
+    let flags = [
+        ("terminated", outcome.terminated, cols.terminated),
+        ("truncated", outcome.truncated, cols.truncated),
+    ];
+    for (name, ours, column) in flags {
+        comparison.record(ColumnGroup::Flags, at, name, f64::from(u8::from(ours)), row[column]);
+    }
 }
 
 struct InitColumns {
@@ -472,11 +380,7 @@ impl StepColumns {
                 table.column("comp_ctrl_cost")?,
                 table.column("comp_contact_cost")?,
             ],
-            info: v
-                .info_keys
-                .iter()
-                .map(|k| table.column(&format!("info_{k}")))
-                .collect::<Result<_, _>>()?,
+            info: v.info_keys.iter().map(|k| table.column(&format!("info_{k}"))).collect::<Result<_, _>>()?,
         })
     }
 }

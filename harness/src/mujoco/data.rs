@@ -50,9 +50,7 @@ impl WarningKind {
         match self {
             Self::Inertia => "a body's inertia is too small or violates the triangle inequality",
             Self::ContactFull => "the contact buffer (nconmax) is full: contacts were dropped",
-            Self::ConstraintFull => {
-                "the constraint buffer (njmax) is full: constraints were dropped"
-            }
+            Self::ConstraintFull => "the constraint buffer (njmax) is full: constraints were dropped",
             Self::VisualGeomFull => "the visual geom buffer is full",
             Self::BadQpos => "qpos became NaN/inf or exceeded 1e10: MuJoCo reset the simulation",
             Self::BadQvel => "qvel became NaN/inf or exceeded 1e10: MuJoCo reset the simulation",
@@ -72,13 +70,7 @@ pub struct Warning {
 
 impl std::fmt::Display for Warning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "MuJoCo warning x{}: {} (info {})",
-            self.count,
-            self.kind.description(),
-            self.last_info
-        )
+        write!(f, "MuJoCo warning x{}: {} (info {})", self.count, self.kind.description(), self.last_info)
     }
 }
 
@@ -110,12 +102,9 @@ impl Data {
     /// Allocates data for `model`; qpos = qpos0, everything else zero (as `mj_makeData`).
     pub fn new(model: Arc<Model>) -> Result<Self, MujocoError> {
         // SAFETY: the model pointer is valid for the lifetime of the Arc.
-        let raw = guarded("mj_makeData", || unsafe {
-            bindings::mj_makeData(model.as_ptr())
-        })?;
-        let ptr = NonNull::new(raw).ok_or_else(|| MujocoError::Allocation {
-            path: model.path().to_owned(),
-        })?;
+        let raw = guarded("mj_makeData", || unsafe { bindings::mj_makeData(model.as_ptr()) })?;
+        let ptr =
+            NonNull::new(raw).ok_or_else(|| MujocoError::Allocation { path: model.path().to_owned() })?;
         Ok(Self { ptr, model })
     }
 
@@ -169,7 +158,7 @@ impl Data {
         let (m, d) = (self.model.as_ptr(), self.ptr.as_ptr());
         // SAFETY: model and data are valid and belong together.
         guarded("mj_rnePostConstraint", || unsafe {
-            bindings::mj_rnePostConstraint(m, d)
+            bindings::mj_rnePostConstraint(m, d);
         })
     }
 
@@ -244,11 +233,7 @@ impl Data {
             .iter()
             .zip(self.raw().warning.iter())
             .filter(|(_, stat)| stat.number > 0)
-            .map(|(&kind, stat)| Warning {
-                kind,
-                count: stat.number as u64,
-                last_info: stat.lastinfo,
-            })
+            .map(|(&kind, stat)| Warning { kind, count: stat.number as u64, last_info: stat.lastinfo })
             .collect()
     }
 }

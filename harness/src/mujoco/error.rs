@@ -59,9 +59,7 @@ pub(super) fn install_handlers() {
 
 unsafe extern "C-unwind" fn on_error(message: *const c_char) {
     // SAFETY: MuJoCo passes a NUL-terminated message that lives for the call.
-    let text = unsafe { CStr::from_ptr(message) }
-        .to_string_lossy()
-        .into_owned();
+    let text = unsafe { CStr::from_ptr(message) }.to_string_lossy().into_owned();
     // resume_unwind, not panic!: this is an expected error value, not a bug, so the panic
     // hook must not print a backtrace. `guarded` catches it.
     resume_unwind(Box::new(EngineError(text)));
@@ -74,10 +72,7 @@ pub(super) fn guarded<T>(call: &'static str, f: impl FnOnce() -> T) -> Result<T,
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(value) => Ok(value),
         Err(payload) => match payload.downcast::<EngineError>() {
-            Ok(error) => Err(MujocoError::Engine {
-                call,
-                message: error.0,
-            }),
+            Ok(error) => Err(MujocoError::Engine { call, message: error.0 }),
             Err(other) => resume_unwind(other),
         },
     }

@@ -39,10 +39,7 @@ impl Model {
             });
         }
         install_handlers();
-        let load_error = |message: String| MujocoError::Load {
-            path: path.to_owned(),
-            message,
-        };
+        let load_error = |message: String| MujocoError::Load { path: path.to_owned(), message };
         let c_path = CString::new(path.as_os_str().as_encoded_bytes())
             .map_err(|_| load_error("the path contains a NUL byte".into()))?;
         let mut buffer = [0 as c_char; ERROR_BUFFER_LEN];
@@ -60,16 +57,9 @@ impl Model {
         })?;
         // SAFETY: MuJoCo always NUL-terminates the buffer (it was zeroed, and it writes at
         // most len-1 bytes).
-        let message = unsafe { CStr::from_ptr(buffer.as_ptr()) }
-            .to_string_lossy()
-            .trim()
-            .to_owned();
+        let message = unsafe { CStr::from_ptr(buffer.as_ptr()) }.to_string_lossy().trim().to_owned();
         match NonNull::new(raw) {
-            None => Err(load_error(if message.is_empty() {
-                "unknown error".into()
-            } else {
-                message
-            })),
+            None => Err(load_error(if message.is_empty() { "unknown error".into() } else { message })),
             Some(ptr) => Ok(Self {
                 ptr,
                 path: path.to_owned(),
@@ -159,15 +149,10 @@ impl Model {
 
     /// The index of the body called `name`.
     pub fn body_id(&self, name: &str) -> Result<usize, MujocoError> {
-        let unknown = || MujocoError::UnknownBody {
-            path: self.path.clone(),
-            name: name.to_owned(),
-        };
+        let unknown = || MujocoError::UnknownBody { path: self.path.clone(), name: name.to_owned() };
         let c_name = CString::new(name).map_err(|_| unknown())?;
         // SAFETY: the model is valid and `c_name` is NUL-terminated; mj_name2id only reads.
-        let id = unsafe {
-            bindings::mj_name2id(self.as_ptr(), mjtObj__mjOBJ_BODY as i32, c_name.as_ptr())
-        };
+        let id = unsafe { bindings::mj_name2id(self.as_ptr(), mjtObj__mjOBJ_BODY as i32, c_name.as_ptr()) };
         usize::try_from(id).map_err(|_| unknown())
     }
 }

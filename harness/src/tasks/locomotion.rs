@@ -71,10 +71,7 @@ impl LocomotionEnv {
     pub fn new(task: TaskId, options: TaskOptions, model: Arc<Model>) -> Result<Self, TaskError> {
         let spec = task.spec();
         if options.use_contact_forces && !spec.supports_contact_forces {
-            return Err(TaskError::UnsupportedOption {
-                task: spec.name,
-                option: "use_contact_forces",
-            });
+            return Err(TaskError::UnsupportedOption { task: spec.name, option: "use_contact_forces" });
         }
         let ctrlrange = model.actuator_ctrlrange();
         // Gymnasium's action space is a float32 Box (§3.1); the bounds of all six tasks are
@@ -87,8 +84,8 @@ impl LocomotionEnv {
             ForwardPosition::BodyFrame(name) => model.body_id(name)?,
             _ => 0,
         };
-        let needs_contact_forces = options.use_contact_forces
-            || spec.extra_observations.contains(&ObservationBlock::CfrcExt);
+        let needs_contact_forces =
+            options.use_contact_forces || spec.extra_observations.contains(&ObservationBlock::CfrcExt);
         let mut env = Self {
             spec,
             options,
@@ -179,9 +176,7 @@ impl LocomotionEnv {
             "distance_from_origin" => {
                 (info.x_position * info.x_position + info.y_position * info.y_position).sqrt()
             }
-            "reward_run" | "reward_fwd" | "reward_forward" | "reward_linvel" | "forward_reward" => {
-                c.forward
-            }
+            "reward_run" | "reward_fwd" | "reward_forward" | "reward_linvel" | "forward_reward" => c.forward,
             "reward_survive" | "reward_alive" => c.healthy,
             // Gymnasium v4 bug, reproduced (§4.4): with contact forces Ant overwrites
             // reward_ctrl with the negated contact cost.
@@ -229,11 +224,7 @@ impl LocomotionEnv {
 
     fn computed_observation_dim(&self) -> usize {
         let model = self.data.model();
-        let excluded = if self.options.exclude_current_positions {
-            self.spec.excluded_positions
-        } else {
-            0
-        };
+        let excluded = if self.options.exclude_current_positions { self.spec.excluded_positions } else { 0 };
         let nbody = model.nbody();
         let extras: usize = self
             .spec
@@ -245,11 +236,7 @@ impl LocomotionEnv {
                 ObservationBlock::QfrcActuator => model.nv(),
             })
             .sum();
-        let contact = if self.options.use_contact_forces {
-            nbody * 6
-        } else {
-            0
-        };
+        let contact = if self.options.use_contact_forces { nbody * 6 } else { 0 };
         model.nq() - excluded + model.nv() + extras + contact
     }
 
@@ -261,14 +248,7 @@ impl LocomotionEnv {
         match self.spec.forward_position {
             ForwardPosition::RootSlide => {
                 let q = d.qpos();
-                (
-                    q[0],
-                    if self.spec.excluded_positions >= 2 {
-                        q[1]
-                    } else {
-                        0.0
-                    },
-                )
+                (q[0], if self.spec.excluded_positions >= 2 { q[1] } else { 0.0 })
             }
             ForwardPosition::BodyFrame(_) => {
                 let p = d.xpos()[self.forward_body];
@@ -303,11 +283,7 @@ impl LocomotionEnv {
     }
 
     fn write_observation(&mut self) {
-        let excluded = if self.options.exclude_current_positions {
-            self.spec.excluded_positions
-        } else {
-            0
-        };
+        let excluded = if self.options.exclude_current_positions { self.spec.excluded_positions } else { 0 };
         let d = &self.data;
         let obs = &mut self.observation;
         obs.clear();
@@ -330,10 +306,7 @@ impl LocomotionEnv {
     }
 
     fn simulator_error(&self, message: String) -> EnvError {
-        EnvError::Simulator {
-            env: self.spec.name.to_owned(),
-            message,
-        }
+        EnvError::Simulator { env: self.spec.name.to_owned(), message }
     }
 
     fn mujoco_error(&self, error: &MujocoError) -> EnvError {
@@ -382,14 +355,10 @@ impl Env for LocomotionEnv {
         match self.episode {
             Episode::Running => {}
             Episode::NotStarted => {
-                return Err(EnvError::NotReset {
-                    env: self.spec.name.to_owned(),
-                });
+                return Err(EnvError::NotReset { env: self.spec.name.to_owned() });
             }
             Episode::Over => {
-                return Err(EnvError::EpisodeOver {
-                    env: self.spec.name.to_owned(),
-                });
+                return Err(EnvError::EpisodeOver { env: self.spec.name.to_owned() });
             }
         }
         check_action(self.spec.name, self.action_dim(), action)?;
@@ -397,13 +366,10 @@ impl Env for LocomotionEnv {
         let before = self.forward_position();
         // Raw action: MuJoCo clamps to ctrlrange when computing forces, the cost does not.
         self.data.ctrl_mut().copy_from_slice(action);
-        let simulated = self.data.step_n(self.spec.frame_skip).and_then(|()| {
-            if self.needs_contact_forces {
-                self.data.rne_post_constraint()
-            } else {
-                Ok(())
-            }
-        });
+        let simulated = self
+            .data
+            .step_n(self.spec.frame_skip)
+            .and_then(|()| if self.needs_contact_forces { self.data.rne_post_constraint() } else { Ok(()) });
         if let Err(error) = simulated {
             // After a MuJoCo error the data is unspecified: the episode cannot go on.
             self.episode = Episode::Over;
@@ -415,10 +381,8 @@ impl Env for LocomotionEnv {
 
         let contact_cost = if self.options.use_contact_forces {
             let (low, high) = CONTACT_FORCE_RANGE;
-            for (clipped, &raw) in self
-                .clipped_contact_forces
-                .iter_mut()
-                .zip(self.data.cfrc_ext().iter().flatten())
+            for (clipped, &raw) in
+                self.clipped_contact_forces.iter_mut().zip(self.data.cfrc_ext().iter().flatten())
             {
                 *clipped = raw.clamp(low, high);
             }
@@ -429,11 +393,7 @@ impl Env for LocomotionEnv {
         let healthy = self.is_healthy();
         let healthy_bonus = self.spec.healthy_reward.map_or(0.0, |bonus| {
             // v4 pays the bonus on every step while terminate_when_unhealthy (§3.4).
-            if healthy || self.options.terminate_when_unhealthy {
-                bonus
-            } else {
-                0.0
-            }
+            if healthy || self.options.terminate_when_unhealthy { bonus } else { 0.0 }
         });
         let components = RewardComponents {
             forward: self.spec.forward_weight * x_velocity,
@@ -442,29 +402,18 @@ impl Env for LocomotionEnv {
             contact_cost,
         };
         // This grouping is bit-identical to Gymnasium for all six tasks (§4.7).
-        let reward = (components.forward + components.healthy)
-            - (components.ctrl_cost + components.contact_cost);
-        let terminated =
-            self.spec.health.is_some() && self.options.terminate_when_unhealthy && !healthy;
+        let reward =
+            (components.forward + components.healthy) - (components.ctrl_cost + components.contact_cost);
+        let terminated = self.spec.health.is_some() && self.options.terminate_when_unhealthy && !healthy;
         self.elapsed_steps += 1;
         let truncated = self.elapsed_steps >= self.options.max_episode_steps;
         if terminated || truncated {
             self.episode = Episode::Over;
         }
-        self.last_info = StepInfo {
-            x_position: after.0,
-            y_position: after.1,
-            x_velocity,
-            y_velocity,
-            components,
-        };
+        self.last_info =
+            StepInfo { x_position: after.0, y_position: after.1, x_velocity, y_velocity, components };
         self.write_observation();
-        Ok(StepOutcome {
-            reward,
-            terminated,
-            truncated,
-            components,
-        })
+        Ok(StepOutcome { reward, terminated, truncated, components })
     }
 
     fn observation(&self) -> &[f64] {
@@ -472,10 +421,7 @@ impl Env for LocomotionEnv {
     }
 
     fn warnings(&self) -> Vec<String> {
-        merge_warnings(&self.past_warnings, &self.data.warnings())
-            .iter()
-            .map(ToString::to_string)
-            .collect()
+        merge_warnings(&self.past_warnings, &self.data.warnings()).iter().map(ToString::to_string).collect()
     }
 }
 

@@ -22,10 +22,7 @@ pub enum TaskError {
     #[error("unknown task {name:?}; known tasks: {known}")]
     UnknownTask { name: String, known: String },
     #[error("task {task} has no option {option} (only ant has use_contact_forces)")]
-    UnsupportedOption {
-        task: &'static str,
-        option: &'static str,
-    },
+    UnsupportedOption { task: &'static str, option: &'static str },
     #[error(transparent)]
     Asset(#[from] AssetError),
     #[error(transparent)]

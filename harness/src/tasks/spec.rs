@@ -36,18 +36,10 @@ pub struct Range {
 
 impl Range {
     const fn open(low: f64, high: f64) -> Self {
-        Self {
-            low,
-            high,
-            inclusive: false,
-        }
+        Self { low, high, inclusive: false }
     }
     const fn closed(low: f64, high: f64) -> Self {
-        Self {
-            low,
-            high,
-            inclusive: true,
-        }
+        Self { low, high, inclusive: true }
     }
     /// NaN is never inside (every comparison with NaN is false, as in NumPy).
     #[must_use]
@@ -322,22 +314,14 @@ pub const TASKS: [TaskSpec; 6] = [
 
 impl TaskId {
     /// Every task, in table order.
-    pub const ALL: [Self; 6] = [
-        Self::Hopper,
-        Self::Walker2d,
-        Self::HalfCheetah,
-        Self::Ant,
-        Self::Humanoid,
-        Self::Swimmer,
-    ];
+    pub const ALL: [Self; 6] =
+        [Self::Hopper, Self::Walker2d, Self::HalfCheetah, Self::Ant, Self::Humanoid, Self::Swimmer];
 
     /// This task's row of the table.
     #[must_use]
     pub fn spec(self) -> &'static TaskSpec {
-        TASKS
-            .iter()
-            .find(|t| t.id == self)
-            .expect("every TaskId has a row in TASKS")
+        // TASKS is in enum order (checked by a test below).
+        &TASKS[self as usize]
     }
 
     /// Our name for the task (`"hopper"`, …).
@@ -367,5 +351,42 @@ impl std::str::FromStr for TaskId {
                 name: name.to_owned(),
                 known: TASKS.iter().map(|t| t.name).collect::<Vec<_>>().join(", "),
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_is_in_enum_order() {
+        for (i, task) in TaskId::ALL.iter().enumerate() {
+            assert_eq!(TASKS[i].id, *task);
+            assert_eq!(*task as usize, i);
+        }
+    }
+
+    #[test]
+    fn names_and_gymnasium_ids_parse_and_unknown_names_list_the_known_ones() {
+        assert_eq!("hopper".parse::<TaskId>().unwrap(), TaskId::Hopper);
+        assert_eq!("HalfCheetah-v4".parse::<TaskId>().unwrap(), TaskId::HalfCheetah);
+        let err = "hoper".parse::<TaskId>().unwrap_err().to_string();
+        assert!(
+            err.contains("hoper") && err.contains("hopper, walker2d, halfcheetah, ant, humanoid, swimmer"),
+            "{err}"
+        );
+    }
+
+    /// setup.sh verifies the fetched files against scripts/mujoco-assets.sha256; the Rust
+    /// side verifies every load against this table. The two must agree.
+    #[test]
+    fn the_table_matches_the_checksums_setup_verifies() {
+        let listed = include_str!("../../../scripts/mujoco-assets.sha256");
+        let mut pairs: Vec<(&str, &str)> =
+            listed.lines().filter_map(|l| l.split_once("  ")).map(|(sha, file)| (file, sha)).collect();
+        pairs.sort_unstable();
+        let mut ours: Vec<(&str, &str)> = TASKS.iter().map(|t| (t.xml, t.xml_sha256)).collect();
+        ours.sort_unstable();
+        assert_eq!(pairs, ours);
     }
 }

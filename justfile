@@ -1,0 +1,49 @@
+# c2hrl: the verbs users type. `just --list` shows them.
+# Every recipe that builds or runs does its own setup first (idempotent, ~20 ms when done).
+
+set shell := ["bash", "-euo", "pipefail", "-c"]
+
+# List the recipes.
+default:
+    @just --list
+
+# Install what the project needs: libmujoco-dev, the six MuJoCo models, just.
+[group('setup')]
+setup:
+    bash scripts/setup.sh
+
+# Main job (for now): load every task, run random-policy episodes, print dims and returns.
+[group('run')]
+demo episodes="2" seed="0": setup
+    cargo run --release --quiet -- demo --episodes {{episodes}} --seed {{seed}}
+
+# The tasks with their dimensions, bounds and dt.
+[group('run')]
+env-list: setup
+    cargo run --release --quiet -- env list
+
+# Replay Gymnasium's reference rollouts through our tasks and compare every column.
+[group('test')]
+conformance dir="tests/data/conformance": setup
+    cargo run --release --quiet -- env conformance {{dir}}
+
+# Everything CI checks: formatting, lints, the whole test suite (optimised).
+[group('test')]
+test: setup
+    cargo fmt --all --check
+    cargo clippy --workspace --all-targets --quiet -- -D warnings
+    cargo test --workspace
+
+# Environment throughput against a bare mj_step loop (figures go to reports/benchmarks.md).
+[group('bench')]
+bench-env task="" steps="20000" trials="7": setup
+    cargo run --release --quiet -- bench env {{ if task == "" { "" } else { "--task " + task } }} --steps {{steps}} --trials {{trials}}
+
+# All benchmarks.
+[group('bench')]
+bench: bench-env
+
+# Regenerate the committed MuJoCo FFI bindings (needs Debian's bindgen and libclang-dev).
+[group('dev')]
+bindings:
+    bash scripts/gen-mujoco-bindings.sh

@@ -1,0 +1,113 @@
+//! End-to-end tests of the `c2hrl` binary: what a user types, what they see.
+
+use std::process::{Command, Output};
+
+fn c2hrl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_c2hrl")).args(args).output().expect("the binary runs")
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+#[test]
+fn env_list_shows_the_six_tasks_with_their_dimensions() {
+    let output = c2hrl(&["env", "list"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    for line in ["Hopper-v4", "Walker2d-v4", "HalfCheetah-v4", "Ant-v4", "Humanoid-v4", "Swimmer-v4"] {
+        assert!(text.contains(line), "{line} missing from:\n{text}");
+    }
+    let humanoid = text.lines().find(|l| l.starts_with("humanoid")).unwrap();
+    assert!(humanoid.contains(" 376 ") && humanoid.contains("[-0.4, 0.4]^17"), "{humanoid}");
+}
+
+#[test]
+fn env_conformance_passes_on_the_shipped_vectors() {
+    let output = c2hrl(&["env", "conformance", "tests/data/conformance"]);
+    let text = stdout(&output);
+    assert!(output.status.success(), "{text}{}", stderr(&output));
+    assert_eq!(text.matches(" PASS").count(), 10, "{text}");
+    assert!(text.contains("10 variants, 8334 steps: 10 passed, 0 failed"), "{text}");
+}
+
+#[test]
+fn env_conformance_fails_with_the_first_bad_step_on_a_corrupted_copy() {
+    let dir = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir("tests/data/conformance").unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::copy(&path, dir.path().join(path.file_name().unwrap())).unwrap();
+    }
+    // Episode 0, step 1 of swimmer: change its reward.
+    let steps = dir.path().join("swimmer.steps.csv");
+    let text = std::fs::read_to_string(&steps).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let reward = lines[0].split(',').position(|h| h == "reward").unwrap();
+    let mut fields: Vec<&str> = lines[1].split(',').collect();
+    fields[reward] = "123.0";
+    lines[1] = fields.join(",");
+    std::fs::write(&steps, lines.join("\n") + "\n").unwrap();
+
+    let output = c2hrl(&["env", "conformance", dir.path().to_str().unwrap()]);
+    let text = stdout(&output);
+    assert!(!output.status.success(), "{text}");
+    let swimmer = text.lines().find(|l| l.starts_with("swimmer")).unwrap();
+    assert!(swimmer.ends_with("FAIL"), "{swimmer}");
+    assert!(text.contains("first failure: episode 0 step 1 column reward"), "{text}");
+    assert!(text.contains("9 passed, 1 failed"), "{text}");
+}
+
+#[test]
+fn env_conformance_on_a_folder_without_vectors_says_what_is_missing() {
+    let output = c2hrl(&["env", "conformance", "/nonexistent/folder"]);
+    assert!(!output.status.success());
+    assert!(stderr(&output).contains("/nonexistent/folder/manifest.json"), "{}", stderr(&output));
+}
+
+#[test]
+fn an_unknown_task_lists_the_known_ones() {
+    let output = c2hrl(&["bench", "env", "--task", "hoper", "--steps", "10"]);
+    assert!(!output.status.success());
+    let err = stderr(&output);
+    assert!(err.contains("unknown task \"hoper\"") && err.contains("hopper, walker2d"), "{err}");
+}
+
+#[test]
+fn bench_env_prints_both_rates_and_their_ratio() {
+    let output = c2hrl(&["bench", "env", "--task", "hopper", "--steps", "500", "--trials", "1"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    let row: Vec<&str> = text.lines().find(|l| l.starts_with("hopper")).unwrap().split_whitespace().collect();
+    let (task_rate, bare_rate, ratio): (f64, f64, f64) =
+        (row[1].parse().unwrap(), row[2].parse().unwrap(), row[3].parse().unwrap());
+    assert!(task_rate > 0.0 && bare_rate > 0.0, "{text}");
+    assert!((ratio - task_rate / bare_rate).abs() < 0.01, "{text}");
+}
+
+#[test]
+fn demo_runs_an_episode_of_every_task() {
+    let output = c2hrl(&["demo", "--episodes", "1", "--seed", "3"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    for task in ["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"] {
+        assert!(text.lines().any(|l| l.starts_with(task)), "{task} missing from:\n{text}");
+    }
+    // Same seed, same output: the demo is reproducible too.
+    assert_eq!(stdout(&c2hrl(&["demo", "--episodes", "1", "--seed", "3"])), text);
+}
+
+#[test]
+fn missing_model_files_name_the_fix() {
+    let output = Command::new(env!("CARGO_BIN_EXE_c2hrl"))
+        .args(["demo"])
+        .env("C2HRL_ASSETS_DIR", "/nonexistent/models")
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let err = stderr(&output);
+    assert!(err.contains("/nonexistent/models/hopper.xml") && err.contains("just setup"), "{err}");
+}
