@@ -36,7 +36,7 @@ test: setup
 
 # Environment throughput against a bare mj_step loop (figures go to reports/benchmarks.md).
 [group('bench')]
-bench-env task="" steps="20000" trials="7": setup
+bench-env task="" steps="10000" trials="5": setup
     cargo run --release --quiet -- bench env {{ if task == "" { "" } else { "--task " + task } }} --steps {{steps}} --trials {{trials}}
 
 # All benchmarks.

@@ -136,7 +136,7 @@ pub fn bench_env(task: Option<&str>, steps: usize, trials: usize) -> Result<Exit
             result.task_steps_per_sec,
             result.bare_steps_per_sec,
             result.ratio(),
-            result.episodes_per_trial
+            result.episodes
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -55,7 +55,7 @@ enum BenchCommand {
         #[arg(long)]
         task: Option<String>,
         /// Environment steps per trial.
-        #[arg(long, default_value_t = 20_000)]
+        #[arg(long, default_value_t = 10_000)]
         steps: usize,
         /// Interleaved trials (medians are reported).
         #[arg(long, default_value_t = 5)]

@@ -61,7 +61,7 @@ fn corrupted_copy(file: &str, line: usize, column: &str, value: &str) -> tempfil
     let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
     let index = lines[0].split(',').position(|h| h == column).unwrap();
     let mut fields: Vec<String> = lines[line].split(',').map(str::to_owned).collect();
-    fields[index] = value.to_owned();
+    value.clone_into(&mut fields[index]);
     lines[line] = fields.join(",");
     std::fs::write(&path, lines.join("\n") + "\n").unwrap();
     dir
