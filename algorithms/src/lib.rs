@@ -5,3 +5,4 @@
 //! for the Gymnasium tasks. Spec: `spec/ALGORITHMS.md` (in the project's shared folder).
 
 pub mod env;
+pub mod nn;

@@ -1,0 +1,83 @@
+//! Adam (Kingma & Ba), in PyTorch's formulation: β1 = 0.9, β2 = 0.999, ε = 1e-8, no weight
+//! decay (spec/ALGORITHMS.md §1.5).
+
+use serde::{Deserialize, Serialize};
+
+use super::Float;
+
+/// Adam's state for one parameter vector.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Adam<T> {
+    pub lr: f64,
+    pub beta1: f64,
+    pub beta2: f64,
+    pub eps: f64,
+    /// First and second moment estimates.
+    m: Vec<T>,
+    v: Vec<T>,
+    /// Steps taken.
+    t: u64,
+}
+
+impl<T: Float> Adam<T> {
+    /// Adam with the spec's defaults for `n` parameters.
+    #[must_use]
+    pub fn new(n: usize, lr: f64) -> Self {
+        Self { lr, beta1: 0.9, beta2: 0.999, eps: 1e-8, m: vec![T::zero(); n], v: vec![T::zero(); n], t: 0 }
+    }
+
+    /// Steps taken so far.
+    #[must_use]
+    pub fn steps(&self) -> u64 {
+        self.t
+    }
+
+    /// One descent step: `p ← p − lr/(1−β1ᵗ) · m / (√v/√(1−β2ᵗ) + ε)`.
+    ///
+    /// # Panics
+    /// If `params` or `grads` is not the size this optimiser was made for.
+    pub fn step(&mut self, params: &mut [T], grads: &[T]) {
+        assert_eq!(params.len(), self.m.len(), "adam: parameter count changed");
+        assert_eq!(grads.len(), self.m.len(), "adam: gradient of the wrong size");
+        self.t += 1;
+        let t = i32::try_from(self.t).unwrap_or(i32::MAX);
+        let (b1, b2) = (T::lit(self.beta1), T::lit(self.beta2));
+        let (one_minus_b1, one_minus_b2) = (T::one() - b1, T::one() - b2);
+        let step_size = T::lit(self.lr / (1.0 - self.beta1.powi(t)));
+        let inv_sqrt_bias2 = T::lit(1.0 / (1.0 - self.beta2.powi(t)).sqrt());
+        let eps = T::lit(self.eps);
+        for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(&mut self.m).zip(&mut self.v) {
+            *m = b1 * *m + one_minus_b1 * g;
+            *v = b2 * *v + one_minus_b2 * g * g;
+            *p -= step_size * *m / (v.sqrt() * inv_sqrt_bias2 + eps);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_first_step_moves_each_parameter_by_about_lr_against_its_gradient_sign() {
+        // After one step m̂ = g and v̂ = g², so the update is lr·g/(|g| + ε).
+        let mut adam = Adam::<f64>::new(3, 0.1);
+        let mut params = vec![1.0, 1.0, 1.0];
+        adam.step(&mut params, &[2.0, -0.5, 0.0]);
+        assert!((params[0] - 0.9).abs() < 1e-7);
+        assert!((params[1] - 1.1).abs() < 1e-7);
+        assert_eq!(params[2], 1.0);
+        assert_eq!(adam.steps(), 1);
+    }
+
+    #[test]
+    fn adam_minimises_a_quadratic() {
+        let mut adam = Adam::<f64>::new(2, 0.05);
+        let mut x = vec![3.0, -2.0];
+        for _ in 0..2000 {
+            let grads = [2.0 * (x[0] - 1.0), 2.0 * (x[1] + 0.5)];
+            adam.step(&mut x, &grads);
+        }
+        assert!((x[0] - 1.0).abs() < 1e-3 && (x[1] + 0.5).abs() < 1e-3, "{x:?}");
+    }
+}

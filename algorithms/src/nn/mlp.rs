@@ -1,0 +1,363 @@
+//! The MLP: `linear → [layer norm] → activation` per layer, forward and backward on
+//! batches (one column per sample), and a matrix–vector path for acting on one observation.
+
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut, Dyn};
+use rand::RngCore;
+use serde::{Deserialize, Serialize};
+
+use super::layer_norm::ColumnStats;
+use super::{Activation, Float, Init, Norm};
+
+/// One layer: `outputs` units fed by `inputs`, then an optional norm, then an activation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LayerSpec {
+    pub inputs: usize,
+    pub outputs: usize,
+    pub norm: Norm,
+    pub activation: Activation,
+}
+
+/// Where a layer's parameters live in the flat parameter vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+struct Layer {
+    spec: LayerSpec,
+    /// `outputs × inputs`, column-major.
+    weight: usize,
+    bias: usize,
+    /// Norm gain γ and shift β (`outputs` each), when the layer has a norm.
+    gain: usize,
+    shift: usize,
+}
+
+/// A multi-layer perceptron whose parameters are one flat vector.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "T: Float")]
+pub struct Mlp<T> {
+    layers: Vec<Layer>,
+    params: Vec<T>,
+}
+
+/// What a forward pass keeps for the backward pass, and the buffers both reuse. Allocated
+/// once per batch size, so a training step does not allocate.
+#[derive(Debug, Clone)]
+pub struct Tape<T: Float> {
+    batch: usize,
+    layers: Vec<LayerTape<T>>,
+}
+
+#[derive(Debug, Clone)]
+struct LayerTape<T: Float> {
+    /// Post-activation outputs (`outputs × batch`).
+    out: DMatrix<T>,
+    /// x̂ before gain and shift, for layers with a norm.
+    normalised: DMatrix<T>,
+    stats: Vec<ColumnStats<T>>,
+    /// Gradient with respect to `out`, turned into the pre-activation gradient in place.
+    grad: DMatrix<T>,
+}
+
+impl<T: Float> Mlp<T> {
+    /// A network with the given layers, initialised by `init` from `rng` (norm gains 1,
+    /// shifts 0).
+    ///
+    /// # Panics
+    /// If consecutive layers' sizes do not chain or `layers` is empty (a programming error).
+    pub fn new(layers: &[LayerSpec], init: Init, rng: &mut dyn RngCore) -> Self {
+        assert!(!layers.is_empty(), "an MLP needs at least one layer");
+        for pair in layers.windows(2) {
+            assert_eq!(pair[0].outputs, pair[1].inputs, "layer sizes do not chain");
+        }
+        let mut offset = 0;
+        let mut take = |n: usize| {
+            offset += n;
+            offset - n
+        };
+        let layers: Vec<Layer> = layers
+            .iter()
+            .map(|&spec| {
+                let weight = take(spec.outputs * spec.inputs);
+                let bias = take(spec.outputs);
+                let (gain, shift) =
+                    if spec.norm == Norm::None { (0, 0) } else { (take(spec.outputs), take(spec.outputs)) };
+                Layer { spec, weight, bias, gain, shift }
+            })
+            .collect();
+        let mut params = vec![0.0_f64; offset];
+        for layer in &layers {
+            let LayerSpec { inputs, outputs, norm, .. } = layer.spec;
+            let (head, tail) = params.split_at_mut(layer.bias);
+            init.fill(inputs, outputs, &mut head[layer.weight..], &mut tail[..outputs], rng);
+            if norm != Norm::None {
+                params[layer.gain..layer.gain + outputs].fill(1.0);
+            }
+        }
+        Self { layers, params: params.into_iter().map(T::lit).collect() }
+    }
+
+    /// `sizes[0] → sizes[1] → … → sizes[k]`, with `hidden` (and `norm`) after every layer but
+    /// the last, and `output` after the last (§1.3's `MLP[n0, …, nk]`).
+    pub fn with_sizes(
+        sizes: &[usize],
+        hidden: Activation,
+        norm: Norm,
+        output: Activation,
+        init: Init,
+        rng: &mut dyn RngCore,
+    ) -> Self {
+        let last = sizes.len() - 2;
+        let specs: Vec<LayerSpec> = sizes
+            .windows(2)
+            .enumerate()
+            .map(|(i, pair)| LayerSpec {
+                inputs: pair[0],
+                outputs: pair[1],
+                norm: if i == last { Norm::None } else { norm },
+                activation: if i == last { output } else { hidden },
+            })
+            .collect();
+        Self::new(&specs, init, rng)
+    }
+
+    #[must_use]
+    pub fn input_dim(&self) -> usize {
+        self.layers[0].spec.inputs
+    }
+
+    #[must_use]
+    pub fn output_dim(&self) -> usize {
+        self.layers[self.layers.len() - 1].spec.outputs
+    }
+
+    /// All parameters, layer by layer: weights (column-major), biases, norm gains, shifts.
+    #[must_use]
+    pub fn params(&self) -> &[T] {
+        &self.params
+    }
+
+    pub fn params_mut(&mut self) -> &mut [T] {
+        &mut self.params
+    }
+
+    /// Floating-point operations of one forward pass per sample, counting a multiply-add as
+    /// two (spec/ALGORITHMS.md §10's convention: bias, activation and norm work ignored).
+    #[must_use]
+    pub fn forward_flops_per_sample(&self) -> usize {
+        self.layers.iter().map(|l| 2 * l.spec.inputs * l.spec.outputs).sum()
+    }
+
+    fn weight(&self, layer: &Layer) -> DMatrixView<'_, T> {
+        let LayerSpec { inputs, outputs, .. } = layer.spec;
+        DMatrixView::from_slice(&self.params[layer.weight..layer.weight + inputs * outputs], outputs, inputs)
+    }
+
+    /// A tape for batches of `batch` samples.
+    #[must_use]
+    pub fn tape(&self, batch: usize) -> Tape<T> {
+        let layers = self
+            .layers
+            .iter()
+            .map(|layer| {
+                let n = layer.spec.outputs;
+                let normed = if layer.spec.norm == Norm::None { 0 } else { batch };
+                LayerTape {
+                    out: DMatrix::zeros(n, batch),
+                    normalised: DMatrix::zeros(n, normed),
+                    stats: Vec::with_capacity(normed),
+                    grad: DMatrix::zeros(n, batch),
+                }
+            })
+            .collect();
+        Tape { batch, layers }
+    }
+
+    /// Forward pass on a batch `x` (`input_dim × batch`), keeping what `backward` needs in
+    /// `tape`. Returns the output (`output_dim × batch`).
+    ///
+    /// # Panics
+    /// If `x` has the wrong number of rows, or the tape was made for another batch size.
+    pub fn forward<'t>(&self, x: DMatrixView<'_, T>, tape: &'t mut Tape<T>) -> &'t DMatrix<T> {
+        assert_eq!(x.nrows(), self.input_dim(), "forward: input has the wrong dimension");
+        assert_eq!(x.ncols(), tape.batch, "forward: tape was made for another batch size");
+        for (index, layer) in self.layers.iter().enumerate() {
+            let (done, rest) = tape.layers.split_at_mut(index);
+            let here = &mut rest[0];
+            let w = self.weight(layer);
+            match done.last() {
+                None => here.out.gemm(T::one(), &w, &x, T::zero()),
+                Some(previous) => here.out.gemm(T::one(), &w, &previous.out, T::zero()),
+            }
+            self.finish_layer(layer, here);
+        }
+        &tape.layers[self.layers.len() - 1].out
+    }
+
+    /// Bias, norm and activation on `here.out` (which holds `W·x`), in one pass per column.
+    fn finish_layer(&self, layer: &Layer, here: &mut LayerTape<T>) {
+        let LayerSpec { outputs, norm, activation, .. } = layer.spec;
+        let bias = &self.params[layer.bias..layer.bias + outputs];
+        if norm == Norm::None {
+            for column in here.out.as_mut_slice().chunks_exact_mut(outputs) {
+                for (v, &b) in column.iter_mut().zip(bias) {
+                    *v = activation.apply(*v + b);
+                }
+            }
+            return;
+        }
+        let gain = &self.params[layer.gain..layer.gain + outputs];
+        let shift = &self.params[layer.shift..layer.shift + outputs];
+        here.stats.clear();
+        let columns = here.out.as_mut_slice().chunks_exact_mut(outputs);
+        for (column, normalised) in columns.zip(here.normalised.as_mut_slice().chunks_exact_mut(outputs)) {
+            for (v, &b) in column.iter_mut().zip(bias) {
+                *v += b;
+            }
+            here.stats.push(norm.normalise(column));
+            normalised.copy_from_slice(column);
+            for ((v, &g), &s) in column.iter_mut().zip(gain).zip(shift) {
+                *v = activation.apply(g * *v + s);
+            }
+        }
+    }
+
+    /// The gradient buffer of the output: write `dL/d(output)` here before `backward`.
+    pub fn output_grad<'t>(&self, tape: &'t mut Tape<T>) -> &'t mut DMatrix<T> {
+        let last = self.layers.len() - 1;
+        &mut tape.layers[last].grad
+    }
+
+    /// Backward pass for the last `forward` on the same `x` and `tape`, from the gradient
+    /// written into [`Mlp::output_grad`]. Writes (overwrites) parameter gradients into
+    /// `param_grads` when given (same layout as [`Mlp::params`]) and `dL/dx` into `d_input`
+    /// when given (`input_dim × batch`); skipping either skips its arithmetic.
+    ///
+    /// # Panics
+    /// If a buffer has the wrong shape.
+    pub fn backward(
+        &self,
+        x: DMatrixView<'_, T>,
+        tape: &mut Tape<T>,
+        mut param_grads: Option<&mut [T]>,
+        d_input: Option<&mut DMatrix<T>>,
+    ) {
+        if let Some(grads) = &param_grads {
+            assert_eq!(grads.len(), self.params.len(), "backward: gradient buffer of the wrong size");
+        }
+        let batch = tape.batch;
+        for (index, layer) in self.layers.iter().enumerate().rev() {
+            let (done, rest) = tape.layers.split_at_mut(index);
+            let here = &mut rest[0];
+            self.activation_and_norm_backward(layer, here, param_grads.as_deref_mut());
+            let LayerSpec { inputs, outputs, .. } = layer.spec;
+            // dZᵀ as a strided view of the contiguous gradient (no copy).
+            let dz_t = DMatrixView::from_slice_with_strides_generic(
+                here.grad.as_slice(),
+                Dyn(batch),
+                Dyn(outputs),
+                Dyn(outputs),
+                Dyn(1),
+            );
+            if let Some(grads) = param_grads.as_deref_mut() {
+                // dW = dZ·Xᵀ, computed as dWᵀ = X·dZᵀ into a transposed view of dW's storage.
+                let mut dw_t = DMatrixViewMut::from_slice_with_strides_generic(
+                    &mut grads[layer.weight..layer.weight + inputs * outputs],
+                    Dyn(inputs),
+                    Dyn(outputs),
+                    Dyn(outputs),
+                    Dyn(1),
+                );
+                match done.last() {
+                    None => dw_t.gemm(T::one(), &x, &dz_t, T::zero()),
+                    Some(previous) => dw_t.gemm(T::one(), &previous.out, &dz_t, T::zero()),
+                }
+                let db = &mut grads[layer.bias..layer.bias + outputs];
+                db.fill(T::zero());
+                for column in here.grad.as_slice().chunks_exact(outputs) {
+                    for (d, &g) in db.iter_mut().zip(column) {
+                        *d += g;
+                    }
+                }
+            }
+            // dX = Wᵀ·dZ: into the previous layer's gradient, or the caller's buffer.
+            let w = self.weight(layer);
+            match (done.last_mut(), index) {
+                (Some(previous), _) => previous.grad.gemm_tr(T::one(), &w, &here.grad, T::zero()),
+                (None, 0) => {
+                    if let Some(d) = d_input {
+                        d.gemm_tr(T::one(), &w, &here.grad, T::zero());
+                    }
+                    return;
+                }
+                (None, _) => unreachable!("only layer 0 has no predecessor"),
+            }
+        }
+    }
+
+    /// Turns `here.grad` from `dL/d(out)` into `dL/d(Wx + b)`; accumulates norm gradients.
+    fn activation_and_norm_backward(&self, layer: &Layer, here: &mut LayerTape<T>, grads: Option<&mut [T]>) {
+        let LayerSpec { outputs, norm, activation, .. } = layer.spec;
+        for (g, &y) in here.grad.as_mut_slice().iter_mut().zip(here.out.as_slice()) {
+            *g *= activation.derivative_from_output(y);
+        }
+        if norm == Norm::None {
+            return;
+        }
+        if let Some(grads) = grads {
+            let (d_gain, d_shift) = grads[layer.gain..layer.shift + outputs].split_at_mut(outputs);
+            d_gain.fill(T::zero());
+            d_shift.fill(T::zero());
+            let columns = here.grad.as_slice().chunks_exact(outputs);
+            for (column, normalised) in columns.zip(here.normalised.as_slice().chunks_exact(outputs)) {
+                for (((dg, ds), &g), &x) in
+                    d_gain.iter_mut().zip(d_shift.iter_mut()).zip(column).zip(normalised)
+                {
+                    *dg += g * x;
+                    *ds += g;
+                }
+            }
+        }
+        let gain = &self.params[layer.gain..layer.gain + outputs];
+        let columns = here.grad.as_mut_slice().chunks_exact_mut(outputs);
+        let normalised = here.normalised.as_slice().chunks_exact(outputs);
+        for ((column, normalised), &stats) in columns.zip(normalised).zip(&here.stats) {
+            for (g, &gamma) in column.iter_mut().zip(gain) {
+                *g *= gamma;
+            }
+            Norm::backward(stats, normalised, column);
+        }
+    }
+
+    /// Forward pass on one sample as matrix–vector products (acting), into `scratch`.
+    /// Returns the output.
+    ///
+    /// # Panics
+    /// If `x` has the wrong length.
+    pub fn forward_one<'s>(&self, x: &[T], scratch: &'s mut Vec<Vec<T>>) -> &'s [T] {
+        assert_eq!(x.len(), self.input_dim(), "forward_one: input has the wrong dimension");
+        scratch.resize_with(self.layers.len(), Vec::new);
+        for (index, layer) in self.layers.iter().enumerate() {
+            let (done, rest) = scratch.split_at_mut(index);
+            let out = &mut rest[0];
+            let LayerSpec { outputs, norm, activation, .. } = layer.spec;
+            out.resize(outputs, T::zero());
+            let input = done.last().map_or(x, Vec::as_slice);
+            let mut y = DVectorViewMut::from_slice(out, outputs);
+            y.gemv(T::one(), &self.weight(layer), &DVectorView::from_slice(input, input.len()), T::zero());
+            let bias = &self.params[layer.bias..layer.bias + outputs];
+            for (v, &b) in out.iter_mut().zip(bias) {
+                *v += b;
+            }
+            if norm != Norm::None {
+                norm.normalise(out);
+                let gain = &self.params[layer.gain..layer.gain + outputs];
+                let shift = &self.params[layer.shift..layer.shift + outputs];
+                for ((v, &g), &s) in out.iter_mut().zip(gain).zip(shift) {
+                    *v = g * *v + s;
+                }
+            }
+            for v in out.iter_mut() {
+                *v = activation.apply(*v);
+            }
+        }
+        &scratch[self.layers.len() - 1]
+    }
+}

@@ -1,0 +1,75 @@
+//! Multi-layer perceptrons on nalgebra with hand-written backward passes
+//! (spec/ALGORITHMS.md §1.3–1.5).
+//!
+//! Layout: a batch is a column-major matrix with one **column per sample** (features ×
+//! batch), so gathering a minibatch copies contiguous samples and every layer is one GEMM
+//! `Z = W·X` (matrixmultiply's kernel, through nalgebra). Each network keeps all its
+//! parameters in one flat vector ([`Mlp::params`]); weight matrices are views into it. That
+//! makes Adam, Polyak averaging, serialisation and checkpoints a loop over one slice.
+//!
+//! Networks are generic over the scalar: agents use `f32`; the gradient checks run the same
+//! code in `f64` against central finite differences.
+
+mod activation;
+mod adam;
+mod init;
+mod layer_norm;
+mod mlp;
+
+pub use activation::Activation;
+pub use adam::Adam;
+pub use init::Init;
+pub use layer_norm::Norm;
+pub use mlp::{LayerSpec, Mlp, Tape};
+
+/// The scalar types networks are built on (`f32` for agents, `f64` for gradient checks).
+pub trait Float:
+    nalgebra::RealField + Copy + serde::Serialize + serde::de::DeserializeOwned + Send + Sync + 'static
+{
+    /// Converts an `f64` constant.
+    fn lit(value: f64) -> Self;
+    /// Converts to `f64` (for diagnostics and losses).
+    fn as_f64(self) -> f64;
+}
+
+impl Float for f32 {
+    fn lit(value: f64) -> Self {
+        value as f32
+    }
+    fn as_f64(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+impl Float for f64 {
+    fn lit(value: f64) -> Self {
+        value
+    }
+    fn as_f64(self) -> f64 {
+        self
+    }
+}
+
+/// Soft target update `θ_targ ← τ·θ + (1 − τ)·θ_targ` (§1.5).
+///
+/// # Panics
+/// If the two networks have different parameter counts.
+pub fn polyak_update<T: Float>(target: &mut [T], online: &[T], tau: T) {
+    assert_eq!(target.len(), online.len(), "polyak: networks of different shapes");
+    let keep = T::one() - tau;
+    for (t, &o) in target.iter_mut().zip(online) {
+        *t = tau * o + keep * *t;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polyak_moves_the_target_a_fraction_tau_towards_the_online_network() {
+        let mut target = vec![0.0_f64, 10.0];
+        polyak_update(&mut target, &[1.0, 0.0], 0.25);
+        assert_eq!(target, vec![0.25, 7.5]);
+    }
+}

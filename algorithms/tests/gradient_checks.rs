@@ -1,0 +1,180 @@
+//! Every layer's backward pass against central finite differences, in f64.
+//!
+//! The loss is `L = Σ c ⊙ Y` for a fixed random `c`, so `dL/dY = c`. Each parameter and each
+//! input is perturbed by ±h and `(L(+h) − L(−h)) / 2h` is compared with the analytic gradient:
+//! `|analytic − numeric| / max(|analytic|, |numeric|, 1e-4) < 1e-4`. (The floor keeps gradients
+//! that are nearly zero from turning rounding noise into a large ratio.)
+
+use algorithms::nn::{Activation, Init, LayerSpec, Mlp, Norm};
+use nalgebra::DMatrix;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const H: f64 = 1e-5;
+const TOLERANCE: f64 = 1e-4;
+
+fn loss(net: &Mlp<f64>, x: &DMatrix<f64>, c: &DMatrix<f64>) -> f64 {
+    let mut tape = net.tape(x.ncols());
+    net.forward(x.as_view(), &mut tape).component_mul(c).sum()
+}
+
+fn relative_error(analytic: f64, numeric: f64) -> f64 {
+    (analytic - numeric).abs() / analytic.abs().max(numeric.abs()).max(1e-4)
+}
+
+/// Checks all parameter and input gradients of `net`; returns the worst relative error.
+fn check(mut net: Mlp<f64>, rng: &mut ChaCha8Rng) -> f64 {
+    let batch = 5;
+    let x = DMatrix::from_fn(net.input_dim(), batch, |_, _| rng.random_range(-1.5..1.5));
+    let c = DMatrix::from_fn(net.output_dim(), batch, |_, _| rng.random_range(-1.0..1.0));
+    let mut tape = net.tape(batch);
+    net.forward(x.as_view(), &mut tape);
+    net.output_grad(&mut tape).copy_from(&c);
+    let mut grads = vec![0.0; net.params().len()];
+    let mut d_input = DMatrix::zeros(net.input_dim(), batch);
+    net.backward(x.as_view(), &mut tape, Some(&mut grads), Some(&mut d_input));
+
+    let mut worst: f64 = 0.0;
+    for i in 0..net.params().len() {
+        let original = net.params()[i];
+        net.params_mut()[i] = original + H;
+        let plus = loss(&net, &x, &c);
+        net.params_mut()[i] = original - H;
+        let minus = loss(&net, &x, &c);
+        net.params_mut()[i] = original;
+        worst = worst.max(relative_error(grads[i], (plus - minus) / (2.0 * H)));
+    }
+    for i in 0..x.len() {
+        let mut shifted = x.clone();
+        shifted[i] = x[i] + H;
+        let plus = loss(&net, &shifted, &c);
+        shifted[i] = x[i] - H;
+        let minus = loss(&net, &shifted, &c);
+        worst = worst.max(relative_error(d_input[i], (plus - minus) / (2.0 * H)));
+    }
+    worst
+}
+
+#[test]
+fn every_activation_and_norm_backpropagates_correctly() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    for hidden in [Activation::Relu, Activation::Tanh, Activation::Elu, Activation::Identity] {
+        for norm in [Norm::None, Norm::Erl, Norm::Std] {
+            for output in [Activation::Identity, Activation::Tanh] {
+                let net = Mlp::with_sizes(&[4, 7, 6, 3], hidden, norm, output, Init::Torch, &mut rng);
+                let worst = check(net, &mut rng);
+                assert!(
+                    worst < TOLERANCE,
+                    "{hidden:?} / {norm:?} / {output:?}: worst relative error {worst:e}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_norm_on_the_output_layer_backpropagates_correctly() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let specs = [
+        LayerSpec { inputs: 3, outputs: 8, norm: Norm::Std, activation: Activation::Elu },
+        LayerSpec { inputs: 8, outputs: 4, norm: Norm::Erl, activation: Activation::Tanh },
+    ];
+    let worst = check(Mlp::new(&specs, Init::KaimingCerl, &mut rng), &mut rng);
+    assert!(worst < TOLERANCE, "worst relative error {worst:e}");
+}
+
+#[test]
+fn the_check_itself_fails_on_a_wrong_gradient() {
+    // Guard against a check that cannot fail: perturb one analytic gradient and make sure
+    // the comparison notices.
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let net: Mlp<f64> = Mlp::with_sizes(
+        &[3, 4, 2],
+        Activation::Tanh,
+        Norm::None,
+        Activation::Identity,
+        Init::Torch,
+        &mut rng,
+    );
+    let x = DMatrix::from_fn(3, 2, |_, _| rng.random_range(-1.0..1.0));
+    let c = DMatrix::from_fn(2, 2, |_, _| rng.random_range(-1.0..1.0));
+    let mut tape = net.tape(2);
+    net.forward(x.as_view(), &mut tape);
+    net.output_grad(&mut tape).copy_from(&c);
+    let mut grads = vec![0.0; net.params().len()];
+    net.backward(x.as_view(), &mut tape, Some(&mut grads), None);
+    let mut shifted = net.clone();
+    shifted.params_mut()[0] += H;
+    let plus = loss(&shifted, &x, &c);
+    shifted.params_mut()[0] -= 2.0 * H;
+    let minus = loss(&shifted, &x, &c);
+    let numeric = (plus - minus) / (2.0 * H);
+    assert!(relative_error(grads[0], numeric) < TOLERANCE);
+    assert!(relative_error(grads[0] * 1.001 + 1e-3, numeric) > TOLERANCE);
+}
+
+#[test]
+fn acting_on_one_sample_matches_the_batch_forward_pass() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for norm in [Norm::None, Norm::Erl, Norm::Std] {
+        let net: Mlp<f64> =
+            Mlp::with_sizes(&[5, 9, 9, 2], Activation::Relu, norm, Activation::Tanh, Init::Glorot, &mut rng);
+        let x = DMatrix::from_fn(5, 4, |_, _| rng.random_range(-2.0..2.0));
+        let mut tape = net.tape(4);
+        let batch_out = net.forward(x.as_view(), &mut tape).clone();
+        let mut scratch = Vec::new();
+        for j in 0..4 {
+            let column: Vec<f64> = x.column(j).iter().copied().collect();
+            let one = net.forward_one(&column, &mut scratch);
+            for (a, b) in one.iter().zip(batch_out.column(j).iter()) {
+                assert!((a - b).abs() < 1e-12, "{norm:?}: {a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_network_round_trips_through_serde_bit_for_bit() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let net: Mlp<f32> =
+        Mlp::with_sizes(&[3, 16, 2], Activation::Relu, Norm::Erl, Activation::Tanh, Init::Torch, &mut rng);
+    let text = serde_json::to_string(&net).unwrap();
+    let back: Mlp<f32> = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, net);
+}
+
+#[test]
+fn the_initialisation_schemes_have_their_bounds() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let torch: Mlp<f64> = Mlp::with_sizes(
+        &[100, 50],
+        Activation::Identity,
+        Norm::None,
+        Activation::Identity,
+        Init::Torch,
+        &mut rng,
+    );
+    assert!(torch.params().iter().all(|p| p.abs() <= 0.1));
+    assert!(torch.params()[5000..].iter().any(|b| *b != 0.0), "torch biases are random");
+    let glorot: Mlp<f64> = Mlp::with_sizes(
+        &[100, 50],
+        Activation::Identity,
+        Norm::None,
+        Activation::Identity,
+        Init::Glorot,
+        &mut rng,
+    );
+    let bound = (6.0_f64 / 150.0).sqrt();
+    assert!(glorot.params()[..5000].iter().all(|p| p.abs() <= bound));
+    assert!(glorot.params()[..5000].iter().any(|p| p.abs() > 0.9 * bound));
+    assert!(glorot.params()[5000..].iter().all(|b| *b == 0.0));
+    let cerl: Mlp<f64> = Mlp::with_sizes(
+        &[100, 50],
+        Activation::Identity,
+        Norm::None,
+        Activation::Identity,
+        Init::KaimingCerl,
+        &mut rng,
+    );
+    assert!(cerl.params()[5000..].iter().all(|b| *b == 0.01));
+}
