@@ -35,14 +35,14 @@ fn check(mut net: Mlp<f64>, rng: &mut ChaCha8Rng) -> f64 {
     net.backward(x.as_view(), &mut tape, Some(&mut grads), Some(&mut d_input));
 
     let mut worst: f64 = 0.0;
-    for i in 0..net.params().len() {
+    for (i, &analytic) in grads.iter().enumerate() {
         let original = net.params()[i];
         net.params_mut()[i] = original + H;
         let plus = loss(&net, &x, &c);
         net.params_mut()[i] = original - H;
         let minus = loss(&net, &x, &c);
         net.params_mut()[i] = original;
-        worst = worst.max(relative_error(grads[i], (plus - minus) / (2.0 * H)));
+        worst = worst.max(relative_error(analytic, (plus - minus) / (2.0 * H)));
     }
     for i in 0..x.len() {
         let mut shifted = x.clone();
