@@ -6,3 +6,4 @@
 
 pub mod env;
 pub mod nn;
+pub mod replay;
