@@ -281,22 +281,32 @@ impl ReplayMemory {
         }
     }
 
-    /// The `index`-th stored transition (0 = oldest), as `(s, a, r, s', terminal)`.
+    /// The `index`-th stored transition (0 = oldest), copied out.
     #[must_use]
-    pub fn get(&self, index: usize) -> Option<(Vec<f32>, Vec<f32>, f32, Vec<f32>, bool)> {
+    pub fn get(&self, index: usize) -> Option<StoredTransition> {
         (index < self.len).then(|| {
             let slot = self.slot(index);
             let frame = self.start_frame[slot];
             let a = self.action_dim;
-            (
-                self.frame(frame).to_vec(),
-                self.actions[slot * a..(slot + 1) * a].to_vec(),
-                self.rewards[slot],
-                self.frame(frame + 1).to_vec(),
-                self.terminals[slot],
-            )
+            StoredTransition {
+                obs: self.frame(frame).to_vec(),
+                action: self.actions[slot * a..(slot + 1) * a].to_vec(),
+                reward: self.rewards[slot],
+                next_obs: self.frame(frame + 1).to_vec(),
+                terminal: self.terminals[slot],
+            }
         })
     }
+}
+
+/// One transition as stored (f32).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredTransition {
+    pub obs: Vec<f32>,
+    pub action: Vec<f32>,
+    pub reward: f32,
+    pub next_obs: Vec<f32>,
+    pub terminal: bool,
 }
 
 #[cfg(test)]
@@ -331,9 +341,13 @@ mod tests {
         let expected = fill(&mut memory, &[3, 1, 4]);
         assert_eq!(memory.len(), 8);
         for (index, (obs, reward, next, terminal)) in expected.iter().enumerate() {
-            let (s, a, r, s2, d) = memory.get(index).unwrap();
-            assert_eq!((&s, r, &s2, d), (obs, *reward, next, *terminal), "transition {index}");
-            assert_eq!(a, vec![*reward * 0.5]);
+            let t = memory.get(index).unwrap();
+            assert_eq!(
+                (&t.obs, t.reward, &t.next_obs, t.terminal),
+                (obs, *reward, next, *terminal),
+                "transition {index}"
+            );
+            assert_eq!(t.action, vec![*reward * 0.5]);
         }
         // Three episodes of 8 transitions need 8 + 3 frames, not 16.
         assert_eq!(memory.next_frame, 11);
@@ -346,9 +360,9 @@ mod tests {
         assert_eq!(memory.len(), 5);
         assert_eq!(memory.pushed(), 11);
         for index in 0..5 {
-            let (s, _, r, s2, d) = memory.get(index).unwrap();
+            let t = memory.get(index).unwrap();
             let (obs, reward, next, terminal) = &expected[6 + index];
-            assert_eq!((&s, r, &s2, d), (obs, *reward, next, *terminal));
+            assert_eq!((&t.obs, t.reward, &t.next_obs, t.terminal), (obs, *reward, next, *terminal));
         }
         assert!(memory.get(5).is_none());
     }
@@ -360,8 +374,8 @@ mod tests {
         let expected = fill(&mut memory, &[1; 200]);
         assert!(memory.frame_slots >= 2 * 64);
         for index in 0..64 {
-            let (s, _, _, s2, _) = memory.get(index).unwrap();
-            assert_eq!((&s, &s2), (&expected[136 + index].0, &expected[136 + index].2));
+            let t = memory.get(index).unwrap();
+            assert_eq!((&t.obs, &t.next_obs), (&expected[136 + index].0, &expected[136 + index].2));
         }
     }
 
