@@ -4,6 +4,10 @@
 //! This crate does no I/O and knows nothing about MuJoCo; `harness` implements [`env::Env`]
 //! for the Gymnasium tasks. Spec: `spec/ALGORITHMS.md` (in the project's shared folder).
 
+pub mod agents;
 pub mod env;
+pub mod evaluation;
+pub mod methods;
 pub mod nn;
 pub mod replay;
+pub mod seeding;

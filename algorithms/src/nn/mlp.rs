@@ -56,6 +56,27 @@ struct LayerTape<T: Float> {
     grad: DMatrix<T>,
 }
 
+impl<T: Float> Tape<T> {
+    /// The output of the last forward pass.
+    #[must_use]
+    pub fn output(&self) -> &DMatrix<T> {
+        &self.layers[self.layers.len() - 1].out
+    }
+
+    /// The output, and the buffer for `dL/d(output)` that `backward` starts from.
+    pub fn output_and_grad(&mut self) -> (&DMatrix<T>, &mut DMatrix<T>) {
+        let last = self.layers.len() - 1;
+        let layer = &mut self.layers[last];
+        (&layer.out, &mut layer.grad)
+    }
+
+    /// The batch size this tape was made for.
+    #[must_use]
+    pub fn batch(&self) -> usize {
+        self.batch
+    }
+}
+
 impl<T: Float> Mlp<T> {
     /// A network with the given layers, initialised by `init` from `rng` (norm gains 1,
     /// shifts 0).
@@ -221,8 +242,7 @@ impl<T: Float> Mlp<T> {
 
     /// The gradient buffer of the output: write `dL/d(output)` here before `backward`.
     pub fn output_grad<'t>(&self, tape: &'t mut Tape<T>) -> &'t mut DMatrix<T> {
-        let last = self.layers.len() - 1;
-        &mut tape.layers[last].grad
+        tape.output_and_grad().1
     }
 
     /// Backward pass for the last `forward` on the same `x` and `tape`, from the gradient

@@ -3,6 +3,10 @@
 //! An environment owns its observation buffer: [`Env::reset`] and [`Env::step`] update it
 //! and [`Env::observation`] borrows it, so a training loop allocates nothing per step.
 
+mod pendulum;
+
+pub use pendulum::Pendulum;
+
 use rand::RngCore;
 
 /// What one step of an environment returns besides the observation.

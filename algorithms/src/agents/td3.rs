@@ -1,0 +1,509 @@
+//! TD3 (Fujimoto, van Hoof & Meger, 2018), spec/ALGORITHMS.md §3.
+//!
+//! Actor μ(s) = m·tanh(MLP[S, H1, H2, A]); two critic heads Q1, Q2 = MLP[S+A, H1, H2, 1];
+//! target copies of all three. One iteration on a minibatch (s, a, r, s', d):
+//! 1. a' = clip(μ'(s') + clip(ε', −c, c), −m, m), ε' ~ N(0, σ²);
+//! 2. y = r + γ(1 − d)·min(Q1'(s', a'), Q2'(s', a'));
+//! 3. L_Q = mean(Q1(s,a) − y)² + mean(Q2(s,a) − y)², one Adam step on both heads;
+//! 4. every d-th iteration: L_μ = −mean Q1(s, μ(s)), one Adam step on the actor (the
+//!    critic's gradients from this loss are not even computed), then Polyak on all targets.
+//!
+//! | preset | hidden | lr (actor/critic) | batch | warm-up | noise | schedule |
+//! | --- | --- | --- | --- | --- | --- | --- |
+//! | `paper2018` (default) | 400, 300 | 1e-3 / 1e-3 | 100 | per task (§2) | absolute | per episode, delay counter per call |
+//! | `repo2019` | 256, 256 | 3e-4 / 3e-4 | 256 | 10,000 | × m | per step, global delay counter |
+//! | `repo2023` | 256, 256 | 3e-4 / 3e-4 | 256 | 25,000 | × m | per step, global delay counter |
+//!
+//! Sources: sfujim/TD3 @ c717e75 (paper2018), d6c6b64 (repo2019), 34770cc (repo2023).
+
+use std::str::FromStr;
+
+use nalgebra::DMatrix;
+use rand::Rng;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+
+use super::{
+    AgentError, AgentStreams, BatchSource, Learner, TrainSchedule, ensure_finite, ensure_finite_action,
+};
+use crate::env::ActionBounds;
+use crate::nn::{Activation, Adam, Init, Mlp, Norm, Tape, polyak_update};
+use crate::replay::Batch;
+
+/// The published TD3 hyper-parameter sets (`td3.preset`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Td3Preset {
+    Paper2018,
+    Repo2019,
+    Repo2023,
+}
+
+impl Td3Preset {
+    pub const ALL: [Self; 3] = [Self::Paper2018, Self::Repo2019, Self::Repo2023];
+
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper2018 => "paper2018",
+            Self::Repo2019 => "repo2019",
+            Self::Repo2023 => "repo2023",
+        }
+    }
+}
+
+impl FromStr for Td3Preset {
+    type Err = String;
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        Self::ALL.into_iter().find(|p| p.name() == name).ok_or_else(|| {
+            format!("unknown TD3 preset {name:?}; known presets: paper2018 (default), repo2019, repo2023")
+        })
+    }
+}
+
+/// TD3's hyper-parameters. Build one with [`Td3Config::preset`]; every field can then be
+/// overridden (`td3.*` keys of spec/ALGORITHMS.md §12).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Td3Config {
+    /// Which published version this is; fixes the training schedule and delay counter.
+    pub preset: Td3Preset,
+    /// Hidden sizes of the actor and of each critic head. paper2018: 400, 300; repo: 256, 256.
+    pub hidden: Vec<usize>,
+    /// Actor Adam learning rate. paper2018: 1e-3 (Adam's default); repo: 3e-4.
+    pub actor_lr: f64,
+    /// Critic Adam learning rate (both heads). paper2018: 1e-3; repo: 3e-4.
+    pub critic_lr: f64,
+    /// Minibatch size. paper2018: 100; repo: 256.
+    pub batch_size: usize,
+    /// Uniform random actions for the agent's first `start_steps` steps. paper2018: 1,000
+    /// (Hopper, Walker2d) or 10,000 (§2 table); repo2019: 10,000; repo2023: 25,000.
+    pub start_steps: usize,
+    /// Exploration noise σ (N(0, σ²) added to μ(s)). 0.1.
+    pub expl_noise: f64,
+    /// Target policy smoothing σ and its clip c. 0.2, 0.5.
+    pub policy_noise: f64,
+    pub noise_clip: f64,
+    /// Noises in units of max_action (repo presets) instead of absolute (paper2018). Only
+    /// Humanoid (m = 0.4) tells them apart.
+    pub noise_scaled_by_max_action: bool,
+    /// Actor and target update every `policy_delay` iterations. 2.
+    pub policy_delay: usize,
+    /// Polyak τ. 0.005.
+    pub tau: f64,
+    /// Discount γ. 0.99.
+    pub gamma: f64,
+    /// Replay capacity of the standalone method. 1e6.
+    pub buffer: usize,
+}
+
+impl Td3Config {
+    /// The preset's values for `task` (our task names; the warm-up of paper2018 depends on it).
+    #[must_use]
+    pub fn preset(preset: Td3Preset, task: &str) -> Self {
+        let paper = Self {
+            preset,
+            hidden: vec![400, 300],
+            actor_lr: 1e-3,
+            critic_lr: 1e-3,
+            batch_size: 100,
+            start_steps: paper2018_start_steps(task),
+            expl_noise: 0.1,
+            policy_noise: 0.2,
+            noise_clip: 0.5,
+            noise_scaled_by_max_action: false,
+            policy_delay: 2,
+            tau: 0.005,
+            gamma: 0.99,
+            buffer: 1_000_000,
+        };
+        let repo = |start_steps| Self {
+            hidden: vec![256, 256],
+            actor_lr: 3e-4,
+            critic_lr: 3e-4,
+            batch_size: 256,
+            start_steps,
+            noise_scaled_by_max_action: true,
+            ..paper.clone()
+        };
+        match preset {
+            Td3Preset::Paper2018 => paper,
+            Td3Preset::Repo2019 => repo(10_000),
+            Td3Preset::Repo2023 => repo(25_000),
+        }
+    }
+
+    /// The preset's training schedule (§3.1).
+    #[must_use]
+    pub fn schedule(&self) -> TrainSchedule {
+        match self.preset {
+            Td3Preset::Paper2018 => TrainSchedule::EndOfEpisode,
+            Td3Preset::Repo2019 | Td3Preset::Repo2023 => TrainSchedule::EveryStep { after: self.start_steps },
+        }
+    }
+}
+
+/// paper2018's warm-up per task: 1,000 for Hopper and Walker2d, 10,000 otherwise (the TD3
+/// paper's run_experiments.sh; its argument default for tasks it did not run, D-31).
+#[must_use]
+pub fn paper2018_start_steps(task: &str) -> usize {
+    match task {
+        "hopper" | "walker2d" => 1_000,
+        _ => 10_000,
+    }
+}
+
+/// Buffers reused by every update, so that a gradient step does not allocate.
+#[derive(Debug, Clone)]
+struct Workspace {
+    batch: Batch,
+    actor: Tape<f32>,
+    actor_target: Tape<f32>,
+    q1: Tape<f32>,
+    q2: Tape<f32>,
+    q1_target: Tape<f32>,
+    q2_target: Tape<f32>,
+    q1_policy: Tape<f32>,
+    /// `[s; μ(s)]` for the actor loss.
+    policy_obs_action: DMatrix<f32>,
+    /// dL/d[s; a] from Q1 at (s, μ(s)).
+    d_obs_action: DMatrix<f32>,
+    targets: Vec<f32>,
+    actor_grads: Vec<f32>,
+    q1_grads: Vec<f32>,
+    q2_grads: Vec<f32>,
+    obs32: Vec<f32>,
+    act_scratch: Vec<Vec<f32>>,
+}
+
+/// A TD3 agent.
+#[derive(Debug, Clone)]
+pub struct Td3 {
+    config: Td3Config,
+    bounds: ActionBounds,
+    max_action: f32,
+    obs_dim: usize,
+    action_dim: usize,
+    actor: Mlp<f32>,
+    actor_target: Mlp<f32>,
+    q1: Mlp<f32>,
+    q2: Mlp<f32>,
+    q1_target: Mlp<f32>,
+    q2_target: Mlp<f32>,
+    actor_opt: Adam<f32>,
+    q1_opt: Adam<f32>,
+    q2_opt: Adam<f32>,
+    streams: AgentStreams,
+    env_steps: usize,
+    iterations: u64,
+    work: Workspace,
+}
+
+impl Td3 {
+    /// A fresh agent for observations of `obs_dim` and actions within `bounds`.
+    #[must_use]
+    pub fn new(config: Td3Config, obs_dim: usize, bounds: ActionBounds, mut streams: AgentStreams) -> Self {
+        let action_dim = bounds.low.len();
+        let actor_sizes: Vec<usize> =
+            std::iter::once(obs_dim).chain(config.hidden.iter().copied()).chain([action_dim]).collect();
+        let critic_sizes: Vec<usize> =
+            std::iter::once(obs_dim + action_dim).chain(config.hidden.iter().copied()).chain([1]).collect();
+        let rng = &mut streams.init;
+        let actor =
+            Mlp::with_sizes(&actor_sizes, Activation::Relu, Norm::None, Activation::Tanh, Init::Torch, rng);
+        let critic = |rng: &mut rand_chacha::ChaCha8Rng| {
+            Mlp::with_sizes(
+                &critic_sizes,
+                Activation::Relu,
+                Norm::None,
+                Activation::Identity,
+                Init::Torch,
+                rng,
+            )
+        };
+        let (q1, q2) = (critic(rng), critic(rng));
+        let b = config.batch_size;
+        let work = Workspace {
+            batch: Batch::new(obs_dim, action_dim, b),
+            actor: actor.tape(b),
+            actor_target: actor.tape(b),
+            q1: q1.tape(b),
+            q2: q1.tape(b),
+            q1_target: q1.tape(b),
+            q2_target: q1.tape(b),
+            q1_policy: q1.tape(b),
+            policy_obs_action: DMatrix::zeros(obs_dim + action_dim, b),
+            d_obs_action: DMatrix::zeros(obs_dim + action_dim, b),
+            targets: vec![0.0; b],
+            actor_grads: vec![0.0; actor.params().len()],
+            q1_grads: vec![0.0; q1.params().len()],
+            q2_grads: vec![0.0; q2.params().len()],
+            obs32: vec![0.0; obs_dim],
+            act_scratch: Vec::new(),
+        };
+        Self {
+            max_action: bounds.max_abs() as f32,
+            actor_opt: Adam::new(actor.params().len(), config.actor_lr),
+            q1_opt: Adam::new(q1.params().len(), config.critic_lr),
+            q2_opt: Adam::new(q2.params().len(), config.critic_lr),
+            actor_target: actor.clone(),
+            q1_target: q1.clone(),
+            q2_target: q2.clone(),
+            actor,
+            q1,
+            q2,
+            config,
+            bounds,
+            obs_dim,
+            action_dim,
+            streams,
+            env_steps: 0,
+            iterations: 0,
+            work,
+        }
+    }
+
+    #[must_use]
+    pub fn config(&self) -> &Td3Config {
+        &self.config
+    }
+
+    /// Actor (and target) updates so far.
+    #[must_use]
+    pub fn actor_updates(&self) -> u64 {
+        self.actor_opt.steps()
+    }
+
+    /// The actor, for inspection and checkpoints.
+    #[must_use]
+    pub fn actor(&self) -> &Mlp<f32> {
+        &self.actor
+    }
+
+    fn noise_scale(&self) -> f64 {
+        if self.config.noise_scaled_by_max_action { f64::from(self.max_action) } else { 1.0 }
+    }
+
+    /// μ(s) in environment units, into `action`.
+    fn mu(&mut self, obs: &[f64], action: &mut [f64]) {
+        for (o32, &o) in self.work.obs32.iter_mut().zip(obs) {
+            *o32 = o as f32;
+        }
+        let out = self.actor.forward_one(&self.work.obs32, &mut self.work.act_scratch);
+        for (a, &u) in action.iter_mut().zip(out) {
+            *a = f64::from(self.max_action * u);
+        }
+    }
+
+    /// One gradient iteration; `delayed` says whether the actor and targets update too.
+    fn iterate(&mut self, delayed: bool, source: &mut dyn BatchSource) -> Result<(), AgentError> {
+        self.iterations += 1;
+        let step = self.iterations;
+        let (s, a, m) = (self.obs_dim, self.action_dim, self.max_action);
+        let scale = self.noise_scale();
+        let work = &mut self.work;
+        source.fill(&mut self.streams.sample, &mut work.batch);
+        let b = work.batch.size();
+        let inv_b = 1.0 / b as f32;
+
+        // 1. Target actions with clipped smoothing noise.
+        self.actor_target.forward(work.batch.next_obs(), &mut work.actor_target);
+        let (sigma, clip) =
+            ((self.config.policy_noise * scale) as f32, (self.config.noise_clip * scale) as f32);
+        for j in 0..b {
+            for i in 0..a {
+                let noise: f32 = self.streams.update.sample(StandardNormal);
+                let target = m * work.actor_target.output()[(i, j)] + (sigma * noise).clamp(-clip, clip);
+                work.batch.next_obs_action[(s + i, j)] = target.clamp(-m, m);
+            }
+        }
+        // 2. Clipped double-Q target.
+        let q1_next = self.q1_target.forward(work.batch.next_obs_action.as_view(), &mut work.q1_target);
+        let q2_next = self.q2_target.forward(work.batch.next_obs_action.as_view(), &mut work.q2_target);
+        let gamma = self.config.gamma as f32;
+        for (j, y) in work.targets.iter_mut().enumerate() {
+            *y =
+                work.batch.rewards[j] + gamma * work.batch.not_done[j] * q1_next[(0, j)].min(q2_next[(0, j)]);
+        }
+        // 3. Both critic heads regress on y.
+        let mut critic_loss = 0.0;
+        for (net, tape, grads, opt) in [
+            (&mut self.q1, &mut work.q1, &mut work.q1_grads, &mut self.q1_opt),
+            (&mut self.q2, &mut work.q2, &mut work.q2_grads, &mut self.q2_opt),
+        ] {
+            net.forward(work.batch.obs_action.as_view(), tape);
+            let (q, d) = tape.output_and_grad();
+            for j in 0..b {
+                let error = q[(0, j)] - work.targets[j];
+                critic_loss += f64::from(error * error * inv_b);
+                d[(0, j)] = 2.0 * error * inv_b;
+            }
+            net.backward(work.batch.obs_action.as_view(), tape, Some(grads), None);
+            opt.step(net.params_mut(), grads);
+        }
+        ensure_finite("td3", step, "critic loss", critic_loss)?;
+        if !delayed {
+            return Ok(());
+        }
+        // 4. Deterministic policy gradient through Q1, then the targets.
+        self.actor.forward(work.batch.obs(), &mut work.actor);
+        work.policy_obs_action.rows_mut(0, s).copy_from(&work.batch.obs());
+        for j in 0..b {
+            for i in 0..a {
+                work.policy_obs_action[(s + i, j)] = m * work.actor.output()[(i, j)];
+            }
+        }
+        let q_policy = self.q1.forward(work.policy_obs_action.as_view(), &mut work.q1_policy);
+        let actor_loss = -f64::from(q_policy.sum() * inv_b);
+        self.q1.output_grad(&mut work.q1_policy).fill(-inv_b);
+        self.q1.backward(
+            work.policy_obs_action.as_view(),
+            &mut work.q1_policy,
+            None,
+            Some(&mut work.d_obs_action),
+        );
+        let d_actor = self.actor.output_grad(&mut work.actor);
+        for j in 0..b {
+            for i in 0..a {
+                d_actor[(i, j)] = m * work.d_obs_action[(s + i, j)];
+            }
+        }
+        self.actor.backward(work.batch.obs(), &mut work.actor, Some(&mut work.actor_grads), None);
+        self.actor_opt.step(self.actor.params_mut(), &work.actor_grads);
+        ensure_finite("td3", step, "actor loss", actor_loss)?;
+        let tau = self.config.tau as f32;
+        polyak_update(self.actor_target.params_mut(), self.actor.params(), tau);
+        polyak_update(self.q1_target.params_mut(), self.q1.params(), tau);
+        polyak_update(self.q2_target.params_mut(), self.q2.params(), tau);
+        Ok(())
+    }
+}
+
+impl Learner for Td3 {
+    fn name(&self) -> &'static str {
+        "td3"
+    }
+
+    /// §3.3: uniform in the bounds during warm-up, then clip(μ(s) + N(0, σ²), low, high).
+    fn behaviour_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError> {
+        if self.env_steps < self.config.start_steps {
+            for (x, (lo, hi)) in action.iter_mut().zip(self.bounds.low.iter().zip(&self.bounds.high)) {
+                *x = self.streams.warmup.random_range(*lo..*hi);
+            }
+        } else {
+            self.mu(obs, action);
+            let sigma = self.config.expl_noise * self.noise_scale();
+            for (x, (lo, hi)) in action.iter_mut().zip(self.bounds.low.iter().zip(&self.bounds.high)) {
+                let noise: f64 = self.streams.explore.sample(StandardNormal);
+                *x = (*x + sigma * noise).clamp(*lo, *hi);
+            }
+        }
+        ensure_finite_action("td3", self.env_steps, action)?;
+        self.env_steps += 1;
+        Ok(())
+    }
+
+    fn policy_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError> {
+        self.mu(obs, action);
+        ensure_finite_action("td3", self.env_steps, action)
+    }
+
+    fn env_steps(&self) -> usize {
+        self.env_steps
+    }
+
+    fn schedule(&self) -> TrainSchedule {
+        self.config.schedule()
+    }
+
+    /// paper2018 counts the delay within the call (actor on k = 0, 2, …); the repo presets
+    /// keep one global counter, incremented before each iteration (§3.1).
+    fn train(&mut self, iterations: usize, source: &mut dyn BatchSource) -> Result<(), AgentError> {
+        if source.is_empty() {
+            return Err(AgentError::EmptyMemory { agent: "td3", have: 0 });
+        }
+        let d = self.config.policy_delay.max(1);
+        for k in 0..iterations {
+            let delayed = match self.config.preset {
+                Td3Preset::Paper2018 => k % d == 0,
+                Td3Preset::Repo2019 | Td3Preset::Repo2023 => (self.iterations + 1) % d as u64 == 0,
+            };
+            self.iterate(delayed, source)?;
+        }
+        Ok(())
+    }
+
+    fn iterations(&self) -> u64 {
+        self.iterations
+    }
+
+    /// `2B·(2.5a + 9.5q)` with a, q the actor's and one head's multiply-adds per sample (§10.1).
+    fn flops_per_iteration(&self) -> f64 {
+        let a = self.actor.forward_flops_per_sample() as f64 / 2.0;
+        let q = self.q1.forward_flops_per_sample() as f64 / 2.0;
+        2.0 * self.config.batch_size as f64 * (2.5 * a + 9.5 * q)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::replay::ReplayMemory;
+
+    fn agent(preset: Td3Preset) -> Td3 {
+        let config = Td3Config { hidden: vec![8, 8], batch_size: 4, ..Td3Config::preset(preset, "hopper") };
+        let bounds = ActionBounds { low: vec![-1.0; 2], high: vec![1.0; 2] };
+        Td3::new(config, 3, bounds, AgentStreams::new(0, "td3"))
+    }
+
+    fn memory(reward: f64) -> ReplayMemory {
+        let mut memory = ReplayMemory::new(3, 2, 16);
+        for i in 0..8 {
+            let obs = [f64::from(i), 0.5, -0.5];
+            memory.push(&obs, &[0.1, -0.1], reward, &[f64::from(i + 1), 0.5, -0.5], i == 7);
+        }
+        memory
+    }
+
+    /// Appendix A: in a paper2018 training call of N iterations the actor is updated
+    /// ⌈N/2⌉ times (k = 0, 2, …); the repo presets update it ⌊n/2⌋ times overall.
+    #[test]
+    fn the_delay_counters_follow_each_preset() {
+        let memory = memory(1.0);
+        let mut paper = agent(Td3Preset::Paper2018);
+        paper.train(5, &mut &memory).unwrap();
+        paper.train(3, &mut &memory).unwrap();
+        assert_eq!((paper.iterations(), paper.actor_updates()), (8, 3 + 2));
+        let mut repo = agent(Td3Preset::Repo2019);
+        repo.train(5, &mut &memory).unwrap();
+        repo.train(4, &mut &memory).unwrap();
+        assert_eq!((repo.iterations(), repo.actor_updates()), (9, 4));
+    }
+
+    #[test]
+    fn a_diverging_critic_stops_training_with_an_error_naming_agent_step_and_quantity() {
+        let memory = memory(1e38);
+        let mut td3 = agent(Td3Preset::Paper2018);
+        let err = (0..50).find_map(|_| td3.train(1, &mut &memory).err()).expect("the loss overflows f32");
+        let AgentError::NonFinite { agent, quantity, step, .. } = &err else { panic!("{err}") };
+        assert_eq!((*agent, *quantity), ("td3", "critic loss"));
+        assert!(*step >= 1);
+        assert!(err.to_string().contains("diverged"), "{err}");
+    }
+
+    #[test]
+    fn warm_up_actions_are_uniform_in_the_bounds_then_the_policy_takes_over() {
+        let mut td3 = agent(Td3Preset::Paper2018);
+        let mut action = [0.0; 2];
+        for _ in 0..1_000 {
+            td3.behaviour_action(&[0.0; 3], &mut action).unwrap();
+            assert!(action.iter().all(|a| (-1.0..1.0).contains(a)));
+        }
+        // After warm-up the action is μ(s) plus N(0, 0.1²): close to the deterministic one.
+        let mut mu = [0.0; 2];
+        td3.policy_action(&[0.3; 3], &mut mu).unwrap();
+        td3.behaviour_action(&[0.3; 3], &mut action).unwrap();
+        assert!(action.iter().zip(&mu).all(|(a, m)| (a - m).abs() < 0.6), "{action:?} vs {mu:?}");
+        assert_eq!(td3.env_steps(), 1_001);
+    }
+}

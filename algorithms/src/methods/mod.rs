@@ -1,0 +1,73 @@
+//! What a table row names: a method spends an environment-step budget and reports its
+//! learning curve to an [`Observer`]. Methods never write files.
+
+mod standalone;
+
+use serde::{Deserialize, Serialize};
+
+pub use standalone::{StandaloneRun, run_standalone};
+
+use crate::agents::AgentError;
+use crate::env::EnvError;
+use crate::evaluation::{EvalError, EvalPoint};
+
+/// Receives what a running method reports.
+pub trait Observer {
+    /// A new point of the learning curve.
+    fn evaluation(&mut self, _point: &EvalPoint) {}
+    /// Environment steps taken so far (called about every 1,000 steps, for progress bars).
+    fn progress(&mut self, _env_steps: usize) {}
+}
+
+/// An observer that ignores everything.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Silent;
+impl Observer for Silent {}
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MethodError {
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    #[error(transparent)]
+    Agent(#[from] AgentError),
+    #[error(transparent)]
+    Eval(#[from] EvalError),
+}
+
+/// The methods, by the names experiment files and the CLI use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MethodName {
+    Td3,
+    Sac,
+}
+
+impl MethodName {
+    pub const ALL: [Self; 2] = [Self::Td3, Self::Sac];
+
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Td3 => "td3",
+            Self::Sac => "sac",
+        }
+    }
+}
+
+impl std::fmt::Display for MethodName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for MethodName {
+    type Err = String;
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        let wanted = name.trim().to_ascii_lowercase();
+        Self::ALL.into_iter().find(|m| m.name() == wanted).ok_or_else(|| {
+            let known: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
+            format!("unknown method {name:?}; known methods: {}", known.join(", "))
+        })
+    }
+}
