@@ -4,9 +4,15 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::str::FromStr;
 
+use std::time::Instant;
+
 use algorithms::env::Env;
+use algorithms::evaluation::EvalConfig;
+use algorithms::methods::MethodName;
 use anyhow::{Context, Result};
+use harness::progress::ProgressObserver;
 use harness::tasks::{self, TaskId, TaskOptions};
+use harness::train::{self, TrainSpec};
 use harness::{assets, bench, conformance, mujoco};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -52,6 +58,47 @@ pub fn demo(episodes: usize, seed: u64) -> Result<ExitCode> {
                 total
             );
         }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
+    let spec = TrainSpec {
+        task: TaskId::from_str(&args.task)?,
+        method: MethodName::from_str(&args.method).map_err(anyhow::Error::msg)?,
+        preset: args.preset.clone(),
+        seed: args.seed,
+        total_steps: args.steps,
+        eval: EvalConfig {
+            episodes: args.eval_episodes,
+            freq_steps: args.eval_every,
+            ..EvalConfig::default()
+        },
+    };
+    let label = format!("{} {} seed {}", spec.task, spec.method, spec.seed);
+    println!(
+        "{label}: {} environment steps, {} evaluation episodes every {} steps",
+        spec.total_steps, spec.eval.episodes, spec.eval.freq_steps
+    );
+    let mut observer = ProgressObserver::new(&label, spec.total_steps);
+    let start = Instant::now();
+    let result = train::train(&spec, &mut observer);
+    observer.finish();
+    let curve = result?;
+    let seconds = start.elapsed().as_secs_f64();
+    println!("{:>10} {:>12}", "env steps", "eval return");
+    for point in &curve {
+        println!("{:>10} {:>12.2}", point.env_steps, point.mean_return);
+    }
+    println!(
+        "{:.1} s, {:.0} env steps/s (training and evaluation)",
+        seconds,
+        spec.total_steps as f64 / seconds
+    );
+    if let Some(path) = &args.out {
+        harness::curve_file::write_curve_csv(path, &curve)
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("curve written to {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }

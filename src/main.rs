@@ -27,12 +27,42 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Train one learner on one task and print its learning curve.
+    Train(TrainArgs),
     /// The MuJoCo tasks.
     #[command(subcommand)]
     Env(EnvCommand),
     /// Throughput benchmarks.
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+#[derive(Debug, clap::Args)]
+struct TrainArgs {
+    /// Task: hopper, walker2d, halfcheetah, ant, humanoid, swimmer.
+    #[arg(long)]
+    task: String,
+    /// Method: td3, sac.
+    #[arg(long)]
+    method: String,
+    /// Hyper-parameter preset (td3: paper2018, repo2019, repo2023; sac: spinup2018, spinup2020).
+    #[arg(long)]
+    preset: Option<String>,
+    /// Run seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Environment-step budget.
+    #[arg(long, default_value_t = 1_000_000)]
+    steps: usize,
+    /// Evaluate every this many environment steps (and at 0 and at the end).
+    #[arg(long, default_value_t = 10_000)]
+    eval_every: usize,
+    /// Deterministic episodes per evaluation.
+    #[arg(long, default_value_t = 5)]
+    eval_episodes: usize,
+    /// Write the learning curve to this CSV file.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -67,6 +97,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
+        Command::Train(args) => commands::train(&args),
         Command::Env(EnvCommand::List) => commands::env_list(),
         Command::Env(EnvCommand::Conformance { dir }) => commands::env_conformance(&dir),
         Command::Bench(BenchCommand::Env { task, steps, trials }) => {

@@ -23,8 +23,13 @@ fn relative_error(analytic: f64, numeric: f64) -> f64 {
 }
 
 /// Checks all parameter and input gradients of `net`; returns the worst relative error.
-fn check(mut net: Mlp<f64>, rng: &mut ChaCha8Rng) -> f64 {
-    let batch = 5;
+fn check(net: Mlp<f64>, rng: &mut ChaCha8Rng) -> f64 {
+    // Batch 8 > 5: products of layers wider than 5 take nalgebra's matrixmultiply path
+    // (strided views), the narrow ones its fallback; both are checked.
+    check_with_batch(net, rng, 8)
+}
+
+fn check_with_batch(mut net: Mlp<f64>, rng: &mut ChaCha8Rng, batch: usize) -> f64 {
     let x = DMatrix::from_fn(net.input_dim(), batch, |_, _| rng.random_range(-1.5..1.5));
     let c = DMatrix::from_fn(net.output_dim(), batch, |_, _| rng.random_range(-1.0..1.0));
     let mut tape = net.tape(batch);
@@ -81,6 +86,27 @@ fn a_norm_on_the_output_layer_backpropagates_correctly() {
     ];
     let worst = check(Mlp::new(&specs, Init::KaimingCerl, &mut rng), &mut rng);
     assert!(worst < TOLERANCE, "worst relative error {worst:e}");
+}
+
+/// nalgebra 0.34's small-matrix `gemm` fallback writes out of bounds on strided operands
+/// (dimforge/nalgebra#1616). Narrow output layers (1 or 3 units) after wide ones, on large
+/// batches, are exactly the shapes that hit it; the test profile's debug assertions abort
+/// on the out-of-bounds access, and the gradients must still be right.
+#[test]
+fn r_nalgebra_1616_narrow_output_layers_backpropagate_safely() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    for outputs in [1, 3] {
+        let net = Mlp::with_sizes(
+            &[9, 16, 12, outputs],
+            Activation::Relu,
+            Norm::None,
+            Activation::Identity,
+            Init::Torch,
+            &mut rng,
+        );
+        let worst = check_with_batch(net, &mut rng, 32);
+        assert!(worst < TOLERANCE, "{outputs} outputs: worst relative error {worst:e}");
+    }
 }
 
 #[test]

@@ -5,5 +5,8 @@
 pub mod assets;
 pub mod bench;
 pub mod conformance;
+pub mod curve_file;
 pub mod mujoco;
+pub mod progress;
 pub mod tasks;
+pub mod train;

@@ -118,7 +118,7 @@ impl AgentStreams {
 }
 
 /// What the methods need of a gradient-based agent (TD3, SAC).
-pub trait Learner {
+pub trait Learner: std::fmt::Debug {
     /// The agent's name in logs and errors.
     fn name(&self) -> &'static str;
     /// Its behaviour policy for its next own environment step (uniform during warm-up,

@@ -8,6 +8,15 @@ use serde::{Deserialize, Serialize};
 use super::layer_norm::ColumnStats;
 use super::{Activation, Float, Init, Norm};
 
+/// Whether nalgebra's `gemm` of an (m × k)·(k × n) product goes to matrixmultiply, which
+/// handles any strides. Below that size nalgebra falls back to column-by-column `axpy`, which
+/// in 0.34 reads and writes out of bounds when the left operand's columns are strided
+/// (dimforge/nalgebra#1616, open): strided left operands must stay on the fast path.
+fn uses_matrixmultiply(m: usize, k: usize, n: usize) -> bool {
+    const NALGEBRA_SMALL_DIM: usize = 5;
+    m > NALGEBRA_SMALL_DIM && k > NALGEBRA_SMALL_DIM && n > NALGEBRA_SMALL_DIM
+}
+
 /// One layer: `outputs` units fed by `inputs`, then an optional norm, then an activation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct LayerSpec {
@@ -171,6 +180,20 @@ impl<T: Float> Mlp<T> {
         DMatrixView::from_slice(&self.params[layer.weight..layer.weight + inputs * outputs], outputs, inputs)
     }
 
+    /// Wᵀ as a strided view of W's storage, for `dX = Wᵀ·dZ` through `gemm`: nalgebra's
+    /// `gemm_tr` is a loop of dot products, about 10× slower here, while `gemm` hands any
+    /// strides to matrixmultiply's kernel. Only valid where [`uses_matrixmultiply`] holds.
+    fn weight_transposed(&self, layer: &Layer) -> DMatrixView<'_, T, Dyn, Dyn> {
+        let LayerSpec { inputs, outputs, .. } = layer.spec;
+        DMatrixView::from_slice_with_strides_generic(
+            &self.params[layer.weight..layer.weight + inputs * outputs],
+            Dyn(inputs),
+            Dyn(outputs),
+            Dyn(outputs),
+            Dyn(1),
+        )
+    }
+
     /// A tape for batches of `batch` samples.
     #[must_use]
     pub fn tape(&self, batch: usize) -> Tape<T> {
@@ -257,7 +280,7 @@ impl<T: Float> Mlp<T> {
         x: DMatrixView<'_, T>,
         tape: &mut Tape<T>,
         mut param_grads: Option<&mut [T]>,
-        d_input: Option<&mut DMatrix<T>>,
+        mut d_input: Option<&mut DMatrix<T>>,
     ) {
         if let Some(grads) = &param_grads {
             assert_eq!(grads.len(), self.params.len(), "backward: gradient buffer of the wrong size");
@@ -298,16 +321,16 @@ impl<T: Float> Mlp<T> {
                 }
             }
             // dX = Wᵀ·dZ: into the previous layer's gradient, or the caller's buffer.
-            let w = self.weight(layer);
-            match (done.last_mut(), index) {
-                (Some(previous), _) => previous.grad.gemm_tr(T::one(), &w, &here.grad, T::zero()),
-                (None, 0) => {
-                    if let Some(d) = d_input {
-                        d.gemm_tr(T::one(), &w, &here.grad, T::zero());
-                    }
-                    return;
+            let target = match (done.last_mut(), d_input.as_deref_mut()) {
+                (Some(previous), _) => Some(&mut previous.grad),
+                (None, d) => d,
+            };
+            if let Some(d) = target {
+                if uses_matrixmultiply(inputs, outputs, batch) {
+                    d.gemm(T::one(), &self.weight_transposed(layer), &here.grad, T::zero());
+                } else {
+                    d.gemm_tr(T::one(), &self.weight(layer), &here.grad, T::zero());
                 }
-                (None, _) => unreachable!("only layer 0 has no predecessor"),
             }
         }
     }

@@ -1,0 +1,60 @@
+//! Learning curves as CSV: one row per evaluation, `env_steps, mean_return, return_0, …`.
+//! Written atomically (a temporary file in the same folder, then a rename), so a reader
+//! never sees half a file.
+
+use std::io::Write;
+use std::path::Path;
+
+use algorithms::evaluation::EvalPoint;
+
+/// Writes `curve` to `path` as CSV.
+pub fn write_curve_csv(path: &Path, curve: &[EvalPoint]) -> std::io::Result<()> {
+    let episodes = curve.iter().map(|p| p.episode_returns.len()).max().unwrap_or(0);
+    let mut text = String::from("env_steps,mean_return");
+    for i in 0..episodes {
+        text.push_str(&format!(",return_{i}"));
+    }
+    text.push('\n');
+    for point in curve {
+        // `{:?}` prints the shortest decimal that parses back to the same double.
+        text.push_str(&format!("{},{:?}", point.env_steps, point.mean_return));
+        for r in &point.episode_returns {
+            text.push_str(&format!(",{r:?}"));
+        }
+        text.push('\n');
+    }
+    write_atomically(path, text.as_bytes())
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_curve_round_trips_through_csv_to_the_bit() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub/curve.csv");
+        let curve = vec![
+            EvalPoint { env_steps: 0, mean_return: -0.1 + 0.2, episode_returns: vec![0.1, 1.0 / 3.0] },
+            EvalPoint { env_steps: 10_000, mean_return: 1234.5, episode_returns: vec![1e-300, -7.0] },
+        ];
+        write_curve_csv(&path, &curve).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("env_steps,mean_return,return_0,return_1"));
+        let first: Vec<f64> = lines.next().unwrap().split(',').map(|f| f.parse().unwrap()).collect();
+        assert_eq!(first, vec![0.0, -0.1 + 0.2, 0.1, 1.0 / 3.0]);
+        assert_eq!(lines.next(), Some("10000,1234.5,1e-300,-7.0"));
+    }
+}

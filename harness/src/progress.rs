@@ -1,0 +1,48 @@
+//! Progress bars (indicatif) as an [`Observer`]: environment steps, the latest evaluation
+//! return, and the ETA. Drawn only on a terminal; silent in pipes and tests.
+
+use algorithms::evaluation::EvalPoint;
+use algorithms::methods::Observer;
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// A progress bar over a run's environment-step budget.
+#[derive(Debug)]
+pub struct ProgressObserver {
+    bar: ProgressBar,
+    /// Every evaluation, in order (for printing the curve afterwards).
+    pub curve: Vec<EvalPoint>,
+}
+
+impl ProgressObserver {
+    /// A bar labelled `label` for `total_steps` steps, drawn on stderr.
+    #[must_use]
+    pub fn new(label: &str, total_steps: usize) -> Self {
+        let bar = ProgressBar::new(total_steps as u64);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {pos}/{len} steps {per_sec} · eval {msg} · ETA {eta}",
+            )
+            .expect("the template is valid")
+            .progress_chars("=> "),
+        );
+        bar.set_prefix(label.to_owned());
+        bar.set_message("–");
+        Self { bar, curve: Vec::new() }
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+impl Observer for ProgressObserver {
+    fn evaluation(&mut self, point: &EvalPoint) {
+        self.bar.set_message(format!("{:.1}", point.mean_return));
+        self.bar.set_position(point.env_steps as u64);
+        self.curve.push(point.clone());
+    }
+
+    fn progress(&mut self, env_steps: usize) {
+        self.bar.set_position(env_steps as u64);
+    }
+}
