@@ -2,7 +2,8 @@
 //! Written atomically (a temporary file in the same folder, then a rename), so a reader
 //! never sees half a file.
 
-use std::io::Write;
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::Path;
 
 use algorithms::evaluation::EvalPoint;
@@ -12,14 +13,14 @@ pub fn write_curve_csv(path: &Path, curve: &[EvalPoint]) -> std::io::Result<()> 
     let episodes = curve.iter().map(|p| p.episode_returns.len()).max().unwrap_or(0);
     let mut text = String::from("env_steps,mean_return");
     for i in 0..episodes {
-        text.push_str(&format!(",return_{i}"));
+        let _ = write!(text, ",return_{i}");
     }
     text.push('\n');
     for point in curve {
         // `{:?}` prints the shortest decimal that parses back to the same double.
-        text.push_str(&format!("{},{:?}", point.env_steps, point.mean_return));
+        let _ = write!(text, "{},{:?}", point.env_steps, point.mean_return);
         for r in &point.episode_returns {
-            text.push_str(&format!(",{r:?}"));
+            let _ = write!(text, ",{r:?}");
         }
         text.push('\n');
     }

@@ -18,13 +18,9 @@ impl ProgressObserver {
     #[must_use]
     pub fn new(label: &str, total_steps: usize) -> Self {
         let bar = ProgressBar::new(total_steps as u64);
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{prefix} [{bar:30}] {pos}/{len} steps {per_sec} · eval {msg} · ETA {eta}",
-            )
-            .expect("the template is valid")
-            .progress_chars("=> "),
-        );
+        let template = "{prefix} [{bar:30}] {pos}/{len} steps {per_sec} · eval {msg} · ETA {eta}";
+        let style = ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar());
+        bar.set_style(style.progress_chars("=> "));
         bar.set_prefix(label.to_owned());
         bar.set_message("–");
         Self { bar, curve: Vec::new() }
