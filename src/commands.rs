@@ -188,3 +188,30 @@ pub fn bench_env(task: Option<&str>, steps: usize, trials: usize) -> Result<Exit
     }
     Ok(ExitCode::SUCCESS)
 }
+
+pub fn bench_learner(
+    method: &str,
+    preset: Option<&str>,
+    task: &str,
+    updates: usize,
+    trials: usize,
+) -> Result<ExitCode> {
+    anyhow::ensure!(updates > 0 && trials > 0, "--updates and --trials must be positive");
+    let method = MethodName::from_str(method).map_err(anyhow::Error::msg)?;
+    let task = TaskId::from_str(task)?;
+    let r = bench::learner::bench_learner(method, preset, task, updates, trials)?;
+    println!(
+        "{} {} on {task} ({updates} updates per trial, {trials} interleaved trials, medians)",
+        r.method, r.preset
+    );
+    println!("  GEMM 256x256x256 f32, one thread: {:>7.1} GFLOP/s", r.gemm_gflops);
+    println!(
+        "  gradient updates:                 {:>7.1} updates/s x {:.3} GFLOP = {:.1} GFLOP/s, ratio to GEMM {:.2}",
+        r.updates_per_sec,
+        r.gflop_per_update,
+        r.update_gflops(),
+        r.ratio()
+    );
+    println!("  training loop (act, step, store, 1 update): {:.1} env steps/s", r.env_steps_per_sec);
+    Ok(ExitCode::SUCCESS)
+}

@@ -91,6 +91,24 @@ enum BenchCommand {
         #[arg(long, default_value_t = 5)]
         trials: usize,
     },
+    /// Gradient updates/s and the GFLOP/s they imply, against this CPU's GEMM rate.
+    Learner {
+        /// Method: td3, sac.
+        #[arg(long)]
+        method: String,
+        /// Preset (default: the method's default).
+        #[arg(long)]
+        preset: Option<String>,
+        /// Task whose dimensions the networks get.
+        #[arg(long, default_value = "hopper")]
+        task: String,
+        /// Gradient iterations (and training-loop steps) per trial.
+        #[arg(long, default_value_t = 500)]
+        updates: usize,
+        /// Interleaved trials (medians are reported).
+        #[arg(long, default_value_t = 5)]
+        trials: usize,
+    },
 }
 
 fn main() -> ExitCode {
@@ -102,6 +120,9 @@ fn main() -> ExitCode {
         Command::Env(EnvCommand::Conformance { dir }) => commands::env_conformance(&dir),
         Command::Bench(BenchCommand::Env { task, steps, trials }) => {
             commands::bench_env(task.as_deref(), steps, trials)
+        }
+        Command::Bench(BenchCommand::Learner { method, preset, task, updates, trials }) => {
+            commands::bench_learner(&method, preset.as_deref(), &task, updates, trials)
         }
     };
     match result {

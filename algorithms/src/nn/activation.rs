@@ -62,4 +62,34 @@ impl Activation {
             }
         }
     }
+
+    /// `values[i] = apply(values[i] + bias[i mod n])` over a column-major matrix with
+    /// columns of `bias.len()` rows. The match is outside the loops so that each variant's
+    /// loop vectorises (a match per element costs more than the arithmetic).
+    pub fn apply_with_bias<T: Float>(self, values: &mut [T], bias: &[T]) {
+        let columns = values.chunks_exact_mut(bias.len());
+        match self {
+            Self::Identity => columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v += b)),
+            Self::Relu => columns.for_each(|c| {
+                c.iter_mut().zip(bias).for_each(|(v, &b)| {
+                    let z = *v + b;
+                    *v = if z > T::zero() { z } else { T::zero() };
+                });
+            }),
+            Self::Tanh | Self::Elu => {
+                columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v = self.apply(*v + b)));
+            }
+        }
+    }
+
+    /// `grad[i] *= derivative_from_output(output[i])`, with the match outside the loop.
+    pub fn backpropagate<T: Float>(self, grad: &mut [T], output: &[T]) {
+        let pairs = grad.iter_mut().zip(output);
+        match self {
+            Self::Identity => {}
+            Self::Relu => pairs.for_each(|(g, &y)| *g = if y > T::zero() { *g } else { T::zero() }),
+            Self::Tanh => pairs.for_each(|(g, &y)| *g *= T::one() - y * y),
+            Self::Elu => pairs.for_each(|(g, &y)| *g *= if y > T::zero() { T::one() } else { y + T::one() }),
+        }
+    }
 }

@@ -46,12 +46,23 @@ impl<T: Float> Adam<T> {
         let step_size = T::lit(self.lr / (1.0 - self.beta1.powi(t)));
         let inv_sqrt_bias2 = T::lit(1.0 / (1.0 - self.beta2.powi(t)).sqrt());
         let eps = T::lit(self.eps);
+        let tiny = T::smallest_normal();
         for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(&mut self.m).zip(&mut self.v) {
-            *m = b1 * *m + one_minus_b1 * g;
-            *v = b2 * *v + one_minus_b2 * g * g;
+            *m = flush_subnormal(b1 * *m + one_minus_b1 * g, tiny);
+            *v = flush_subnormal(b2 * *v + one_minus_b2 * g * g, tiny);
             *p -= step_size * *m / (v.sqrt() * inv_sqrt_bias2 + eps);
         }
     }
+}
+
+/// Deviation from PyTorch: moment estimates below the smallest normal float are set to 0.
+/// A parameter whose gradient stays 0 (a dead ReLU unit) has m decaying by β1 per step into
+/// the subnormal range within about 800 steps, and x86 arithmetic on subnormals is about
+/// 100× slower: without this, Adam took 40% of a TD3 update. The parameter change it
+/// drops is below lr · 1e-38 / ε ≈ 1e-33.
+#[inline]
+fn flush_subnormal<T: Float>(x: T, tiny: T) -> T {
+    if x.abs() < tiny { T::zero() } else { x }
 }
 
 #[cfg(test)]
@@ -68,6 +79,18 @@ mod tests {
         assert!((params[1] - 1.1).abs() < 1e-7);
         assert_eq!(params[2], 1.0);
         assert_eq!(adam.steps(), 1);
+    }
+
+    #[test]
+    fn moments_of_a_zero_gradient_decay_to_exactly_zero_instead_of_subnormals() {
+        let mut adam = Adam::<f32>::new(1, 1e-3);
+        let mut params = vec![0.5_f32];
+        adam.step(&mut params, &[1e-3]);
+        for _ in 0..2_000 {
+            adam.step(&mut params, &[0.0]);
+        }
+        assert_eq!(adam.m[0], 0.0);
+        assert!(adam.v[0] == 0.0 || adam.v[0].is_normal());
     }
 
     #[test]

@@ -6,15 +6,22 @@ use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use super::layer_norm::ColumnStats;
-use super::{Activation, Float, Init, Norm};
+use super::{Activation, Float, Init, Norm, narrow};
 
 /// Whether nalgebra's `gemm` of an (m × k)·(k × n) product goes to matrixmultiply, which
 /// handles any strides. Below that size nalgebra falls back to column-by-column `axpy`, which
 /// in 0.34 reads and writes out of bounds when the left operand's columns are strided
 /// (dimforge/nalgebra#1616, open): strided left operands must stay on the fast path.
 fn uses_matrixmultiply(m: usize, k: usize, n: usize) -> bool {
-    const NALGEBRA_SMALL_DIM: usize = 5;
     m > NALGEBRA_SMALL_DIM && k > NALGEBRA_SMALL_DIM && n > NALGEBRA_SMALL_DIM
+}
+
+/// nalgebra's `gemm` threshold for its small-matrix fallback.
+const NALGEBRA_SMALL_DIM: usize = 5;
+
+/// Layers this narrow go through [`narrow`]'s kernels instead of nalgebra.
+fn is_narrow(outputs: usize) -> bool {
+    outputs <= NALGEBRA_SMALL_DIM
 }
 
 /// One layer: `outputs` units fed by `inputs`, then an optional norm, then an activation.
@@ -52,6 +59,8 @@ pub struct Mlp<T> {
 pub struct Tape<T: Float> {
     batch: usize,
     layers: Vec<LayerTape<T>>,
+    /// A weight row, for the narrow-layer kernels.
+    row: Vec<T>,
 }
 
 #[derive(Debug, Clone)]
@@ -175,6 +184,10 @@ impl<T: Float> Mlp<T> {
         self.layers.iter().map(|l| 2 * l.spec.inputs * l.spec.outputs).sum()
     }
 
+    fn weight_slice(&self, layer: &Layer) -> &[T] {
+        &self.params[layer.weight..layer.weight + layer.spec.inputs * layer.spec.outputs]
+    }
+
     fn weight(&self, layer: &Layer) -> DMatrixView<'_, T> {
         let LayerSpec { inputs, outputs, .. } = layer.spec;
         DMatrixView::from_slice(&self.params[layer.weight..layer.weight + inputs * outputs], outputs, inputs)
@@ -211,7 +224,7 @@ impl<T: Float> Mlp<T> {
                 }
             })
             .collect();
-        Tape { batch, layers }
+        Tape { batch, layers, row: Vec::new() }
     }
 
     /// Forward pass on a batch `x` (`input_dim × batch`), keeping what `backward` needs in
@@ -225,10 +238,17 @@ impl<T: Float> Mlp<T> {
         for (index, layer) in self.layers.iter().enumerate() {
             let (done, rest) = tape.layers.split_at_mut(index);
             let here = &mut rest[0];
-            let w = self.weight(layer);
-            match done.last() {
-                None => here.out.gemm(T::one(), &w, &x, T::zero()),
-                Some(previous) => here.out.gemm(T::one(), &w, &previous.out, T::zero()),
+            let input = done.last().map_or(x, |previous| previous.out.as_view());
+            if is_narrow(layer.spec.outputs) {
+                narrow::forward(
+                    self.weight_slice(layer),
+                    layer.spec.outputs,
+                    input,
+                    &mut here.out,
+                    &mut tape.row,
+                );
+            } else {
+                here.out.gemm(T::one(), &self.weight(layer), &input, T::zero());
             }
             self.finish_layer(layer, here);
         }
@@ -240,11 +260,7 @@ impl<T: Float> Mlp<T> {
         let LayerSpec { outputs, norm, activation, .. } = layer.spec;
         let bias = &self.params[layer.bias..layer.bias + outputs];
         if norm == Norm::None {
-            for column in here.out.as_mut_slice().chunks_exact_mut(outputs) {
-                for (v, &b) in column.iter_mut().zip(bias) {
-                    *v = activation.apply(*v + b);
-                }
-            }
+            activation.apply_with_bias(here.out.as_mut_slice(), bias);
             return;
         }
         let gain = &self.params[layer.gain..layer.gain + outputs];
@@ -299,18 +315,21 @@ impl<T: Float> Mlp<T> {
                 Dyn(outputs),
                 Dyn(1),
             );
+            let input = done.last().map_or(x, |previous| previous.out.as_view());
             if let Some(grads) = param_grads.as_deref_mut() {
-                // dW = dZ·Xᵀ, computed as dWᵀ = X·dZᵀ into a transposed view of dW's storage.
-                let mut dw_t = DMatrixViewMut::from_slice_with_strides_generic(
-                    &mut grads[layer.weight..layer.weight + inputs * outputs],
-                    Dyn(inputs),
-                    Dyn(outputs),
-                    Dyn(outputs),
-                    Dyn(1),
-                );
-                match done.last() {
-                    None => dw_t.gemm(T::one(), &x, &dz_t, T::zero()),
-                    Some(previous) => dw_t.gemm(T::one(), &previous.out, &dz_t, T::zero()),
+                let dw = &mut grads[layer.weight..layer.weight + inputs * outputs];
+                if is_narrow(outputs) {
+                    narrow::weight_grad(&here.grad, input, dw, &mut tape.row);
+                } else {
+                    // dW = dZ·Xᵀ, computed as dWᵀ = X·dZᵀ into a transposed view of dW's storage.
+                    let mut dw_t = DMatrixViewMut::from_slice_with_strides_generic(
+                        dw,
+                        Dyn(inputs),
+                        Dyn(outputs),
+                        Dyn(outputs),
+                        Dyn(1),
+                    );
+                    dw_t.gemm(T::one(), &input, &dz_t, T::zero());
                 }
                 let db = &mut grads[layer.bias..layer.bias + outputs];
                 db.fill(T::zero());
@@ -326,7 +345,9 @@ impl<T: Float> Mlp<T> {
                 (None, d) => d,
             };
             if let Some(d) = target {
-                if uses_matrixmultiply(inputs, outputs, batch) {
+                if is_narrow(outputs) {
+                    narrow::input_grad(self.weight_slice(layer), outputs, &here.grad, d, &mut tape.row);
+                } else if uses_matrixmultiply(inputs, outputs, batch) {
                     d.gemm(T::one(), &self.weight_transposed(layer), &here.grad, T::zero());
                 } else {
                     d.gemm_tr(T::one(), &self.weight(layer), &here.grad, T::zero());
@@ -338,9 +359,7 @@ impl<T: Float> Mlp<T> {
     /// Turns `here.grad` from `dL/d(out)` into `dL/d(Wx + b)`; accumulates norm gradients.
     fn activation_and_norm_backward(&self, layer: &Layer, here: &mut LayerTape<T>, grads: Option<&mut [T]>) {
         let LayerSpec { outputs, norm, activation, .. } = layer.spec;
-        for (g, &y) in here.grad.as_mut_slice().iter_mut().zip(here.out.as_slice()) {
-            *g *= activation.derivative_from_output(y);
-        }
+        activation.backpropagate(here.grad.as_mut_slice(), here.out.as_slice());
         if norm == Norm::None {
             return;
         }

@@ -15,6 +15,7 @@ mod adam;
 mod init;
 mod layer_norm;
 mod mlp;
+mod narrow;
 
 pub use activation::Activation;
 pub use adam::Adam;
@@ -30,6 +31,8 @@ pub trait Float:
     fn lit(value: f64) -> Self;
     /// Converts to `f64` (for diagnostics and losses).
     fn as_f64(self) -> f64;
+    /// The smallest positive normal value.
+    fn smallest_normal() -> Self;
 }
 
 impl Float for f32 {
@@ -39,6 +42,9 @@ impl Float for f32 {
     fn as_f64(self) -> f64 {
         f64::from(self)
     }
+    fn smallest_normal() -> Self {
+        f32::MIN_POSITIVE
+    }
 }
 
 impl Float for f64 {
@@ -47,6 +53,9 @@ impl Float for f64 {
     }
     fn as_f64(self) -> f64 {
         self
+    }
+    fn smallest_normal() -> Self {
+        f64::MIN_POSITIVE
     }
 }
 

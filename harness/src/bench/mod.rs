@@ -2,6 +2,7 @@
 //! run on the same machine, so that the ratio means something on a noisy machine.
 
 pub mod env;
+pub mod learner;
 
 /// The median of `values` (mean of the middle two for an even count).
 #[must_use]
