@@ -41,9 +41,22 @@ bench-env task="" steps="10000" trials="5": setup
 
 # All benchmarks.
 [group('bench')]
-bench: bench-env
+bench: bench-env bench-learner
 
 # Regenerate the committed MuJoCo FFI bindings (needs Debian's bindgen and libclang-dev).
 [group('dev')]
 bindings:
     bash scripts/gen-mujoco-bindings.sh
+
+# TD3 and SAC on Hopper, 100k steps x seeds 0-2 (about 25 min on 2 cores); curves, logs and
+# a summary in reports/learning-benchmark/.
+[group('bench')]
+bench-learning steps="100000" task="hopper": setup
+    bash scripts/learning-benchmark.sh {{steps}} {{task}}
+
+# Learner throughput (updates/s, GFLOP/s against this CPU's GEMM rate) for both methods.
+[group('bench')]
+bench-learner: setup
+    cargo build --release --quiet
+    for args in "td3" "td3 --preset repo2019" "sac" "sac --preset spinup2020"; do \
+      target/release/c2hrl bench learner --method $args --updates 500 --trials 5; done

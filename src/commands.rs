@@ -215,3 +215,34 @@ pub fn bench_learner(
     println!("  training loop (act, step, store, 1 update): {:.1} env steps/s", r.env_steps_per_sec);
     Ok(ExitCode::SUCCESS)
 }
+
+pub fn curves_summary(files: &[std::path::PathBuf]) -> Result<ExitCode> {
+    let mut finals = Vec::new();
+    let mut bests = Vec::new();
+    println!("{:<50} {:>10} {:>12} {:>12}", "curve", "env steps", "final eval", "best eval");
+    for path in files {
+        let curve = harness::curve_file::read_curve_csv(path).map_err(anyhow::Error::msg)?;
+        let last = curve.last().with_context(|| format!("{} has no evaluations", path.display()))?;
+        // The best over the curve excludes the untrained evaluation at step 0 (§8).
+        let best =
+            curve.iter().filter(|p| p.env_steps > 0).map(|p| p.mean_return).fold(f64::NEG_INFINITY, f64::max);
+        println!("{:<50} {:>10} {:>12.1} {:>12.1}", path.display(), last.env_steps, last.mean_return, best);
+        finals.push(last.mean_return);
+        bests.push(best);
+    }
+    let (final_mean, final_std) = mean_std(&finals);
+    let (best_mean, best_std) = mean_std(&bests);
+    println!(
+        "{} runs: final {final_mean:.1} ± {final_std:.1}, best {best_mean:.1} ± {best_std:.1} (mean ± std, ddof 0)",
+        files.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Mean and population standard deviation (ddof 0, spec/ALGORITHMS.md D-27).
+fn mean_std(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    (mean, var.sqrt())
+}

@@ -29,6 +29,9 @@ enum Command {
     },
     /// Train one learner on one task and print its learning curve.
     Train(TrainArgs),
+    /// Summarise learning-curve CSV files (as written by `train --out`).
+    #[command(subcommand)]
+    Curves(CurvesCommand),
     /// The MuJoCo tasks.
     #[command(subcommand)]
     Env(EnvCommand),
@@ -63,6 +66,16 @@ struct TrainArgs {
     /// Write the learning curve to this CSV file.
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+enum CurvesCommand {
+    /// Final and best evaluation of each curve, and their mean ± std (ddof 0) over the files.
+    Summary {
+        /// Curve files (one run each).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
 }
 
 #[derive(Debug, Subcommand)]
@@ -116,6 +129,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
         Command::Train(args) => commands::train(&args),
+        Command::Curves(CurvesCommand::Summary { files }) => commands::curves_summary(&files),
         Command::Env(EnvCommand::List) => commands::env_list(),
         Command::Env(EnvCommand::Conformance { dir }) => commands::env_conformance(&dir),
         Command::Bench(BenchCommand::Env { task, steps, trials }) => {

@@ -204,3 +204,56 @@ fn the_initialisation_schemes_have_their_bounds() {
     );
     assert!(cerl.params()[5000..].iter().all(|b| *b == 0.01));
 }
+
+/// The deterministic policy gradient as TD3 composes it, in f64: actor → a = m·tanh →
+/// critic on [s; a] → L = −mean Q, backpropagated through the critic's input into the actor.
+#[test]
+fn the_composed_policy_gradient_matches_finite_differences() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (s, a, b, m) = (3, 2, 4, 0.4);
+    let mut actor: Mlp<f64> =
+        Mlp::with_sizes(&[s, 8, 8, a], Activation::Relu, Norm::None, Activation::Tanh, Init::Torch, &mut rng);
+    let critic: Mlp<f64> = Mlp::with_sizes(
+        &[s + a, 8, 8, 1],
+        Activation::Relu,
+        Norm::None,
+        Activation::Identity,
+        Init::Torch,
+        &mut rng,
+    );
+    let obs = DMatrix::from_fn(s, b, |_, _| rng.random_range(-1.0..1.0));
+    let loss = |actor: &Mlp<f64>| {
+        let mut tape = actor.tape(b);
+        let out = actor.forward(obs.as_view(), &mut tape).clone();
+        let sa = DMatrix::from_fn(s + a, b, |i, j| if i < s { obs[(i, j)] } else { m * out[(i - s, j)] });
+        let mut q_tape = critic.tape(b);
+        -critic.forward(sa.as_view(), &mut q_tape).sum() / b as f64
+    };
+    let mut tape = actor.tape(b);
+    let out = actor.forward(obs.as_view(), &mut tape).clone();
+    let sa = DMatrix::from_fn(s + a, b, |i, j| if i < s { obs[(i, j)] } else { m * out[(i - s, j)] });
+    let mut q_tape = critic.tape(b);
+    critic.forward(sa.as_view(), &mut q_tape);
+    critic.output_grad(&mut q_tape).fill(-1.0 / b as f64);
+    let mut d_sa = DMatrix::zeros(s + a, b);
+    critic.backward(sa.as_view(), &mut q_tape, None, Some(&mut d_sa));
+    let d_out = actor.output_grad(&mut tape);
+    for j in 0..b {
+        for i in 0..a {
+            d_out[(i, j)] = m * d_sa[(s + i, j)];
+        }
+    }
+    let mut grads = vec![0.0; actor.params().len()];
+    actor.backward(obs.as_view(), &mut tape, Some(&mut grads), None);
+    let mut worst: f64 = 0.0;
+    for (i, &analytic) in grads.iter().enumerate() {
+        let original = actor.params()[i];
+        actor.params_mut()[i] = original + H;
+        let plus = loss(&actor);
+        actor.params_mut()[i] = original - H;
+        let minus = loss(&actor);
+        actor.params_mut()[i] = original;
+        worst = worst.max(relative_error(analytic, (plus - minus) / (2.0 * H)));
+    }
+    assert!(worst < TOLERANCE, "worst relative error {worst:e}");
+}

@@ -27,6 +27,32 @@ pub fn write_curve_csv(path: &Path, curve: &[EvalPoint]) -> std::io::Result<()> 
     write_atomically(path, text.as_bytes())
 }
 
+/// Reads a curve written by [`write_curve_csv`].
+pub fn read_curve_csv(path: &Path) -> Result<Vec<EvalPoint>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    match lines.next() {
+        Some(header) if header.starts_with("env_steps,mean_return") => {}
+        _ => {
+            return Err(format!(
+                "{}: not a learning curve (expected the header env_steps,mean_return,…)",
+                path.display()
+            ));
+        }
+    }
+    lines
+        .enumerate()
+        .map(|(n, line)| {
+            let bad = || format!("{}: line {} is not a curve row: {line:?}", path.display(), n + 2);
+            let mut fields = line.split(',');
+            let env_steps = fields.next().and_then(|f| f.parse().ok()).ok_or_else(bad)?;
+            let mean_return = fields.next().and_then(|f| f.parse().ok()).ok_or_else(bad)?;
+            let episode_returns = fields.map(|f| f.parse().map_err(|_| bad())).collect::<Result<_, _>>()?;
+            Ok(EvalPoint { env_steps, mean_return, episode_returns })
+        })
+        .collect()
+}
+
 /// Writes `bytes` to `path` through a temporary file and a rename.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
@@ -57,5 +83,14 @@ mod tests {
         let first: Vec<f64> = lines.next().unwrap().split(',').map(|f| f.parse().unwrap()).collect();
         assert_eq!(first, vec![0.0, -0.1 + 0.2, 0.1, 1.0 / 3.0]);
         assert_eq!(lines.next(), Some("10000,1234.5,1e-300,-7.0"));
+        assert_eq!(read_curve_csv(&path).unwrap(), curve);
+    }
+
+    #[test]
+    fn a_file_that_is_not_a_curve_is_refused_with_its_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.csv");
+        std::fs::write(&path, "a,b\n1,2\n").unwrap();
+        assert!(read_curve_csv(&path).unwrap_err().contains("x.csv"));
     }
 }

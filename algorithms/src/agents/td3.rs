@@ -295,6 +295,47 @@ impl Td3 {
         }
     }
 
+    /// `L_μ = −mean Q1(s, μ(s))` on the current batch (forward passes only).
+    fn actor_loss(&mut self) -> f64 {
+        let work = &mut self.work;
+        let (s, m) = (self.obs_dim, self.max_action);
+        self.actor.forward(work.batch.obs(), &mut work.actor);
+        work.policy_obs_action.rows_mut(0, s).copy_from(&work.batch.obs());
+        let actions = work.actor.output();
+        for (j, column) in actions.column_iter().enumerate() {
+            for (i, &u) in column.iter().enumerate() {
+                work.policy_obs_action[(s + i, j)] = m * u;
+            }
+        }
+        let q_policy = self.q1.forward(work.policy_obs_action.as_view(), &mut work.q1_policy);
+        -f64::from(q_policy.sum()) / work.batch.size() as f64
+    }
+
+    /// `dL_μ/dθ_μ` into `work.actor_grads` (the critic's own gradients are not computed);
+    /// returns `L_μ`.
+    fn actor_gradient(&mut self) -> f64 {
+        let loss = self.actor_loss();
+        let work = &mut self.work;
+        let (s, m) = (self.obs_dim, self.max_action);
+        let inv_b = 1.0 / work.batch.size() as f32;
+        self.q1.output_grad(&mut work.q1_policy).fill(-inv_b);
+        self.q1.backward(
+            work.policy_obs_action.as_view(),
+            &mut work.q1_policy,
+            None,
+            Some(&mut work.d_obs_action),
+        );
+        // a = m·tanh(u): the actor's output (tanh) receives m·dL/da.
+        let d_actor = self.actor.output_grad(&mut work.actor);
+        for (j, mut column) in d_actor.column_iter_mut().enumerate() {
+            for (i, d) in column.iter_mut().enumerate() {
+                *d = m * work.d_obs_action[(s + i, j)];
+            }
+        }
+        self.actor.backward(work.batch.obs(), &mut work.actor, Some(&mut work.actor_grads), None);
+        loss
+    }
+
     /// One gradient iteration; `delayed` says whether the actor and targets update too.
     fn iterate(&mut self, delayed: bool, source: &mut dyn BatchSource) -> Result<(), AgentError> {
         self.iterations += 1;
@@ -346,30 +387,8 @@ impl Td3 {
             return Ok(());
         }
         // 4. Deterministic policy gradient through Q1, then the targets.
-        self.actor.forward(work.batch.obs(), &mut work.actor);
-        work.policy_obs_action.rows_mut(0, s).copy_from(&work.batch.obs());
-        for j in 0..b {
-            for i in 0..a {
-                work.policy_obs_action[(s + i, j)] = m * work.actor.output()[(i, j)];
-            }
-        }
-        let q_policy = self.q1.forward(work.policy_obs_action.as_view(), &mut work.q1_policy);
-        let actor_loss = -f64::from(q_policy.sum() * inv_b);
-        self.q1.output_grad(&mut work.q1_policy).fill(-inv_b);
-        self.q1.backward(
-            work.policy_obs_action.as_view(),
-            &mut work.q1_policy,
-            None,
-            Some(&mut work.d_obs_action),
-        );
-        let d_actor = self.actor.output_grad(&mut work.actor);
-        for j in 0..b {
-            for i in 0..a {
-                d_actor[(i, j)] = m * work.d_obs_action[(s + i, j)];
-            }
-        }
-        self.actor.backward(work.batch.obs(), &mut work.actor, Some(&mut work.actor_grads), None);
-        self.actor_opt.step(self.actor.params_mut(), &work.actor_grads);
+        let actor_loss = self.actor_gradient();
+        self.actor_opt.step(self.actor.params_mut(), &self.work.actor_grads);
         ensure_finite("td3", step, "actor loss", actor_loss)?;
         let tau = self.config.tau as f32;
         polyak_update(self.actor_target.params_mut(), self.actor.params(), tau);
@@ -467,6 +486,47 @@ mod tests {
 
     /// Appendix A: in a paper2018 training call of N iterations the actor is updated
     /// ⌈N/2⌉ times (k = 0, 2, …); the repo presets update it ⌊n/2⌋ times overall.
+    /// The composed actor gradient (actor → m·tanh → Q1 → −mean) against central finite
+    /// differences, compared as whole vectors: f32 and ReLU kinks (one hidden unit near its
+    /// kink skews all its incoming weights) make single entries noisy, but a wrong sign, a
+    /// missing factor m or a dropped tanh derivative changes the direction or the norm by
+    /// O(1). The exact element-wise check of the same composition runs in f64 in
+    /// tests/gradient_checks.rs.
+    #[test]
+    fn the_actor_gradient_matches_finite_differences() {
+        let mut td3 = Td3::new(
+            Td3Config {
+                hidden: vec![8, 8],
+                batch_size: 4,
+                ..Td3Config::preset(Td3Preset::Paper2018, "hopper")
+            },
+            3,
+            ActionBounds { low: vec![-0.4; 2], high: vec![0.4; 2] },
+            AgentStreams::new(1, "td3"),
+        );
+        let memory = memory(1.0);
+        (&memory).fill(&mut td3.streams.sample, &mut td3.work.batch);
+        td3.actor_gradient();
+        let analytic: Vec<f64> = td3.work.actor_grads.iter().map(|&g| f64::from(g)).collect();
+        let h = 1e-2_f32;
+        let numeric: Vec<f64> = (0..analytic.len())
+            .map(|i| {
+                let original = td3.actor.params()[i];
+                td3.actor.params_mut()[i] = original + h;
+                let plus = td3.actor_loss();
+                td3.actor.params_mut()[i] = original - h;
+                let minus = td3.actor_loss();
+                td3.actor.params_mut()[i] = original;
+                (plus - minus) / (2.0 * f64::from(h))
+            })
+            .collect();
+        let dot: f64 = analytic.iter().zip(&numeric).map(|(a, n)| a * n).sum();
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let cosine = dot / (norm(&analytic) * norm(&numeric));
+        let ratio = norm(&analytic) / norm(&numeric);
+        assert!(cosine > 0.99 && (ratio - 1.0).abs() < 0.05, "cosine {cosine}, norm ratio {ratio}");
+    }
+
     #[test]
     fn the_delay_counters_follow_each_preset() {
         let memory = memory(1.0);
