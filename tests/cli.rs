@@ -111,3 +111,69 @@ fn missing_model_files_name_the_fix() {
     let err = stderr(&output);
     assert!(err.contains("/nonexistent/models/hopper.xml") && err.contains("just setup"), "{err}");
 }
+
+#[test]
+fn train_runs_both_methods_on_every_task_and_writes_the_curve() {
+    let dir = tempfile::tempdir().unwrap();
+    for task in ["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"] {
+        for method in ["td3", "sac"] {
+            let out = dir.path().join(format!("{task}-{method}.csv"));
+            let output = c2hrl(&[
+                "train",
+                "--task",
+                task,
+                "--method",
+                method,
+                "--steps",
+                "150",
+                "--eval-every",
+                "100",
+                "--eval-episodes",
+                "1",
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            assert!(output.status.success(), "{task} {method}: {}", stderr(&output));
+            let csv = std::fs::read_to_string(&out).unwrap();
+            let steps: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+            assert_eq!(steps, ["0", "100", "150"], "{task} {method}:\n{csv}");
+        }
+    }
+}
+
+#[test]
+fn train_names_the_known_methods_and_presets() {
+    let output = c2hrl(&["train", "--task", "hopper", "--method", "ddpg", "--steps", "10"]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("unknown method \"ddpg\"; known methods: td3, sac"),
+        "{}",
+        stderr(&output)
+    );
+    let output = c2hrl(&["train", "--task", "hopper", "--method", "td3", "--preset", "v2", "--steps", "10"]);
+    assert!(!output.status.success());
+    assert!(stderr(&output).contains("paper2018 (default), repo2019, repo2023"), "{}", stderr(&output));
+}
+
+#[test]
+fn training_is_reproducible_from_the_command_line() {
+    let run = || {
+        // Hopper's short episodes make paper2018 train from the first one, so the curve moves.
+        let args = "train --task hopper --method td3 --seed 5 --steps 300 --eval-every 100 --eval-episodes 2";
+        let output = c2hrl(&args.split(' ').collect::<Vec<_>>());
+        assert!(output.status.success(), "{}", stderr(&output));
+        // The curve rows: two numeric columns (the timing line differs between runs).
+        stdout(&output)
+            .lines()
+            .filter(|l| {
+                let fields: Vec<&str> = l.split_whitespace().collect();
+                fields.len() == 2 && fields.iter().all(|f| f.parse::<f64>().is_ok())
+            })
+            .map(str::to_owned)
+            .collect::<Vec<_>>()
+    };
+    let first = run();
+    assert_eq!(first.len(), 4, "{first:?}");
+    assert_ne!(first[1], first[3], "the policy trains between evaluations: {first:?}");
+    assert_eq!(run(), first);
+}
