@@ -11,3 +11,4 @@ pub mod methods;
 pub mod nn;
 pub mod replay;
 pub mod seeding;
+pub mod select;

@@ -1,0 +1,309 @@
+//! The resource managers' scores (spec/ALGORITHMS.md §6.4, §7.9–7.10): pure functions.
+//!
+//! * Growth capacity (C2HRL, Eq. 7–9): `g_i = μ·(f − F_i)`, `ĝ_i = (t_i/T_m)·g_i`, and the
+//!   growth score `p_i ← α·ĝ_i + (1 − α)·p_i`, by default only when `ĝ_i > p_i` (D-8).
+//! * Classic value (C2HRL-GC, Eq. 6): `v_i ← α·f + (1 − α)·v_i`, the first value being f (D-37).
+//! * UCB: values normalised as CERL does, `x̂_i = (x_i − min x) / (Σ_j (x_j − min x) + 0.1)`
+//!   (D-10), then `U_i = x̂_i + c·√(ln N / n_i)` with visit counts n_i (episodes, D-13) and
+//!   N = Σ n_i; greedy choice, ties to the lowest index (D-15).
+//! * CERL's roulette over UCB scores (§6.4).
+
+use serde::{Deserialize, Serialize};
+
+/// Which value the C2HRL selection ranks (`ucb.value`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UcbValue {
+    /// The growth score p (C2HRL).
+    Growth,
+    /// The EMA of fitness v (C2HRL-GC).
+    Classic,
+}
+
+/// How values are normalised before the exploration bonus is added (`ucb.normalize`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Normalize {
+    /// CERL's: shift by the minimum, divide by (sum + 0.1).
+    Cerl,
+    /// `(x − min) / (max − min + 1e-8)`.
+    MinMax,
+    /// Raw values.
+    None,
+}
+
+/// When the growth score is updated (`c2hrl.growth_update`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GrowthUpdate {
+    /// Alg. 1 line 30: only when ĝ exceeds the stored score.
+    IfGreater,
+    /// Eq. (9): every time.
+    Always,
+}
+
+/// The selection parameters (`ucb.*`, `c2hrl.mu`, `c2hrl.growth_update`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SelectionParams {
+    /// EMA weight α of Eq. (6) and (9). 0.2 (CERL's, D-12).
+    pub alpha: f64,
+    /// Exploration coefficient c. 0.9 (CERL's, D-12).
+    pub c: f64,
+    /// Growth normalisation μ. 0.01 (D-11).
+    pub mu: f64,
+    pub value: UcbValue,
+    pub normalize: Normalize,
+    pub growth_update: GrowthUpdate,
+}
+
+impl Default for SelectionParams {
+    fn default() -> Self {
+        Self {
+            alpha: 0.2,
+            c: 0.9,
+            mu: 0.01,
+            value: UcbValue::Growth,
+            normalize: Normalize::Cerl,
+            growth_update: GrowthUpdate::IfGreater,
+        }
+    }
+}
+
+/// What the resource manager knows about one agent (§7.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AgentStatus {
+    /// t_i: environment steps this agent has consumed.
+    pub env_steps: usize,
+    /// y_i: episodes it has completed (the UCB visit count, D-13).
+    pub visits: usize,
+    /// F_i: its latest fitness (D-7).
+    pub fitness: f64,
+    /// p_i: growth score.
+    pub growth: f64,
+    /// v_i: classic value, undefined until the first fitness.
+    pub classic: Option<f64>,
+}
+
+impl AgentStatus {
+    /// An agent with initial fitness `fitness` (the untrained evaluation, D-6).
+    #[must_use]
+    pub fn new(fitness: f64) -> Self {
+        Self { env_steps: 0, visits: 0, fitness, growth: 0.0, classic: None }
+    }
+}
+
+/// The growth terms of one UPDATE_STATUS, for the log (§7.13).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GrowthTerms {
+    /// g_i = μ·(f − F_i).
+    pub growth: f64,
+    /// ĝ_i = (t_i/T_m)·g_i.
+    pub scaled_growth: f64,
+}
+
+/// UPDATE_STATUS(i, f) of §7.9 after an iteration, with `t_i` already counting it.
+#[must_use]
+pub fn update_status(
+    status: &mut AgentStatus,
+    fitness: f64,
+    total_steps: usize,
+    params: &SelectionParams,
+) -> GrowthTerms {
+    let growth = params.mu * (fitness - status.fitness);
+    let scaled_growth = status.env_steps as f64 / total_steps as f64 * growth;
+    if params.growth_update == GrowthUpdate::Always || scaled_growth > status.growth {
+        status.growth = params.alpha * scaled_growth + (1.0 - params.alpha) * status.growth;
+    }
+    status.classic =
+        Some(status.classic.map_or(fitness, |v| params.alpha * fitness + (1.0 - params.alpha) * v));
+    status.fitness = fitness;
+    GrowthTerms { growth, scaled_growth }
+}
+
+/// Normalises `values` as `how` says.
+#[must_use]
+pub fn normalize(values: &[f64], how: Normalize) -> Vec<f64> {
+    let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+    match how {
+        Normalize::None => values.to_vec(),
+        Normalize::Cerl => {
+            let shifted: Vec<f64> = values.iter().map(|v| v - min).collect();
+            let denominator = shifted.iter().sum::<f64>() + 0.1;
+            shifted.iter().map(|v| v / denominator).collect()
+        }
+        Normalize::MinMax => {
+            let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            values.iter().map(|v| (v - min) / (max - min + 1e-8)).collect()
+        }
+    }
+}
+
+/// UCB scores `U_i = x̂_i + c·√(ln N / n_i)`; an agent never visited scores +∞.
+///
+/// # Panics
+/// If `values` and `visits` differ in length.
+#[must_use]
+pub fn ucb_scores(values: &[f64], visits: &[usize], c: f64, how: Normalize) -> Vec<f64> {
+    assert_eq!(values.len(), visits.len(), "ucb: one visit count per value");
+    let total = visits.iter().sum::<usize>() as f64;
+    normalize(values, how)
+        .iter()
+        .zip(visits)
+        .map(|(&x, &n)| if n == 0 { f64::INFINITY } else { x + c * (total.ln() / n as f64).sqrt() })
+        .collect()
+}
+
+/// The value each agent is ranked by: p (growth) or v (classic; an undefined v counts as 0).
+#[must_use]
+pub fn ranked_values(statuses: &[AgentStatus], value: UcbValue) -> Vec<f64> {
+    statuses
+        .iter()
+        .map(|s| match value {
+            UcbValue::Growth => s.growth,
+            UcbValue::Classic => s.classic.unwrap_or(0.0),
+        })
+        .collect()
+}
+
+/// SELECT() of §7.10: the scores and the chosen agent (greedy, ties to the lowest index).
+///
+/// # Panics
+/// If `statuses` is empty.
+#[must_use]
+pub fn select(statuses: &[AgentStatus], params: &SelectionParams) -> (Vec<f64>, usize) {
+    let values = ranked_values(statuses, params.value);
+    let visits: Vec<usize> = statuses.iter().map(|s| s.visits).collect();
+    let scores = ucb_scores(&values, &visits, params.c, params.normalize);
+    (scores.clone(), argmax_lowest(&scores))
+}
+
+/// The index of the largest value; ties go to the lowest index.
+///
+/// # Panics
+/// If `values` is empty.
+#[must_use]
+pub fn argmax_lowest(values: &[f64]) -> usize {
+    assert!(!values.is_empty(), "argmax of nothing");
+    values.iter().enumerate().fold(0, |best, (i, &v)| if v > values[best] { i } else { best })
+}
+
+/// CERL's roulette weights over UCB scores: `w_k = U_k − min U + |min U|`, `P = w/Σw`
+/// (uniform when Σw = 0), §6.4.
+#[must_use]
+pub fn roulette_probabilities(scores: &[f64]) -> Vec<f64> {
+    let min = scores.iter().copied().fold(f64::INFINITY, f64::min);
+    let weights: Vec<f64> = scores.iter().map(|u| u - min + min.abs()).collect();
+    let total: f64 = weights.iter().sum();
+    if total > 0.0 {
+        weights.iter().map(|w| w / total).collect()
+    } else {
+        vec![1.0 / scores.len() as f64; scores.len()]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn round3(x: f64) -> f64 {
+        (x * 1000.0).round() / 1000.0
+    }
+
+    /// spec/ALGORITHMS.md §7.14, by hand: F⁰ = (−50, −40, 10), F¹ = (1500, 2500, 300),
+    /// t = 10,000 each, 10 episodes each ⇒ U = (0.673, 0.789, 0.525), SAC chosen.
+    #[test]
+    fn the_worked_example_of_section_7_14_reproduces() {
+        let params = SelectionParams::default();
+        let mut statuses: Vec<AgentStatus> = [-50.0, -40.0, 10.0].map(AgentStatus::new).to_vec();
+        for (status, f) in statuses.iter_mut().zip([1500.0, 2500.0, 300.0]) {
+            status.env_steps = 10_000;
+            status.visits = 10;
+            let terms = update_status(status, f, 1_000_000, &params);
+            assert!(terms.scaled_growth > 0.0);
+        }
+        let growth: Vec<f64> = statuses.iter().map(|s| (s.growth * 1e4).round() / 1e4).collect();
+        assert_eq!(growth, vec![0.0310, 0.0508, 0.0058]);
+        let (scores, chosen) = select(&statuses, &params);
+        assert_eq!(scores.iter().map(|&u| round3(u)).collect::<Vec<_>>(), vec![0.673, 0.789, 0.525]);
+        assert_eq!(chosen, 1);
+    }
+
+    #[test]
+    fn ties_go_to_the_lowest_index() {
+        let statuses = [AgentStatus { visits: 5, ..AgentStatus::new(0.0) }; 3];
+        let (scores, chosen) = select(&statuses, &SelectionParams::default());
+        assert_eq!(scores[0], scores[2]);
+        assert_eq!(chosen, 0);
+        assert_eq!(argmax_lowest(&[1.0, 3.0, 3.0]), 1);
+    }
+
+    #[test]
+    fn an_agent_never_visited_is_chosen_first() {
+        let mut statuses = [AgentStatus { visits: 4, growth: 0.5, ..AgentStatus::new(0.0) }; 3];
+        statuses[2].visits = 0;
+        let (scores, chosen) = select(&statuses, &SelectionParams::default());
+        assert!(scores[2].is_infinite());
+        assert_eq!(chosen, 2);
+    }
+
+    #[test]
+    fn negative_fitness_normalises_like_any_other() {
+        // Shifting by the minimum makes the CERL normalisation sign-blind: (−300, −100, −200)
+        // → (0, 200, 100)/(300 + 0.1) = (0, 0.6664, 0.3332).
+        let x = normalize(&[-300.0, -100.0, -200.0], Normalize::Cerl);
+        assert_eq!(x.iter().map(|&v| round3(v)).collect::<Vec<_>>(), vec![0.0, 0.666, 0.333]);
+        let mm = normalize(&[-300.0, -100.0, -200.0], Normalize::MinMax);
+        assert!((mm[1] - 1.0).abs() < 1e-9 && mm[0] == 0.0);
+    }
+
+    #[test]
+    fn the_growth_score_only_rises_under_if_greater_but_follows_the_ema_under_always() {
+        let mut status = AgentStatus { env_steps: 500_000, ..AgentStatus::new(1000.0) };
+        let params = SelectionParams::default();
+        let _ = update_status(&mut status, 2000.0, 1_000_000, &params); // ĝ = 0.5·10 = 5
+        assert!((status.growth - 1.0).abs() < 1e-12);
+        let _ = update_status(&mut status, 1500.0, 1_000_000, &params); // ĝ < 0: unchanged
+        assert!((status.growth - 1.0).abs() < 1e-12);
+        let always = SelectionParams { growth_update: GrowthUpdate::Always, ..params };
+        let _ = update_status(&mut status, 1000.0, 1_000_000, &always); // ĝ = −2.5
+        assert!((status.growth - (0.2 * -2.5 + 0.8 * 1.0)).abs() < 1e-12);
+        assert_eq!(status.fitness, 1000.0);
+    }
+
+    #[test]
+    fn the_classic_value_starts_at_the_first_fitness_then_is_an_ema() {
+        let mut status = AgentStatus::new(-5.0);
+        let params = SelectionParams::default();
+        let _ = update_status(&mut status, 100.0, 1_000_000, &params);
+        assert_eq!(status.classic, Some(100.0));
+        let _ = update_status(&mut status, 200.0, 1_000_000, &params);
+        assert_eq!(status.classic, Some(0.2 * 200.0 + 0.8 * 100.0));
+    }
+
+    /// C2HRL-GC ranks by v and ignores t_i/T_m: doubling t changes nothing.
+    #[test]
+    fn classic_selection_ignores_the_step_share() {
+        let params = SelectionParams { value: UcbValue::Classic, ..SelectionParams::default() };
+        let run = |steps: usize| {
+            let mut statuses: Vec<AgentStatus> = [0.0, 0.0].map(AgentStatus::new).to_vec();
+            for (s, f) in statuses.iter_mut().zip([100.0, 50.0]) {
+                s.env_steps = steps;
+                s.visits = 3;
+                let _ = update_status(s, f, 1_000_000, &params);
+            }
+            select(&statuses, &params)
+        };
+        assert_eq!(run(10_000), run(20_000));
+    }
+
+    /// Appendix A: normalised values are ≥ 0 and sum to < 1; roulette probabilities sum to 1.
+    #[test]
+    fn cerl_scores_and_roulette_are_well_formed() {
+        let x = normalize(&[3.0, -1.0, 7.5, 0.0], Normalize::Cerl);
+        assert!(x.iter().all(|&v| v >= 0.0) && x.iter().sum::<f64>() < 1.0);
+        let scores = ucb_scores(&[3.0, -1.0, 7.5, 0.0], &[2, 2, 3, 5], 0.9, Normalize::Cerl);
+        let p = roulette_probabilities(&scores);
+        assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12 && p.iter().all(|&v| v >= 0.0));
+        assert_eq!(roulette_probabilities(&[0.0, 0.0]), vec![0.5, 0.5]);
+    }
+}
