@@ -1,6 +1,7 @@
 //! The learners, one file each, and what they share: when to train, where minibatches come
 //! from, their random streams, and how they fail.
 
+pub mod ea;
 pub mod sac;
 mod squashed_gaussian;
 pub mod td3;

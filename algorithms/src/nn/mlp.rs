@@ -33,6 +33,43 @@ pub struct LayerSpec {
     pub activation: Activation,
 }
 
+/// What a parameter tensor is (neuroevolution treats weights and vectors differently).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TensorKind {
+    Weight,
+    Bias,
+    NormGain,
+    NormShift,
+}
+
+/// One parameter tensor inside [`Mlp::params`]: `rows × cols`, column-major from `offset`
+/// (a vector has `cols = 1`). A weight matrix has one row per output unit, like PyTorch's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tensor {
+    pub kind: TensorKind,
+    pub offset: usize,
+    pub rows: usize,
+    pub cols: usize,
+}
+
+impl Tensor {
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.rows * self.cols
+    }
+
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The index in the flat parameter vector of element (row, col).
+    #[must_use]
+    pub fn index(&self, row: usize, col: usize) -> usize {
+        self.offset + row + col * self.rows
+    }
+}
+
 /// Where a layer's parameters live in the flat parameter vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 struct Layer {
@@ -175,6 +212,37 @@ impl<T: Float> Mlp<T> {
 
     pub fn params_mut(&mut self) -> &mut [T] {
         &mut self.params
+    }
+
+    /// Every parameter tensor, layer by layer: weight, bias, then norm gain and shift.
+    #[must_use]
+    pub fn tensors(&self) -> Vec<Tensor> {
+        let mut tensors = Vec::new();
+        for layer in &self.layers {
+            let LayerSpec { inputs, outputs, norm, .. } = layer.spec;
+            tensors.push(Tensor {
+                kind: TensorKind::Weight,
+                offset: layer.weight,
+                rows: outputs,
+                cols: inputs,
+            });
+            tensors.push(Tensor { kind: TensorKind::Bias, offset: layer.bias, rows: outputs, cols: 1 });
+            if norm != Norm::None {
+                tensors.push(Tensor {
+                    kind: TensorKind::NormGain,
+                    offset: layer.gain,
+                    rows: outputs,
+                    cols: 1,
+                });
+                tensors.push(Tensor {
+                    kind: TensorKind::NormShift,
+                    offset: layer.shift,
+                    rows: outputs,
+                    cols: 1,
+                });
+            }
+        }
+        tensors
     }
 
     /// Floating-point operations of one forward pass per sample, counting a multiply-add as

@@ -1,0 +1,500 @@
+//! The EA agent: ERL's neuroevolution (SSNE), spec/ALGORITHMS.md §5, without ERL's DDPG
+//! learner and without RL-to-population injection (D-21).
+//!
+//! A population of N actors `Linear(S,128) → LN-ERL → tanh → Linear(128,128) → LN-ERL →
+//! tanh → Linear(128,A) → tanh`, outputs mapped affinely to the action bounds. Fitness is the
+//! mean return of `num_evals` noise-free episodes. When every individual has its fitness, one
+//! SSNE epoch (§5.4) makes the next generation: elitism, tournament selection, crossover
+//! (§5.5) and mutation (§5.6). The agent is driven episode by episode: [`Ea::act`] acts with
+//! the individual whose fitness episode is pending, [`Ea::finish_episode`] records its return,
+//! so a generation can span C2HRL iterations (D-2).
+//!
+//! Source: ShawK91/Evolutionary-Reinforcement-Learning @ 14d04a1 (run_erl.py,
+//! core/mod_neuro_evo.py).
+
+use rand::Rng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+
+use super::{AgentError, ensure_finite_action};
+use crate::env::ActionBounds;
+use crate::nn::{Activation, Init, Mlp, Norm, TensorKind};
+
+/// SSNE's hyper-parameters (`ea.*` keys, §5.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EaConfig {
+    /// Population size N. 10.
+    pub pop_size: usize,
+    /// Elite fraction; elites e = max(1, ⌊fraction·N⌋). Per task (§2): Hopper 0.3, Walker2d
+    /// 0.2, Ant 0.3, others 0.1.
+    pub elite_fraction: f64,
+    /// Fitness episodes per individual. Per task (§2): Hopper 5, Walker2d 3, others 1.
+    pub num_evals: usize,
+    /// Tournament size. 3.
+    pub tournament_size: usize,
+    /// Crossover probability of selected pairs. 0.0.
+    pub crossover_prob: f64,
+    /// Probability that a non-elite individual is mutated. 0.9.
+    pub mutation_prob: f64,
+    /// Fraction of a matrix's entries perturbed at most. 0.1.
+    pub mut_frac: f64,
+    /// Relative noise of an ordinary mutation. 0.1.
+    pub mut_strength: f64,
+    /// Probability and relative noise of a super-mutation. 0.05 and 10.
+    pub super_mut_prob: f64,
+    pub super_mut_strength: f64,
+    /// Probability of a reset to N(0, 1) (after the super-mutation window). 0.05.
+    pub reset_prob: f64,
+    /// Weights are clamped to ±weight_limit. 1e6.
+    pub weight_limit: f64,
+    /// Hidden sizes. 128, 128.
+    pub hidden: Vec<usize>,
+}
+
+impl EaConfig {
+    /// ERL's values for `task` (our task names; ERL's default branch for the others, D-31).
+    #[must_use]
+    pub fn for_task(task: &str) -> Self {
+        let (elite_fraction, num_evals) = match task {
+            "hopper" => (0.3, 5),
+            "walker2d" => (0.2, 3),
+            "ant" => (0.3, 1),
+            _ => (0.1, 1),
+        };
+        Self {
+            pop_size: 10,
+            elite_fraction,
+            num_evals,
+            tournament_size: 3,
+            crossover_prob: 0.0,
+            mutation_prob: 0.9,
+            mut_frac: 0.1,
+            mut_strength: 0.1,
+            super_mut_prob: 0.05,
+            super_mut_strength: 10.0,
+            reset_prob: 0.05,
+            weight_limit: 1e6,
+            hidden: vec![128, 128],
+        }
+    }
+
+    /// Number of elites e = max(1, ⌊elite_fraction · N⌋).
+    #[must_use]
+    pub fn elites(&self) -> usize {
+        ((self.elite_fraction * self.pop_size as f64).floor() as usize).max(1)
+    }
+}
+
+/// What a completed generation produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GenerationSummary {
+    pub generation: u64,
+    /// Fitness of every individual, by slot.
+    pub fitness: Vec<f64>,
+    /// The best fitness (f′ for the next generation's HM test, D-17).
+    pub max_fitness: f64,
+}
+
+/// The EA agent.
+#[derive(Debug, Clone)]
+pub struct Ea {
+    config: EaConfig,
+    bounds: ActionBounds,
+    population: Vec<Mlp<f32>>,
+    /// Fitness of the current generation so far.
+    fitness: Vec<f64>,
+    /// The individual whose fitness episodes are running, its episodes so far and their sum.
+    pending: usize,
+    pending_episodes: usize,
+    pending_return: f64,
+    /// The slot holding the champion of the last completed generation (slot 0 before).
+    champion: usize,
+    previous_max: f64,
+    generations: u64,
+    env_steps: usize,
+    operators: ChaCha8Rng,
+    obs32: Vec<f32>,
+    scratch: Vec<Vec<f32>>,
+}
+
+impl Ea {
+    /// A fresh population; networks from `init`, SSNE's random choices from `operators`.
+    #[must_use]
+    pub fn new(
+        config: EaConfig,
+        obs_dim: usize,
+        bounds: ActionBounds,
+        init: &mut ChaCha8Rng,
+        operators: ChaCha8Rng,
+    ) -> Self {
+        let sizes: Vec<usize> =
+            std::iter::once(obs_dim).chain(config.hidden.iter().copied()).chain([bounds.low.len()]).collect();
+        let population = (0..config.pop_size)
+            .map(|_| {
+                Mlp::with_sizes(&sizes, Activation::Tanh, Norm::Erl, Activation::Tanh, Init::Torch, init)
+            })
+            .collect();
+        Self {
+            fitness: vec![0.0; config.pop_size],
+            config,
+            bounds,
+            population,
+            pending: 0,
+            pending_episodes: 0,
+            pending_return: 0.0,
+            champion: 0,
+            previous_max: f64::NEG_INFINITY,
+            generations: 0,
+            env_steps: 0,
+            operators,
+            obs32: vec![0.0; obs_dim],
+            scratch: Vec::new(),
+        }
+    }
+
+    #[must_use]
+    pub fn config(&self) -> &EaConfig {
+        &self.config
+    }
+
+    #[must_use]
+    pub fn population(&self) -> &[Mlp<f32>] {
+        &self.population
+    }
+
+    /// Environment steps taken by fitness episodes.
+    #[must_use]
+    pub fn env_steps(&self) -> usize {
+        self.env_steps
+    }
+
+    /// Completed generations.
+    #[must_use]
+    pub fn generations(&self) -> u64 {
+        self.generations
+    }
+
+    /// f′: the best fitness of the previous completed generation (−∞ before the first).
+    #[must_use]
+    pub fn previous_max(&self) -> f64 {
+        self.previous_max
+    }
+
+    /// The slot of the representative policy (champion of the last completed generation).
+    #[must_use]
+    pub fn champion(&self) -> usize {
+        self.champion
+    }
+
+    fn act_with(&mut self, slot: usize, obs: &[f64], action: &mut [f64]) {
+        for (o32, &o) in self.obs32.iter_mut().zip(obs) {
+            *o32 = o as f32;
+        }
+        let out = self.population[slot].forward_one(&self.obs32, &mut self.scratch);
+        // tanh output in [−1, 1], mapped affinely onto [low, high] (D-36).
+        for ((a, &y), (lo, hi)) in
+            action.iter_mut().zip(out).zip(self.bounds.low.iter().zip(&self.bounds.high))
+        {
+            *a = lo + (f64::from(y) + 1.0) * 0.5 * (hi - lo);
+        }
+    }
+
+    /// The pending individual's noise-free action (a fitness-episode step); counts the step.
+    pub fn act(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError> {
+        self.act_with(self.pending, obs, action);
+        ensure_finite_action("ea", self.env_steps, action)?;
+        self.env_steps += 1;
+        Ok(())
+    }
+
+    /// The representative's action, for evaluation (not counted).
+    pub fn policy_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError> {
+        self.act_with(self.champion, obs, action);
+        ensure_finite_action("ea", self.env_steps, action)
+    }
+
+    /// Records the return of the fitness episode just finished. When it completes a
+    /// generation, runs the SSNE epoch and returns the generation's summary.
+    pub fn finish_episode(&mut self, episode_return: f64) -> Option<GenerationSummary> {
+        self.pending_return += episode_return;
+        self.pending_episodes += 1;
+        if self.pending_episodes < self.config.num_evals {
+            return None;
+        }
+        self.fitness[self.pending] = self.pending_return / self.pending_episodes as f64;
+        self.pending += 1;
+        self.pending_episodes = 0;
+        self.pending_return = 0.0;
+        if self.pending < self.config.pop_size {
+            return None;
+        }
+        let fitness = self.fitness.clone();
+        let max_fitness = fitness.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        self.champion = self.epoch(&fitness);
+        self.previous_max = max_fitness;
+        self.generations += 1;
+        self.pending = 0;
+        Some(GenerationSummary { generation: self.generations, fitness, max_fitness })
+    }
+
+    /// One SSNE epoch (§5.4) given every slot's fitness; returns the champion's new slot.
+    fn epoch(&mut self, fitness: &[f64]) -> usize {
+        let n = self.config.pop_size;
+        let elites = self.config.elites().min(n);
+        // 1–2. Rank slots best first (ties by slot); the top e are the elites.
+        let mut ranked: Vec<usize> = (0..n).collect();
+        ranked.sort_by(|&a, &b| fitness[b].total_cmp(&fitness[a]).then(a.cmp(&b)));
+        // 3. Tournament selection; duplicates removed (ERL's `list(set(…))`: ascending
+        //    order for small integers); an odd list gets one random member again.
+        let mut selected: Vec<usize> = (0..n - elites)
+            .map(|_| {
+                let best_rank = (0..self.config.tournament_size)
+                    .map(|_| self.operators.random_range(0..n))
+                    .min()
+                    .unwrap_or(0);
+                ranked[best_rank]
+            })
+            .collect();
+        selected.sort_unstable();
+        selected.dedup();
+        if selected.len() % 2 == 1 {
+            let extra = selected[self.operators.random_range(0..selected.len())];
+            selected.push(extra);
+        }
+        // 4. Unselected: neither elite nor selected, shuffled.
+        let mut unselected: Vec<usize> =
+            (0..n).filter(|slot| !ranked[..elites].contains(slot) && !selected.contains(slot)).collect();
+        unselected.shuffle(&mut self.operators);
+        // 5. Elitism: each elite, best first, is copied into the next unselected slot (or
+        //    the first selected one when none is left).
+        let mut new_elites = Vec::with_capacity(elites);
+        for &elite in &ranked[..elites] {
+            let replacee = if unselected.is_empty() { selected.remove(0) } else { unselected.remove(0) };
+            self.copy(elite, replacee);
+            new_elites.push(replacee);
+        }
+        // 6. Remaining unselected slots, in pairs: a new elite's copy crossed with a selected one's.
+        if unselected.len() % 2 == 1 {
+            let extra = unselected[self.operators.random_range(0..unselected.len())];
+            unselected.push(extra);
+        }
+        for pair in unselected.chunks_exact(2) {
+            let from_elite = new_elites[self.operators.random_range(0..new_elites.len())];
+            let parents = if selected.is_empty() { &new_elites } else { &selected };
+            let from_selected = parents[self.operators.random_range(0..parents.len())];
+            self.copy(from_elite, pair[0]);
+            self.copy(from_selected, pair[1]);
+            self.crossover(pair[0], pair[1]);
+        }
+        // 7. Selected pairs are crossed with probability crossover_prob (0 by default).
+        for pair in selected.chunks_exact(2) {
+            if self.operators.random::<f64>() < self.config.crossover_prob {
+                self.crossover(pair[0], pair[1]);
+            }
+        }
+        // 8. Every slot but the new elites is mutated with probability mutation_prob.
+        for slot in 0..n {
+            if !new_elites.contains(&slot) && self.operators.random::<f64>() < self.config.mutation_prob {
+                self.mutate(slot);
+            }
+        }
+        // 9. The champion is the new-elite slot that received the best individual.
+        new_elites[0]
+    }
+
+    fn copy(&mut self, from: usize, to: usize) {
+        if from != to {
+            let source = self.population[from].params().to_vec();
+            self.population[to].params_mut().copy_from_slice(&source);
+        }
+    }
+
+    /// ERL's crossover (§5.5), in place on slots `i` and `j`.
+    fn crossover(&mut self, i: usize, j: usize) {
+        if i == j {
+            return;
+        }
+        let tensors = self.population[i].tensors();
+        let (a, b) = if i < j {
+            let (head, tail) = self.population.split_at_mut(j);
+            (&mut head[i], &mut tail[0])
+        } else {
+            let (head, tail) = self.population.split_at_mut(i);
+            (&mut tail[0], &mut head[j])
+        };
+        let rng = &mut self.operators;
+        for tensor in tensors {
+            let (units, draws) = if tensor.kind == TensorKind::Weight {
+                (tensor.rows, rng.random_range(0..2 * tensor.rows))
+            } else {
+                (tensor.len(), rng.random_range(0..tensor.len()))
+            };
+            for _ in 0..draws {
+                let unit = rng.random_range(0..units);
+                let from_j = rng.random::<f64>() < 0.5;
+                let indices: Vec<usize> = if tensor.kind == TensorKind::Weight {
+                    (0..tensor.cols).map(|c| tensor.index(unit, c)).collect()
+                } else {
+                    vec![tensor.offset + unit]
+                };
+                for index in indices {
+                    if from_j {
+                        a.params_mut()[index] = b.params()[index];
+                    } else {
+                        b.params_mut()[index] = a.params()[index];
+                    }
+                }
+            }
+        }
+    }
+
+    /// ERL's mutation (§5.6) of slot `slot`: weight matrices only.
+    fn mutate(&mut self, slot: usize) {
+        let c = &self.config;
+        let (limit, strength, super_strength) =
+            (c.weight_limit as f32, c.mut_strength as f32, c.super_mut_strength as f32);
+        let (super_prob, reset_until) = (c.super_mut_prob, c.super_mut_prob + c.reset_prob);
+        let mut_frac = c.mut_frac;
+        let rng = &mut self.operators;
+        let net = &mut self.population[slot];
+        for tensor in net.tensors().into_iter().filter(|t| t.kind == TensorKind::Weight) {
+            let q: f64 = rng.random_range(0.0..2.0);
+            if rng.random::<f64>() >= q.min(1.0) {
+                continue;
+            }
+            let bound = (mut_frac * tensor.len() as f64).ceil() as usize;
+            let mutations = if bound == 0 { 0 } else { rng.random_range(0..bound) };
+            for _ in 0..mutations {
+                let index = tensor.index(rng.random_range(0..tensor.rows), rng.random_range(0..tensor.cols));
+                let w = &mut net.params_mut()[index];
+                let u: f64 = rng.random();
+                let noise: f32 = rng.sample(StandardNormal);
+                *w = if u < super_prob {
+                    *w + noise * super_strength * *w
+                } else if u < reset_until {
+                    noise
+                } else {
+                    *w + noise * strength * *w
+                };
+                *w = w.clamp(-limit, limit);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::seeding::stream;
+
+    fn ea(task: &str) -> Ea {
+        let bounds = ActionBounds { low: vec![-1.0; 2], high: vec![1.0; 2] };
+        let config = EaConfig { hidden: vec![16, 16], ..EaConfig::for_task(task) };
+        Ea::new(config, 3, bounds, &mut stream(0, "ea/init"), stream(0, "ea/operators"))
+    }
+
+    /// Runs a generation in which slot k scores `scores[k]` on every episode.
+    fn complete_generation(ea: &mut Ea, scores: &[f64]) -> GenerationSummary {
+        for &score in scores {
+            for episode in 0..ea.config.num_evals {
+                let summary = ea.finish_episode(score);
+                if let Some(summary) = summary {
+                    assert_eq!(episode + 1, ea.config.num_evals);
+                    return summary;
+                }
+            }
+        }
+        panic!("the generation did not complete");
+    }
+
+    #[test]
+    fn elites_per_task_follow_erl() {
+        let elites: Vec<usize> = ["hopper", "ant", "walker2d", "halfcheetah", "humanoid", "swimmer"]
+            .iter()
+            .map(|t| EaConfig::for_task(t).elites())
+            .collect();
+        assert_eq!(elites, vec![3, 3, 2, 1, 1, 1]);
+    }
+
+    /// Appendix A: the best individual survives unchanged in the champion slot; the
+    /// population keeps its size; f′ is the generation's best fitness.
+    #[test]
+    fn the_best_individual_survives_unchanged_as_champion() {
+        let mut ea = ea("hopper");
+        let scores = [5.0, 1.0, 9.0, 3.0, 7.0, 2.0, 8.0, 0.0, 4.0, 6.0];
+        let best_before = ea.population[2].params().to_vec();
+        let summary = complete_generation(&mut ea, &scores);
+        assert_eq!(summary.max_fitness, 9.0);
+        assert_eq!(ea.previous_max(), 9.0);
+        assert_eq!(ea.population.len(), 10);
+        assert_eq!(ea.population[ea.champion()].params(), best_before.as_slice());
+        assert_eq!(ea.generations(), 1);
+    }
+
+    #[test]
+    fn fitness_is_the_mean_of_num_evals_episodes() {
+        let mut ea = ea("walker2d"); // 3 fitness episodes per individual
+        for r in [1.0, 2.0, 6.0] {
+            assert!(ea.finish_episode(r).is_none());
+        }
+        assert_eq!(ea.fitness[0], 3.0);
+        assert_eq!(ea.pending, 1);
+    }
+
+    #[test]
+    fn mutation_changes_weights_only_never_biases_or_norm_parameters() {
+        let mut ea = ea("halfcheetah");
+        let before = ea.population[0].params().to_vec();
+        for _ in 0..20 {
+            ea.mutate(0);
+        }
+        let after = ea.population[0].params();
+        let mut weights_changed = false;
+        for tensor in ea.population[0].tensors() {
+            let changed = (tensor.offset..tensor.offset + tensor.len()).any(|i| before[i] != after[i]);
+            if tensor.kind == TensorKind::Weight {
+                weights_changed |= changed;
+            } else {
+                assert!(!changed, "{tensor:?} was mutated");
+            }
+        }
+        assert!(weights_changed);
+    }
+
+    #[test]
+    fn crossover_only_exchanges_values_between_the_two_parents() {
+        let mut ea = ea("halfcheetah");
+        let (a, b) = (ea.population[0].params().to_vec(), ea.population[1].params().to_vec());
+        ea.crossover(0, 1);
+        for (k, (&x, &y)) in ea.population[0].params().iter().zip(ea.population[1].params()).enumerate() {
+            assert!(x == a[k] || x == b[k]);
+            assert!(y == a[k] || y == b[k]);
+        }
+    }
+
+    #[test]
+    fn the_same_streams_give_the_same_generations() {
+        let scores = [5.0, 1.0, 9.0, 3.0, 7.0, 2.0, 8.0, 0.0, 4.0, 6.0];
+        let run = || {
+            let mut ea = ea("swimmer");
+            for _ in 0..3 {
+                complete_generation(&mut ea, &scores);
+            }
+            ea.population.iter().map(|p| p.params().to_vec()).collect::<Vec<_>>()
+        };
+        assert_eq!(run(), run());
+    }
+
+    #[test]
+    fn actions_span_the_bounds_affinely() {
+        let bounds = ActionBounds { low: vec![-0.4, 0.0], high: vec![0.4, 2.0] };
+        let mut ea = Ea::new(EaConfig::for_task("humanoid"), 3, bounds, &mut stream(1, "i"), stream(1, "o"));
+        let mut action = [0.0; 2];
+        ea.act(&[0.1, -0.2, 0.3], &mut action).unwrap();
+        assert!((-0.4..=0.4).contains(&action[0]) && (0.0..=2.0).contains(&action[1]), "{action:?}");
+        assert_eq!(ea.env_steps(), 1);
+    }
+}
