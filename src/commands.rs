@@ -9,6 +9,7 @@ use std::time::Instant;
 use algorithms::env::Env;
 use algorithms::evaluation::EvalConfig;
 use algorithms::methods::MethodName;
+use algorithms::methods::c2hrl::IterationRecord;
 use anyhow::{Context, Result};
 use harness::progress::ProgressObserver;
 use harness::tasks::{self, TaskId, TaskOptions};
@@ -74,6 +75,7 @@ pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
             freq_steps: args.eval_every,
             ..EvalConfig::default()
         },
+        iteration_steps: args.iteration_steps,
     };
     let label = format!("{} {} seed {}", spec.task, spec.method, spec.seed);
     println!(
@@ -84,23 +86,49 @@ pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
     let start = Instant::now();
     let result = train::train(&spec, &mut observer);
     observer.finish();
-    let curve = result?;
+    let result = result?;
     let seconds = start.elapsed().as_secs_f64();
     println!("{:>10} {:>12}", "env steps", "eval return");
-    for point in &curve {
+    for point in &result.curve {
         println!("{:>10} {:>12.2}", point.env_steps, point.mean_return);
     }
+    if !result.iterations.is_empty() {
+        print_step_shares(&result.iterations);
+    }
     println!(
-        "{:.1} s, {:.0} env steps/s (training and evaluation)",
-        seconds,
+        "{seconds:.1} s, {:.0} env steps/s (training and evaluation)",
         spec.total_steps as f64 / seconds
     );
     if let Some(path) = &args.out {
-        harness::curve_file::write_curve_csv(path, &curve)
+        harness::curve_file::write_curve_csv(path, &result.curve)
             .with_context(|| format!("writing {}", path.display()))?;
         println!("curve written to {}", path.display());
+        if !result.iterations.is_empty() {
+            let log = path.with_extension("iterations.csv");
+            harness::curve_file::write_iterations_csv(&log, &result.iterations)
+                .with_context(|| format!("writing {}", log.display()))?;
+            println!("iteration log written to {}", log.display());
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Each agent's share of the environment steps (Table 3's statistic, D-25).
+fn print_step_shares(iterations: &[IterationRecord]) {
+    let total: usize = iterations.iter().map(|r| r.steps).sum();
+    let mut agents: Vec<(usize, &str)> =
+        iterations.iter().map(|r| (r.agent, r.agent_name.as_str())).collect();
+    agents.sort_unstable();
+    agents.dedup();
+    let shares: Vec<String> = agents
+        .iter()
+        .map(|&(index, name)| {
+            let steps: usize = iterations.iter().filter(|r| r.agent == index).map(|r| r.steps).sum();
+            let runs = iterations.iter().filter(|r| r.agent == index).count();
+            format!("{name} {:.2} ({runs} iterations)", steps as f64 / total as f64)
+        })
+        .collect();
+    println!("step share: {}", shares.join(", "));
 }
 
 pub fn env_list() -> Result<ExitCode> {

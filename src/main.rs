@@ -45,7 +45,7 @@ struct TrainArgs {
     /// Task: hopper, walker2d, halfcheetah, ant, humanoid, swimmer.
     #[arg(long)]
     task: String,
-    /// Method: td3, sac.
+    /// Method: td3, sac, ea, c2hrl, c2hrl-hm, c2hrl-gc.
     #[arg(long)]
     method: String,
     /// Hyper-parameter preset (td3: paper2018, repo2019, repo2023; sac: spinup2018, spinup2020).
@@ -63,7 +63,11 @@ struct TrainArgs {
     /// Deterministic episodes per evaluation.
     #[arg(long, default_value_t = 5)]
     eval_episodes: usize,
-    /// Write the learning curve to this CSV file.
+    /// C2HRL only: iteration length T in environment steps (default 10,000).
+    #[arg(long)]
+    iteration_steps: Option<usize>,
+    /// Write the learning curve to this CSV file (C2HRL also writes its iteration log beside
+    /// it, as FILE with the extension `.iterations.csv`).
     #[arg(long)]
     out: Option<PathBuf>,
 }

@@ -85,6 +85,12 @@ impl Evaluator {
         &self.config
     }
 
+    /// The evaluation environment back (to build another evaluator on it).
+    #[must_use]
+    pub fn into_env(self) -> Box<dyn Env + Send> {
+        self.env
+    }
+
     /// Runs `episodes` deterministic episodes of `policy` and returns the curve point.
     pub fn evaluate(&mut self, env_steps: usize, policy: &mut Policy<'_>) -> Result<EvalPoint, EvalError> {
         if self.config.reseed_each_eval {

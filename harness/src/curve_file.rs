@@ -7,6 +7,7 @@ use std::io::Write as _;
 use std::path::Path;
 
 use algorithms::evaluation::EvalPoint;
+use algorithms::methods::c2hrl::IterationRecord;
 
 /// Writes `curve` to `path` as CSV.
 pub fn write_curve_csv(path: &Path, curve: &[EvalPoint]) -> std::io::Result<()> {
@@ -23,6 +24,42 @@ pub fn write_curve_csv(path: &Path, curve: &[EvalPoint]) -> std::io::Result<()> 
             let _ = write!(text, ",{r:?}");
         }
         text.push('\n');
+    }
+    write_atomically(path, text.as_bytes())
+}
+
+/// Writes C2HRL's iteration log (§7.13) as CSV, one row per iteration; `scores` is the list
+/// of U_j separated by `;`.
+pub fn write_iterations_csv(path: &Path, records: &[IterationRecord]) -> std::io::Result<()> {
+    let mut text = String::from(
+        "generation,agent,agent_name,forced,steps,episodes,total_steps,agent_steps,agent_visits,fitness,scaled_growth,growth,classic,scores,chosen,shared_len,high_value_len,admitted_to_high_value,high_value_batch_fraction,wall_seconds\n",
+    );
+    for r in records {
+        let scores: Vec<String> = r.scores.iter().map(|u| format!("{u:?}")).collect();
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{},{},{},{},{},{:?},{:?},{:?},{:?},{},{},{},{},{},{:?},{:.3}",
+            r.generation,
+            r.agent,
+            r.agent_name,
+            u8::from(r.forced),
+            r.steps,
+            r.episodes,
+            r.total_steps,
+            r.agent_steps,
+            r.agent_visits,
+            r.fitness,
+            r.scaled_growth,
+            r.growth,
+            r.classic,
+            scores.join(";"),
+            r.chosen,
+            r.shared_len,
+            r.high_value_len,
+            r.admitted_to_high_value,
+            r.high_value_batch_fraction,
+            r.wall_seconds
+        );
     }
     write_atomically(path, text.as_bytes())
 }

@@ -3,6 +3,7 @@
 
 use algorithms::evaluation::EvalPoint;
 use algorithms::methods::Observer;
+use algorithms::methods::c2hrl::IterationRecord;
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// A progress bar over a run's environment-step budget.
@@ -40,5 +41,32 @@ impl Observer for ProgressObserver {
 
     fn progress(&mut self, env_steps: usize) {
         self.bar.set_position(env_steps as u64);
+    }
+
+    /// Prints each C2HRL selection event as it happens (above the bar on a terminal).
+    fn iteration(&mut self, r: &IterationRecord) {
+        let scores: Vec<String> = r.scores.iter().map(|u| format!("{u:.3}")).collect();
+        let line = format!(
+            "gen {:>3} {:<4}{} {:>6} steps (total {:>8}) fitness {:>9.1} growth ĝ {:>8.4} p {:>7.4} | U [{}] -> next {} | HM {} (+{}), {:.0}% of batches",
+            r.generation,
+            r.agent_name,
+            if r.forced { " forced" } else { "       " },
+            r.steps,
+            r.total_steps,
+            r.fitness,
+            r.scaled_growth,
+            r.growth,
+            scores.join(", "),
+            r.chosen,
+            r.high_value_len,
+            r.admitted_to_high_value,
+            100.0 * r.high_value_batch_fraction
+        );
+        // A hidden bar (not a terminal) drops `println`; the events must be seen anyway.
+        if self.bar.is_hidden() {
+            println!("{line}");
+        } else {
+            self.bar.println(line);
+        }
     }
 }

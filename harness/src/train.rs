@@ -7,10 +7,14 @@
 
 use std::str::FromStr;
 
+use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::Env;
 use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
-use algorithms::methods::{MethodError, MethodName, Observer, StandaloneRun, run_standalone};
+use algorithms::methods::c2hrl::{C2hrlConfig, C2hrlRun, IterationRecord, PoolAgent, run_c2hrl};
+use algorithms::methods::{
+    EvolutionRun, MethodError, MethodName, Observer, StandaloneRun, run_evolution, run_standalone,
+};
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 
@@ -26,6 +30,15 @@ pub struct TrainSpec {
     pub seed: u64,
     pub total_steps: usize,
     pub eval: EvalConfig,
+    /// C2HRL's iteration length T (default 10,000).
+    pub iteration_steps: Option<usize>,
+}
+
+/// What a training run produced: the learning curve, and for C2HRL its iteration log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainResult {
+    pub curve: Vec<EvalPoint>,
+    pub iterations: Vec<IterationRecord>,
 }
 
 /// Why training could not start or stopped.
@@ -79,11 +92,62 @@ pub fn build_learner(
                 learner: Box::new(Sac::new(config, obs_dim, bounds, streams)),
             }
         }
+        MethodName::Ea | MethodName::C2hrl | MethodName::C2hrlHm | MethodName::C2hrlGc => {
+            return Err(TrainError::BadSpec(format!("{method} is not a single gradient learner")));
+        }
     })
 }
 
-/// Trains one learner on one task and returns its learning curve.
-pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<Vec<EvalPoint>, TrainError> {
+/// The EA agent for `task`, with its `ea/init` and `ea/operators` streams.
+#[must_use]
+pub fn build_ea(task: TaskId, obs_dim: usize, bounds: algorithms::env::ActionBounds, seed: u64) -> Ea {
+    Ea::new(
+        EaConfig::for_task(task.name()),
+        obs_dim,
+        bounds,
+        &mut stream(seed, "ea/init"),
+        stream(seed, "ea/operators"),
+    )
+}
+
+/// C2HRL's pool (D-35): TD3 (paper2018), SAC (spinup2018) and the EA, each with streams
+/// named after its pool position.
+#[must_use]
+pub fn build_pool(
+    task: TaskId,
+    obs_dim: usize,
+    bounds: &algorithms::env::ActionBounds,
+    seed: u64,
+    config: &C2hrlConfig,
+) -> Vec<PoolAgent> {
+    let td3 = Td3::new(
+        Td3Config::preset(Td3Preset::Paper2018, task.name()),
+        obs_dim,
+        bounds.clone(),
+        AgentStreams::new(seed, "c2hrl/0/td3"),
+    );
+    let sac = Sac::new(
+        SacConfig::preset(SacPreset::Spinup2018),
+        obs_dim,
+        bounds.clone(),
+        AgentStreams::new(seed, "c2hrl/1/sac"),
+    );
+    let ea = Ea::new(
+        EaConfig::for_task(task.name()),
+        obs_dim,
+        bounds.clone(),
+        &mut stream(seed, "c2hrl/2/ea/init"),
+        stream(seed, "c2hrl/2/ea/operators"),
+    );
+    vec![
+        PoolAgent::Learner { learner: Box::new(td3), hm_prob: config.hm.sample_prob_td3 },
+        PoolAgent::Learner { learner: Box::new(sac), hm_prob: config.hm.sample_prob_sac },
+        PoolAgent::Ea(Box::new(ea)),
+    ]
+}
+
+/// Trains one method on one task and returns its learning curve (and C2HRL's iteration log).
+pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResult, TrainError> {
     if spec.eval.episodes == 0 || spec.eval.freq_steps == 0 {
         return Err(TrainError::BadSpec(
             "evaluation needs at least 1 episode and a positive frequency".into(),
@@ -92,18 +156,50 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<Vec<EvalPo
     let model = tasks::load_model(spec.task, &crate::assets::assets_dir())?;
     let mut env = tasks::LocomotionEnv::new(spec.task, TaskOptions::default(), model.clone())?;
     let eval_env = tasks::LocomotionEnv::new(spec.task, TaskOptions::default(), model)?;
-    let BuiltLearner { mut learner, buffer, .. } = build_learner(
-        spec.method,
-        spec.preset.as_deref(),
-        spec.task,
-        env.observation_dim(),
-        env.action_bounds().clone(),
-        spec.seed,
-    )?;
-    let mut memory =
-        ReplayMemory::new(env.observation_dim(), env.action_dim(), buffer.min(spec.total_steps.max(1)));
+    let run_error =
+        |source| TrainError::Run { task: spec.task, method: spec.method, seed: spec.seed, source };
     let mut evaluator = Evaluator::new(Box::new(eval_env), spec.eval.clone(), spec.seed);
     let mut reset_rng = stream(spec.seed, "env/reset");
+    let (obs_dim, bounds) = (env.observation_dim(), env.action_bounds().clone());
+    if let Some(variant) = spec.method.c2hrl_variant() {
+        if let Some(preset) = &spec.preset {
+            return Err(TrainError::BadSpec(format!("{} has no presets (got {preset:?})", spec.method)));
+        }
+        let mut config = C2hrlConfig::for_variant(variant);
+        config.total_steps = spec.total_steps;
+        config.iteration_steps = spec.iteration_steps.unwrap_or(config.iteration_steps);
+        if config.iteration_steps == 0 {
+            return Err(TrainError::BadSpec("the C2HRL iteration length must be positive".into()));
+        }
+        let fitness_eval = EvalConfig { episodes: config.fitness_eval_episodes, ..spec.eval.clone() };
+        let mut fitness_evaluator = Evaluator::new(evaluator.into_env(), fitness_eval, spec.seed);
+        let run = C2hrlRun {
+            agents: build_pool(spec.task, obs_dim, &bounds, spec.seed, &config),
+            env: &mut env,
+            reset_rng: &mut reset_rng,
+            evaluator: &mut fitness_evaluator,
+            hm_coins: stream(spec.seed, "c2hrl/hm-coins"),
+        };
+        let result = run_c2hrl(&config, run, observer).map_err(run_error)?;
+        return Ok(TrainResult { curve: result.curve, iterations: result.iterations });
+    }
+    if spec.method == MethodName::Ea {
+        if let Some(preset) = &spec.preset {
+            return Err(TrainError::BadSpec(format!("the ea method has no presets (got {preset:?})")));
+        }
+        let mut ea = build_ea(spec.task, obs_dim, bounds, spec.seed);
+        let run = EvolutionRun {
+            env: &mut env,
+            reset_rng: &mut reset_rng,
+            evaluator: &mut evaluator,
+            total_steps: spec.total_steps,
+        };
+        let curve = run_evolution(&mut ea, run, observer).map_err(run_error)?;
+        return Ok(TrainResult { curve, iterations: Vec::new() });
+    }
+    let BuiltLearner { mut learner, buffer, .. } =
+        build_learner(spec.method, spec.preset.as_deref(), spec.task, obs_dim, bounds, spec.seed)?;
+    let mut memory = ReplayMemory::new(obs_dim, env.action_dim(), buffer.min(spec.total_steps.max(1)));
     let run = StandaloneRun {
         env: &mut env,
         reset_rng: &mut reset_rng,
@@ -111,10 +207,6 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<Vec<EvalPo
         evaluator: &mut evaluator,
         total_steps: spec.total_steps,
     };
-    run_standalone(learner.as_mut(), run, observer).map_err(|source| TrainError::Run {
-        task: spec.task,
-        method: spec.method,
-        seed: spec.seed,
-        source,
-    })
+    let curve = run_standalone(learner.as_mut(), run, observer).map_err(run_error)?;
+    Ok(TrainResult { curve, iterations: Vec::new() })
 }

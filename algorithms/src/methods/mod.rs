@@ -1,10 +1,13 @@
 //! What a table row names: a method spends an environment-step budget and reports its
 //! learning curve to an [`Observer`]. Methods never write files.
 
+pub mod c2hrl;
+mod evolution;
 mod standalone;
 
 use serde::{Deserialize, Serialize};
 
+pub use evolution::{EvolutionRun, run_evolution};
 pub use standalone::{StandaloneRun, run_standalone};
 
 use crate::agents::AgentError;
@@ -17,6 +20,8 @@ pub trait Observer {
     fn evaluation(&mut self, _point: &EvalPoint) {}
     /// Environment steps taken so far (called about every 1,000 steps, for progress bars).
     fn progress(&mut self, _env_steps: usize) {}
+    /// A C2HRL iteration finished (with the selection that followed its generation).
+    fn iteration(&mut self, _record: &c2hrl::IterationRecord) {}
 }
 
 /// An observer that ignores everything.
@@ -41,16 +46,37 @@ pub enum MethodError {
 pub enum MethodName {
     Td3,
     Sac,
+    Ea,
+    C2hrl,
+    #[serde(rename = "c2hrl-hm")]
+    C2hrlHm,
+    #[serde(rename = "c2hrl-gc")]
+    C2hrlGc,
 }
 
 impl MethodName {
-    pub const ALL: [Self; 2] = [Self::Td3, Self::Sac];
+    pub const ALL: [Self; 6] = [Self::Td3, Self::Sac, Self::Ea, Self::C2hrl, Self::C2hrlHm, Self::C2hrlGc];
 
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
             Self::Td3 => "td3",
             Self::Sac => "sac",
+            Self::Ea => "ea",
+            Self::C2hrl => "c2hrl",
+            Self::C2hrlHm => "c2hrl-hm",
+            Self::C2hrlGc => "c2hrl-gc",
+        }
+    }
+
+    /// The C2HRL variant this name stands for, if it is one.
+    #[must_use]
+    pub fn c2hrl_variant(self) -> Option<c2hrl::Variant> {
+        match self {
+            Self::C2hrl => Some(c2hrl::Variant::Full),
+            Self::C2hrlHm => Some(c2hrl::Variant::NoHighValueMemory),
+            Self::C2hrlGc => Some(c2hrl::Variant::ClassicUcb),
+            Self::Td3 | Self::Sac | Self::Ea => None,
         }
     }
 }

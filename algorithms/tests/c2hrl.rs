@@ -1,0 +1,241 @@
+//! C2HRL's selection loop and memories: scripted-fitness tests against hand-computed
+//! scores, spec/ALGORITHMS.md Appendix A's invariants, determinism, the ablations, and a
+//! short learning run on the pendulum.
+
+use algorithms::agents::ea::{Ea, EaConfig};
+use algorithms::agents::{AgentStreams, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
+use algorithms::env::{Env, Pendulum};
+use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
+use algorithms::methods::c2hrl::{
+    C2hrlConfig, C2hrlResult, C2hrlRun, Competitors, IterationOutcome, PoolAgent, Variant, compete, run_c2hrl,
+};
+use algorithms::methods::{MethodError, Silent};
+use algorithms::seeding::stream;
+use algorithms::select::AgentStatus;
+
+fn point(env_steps: usize, mean_return: f64) -> EvalPoint {
+    EvalPoint { env_steps, mean_return, episode_returns: vec![mean_return] }
+}
+
+/// Agents whose k-th iteration takes exactly its budget in 10 episodes and scores
+/// `fitness[agent][k]`.
+struct Scripted {
+    fitness: Vec<Vec<f64>>,
+    runs: Vec<usize>,
+    total: usize,
+}
+
+impl Competitors for Scripted {
+    fn agents(&self) -> usize {
+        self.fitness.len()
+    }
+    fn name(&self, index: usize) -> &str {
+        ["a", "b", "c"][index]
+    }
+    fn iteration(
+        &mut self,
+        index: usize,
+        budget: usize,
+        _: &[AgentStatus],
+    ) -> Result<IterationOutcome, MethodError> {
+        let f = self.fitness[index][self.runs[index]];
+        self.runs[index] += 1;
+        self.total += budget;
+        Ok(IterationOutcome {
+            steps: budget,
+            episodes: 10,
+            fitness: point(self.total, f),
+            shared_len: self.total,
+            high_value_len: 0,
+            admitted_to_high_value: 0,
+            high_value_batch_fraction: 0.0,
+        })
+    }
+}
+
+fn scripted_run(config: &C2hrlConfig, fitness: Vec<Vec<f64>>) -> C2hrlResult {
+    let initial = vec![0.0; fitness.len()];
+    scripted_run_from(config, &initial, fitness)
+}
+
+fn scripted_run_from(config: &C2hrlConfig, initial: &[f64], fitness: Vec<Vec<f64>>) -> C2hrlResult {
+    let n = fitness.len();
+    let mut pool = Scripted { fitness, runs: vec![0; n], total: 0 };
+    compete(config, &mut pool, initial.iter().map(|&f| point(0, f)).collect(), &mut Silent).unwrap()
+}
+
+fn round3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}
+
+/// T = 10k, T_m = 40k, untrained F = 0. After the forced generation F = (100, 1000, −50),
+/// t = 10k: ĝ = 0.25·0.01·(100, 1000, −50) = (0.25, 2.5, −0.125), p = (0.05, 0.5, 0),
+/// p̂ = p/0.65, bonus 0.9·√(ln 30/10) = 0.52488 ⇒ U = (0.602, 1.294, 0.525): b runs. Its
+/// second fitness 2000 gives ĝ = 0.5·0.01·1000 = 5 > 0.5 ⇒ p_b = 0.2·5 + 0.8·0.5 = 1.4;
+/// p̂ = (0.05, 1.4, 0)/1.55, bonus 0.9·√(ln 40/10) = 0.54663 (a, c), 0.9·√(ln 40/20) =
+/// 0.38652 (b) ⇒ U = (0.579, 1.290, 0.547). (By hand, from §7.9–7.10.)
+#[test]
+fn the_selection_follows_the_equations_on_scripted_fitness() {
+    let config = C2hrlConfig { iteration_steps: 10_000, total_steps: 40_000, ..C2hrlConfig::default() };
+    let result = scripted_run(&config, vec![vec![100.0; 4], vec![1000.0, 2000.0, 3000.0], vec![-50.0; 4]]);
+    let order: Vec<(usize, usize, bool)> =
+        result.iterations.iter().map(|r| (r.generation, r.agent, r.forced)).collect();
+    assert_eq!(order, vec![(1, 0, true), (1, 1, true), (1, 2, true), (2, 1, false)]);
+    let scores = |i: usize| result.iterations[i].scores.iter().map(|&u| round3(u)).collect::<Vec<_>>();
+    assert_eq!(scores(0), vec![0.602, 1.294, 0.525]);
+    assert_eq!(scores(3), vec![0.579, 1.290, 0.547]);
+    assert_eq!(result.iterations[3].growth, 1.4);
+}
+
+/// Appendix A: every agent runs exactly once in the forced generation, then exactly one
+/// iteration per generation; Σ t_i = T_total; a losing agent's share is its forced iteration.
+#[test]
+fn forced_generation_then_one_iteration_per_generation_and_losers_keep_their_forced_share() {
+    let config = C2hrlConfig { iteration_steps: 1_000, total_steps: 20_000, ..C2hrlConfig::default() };
+    let growing: Vec<f64> = (1..=20).map(|k| 100.0 * f64::from(k)).collect();
+    let result = scripted_run(&config, vec![vec![10.0; 20], growing, vec![5.0; 20]]);
+    let forced: Vec<usize> = result.iterations.iter().filter(|r| r.forced).map(|r| r.agent).collect();
+    assert_eq!(forced, vec![0, 1, 2]);
+    for generation in 2..=result.iterations.last().unwrap().generation {
+        assert_eq!(result.iterations.iter().filter(|r| r.generation == generation).count(), 1);
+    }
+    let total: usize = result.iterations.iter().map(|r| r.steps).sum();
+    assert_eq!(total, 20_000);
+    assert_eq!(result.iterations.last().unwrap().total_steps, total);
+    let share =
+        |agent: usize| result.iterations.iter().filter(|r| r.agent == agent).map(|r| r.steps).sum::<usize>();
+    assert_eq!((share(0), share(2)), (1_000, 1_000), "the steadily improving agent b wins every generation");
+    assert_eq!(share(1), 18_000);
+}
+
+/// C2HRL-GC ranks by the EMA of fitness and ignores growth: agent a is already good and
+/// flat (untrained 1,000, stays 1,000), b improves from 0 (500, 1,000, …). After the forced
+/// generation (T = 1k, T_m = 5k): v = (1000, 500, 0) ⇒ GC runs a, and a stays ahead;
+/// p = (0, 0.2·0.2·0.01·500, 0) = (0, 0.2, 0) ⇒ growth capacity runs b, whose growth keeps
+/// rising (ĝ = 0.4·0.01·500 = 2 > 0.2).
+#[test]
+fn classic_ucb_prefers_the_best_fitness_where_growth_prefers_the_improver() {
+    let fitness = || vec![vec![1000.0; 10], (1..=10).map(|k| 500.0 * f64::from(k)).collect(), vec![0.0; 10]];
+    let initial = [1000.0, 0.0, 0.0];
+    let chosen = |config: &C2hrlConfig| {
+        let result = scripted_run_from(config, &initial, fitness());
+        result.iterations.iter().filter(|r| !r.forced).map(|r| r.agent).collect::<Vec<_>>()
+    };
+    let growth = C2hrlConfig { iteration_steps: 1_000, total_steps: 5_000, ..C2hrlConfig::default() };
+    let classic = C2hrlConfig {
+        iteration_steps: 1_000,
+        total_steps: 5_000,
+        ..C2hrlConfig::for_variant(Variant::ClassicUcb)
+    };
+    assert_eq!(chosen(&classic), vec![0, 0]);
+    assert_eq!(chosen(&growth), vec![1, 1]);
+}
+
+fn pendulum_pool(seed: u64, td3_steps: usize) -> Vec<PoolAgent> {
+    let bounds = Pendulum::new().action_bounds().clone();
+    let td3 = Td3::new(
+        Td3Config {
+            hidden: vec![64, 64],
+            start_steps: td3_steps,
+            ..Td3Config::preset(Td3Preset::Paper2018, "pendulum")
+        },
+        3,
+        bounds.clone(),
+        AgentStreams::new(seed, "c2hrl/0/td3"),
+    );
+    let sac = Sac::new(
+        SacConfig { hidden: vec![64, 64], start_steps: 1_000, ..SacConfig::preset(SacPreset::Spinup2018) },
+        3,
+        bounds.clone(),
+        AgentStreams::new(seed, "c2hrl/1/sac"),
+    );
+    let ea = Ea::new(
+        EaConfig { hidden: vec![16, 16], ..EaConfig::for_task("pendulum") },
+        3,
+        bounds,
+        &mut stream(seed, "c2hrl/2/ea/init"),
+        stream(seed, "c2hrl/2/ea/operators"),
+    );
+    vec![
+        PoolAgent::Learner { learner: Box::new(td3), hm_prob: 0.4 },
+        PoolAgent::Learner { learner: Box::new(sac), hm_prob: 0.3 },
+        PoolAgent::Ea(Box::new(ea)),
+    ]
+}
+
+fn pendulum_run(config: &C2hrlConfig, seed: u64) -> C2hrlResult {
+    let mut env = Pendulum::new();
+    let mut reset_rng = stream(seed, "env/reset");
+    let eval = EvalConfig { episodes: 3, freq_steps: 1_000, reseed_each_eval: true };
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), eval, seed);
+    let run = C2hrlRun {
+        agents: pendulum_pool(seed, 1_000),
+        env: &mut env,
+        reset_rng: &mut reset_rng,
+        evaluator: &mut evaluator,
+        hm_coins: stream(seed, "c2hrl/hm-coins"),
+    };
+    run_c2hrl(config, run, &mut Silent).unwrap()
+}
+
+fn small(variant: Variant) -> C2hrlConfig {
+    let mut config = C2hrlConfig::for_variant(variant);
+    config.iteration_steps = 1_000;
+    config.total_steps = 6_000;
+    config.hm.capacity = 1_200;
+    config.hm.min_size = 400;
+    config
+}
+
+/// Determinism, HM capacity, and HM use on real agents (pendulum, a few thousand steps).
+#[test]
+fn a_pendulum_run_is_deterministic_and_keeps_hm_within_its_limits() {
+    let config = small(Variant::Full);
+    let a = pendulum_run(&config, 1);
+    let b = pendulum_run(&config, 1);
+    let strip = |r: &C2hrlResult| {
+        let mut records = r.iterations.clone();
+        for x in &mut records {
+            x.wall_seconds = 0.0;
+        }
+        (r.curve.clone(), records)
+    };
+    assert_eq!(strip(&a), strip(&b));
+    assert!(a.iterations.iter().all(|r| r.high_value_len <= config.hm.capacity));
+    assert!(a.iterations.iter().any(|r| r.admitted_to_high_value > 0));
+    assert!(
+        a.iterations.iter().any(|r| r.high_value_batch_fraction > 0.0),
+        "HM is sampled once it is large enough"
+    );
+    let total: usize = a.iterations.iter().map(|r| r.steps).sum();
+    assert_eq!(a.iterations.last().unwrap().total_steps, total);
+}
+
+/// Appendix A: C2HRL-HM never touches HM.
+#[test]
+fn c2hrl_hm_never_uses_a_high_value_memory() {
+    let result = pendulum_run(&small(Variant::NoHighValueMemory), 2);
+    assert!(result.iterations.iter().all(|r| r.high_value_len == 0 && r.high_value_batch_fraction == 0.0));
+}
+
+/// At the same budget C2HRL does at least as well as the worst of its members alone; on
+/// the pendulum that is the EA, whose population of 10 needs far more than 6,000 steps.
+#[test]
+fn c2hrl_does_at_least_as_well_as_its_worst_member() {
+    let result = pendulum_run(&small(Variant::Full), 3);
+    let best = result.curve.iter().skip(1).map(|p| p.mean_return).fold(f64::NEG_INFINITY, f64::max);
+    let mut env = Pendulum::new();
+    let mut reset_rng = stream(3, "env/reset");
+    let eval = EvalConfig { episodes: 3, freq_steps: 1_000, reseed_each_eval: true };
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), eval, 3);
+    let PoolAgent::Ea(mut ea) = pendulum_pool(3, 1_000).pop().unwrap() else { unreachable!() };
+    let run = algorithms::methods::EvolutionRun {
+        env: &mut env,
+        reset_rng: &mut reset_rng,
+        evaluator: &mut evaluator,
+        total_steps: 6_000,
+    };
+    let ea_curve = algorithms::methods::run_evolution(&mut ea, run, &mut Silent).unwrap();
+    let ea_best = ea_curve.iter().skip(1).map(|p| p.mean_return).fold(f64::NEG_INFINITY, f64::max);
+    assert!(best >= ea_best, "c2hrl best {best:.0} < ea alone {ea_best:.0}");
+}
