@@ -227,6 +227,19 @@ pub fn bench_learner(
     anyhow::ensure!(updates > 0 && trials > 0, "--updates and --trials must be positive");
     let method = MethodName::from_str(method).map_err(anyhow::Error::msg)?;
     let task = TaskId::from_str(task)?;
+    if method.c2hrl_variant().is_some() {
+        let r = bench::learner::bench_pool_overhead(task, updates, trials)?;
+        println!(
+            "{method} on {task}: {updates} steps per trial with its TD3 member running, {trials} interleaved trials, medians"
+        );
+        println!("  standalone td3:          {:>7.1} env steps/s", r.standalone_steps_per_sec);
+        println!(
+            "  {method} (td3 running): {:>7.1} env steps/s, overhead {:+.1}%",
+            r.pool_steps_per_sec,
+            100.0 * r.overhead()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
     let r = bench::learner::bench_learner(method, preset, task, updates, trials)?;
     println!(
         "{} {} on {task} ({updates} updates per trial, {trials} interleaved trials, medians)",

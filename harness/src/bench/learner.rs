@@ -156,3 +156,55 @@ fn time_training_loop(
     }
     Ok(steps as f64 / start.elapsed().as_secs_f64())
 }
+
+/// C2HRL's bookkeeping cost: environment steps per second of C2HRL whose first iteration
+/// spans the whole budget (so its TD3 member does all the work, as in any iteration), against
+/// standalone TD3 for the same number of steps. Trials interleaved, medians.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoolOverhead {
+    pub task: TaskId,
+    pub steps: usize,
+    pub standalone_steps_per_sec: f64,
+    pub pool_steps_per_sec: f64,
+}
+
+impl PoolOverhead {
+    /// Relative slowdown of the pool (goal < 0.10).
+    #[must_use]
+    pub fn overhead(&self) -> f64 {
+        self.standalone_steps_per_sec / self.pool_steps_per_sec - 1.0
+    }
+}
+
+/// Measures [`PoolOverhead`] on `task` over `steps` steps per trial.
+pub fn bench_pool_overhead(task: TaskId, steps: usize, trials: usize) -> Result<PoolOverhead, TrainError> {
+    use algorithms::evaluation::EvalConfig;
+    use algorithms::methods::Silent;
+
+    use crate::train::{TrainSpec, train};
+    let spec = |method| TrainSpec {
+        task,
+        method,
+        preset: None,
+        seed: 0,
+        total_steps: steps,
+        eval: EvalConfig { episodes: 1, freq_steps: steps, reseed_each_eval: true },
+        iteration_steps: Some(steps),
+    };
+    let rate = |method| -> Result<f64, TrainError> {
+        let start = Instant::now();
+        train(&spec(method), &mut Silent)?;
+        Ok(steps as f64 / start.elapsed().as_secs_f64())
+    };
+    let (mut standalone, mut pool) = (Vec::new(), Vec::new());
+    for _ in 0..trials {
+        standalone.push(rate(MethodName::Td3)?);
+        pool.push(rate(MethodName::C2hrl)?);
+    }
+    Ok(PoolOverhead {
+        task,
+        steps,
+        standalone_steps_per_sec: median(&standalone),
+        pool_steps_per_sec: median(&pool),
+    })
+}
