@@ -77,12 +77,45 @@ fn every_activation_and_norm_backpropagates_correctly() {
     }
 }
 
+/// CERL's layers: `linear → ELU → LN-STD`, sigmoid output (spec/ALGORITHMS.md §6.1).
+#[test]
+fn norms_after_the_activation_and_a_sigmoid_output_backpropagate_correctly() {
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    for norm in [Norm::Std, Norm::Erl] {
+        for hidden in [Activation::Elu, Activation::Relu, Activation::Tanh] {
+            let net = Mlp::with_sizes(
+                &[4, 9, 7, 3],
+                hidden,
+                norm,
+                Activation::Sigmoid,
+                Init::KaimingCerl,
+                &mut rng,
+            )
+            .with_norm_after_activation();
+            let worst = check(net, &mut rng);
+            assert!(worst < TOLERANCE, "{hidden:?} then {norm:?}: worst relative error {worst:e}");
+        }
+    }
+}
+
 #[test]
 fn a_norm_on_the_output_layer_backpropagates_correctly() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let specs = [
-        LayerSpec { inputs: 3, outputs: 8, norm: Norm::Std, activation: Activation::Elu },
-        LayerSpec { inputs: 8, outputs: 4, norm: Norm::Erl, activation: Activation::Tanh },
+        LayerSpec {
+            inputs: 3,
+            outputs: 8,
+            norm: Norm::Std,
+            activation: Activation::Elu,
+            norm_after_activation: false,
+        },
+        LayerSpec {
+            inputs: 8,
+            outputs: 4,
+            norm: Norm::Erl,
+            activation: Activation::Tanh,
+            norm_after_activation: false,
+        },
     ];
     let worst = check(Mlp::new(&specs, Init::KaimingCerl, &mut rng), &mut rng);
     assert!(worst < TOLERANCE, "worst relative error {worst:e}");
@@ -142,9 +175,16 @@ fn the_check_itself_fails_on_a_wrong_gradient() {
 #[test]
 fn acting_on_one_sample_matches_the_batch_forward_pass() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    for norm in [Norm::None, Norm::Erl, Norm::Std] {
-        let net: Mlp<f64> =
-            Mlp::with_sizes(&[5, 9, 9, 2], Activation::Relu, norm, Activation::Tanh, Init::Glorot, &mut rng);
+    for (norm, after) in [(Norm::None, false), (Norm::Erl, false), (Norm::Std, false), (Norm::Std, true)] {
+        let net: Mlp<f64> = Mlp::with_sizes(
+            &[5, 9, 9, 2],
+            Activation::Elu,
+            norm,
+            Activation::Sigmoid,
+            Init::Glorot,
+            &mut rng,
+        );
+        let net = if after { net.with_norm_after_activation() } else { net };
         let x = DMatrix::from_fn(5, 4, |_, _| rng.random_range(-2.0..2.0));
         let mut tape = net.tape(4);
         let batch_out = net.forward(x.as_view(), &mut tape).clone();

@@ -14,6 +14,8 @@ pub enum Activation {
     Tanh,
     /// ELU with α = 1 (PyTorch's default).
     Elu,
+    /// Logistic sigmoid 1/(1 + e^(−z)) (CERL's actor output, in [0, 1]).
+    Sigmoid,
 }
 
 impl Activation {
@@ -36,6 +38,7 @@ impl Activation {
                     z.exp() - T::one()
                 }
             }
+            Self::Sigmoid => T::one() / (T::one() + (-z).exp()),
         }
     }
 
@@ -60,6 +63,7 @@ impl Activation {
                     y + T::one()
                 }
             }
+            Self::Sigmoid => y * (T::one() - y),
         }
     }
 
@@ -76,7 +80,7 @@ impl Activation {
                     *v = if z > T::zero() { z } else { T::zero() };
                 });
             }),
-            Self::Tanh | Self::Elu => {
+            Self::Tanh | Self::Elu | Self::Sigmoid => {
                 columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v = self.apply(*v + b)));
             }
         }
@@ -90,6 +94,7 @@ impl Activation {
             Self::Relu => pairs.for_each(|(g, &y)| *g = if y > T::zero() { *g } else { T::zero() }),
             Self::Tanh => pairs.for_each(|(g, &y)| *g *= T::one() - y * y),
             Self::Elu => pairs.for_each(|(g, &y)| *g *= if y > T::zero() { T::one() } else { y + T::one() }),
+            Self::Sigmoid => pairs.for_each(|(g, &y)| *g *= y * (T::one() - y)),
         }
     }
 }

@@ -31,6 +31,9 @@ pub struct LayerSpec {
     pub outputs: usize,
     pub norm: Norm,
     pub activation: Activation,
+    /// `linear → activation → norm` (CERL's order) instead of `linear → norm → activation`.
+    #[serde(default)]
+    pub norm_after_activation: bool,
 }
 
 /// What a parameter tensor is (neuroevolution treats weights and vectors differently).
@@ -109,6 +112,8 @@ struct LayerTape<T: Float> {
     stats: Vec<ColumnStats<T>>,
     /// Gradient with respect to `out`, turned into the pre-activation gradient in place.
     grad: DMatrix<T>,
+    /// The activation's output before the norm, for layers with the norm after it.
+    activated: DMatrix<T>,
 }
 
 impl<T: Float> Tape<T> {
@@ -189,9 +194,20 @@ impl<T: Float> Mlp<T> {
                 outputs: pair[1],
                 norm: if i == last { Norm::None } else { norm },
                 activation: if i == last { output } else { hidden },
+                norm_after_activation: false,
             })
             .collect();
         Self::new(&specs, init, rng)
+    }
+
+    /// The same network with every norm placed after its layer's activation
+    /// (`linear → activation → norm`, CERL's order); parameters are unchanged.
+    #[must_use]
+    pub fn with_norm_after_activation(mut self) -> Self {
+        for layer in &mut self.layers {
+            layer.spec.norm_after_activation = layer.spec.norm != Norm::None;
+        }
+        self
     }
 
     #[must_use]
@@ -284,11 +300,13 @@ impl<T: Float> Mlp<T> {
             .map(|layer| {
                 let n = layer.spec.outputs;
                 let normed = if layer.spec.norm == Norm::None { 0 } else { batch };
+                let activated = if layer.spec.norm_after_activation { normed } else { 0 };
                 LayerTape {
                     out: DMatrix::zeros(n, batch),
                     normalised: DMatrix::zeros(n, normed),
                     stats: Vec::with_capacity(normed),
                     grad: DMatrix::zeros(n, batch),
+                    activated: DMatrix::zeros(n, activated),
                 }
             })
             .collect();
@@ -334,6 +352,20 @@ impl<T: Float> Mlp<T> {
         let gain = &self.params[layer.gain..layer.gain + outputs];
         let shift = &self.params[layer.shift..layer.shift + outputs];
         here.stats.clear();
+        if layer.spec.norm_after_activation {
+            activation.apply_with_bias(here.out.as_mut_slice(), bias);
+            here.activated.copy_from(&here.out);
+            let columns = here.out.as_mut_slice().chunks_exact_mut(outputs);
+            for (column, normalised) in columns.zip(here.normalised.as_mut_slice().chunks_exact_mut(outputs))
+            {
+                here.stats.push(norm.normalise(column));
+                normalised.copy_from_slice(column);
+                for ((v, &g), &s) in column.iter_mut().zip(gain).zip(shift) {
+                    *v = g * *v + s;
+                }
+            }
+            return;
+        }
         let columns = here.out.as_mut_slice().chunks_exact_mut(outputs);
         for (column, normalised) in columns.zip(here.normalised.as_mut_slice().chunks_exact_mut(outputs)) {
             for (v, &b) in column.iter_mut().zip(bias) {
@@ -426,10 +458,13 @@ impl<T: Float> Mlp<T> {
 
     /// Turns `here.grad` from `dL/d(out)` into `dL/d(Wx + b)`; accumulates norm gradients.
     fn activation_and_norm_backward(&self, layer: &Layer, here: &mut LayerTape<T>, grads: Option<&mut [T]>) {
-        let LayerSpec { outputs, norm, activation, .. } = layer.spec;
-        activation.backpropagate(here.grad.as_mut_slice(), here.out.as_slice());
+        let LayerSpec { outputs, norm, activation, norm_after_activation, .. } = layer.spec;
         if norm == Norm::None {
+            activation.backpropagate(here.grad.as_mut_slice(), here.out.as_slice());
             return;
+        }
+        if !norm_after_activation {
+            activation.backpropagate(here.grad.as_mut_slice(), here.out.as_slice());
         }
         if let Some(grads) = grads {
             let (d_gain, d_shift) = grads[layer.gain..layer.shift + outputs].split_at_mut(outputs);
@@ -454,6 +489,9 @@ impl<T: Float> Mlp<T> {
             }
             Norm::backward(stats, normalised, column);
         }
+        if norm_after_activation {
+            activation.backpropagate(here.grad.as_mut_slice(), here.activated.as_slice());
+        }
     }
 
     /// Forward pass on one sample as matrix–vector products (acting), into `scratch`.
@@ -476,6 +514,10 @@ impl<T: Float> Mlp<T> {
             for (v, &b) in out.iter_mut().zip(bias) {
                 *v += b;
             }
+            let after = layer.spec.norm_after_activation;
+            if after {
+                out.iter_mut().for_each(|v| *v = activation.apply(*v));
+            }
             if norm != Norm::None {
                 norm.normalise(out);
                 let gain = &self.params[layer.gain..layer.gain + outputs];
@@ -484,8 +526,8 @@ impl<T: Float> Mlp<T> {
                     *v = g * *v + s;
                 }
             }
-            for v in out.iter_mut() {
-                *v = activation.apply(*v);
+            if !after {
+                out.iter_mut().for_each(|v| *v = activation.apply(*v));
             }
         }
         &scratch[self.layers.len() - 1]
