@@ -516,7 +516,9 @@ impl<T: Float> Mlp<T> {
             }
             let after = layer.spec.norm_after_activation;
             if after {
-                out.iter_mut().for_each(|v| *v = activation.apply(*v));
+                for v in out.iter_mut() {
+                    *v = activation.apply(*v);
+                }
             }
             if norm != Norm::None {
                 norm.normalise(out);
@@ -527,7 +529,9 @@ impl<T: Float> Mlp<T> {
                 }
             }
             if !after {
-                out.iter_mut().for_each(|v| *v = activation.apply(*v));
+                for v in out.iter_mut() {
+                    *v = activation.apply(*v);
+                }
             }
         }
         &scratch[self.layers.len() - 1]
