@@ -146,8 +146,7 @@ fn train_names_the_known_methods_and_presets() {
     let output = c2hrl(&["train", "--task", "hopper", "--method", "ddpg", "--steps", "10"]);
     assert!(!output.status.success());
     assert!(
-        stderr(&output)
-            .contains("unknown method \"ddpg\"; known methods: td3, sac, ea, c2hrl, c2hrl-hm, c2hrl-gc"),
+        stderr(&output).contains("unknown method \"ddpg\"; known: td3, sac, ea, c2hrl, c2hrl-hm, c2hrl-gc"),
         "{}",
         stderr(&output)
     );

@@ -8,6 +8,7 @@ pub mod agents;
 pub mod env;
 pub mod evaluation;
 pub mod methods;
+pub mod named;
 pub mod nn;
 pub mod replay;
 pub mod seeding;

@@ -15,6 +15,7 @@ use algorithms::methods::c2hrl::{C2hrlConfig, C2hrlRun, IterationRecord, PoolAge
 use algorithms::methods::{
     EvolutionRun, MethodError, MethodName, Observer, StandaloneRun, run_evolution, run_standalone,
 };
+use algorithms::named::Named as _;
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 

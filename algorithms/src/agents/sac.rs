@@ -25,6 +25,7 @@ use super::{
     AgentError, AgentStreams, BatchSource, Learner, TrainSchedule, ensure_finite, ensure_finite_action,
 };
 use crate::env::ActionBounds;
+use crate::named::{Named, parse_named};
 use crate::nn::{Activation, Adam, Init, Mlp, Norm, Tape, polyak_update};
 use crate::replay::Batch;
 
@@ -36,11 +37,11 @@ pub enum SacPreset {
     Spinup2020,
 }
 
-impl SacPreset {
-    pub const ALL: [Self; 2] = [Self::Spinup2018, Self::Spinup2020];
-
-    #[must_use]
-    pub fn name(self) -> &'static str {
+impl Named for SacPreset {
+    const ALL: &'static [Self] = &[Self::Spinup2018, Self::Spinup2020];
+    const KIND: &'static str = "SAC preset";
+    const FIRST_IS_DEFAULT: bool = true;
+    fn name(self) -> &'static str {
         match self {
             Self::Spinup2018 => "spinup2018",
             Self::Spinup2020 => "spinup2020",
@@ -51,9 +52,7 @@ impl SacPreset {
 impl FromStr for SacPreset {
     type Err = String;
     fn from_str(name: &str) -> Result<Self, Self::Err> {
-        Self::ALL.into_iter().find(|p| p.name() == name).ok_or_else(|| {
-            format!("unknown SAC preset {name:?}; known presets: spinup2018 (default), spinup2020")
-        })
+        parse_named(name)
     }
 }
 

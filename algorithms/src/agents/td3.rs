@@ -27,6 +27,7 @@ use super::{
     AgentError, AgentStreams, BatchSource, Learner, TrainSchedule, ensure_finite, ensure_finite_action,
 };
 use crate::env::ActionBounds;
+use crate::named::{Named, parse_named};
 use crate::nn::{Activation, Adam, Init, Mlp, Norm, Tape, polyak_update};
 use crate::replay::Batch;
 
@@ -39,11 +40,11 @@ pub enum Td3Preset {
     Repo2023,
 }
 
-impl Td3Preset {
-    pub const ALL: [Self; 3] = [Self::Paper2018, Self::Repo2019, Self::Repo2023];
-
-    #[must_use]
-    pub fn name(self) -> &'static str {
+impl Named for Td3Preset {
+    const ALL: &'static [Self] = &[Self::Paper2018, Self::Repo2019, Self::Repo2023];
+    const KIND: &'static str = "TD3 preset";
+    const FIRST_IS_DEFAULT: bool = true;
+    fn name(self) -> &'static str {
         match self {
             Self::Paper2018 => "paper2018",
             Self::Repo2019 => "repo2019",
@@ -55,9 +56,7 @@ impl Td3Preset {
 impl FromStr for Td3Preset {
     type Err = String;
     fn from_str(name: &str) -> Result<Self, Self::Err> {
-        Self::ALL.into_iter().find(|p| p.name() == name).ok_or_else(|| {
-            format!("unknown TD3 preset {name:?}; known presets: paper2018 (default), repo2019, repo2023")
-        })
+        parse_named(name)
     }
 }
 

@@ -13,6 +13,7 @@ pub use standalone::{StandaloneRun, run_standalone};
 use crate::agents::AgentError;
 use crate::env::EnvError;
 use crate::evaluation::{EvalError, EvalPoint};
+use crate::named::{Named, parse_named};
 
 /// Receives what a running method reports.
 pub trait Observer {
@@ -54,11 +55,11 @@ pub enum MethodName {
     C2hrlGc,
 }
 
-impl MethodName {
-    pub const ALL: [Self; 6] = [Self::Td3, Self::Sac, Self::Ea, Self::C2hrl, Self::C2hrlHm, Self::C2hrlGc];
-
-    #[must_use]
-    pub fn name(self) -> &'static str {
+impl Named for MethodName {
+    const ALL: &'static [Self] = &[Self::Td3, Self::Sac, Self::Ea, Self::C2hrl, Self::C2hrlHm, Self::C2hrlGc];
+    const KIND: &'static str = "method";
+    const FIRST_IS_DEFAULT: bool = false;
+    fn name(self) -> &'static str {
         match self {
             Self::Td3 => "td3",
             Self::Sac => "sac",
@@ -68,7 +69,9 @@ impl MethodName {
             Self::C2hrlGc => "c2hrl-gc",
         }
     }
+}
 
+impl MethodName {
     /// The C2HRL variant this name stands for, if it is one.
     #[must_use]
     pub fn c2hrl_variant(self) -> Option<c2hrl::Variant> {
@@ -90,10 +93,6 @@ impl std::fmt::Display for MethodName {
 impl std::str::FromStr for MethodName {
     type Err = String;
     fn from_str(name: &str) -> Result<Self, Self::Err> {
-        let wanted = name.trim().to_ascii_lowercase();
-        Self::ALL.into_iter().find(|m| m.name() == wanted).ok_or_else(|| {
-            let known: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
-            format!("unknown method {name:?}; known methods: {}", known.join(", "))
-        })
+        parse_named(name)
     }
 }
