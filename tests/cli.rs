@@ -177,3 +177,44 @@ fn training_is_reproducible_from_the_command_line() {
     assert_ne!(first[1], first[3], "the policy trains between evaluations: {first:?}");
     assert_eq!(run(), first);
 }
+
+#[test]
+fn the_population_methods_run_on_every_task_and_c2hrl_prints_its_selections() {
+    let dir = tempfile::tempdir().unwrap();
+    for task in ["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"] {
+        // The ablations are the same code with a switch: one task is enough for them.
+        let methods: &[&str] =
+            if task == "hopper" { &["ea", "c2hrl", "c2hrl-hm", "c2hrl-gc"] } else { &["ea", "c2hrl"] };
+        for &method in methods {
+            let out = dir.path().join(format!("{task}-{method}.csv"));
+            let args = format!(
+                "train --task {task} --method {method} --steps 120 --iteration-steps 40 --eval-every 60 --eval-episodes 1 --out {}",
+                out.display()
+            );
+            let output = c2hrl(&args.split(' ').collect::<Vec<_>>());
+            assert!(output.status.success(), "{task} {method}: {}", stderr(&output));
+            let text = stdout(&output);
+            assert!(std::fs::read_to_string(&out).unwrap().starts_with("env_steps,mean_return"));
+            if method != "ea" {
+                // The forced generation, each iteration printed. Where random episodes last
+                // 1000 steps (halfcheetah, swimmer, often ant), TD3's first iteration finishes
+                // its episode (D-3) and already spends this tiny budget.
+                let agents: &[&str] = if ["hopper", "walker2d", "humanoid"].contains(&task) {
+                    &["td3", "sac", "ea"]
+                } else {
+                    &["td3"]
+                };
+                for agent in agents {
+                    assert!(
+                        text.lines()
+                            .any(|l| l.starts_with("gen   1 ") && l.contains(agent) && l.contains("forced")),
+                        "{task} {method}:\n{text}"
+                    );
+                }
+                assert!(text.contains("step share: td3"), "{text}");
+                let log = std::fs::read_to_string(out.with_extension("iterations.csv")).unwrap();
+                assert!(log.lines().count() > agents.len(), "{log}");
+            }
+        }
+    }
+}
