@@ -192,21 +192,26 @@ impl GaussianPolicy {
 
     /// Samples ã ~ π(·|obs) for the batch, with fresh noise from `rng`.
     fn sample(&mut self, obs: DMatrixView<'_, f32>, rng: &mut impl Rng) -> &Samples<f32> {
+        for xi in self.samples.noise_mut().iter_mut() {
+            *xi = rng.sample(StandardNormal);
+        }
+        self.evaluate(obs)
+    }
+
+    /// ã and log π for the batch with the noise already drawn (the reparameterised sample).
+    fn evaluate(&mut self, obs: DMatrixView<'_, f32>) -> &Samples<f32> {
         let [trunk_tape, mean_tape, log_std_tape] = &mut self.tapes;
         self.trunk.forward(obs, trunk_tape);
         let hidden = trunk_tape.output().as_view();
         self.mean.forward(hidden, mean_tape);
         self.log_std.forward(hidden, log_std_tape);
-        for xi in self.samples.noise_mut().iter_mut() {
-            *xi = rng.sample(StandardNormal);
-        }
         self.dist.sample(self.tapes[1].output(), self.tapes[2].output(), &mut self.samples);
         &self.samples
     }
 
-    /// Gradients of a loss with `dL/d log π` and `dL/dã` for the last `sample`, then one
-    /// Adam step on all three networks.
-    fn descend(&mut self, obs: DMatrixView<'_, f32>, d_log_prob: &[f32], d_actions: &DMatrix<f32>) {
+    /// Gradients of a loss with `dL/d log π` and `dL/dã` for the last `evaluate`, into
+    /// `grads` (trunk, mean head, log-std head).
+    fn gradients(&mut self, obs: DMatrixView<'_, f32>, d_log_prob: &[f32], d_actions: &DMatrix<f32>) {
         self.dist.backward(&self.samples, d_log_prob, d_actions, &mut self.d_mean, &mut self.d_log_std);
         self.mean.output_grad(&mut self.tapes[1]).copy_from(&self.d_mean);
         self.log_std.output_grad(&mut self.tapes[2]).copy_from(&self.d_log_std);
@@ -225,6 +230,10 @@ impl GaussianPolicy {
         d_hidden += &self.d_trunk_from_log_std;
         *trunk_tape.output_and_grad().1 = d_hidden;
         self.trunk.backward(obs, trunk_tape, Some(trunk_grads), None);
+    }
+
+    /// One Adam step on the three networks with the last `gradients`.
+    fn step(&mut self) {
         for ((net, opt), grads) in [&mut self.trunk, &mut self.mean, &mut self.log_std]
             .into_iter()
             .zip(&mut self.opts)
@@ -382,24 +391,22 @@ impl Sac {
         self.policy_obs_action.rows_mut(self.obs_dim, self.action_dim).copy_from(actions);
     }
 
-    /// spinup2018 (§4.1): one forward pass, then the policy step and the value step.
-    fn update_2018(&mut self) -> Result<(), AgentError> {
-        let (alpha, gamma, b) = (self.config.alpha as f32, self.config.gamma as f32, self.batch.size());
-        let inv_b = 1.0 / b as f32;
-        let samples = self.policy.sample(self.batch.obs(), &mut self.streams.update);
-        let (actions, log_prob) = (samples.actions.clone_owned(), samples.log_prob.clone());
+    /// spinup2018's policy objective `L_π = mean(α log π(ã|s) − Q1(s, ã))` for the policy's
+    /// last `evaluate`d samples (stacks `[s; ã]` and runs Q1 on it).
+    fn policy_objective_2018(&mut self) -> f64 {
+        let (alpha, b) = (self.config.alpha as f32, self.batch.size());
+        let actions = self.policy.samples.actions.clone_owned();
         self.stack_policy_input(&actions);
-        let q1_pi =
-            self.q1.net.forward(self.policy_obs_action.as_view(), &mut self.q1.policy_tape).clone_owned();
-        let q2_pi = self.q2.net.forward(self.policy_obs_action.as_view(), &mut self.q2.policy_tape);
-        let v_next = self.targets[0].forward(self.batch.next_obs(), &mut self.target_tapes[0]);
-        for j in 0..b {
-            self.y[j] = self.batch.rewards[j] + gamma * self.batch.not_done[j] * v_next[(0, j)];
-            self.y_v[j] = q1_pi[(0, j)].min(q2_pi[(0, j)]) - alpha * log_prob[j];
-        }
-        // Policy: L_π = mean(α log π − Q1(s, ã)).
-        let policy_loss =
-            (0..b).map(|j| f64::from((alpha * log_prob[j] - q1_pi[(0, j)]) * inv_b)).sum::<f64>();
+        let q1_pi = self.q1.net.forward(self.policy_obs_action.as_view(), &mut self.q1.policy_tape);
+        let log_prob = &self.policy.samples.log_prob;
+        (0..b).map(|j| f64::from(alpha * log_prob[j] - q1_pi[(0, j)])).sum::<f64>() / b as f64
+    }
+
+    /// `dL_π/dθ_π` into the policy's gradients (Q1's own gradients are not computed);
+    /// returns `L_π`.
+    fn policy_gradient_2018(&mut self) -> f64 {
+        let loss = self.policy_objective_2018();
+        let inv_b = 1.0 / self.batch.size() as f32;
         self.q1.net.output_grad(&mut self.q1.policy_tape).fill(-inv_b);
         self.q1.net.backward(
             self.policy_obs_action.as_view(),
@@ -408,14 +415,31 @@ impl Sac {
             Some(&mut self.d_obs_action),
         );
         self.d_actions.copy_from(&self.d_obs_action.rows(self.obs_dim, self.action_dim));
-        self.d_log_prob.fill(alpha * inv_b);
+        self.d_log_prob.fill(self.config.alpha as f32 * inv_b);
+        self.policy.gradients(self.batch.obs(), &self.d_log_prob, &self.d_actions);
+        loss
+    }
+
+    /// spinup2018 (§4.1): one forward pass, then the policy step and the value step.
+    fn update_2018(&mut self) -> Result<(), AgentError> {
+        let (alpha, gamma, b) = (self.config.alpha as f32, self.config.gamma as f32, self.batch.size());
+        self.policy.sample(self.batch.obs(), &mut self.streams.update);
+        let policy_loss = self.policy_gradient_2018();
+        let log_prob = self.policy.samples.log_prob.clone();
+        let q1_pi = self.q1.policy_tape.output().clone_owned();
+        let q2_pi = self.q2.net.forward(self.policy_obs_action.as_view(), &mut self.q2.policy_tape);
+        let v_next = self.targets[0].forward(self.batch.next_obs(), &mut self.target_tapes[0]);
+        for j in 0..b {
+            self.y[j] = self.batch.rewards[j] + gamma * self.batch.not_done[j] * v_next[(0, j)];
+            self.y_v[j] = q1_pi[(0, j)].min(q2_pi[(0, j)]) - alpha * log_prob[j];
+        }
         // Value: ½mean(Q1 − y)² + ½mean(Q2 − y)² + ½mean(V − y_v)², gradients at the
         // pre-update parameters (the reference computes both losses in one graph run).
         let mut value_loss = self.q1.regression_grads(self.batch.obs_action.as_view(), &self.y, 0.5);
         value_loss += self.q2.regression_grads(self.batch.obs_action.as_view(), &self.y, 0.5);
         let v = self.v.as_mut().expect("spinup2018 has a V network");
         value_loss += v.regression_grads(self.batch.obs(), &self.y_v, 0.5);
-        self.policy.descend(self.batch.obs(), &self.d_log_prob, &self.d_actions);
+        self.policy.step();
         for critic in [&mut self.q1, &mut self.q2] {
             critic.step();
         }
@@ -483,7 +507,8 @@ impl Sac {
         self.d_obs_action += &self.d_obs_action_2;
         self.d_actions.copy_from(&self.d_obs_action.rows(s, a));
         self.d_log_prob.fill(alpha * inv_b);
-        self.policy.descend(self.batch.obs(), &self.d_log_prob, &self.d_actions);
+        self.policy.gradients(self.batch.obs(), &self.d_log_prob, &self.d_actions);
+        self.policy.step();
         let tau = self.config.tau as f32;
         polyak_update(self.targets[0].params_mut(), self.q1.net.params(), tau);
         polyak_update(self.targets[1].params_mut(), self.q2.net.params(), tau);
@@ -575,5 +600,61 @@ impl Learner for Sac {
             None => 4.0 * p + 12.0 * q,
         };
         2.0 * self.config.batch_size as f64 * per_sample
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::replay::ReplayMemory;
+
+    fn policy_net(sac: &mut Sac, net: usize) -> &mut Mlp<f32> {
+        match net {
+            0 => &mut sac.policy.trunk,
+            1 => &mut sac.policy.mean,
+            _ => &mut sac.policy.log_std,
+        }
+    }
+
+    /// The spinup2018 policy gradient (trunk → both heads → squashed Gaussian → Q1 and
+    /// log π) against central finite differences with the noise held fixed, compared as whole
+    /// vectors (f32 and ReLU kinks make single entries noisy; see TD3's test).
+    #[test]
+    fn the_spinup2018_policy_gradient_matches_finite_differences() {
+        let config =
+            SacConfig { hidden: vec![8, 8], batch_size: 4, ..SacConfig::preset(SacPreset::Spinup2018) };
+        let bounds = ActionBounds { low: vec![-0.4; 2], high: vec![0.4; 2] };
+        let mut sac = Sac::new(config, 3, bounds, AgentStreams::new(2, "sac"));
+        let mut memory = ReplayMemory::new(3, 2, 16);
+        for i in 0..8 {
+            let obs = [f64::from(i) * 0.3, 0.5, -0.5];
+            memory.push(&obs, &[0.1, -0.1], 1.0, &[f64::from(i + 1) * 0.3, 0.5, -0.5], false);
+        }
+        memory.sample(&mut sac.streams.sample, true, &mut sac.batch);
+        sac.policy.sample(sac.batch.obs(), &mut sac.streams.update);
+        sac.policy_gradient_2018();
+        let analytic: Vec<f64> = sac.policy.grads.iter().flatten().map(|&g| f64::from(g)).collect();
+        let h = 1e-2_f32;
+        let mut numeric = Vec::new();
+        for net in 0..3 {
+            for i in 0..sac.policy.grads[net].len() {
+                let loss_at = |sac: &mut Sac, delta: f32| {
+                    policy_net(sac, net).params_mut()[i] += delta;
+                    let obs = sac.batch.obs().clone_owned();
+                    sac.policy.evaluate(obs.as_view());
+                    let loss = sac.policy_objective_2018();
+                    policy_net(sac, net).params_mut()[i] -= delta;
+                    loss
+                };
+                let plus = loss_at(&mut sac, h);
+                let minus = loss_at(&mut sac, -h);
+                numeric.push((plus - minus) / (2.0 * f64::from(h)));
+            }
+        }
+        let dot: f64 = analytic.iter().zip(&numeric).map(|(a, n)| a * n).sum();
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let cosine = dot / (norm(&analytic) * norm(&numeric));
+        let ratio = norm(&analytic) / norm(&numeric);
+        assert!(cosine > 0.99 && (ratio - 1.0).abs() < 0.05, "cosine {cosine}, norm ratio {ratio}");
     }
 }
