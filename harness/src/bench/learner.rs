@@ -131,7 +131,10 @@ fn fill_randomly(env: &mut tasks::LocomotionEnv, memory: &mut ReplayMemory) -> R
 }
 
 /// Env steps per second of the steady-state training loop: act with the policy network,
-/// step, store, one gradient iteration.
+/// step, store, and train on the learner's own schedule (TD3 paper2018 and SAC spinup2018
+/// at episode ends, one iteration per step of the episode; the others per step or in blocks).
+/// Calling `train(1)` every step instead would make every paper2018 iteration an actor
+/// update, since its delay counter restarts with each training call.
 fn time_training_loop(
     learner: &mut dyn Learner,
     env: &mut tasks::LocomotionEnv,
@@ -143,15 +146,25 @@ fn time_training_loop(
     let mut rng = stream(0, "bench/loop");
     let mut action = vec![0.0; env.action_dim()];
     let mut obs = vec![0.0; env.observation_dim()];
+    // Past every warm-up: the schedule below is asked as if this were step 1e6 + i.
+    let offset = 1_000_000;
+    let mut episode_len = 0;
     let start = Instant::now();
-    for _ in 0..steps {
+    for i in 0..steps {
         obs.copy_from_slice(env.observation());
         learner.policy_action(&obs, &mut action).map_err(|e| run_error(method, task, e.into()))?;
         let outcome = env.step(&action).map_err(tasks::TaskError::from)?;
         memory.push(&obs, &action, outcome.reward, env.observation(), outcome.terminated);
-        learner.train(1, &mut &*memory).map_err(|e| run_error(method, task, e.into()))?;
+        episode_len += 1;
+        // The last step ends an episode, so end-of-episode learners train for it too.
+        let over = outcome.done() || i + 1 == steps;
+        let due = learner.schedule().iterations_due(offset + i, over, episode_len);
+        if due > 0 {
+            learner.train(due, &mut &*memory).map_err(|e| run_error(method, task, e.into()))?;
+        }
         if outcome.done() {
             env.reset(&mut rng).map_err(tasks::TaskError::from)?;
+            episode_len = 0;
         }
     }
     Ok(steps as f64 / start.elapsed().as_secs_f64())
