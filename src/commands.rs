@@ -253,7 +253,10 @@ pub fn bench_learner(
         r.update_gflops(),
         r.ratio()
     );
-    println!("  training loop (act, step, store, train on its schedule): {:.1} env steps/s", r.env_steps_per_sec);
+    println!(
+        "  training loop (act, step, store, train on its schedule): {:.1} env steps/s",
+        r.env_steps_per_sec
+    );
     Ok(ExitCode::SUCCESS)
 }
 

@@ -60,6 +60,18 @@ impl FromStr for Td3Preset {
     }
 }
 
+/// Which TD3: Fujimoto's (§3), or the one inside CERL's portfolio (§6.1–6.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Td3Style {
+    /// ReLU networks with PyTorch's init; a = m·tanh(u) in environment units.
+    Fujimoto,
+    /// CERL's learners: `linear → ELU → LN-STD` networks with INIT-KAIMING-CERL, a = sigmoid(u)
+    /// in [0, 1] (sent to the env as low + a·(high − low); memories hold [0, 1] actions),
+    /// critic targets soft-updated after every critic step, the actor every second.
+    Cerl,
+}
+
 /// TD3's hyper-parameters. Build one with [`Td3Config::preset`]; every field can then be
 /// overridden (`td3.*` keys of spec/ALGORITHMS.md §12).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -67,6 +79,8 @@ impl FromStr for Td3Preset {
 pub struct Td3Config {
     /// Which published version this is; fixes the training schedule and delay counter.
     pub preset: Td3Preset,
+    /// Fujimoto's TD3 or CERL's (networks, action units, target updates).
+    pub style: Td3Style,
     /// Hidden sizes of the actor and of each critic head. paper2018: 400, 300; repo: 256, 256.
     pub hidden: Vec<usize>,
     /// Actor Adam learning rate. paper2018: 1e-3 (Adam's default); repo: 3e-4.
@@ -102,6 +116,7 @@ impl Td3Config {
     pub fn preset(preset: Td3Preset, task: &str) -> Self {
         let paper = Self {
             preset,
+            style: Td3Style::Fujimoto,
             hidden: vec![400, 300],
             actor_lr: 1e-3,
             critic_lr: 1e-3,
@@ -129,6 +144,31 @@ impl Td3Config {
             Td3Preset::Paper2018 => paper,
             Td3Preset::Repo2019 => repo(10_000),
             Td3Preset::Repo2023 => repo(25_000),
+        }
+    }
+
+    /// A learner of CERL's portfolio with discount `gamma` (§6.1–6.2, intel/cerl @ 3f6909f):
+    /// 400-300, lr 1e-3, batch 256, τ = 5e-3, target noise 0.2 clipped to 0.5 in [0, 1] units,
+    /// delay 2 with a global counter (the repo presets' counter, hence `preset = repo2019`).
+    /// Its training calls come from the CERL method, not from a schedule of its own.
+    #[must_use]
+    pub fn cerl(gamma: f64) -> Self {
+        Self {
+            preset: Td3Preset::Repo2019,
+            style: Td3Style::Cerl,
+            hidden: vec![400, 300],
+            actor_lr: 1e-3,
+            critic_lr: 1e-3,
+            batch_size: 256,
+            start_steps: 0,
+            expl_noise: 0.1,
+            policy_noise: 0.2,
+            noise_clip: 0.5,
+            noise_scaled_by_max_action: false,
+            policy_delay: 2,
+            tau: 5e-3,
+            gamma,
+            buffer: 1_000_000,
         }
     }
 
@@ -180,7 +220,10 @@ struct Workspace {
 pub struct Td3 {
     config: Td3Config,
     bounds: ActionBounds,
-    max_action: f32,
+    /// Actor output u → action in the critics' units: `scale·u`, clamped to `[low, high]`
+    /// (Fujimoto: m·tanh(u) within ±m; CERL: sigmoid(u) within [0, 1]).
+    scale: f32,
+    action_range: (f32, f32),
     obs_dim: usize,
     action_dim: usize,
     actor: Mlp<f32>,
@@ -208,19 +251,46 @@ impl Td3 {
         let critic_sizes: Vec<usize> =
             std::iter::once(obs_dim + action_dim).chain(config.hidden.iter().copied()).chain([1]).collect();
         let rng = &mut streams.init;
-        let actor =
-            Mlp::with_sizes(&actor_sizes, Activation::Relu, Norm::None, Activation::Tanh, Init::Torch, rng);
-        let critic = |rng: &mut rand_chacha::ChaCha8Rng| {
-            Mlp::with_sizes(
-                &critic_sizes,
-                Activation::Relu,
-                Norm::None,
-                Activation::Identity,
-                Init::Torch,
-                rng,
-            )
+        let (actor, q1, q2) = match config.style {
+            Td3Style::Fujimoto => {
+                let critic = |rng: &mut rand_chacha::ChaCha8Rng| {
+                    Mlp::with_sizes(
+                        &critic_sizes,
+                        Activation::Relu,
+                        Norm::None,
+                        Activation::Identity,
+                        Init::Torch,
+                        rng,
+                    )
+                };
+                let actor = Mlp::with_sizes(
+                    &actor_sizes,
+                    Activation::Relu,
+                    Norm::None,
+                    Activation::Tanh,
+                    Init::Torch,
+                    rng,
+                );
+                (actor, critic(rng), critic(rng))
+            }
+            Td3Style::Cerl => {
+                let net = |sizes: &[usize], output, rng: &mut rand_chacha::ChaCha8Rng| {
+                    Mlp::with_sizes(sizes, Activation::Elu, Norm::Std, output, Init::KaimingCerl, rng)
+                        .with_norm_after_activation()
+                };
+                let actor = net(&actor_sizes, Activation::Sigmoid, rng);
+                (
+                    actor,
+                    net(&critic_sizes, Activation::Identity, rng),
+                    net(&critic_sizes, Activation::Identity, rng),
+                )
+            }
         };
-        let (q1, q2) = (critic(rng), critic(rng));
+        let m = bounds.max_abs() as f32;
+        let (scale, action_range) = match config.style {
+            Td3Style::Fujimoto => (m, (-m, m)),
+            Td3Style::Cerl => (1.0, (0.0, 1.0)),
+        };
         let b = config.batch_size;
         let work = Workspace {
             batch: Batch::new(obs_dim, action_dim, b),
@@ -241,7 +311,8 @@ impl Td3 {
             act_scratch: Vec::new(),
         };
         Self {
-            max_action: bounds.max_abs() as f32,
+            scale,
+            action_range,
             actor_opt: Adam::new(actor.params().len(), config.actor_lr),
             q1_opt: Adam::new(q1.params().len(), config.critic_lr),
             q2_opt: Adam::new(q2.params().len(), config.critic_lr),
@@ -280,24 +351,34 @@ impl Td3 {
     }
 
     fn noise_scale(&self) -> f64 {
-        if self.config.noise_scaled_by_max_action { f64::from(self.max_action) } else { 1.0 }
+        if self.config.noise_scaled_by_max_action { f64::from(self.scale) } else { 1.0 }
     }
 
-    /// μ(s) in environment units, into `action`.
-    fn mu(&mut self, obs: &[f64], action: &mut [f64]) {
+    /// μ(s) in the critics' units (environment units for Fujimoto's, [0, 1] for CERL's).
+    pub fn unit_action(&mut self, obs: &[f64], action: &mut [f64]) {
         for (o32, &o) in self.work.obs32.iter_mut().zip(obs) {
             *o32 = o as f32;
         }
         let out = self.actor.forward_one(&self.work.obs32, &mut self.work.act_scratch);
         for (a, &u) in action.iter_mut().zip(out) {
-            *a = f64::from(self.max_action * u);
+            *a = f64::from(self.scale * u);
+        }
+    }
+
+    /// μ(s) in environment units, into `action`.
+    fn mu(&mut self, obs: &[f64], action: &mut [f64]) {
+        self.unit_action(obs, action);
+        if self.config.style == Td3Style::Cerl {
+            for (a, (lo, hi)) in action.iter_mut().zip(self.bounds.low.iter().zip(&self.bounds.high)) {
+                *a = lo + *a * (hi - lo);
+            }
         }
     }
 
     /// `L_μ = −mean Q1(s, μ(s))` on the current batch (forward passes only).
     fn actor_loss(&mut self) -> f64 {
         let work = &mut self.work;
-        let (s, m) = (self.obs_dim, self.max_action);
+        let (s, m) = (self.obs_dim, self.scale);
         self.actor.forward(work.batch.obs(), &mut work.actor);
         work.policy_obs_action.rows_mut(0, s).copy_from(&work.batch.obs());
         let actions = work.actor.output();
@@ -315,7 +396,7 @@ impl Td3 {
     fn actor_gradient(&mut self) -> f64 {
         let loss = self.actor_loss();
         let work = &mut self.work;
-        let (s, m) = (self.obs_dim, self.max_action);
+        let (s, m) = (self.obs_dim, self.scale);
         let inv_b = 1.0 / work.batch.size() as f32;
         self.q1.output_grad(&mut work.q1_policy).fill(-inv_b);
         self.q1.backward(
@@ -339,7 +420,8 @@ impl Td3 {
     fn iterate(&mut self, delayed: bool, source: &mut dyn BatchSource) -> Result<(), AgentError> {
         self.iterations += 1;
         let step = self.iterations;
-        let (s, a, m) = (self.obs_dim, self.action_dim, self.max_action);
+        let (s, a, m) = (self.obs_dim, self.action_dim, self.scale);
+        let (lowest, highest) = self.action_range;
         let scale = self.noise_scale();
         let work = &mut self.work;
         source.fill(&mut self.streams.sample, &mut work.batch);
@@ -354,7 +436,7 @@ impl Td3 {
             for i in 0..a {
                 let noise: f32 = self.streams.update.sample(StandardNormal);
                 let target = m * work.actor_target.output()[(i, j)] + (sigma * noise).clamp(-clip, clip);
-                work.batch.next_obs_action[(s + i, j)] = target.clamp(-m, m);
+                work.batch.next_obs_action[(s + i, j)] = target.clamp(lowest, highest);
             }
         }
         // 2. Clipped double-Q target.
@@ -382,6 +464,12 @@ impl Td3 {
             opt.step(net.params_mut(), grads);
         }
         ensure_finite("td3", step, "critic loss", critic_loss)?;
+        let tau = self.config.tau as f32;
+        if self.config.style == Td3Style::Cerl {
+            // CERL soft-updates the critic targets after every critic step (§6.2).
+            polyak_update(self.q1_target.params_mut(), self.q1.params(), tau);
+            polyak_update(self.q2_target.params_mut(), self.q2.params(), tau);
+        }
         if !delayed {
             return Ok(());
         }
@@ -389,10 +477,11 @@ impl Td3 {
         let actor_loss = self.actor_gradient();
         self.actor_opt.step(self.actor.params_mut(), &self.work.actor_grads);
         ensure_finite("td3", step, "actor loss", actor_loss)?;
-        let tau = self.config.tau as f32;
         polyak_update(self.actor_target.params_mut(), self.actor.params(), tau);
-        polyak_update(self.q1_target.params_mut(), self.q1.params(), tau);
-        polyak_update(self.q2_target.params_mut(), self.q2.params(), tau);
+        if self.config.style == Td3Style::Fujimoto {
+            polyak_update(self.q1_target.params_mut(), self.q1.params(), tau);
+            polyak_update(self.q2_target.params_mut(), self.q2.params(), tau);
+        }
         Ok(())
     }
 }
@@ -493,16 +582,14 @@ mod tests {
     /// tests/gradient_checks.rs.
     #[test]
     fn the_actor_gradient_matches_finite_differences() {
-        let mut td3 = Td3::new(
-            Td3Config {
-                hidden: vec![8, 8],
-                batch_size: 4,
-                ..Td3Config::preset(Td3Preset::Paper2018, "hopper")
-            },
-            3,
-            ActionBounds { low: vec![-0.4; 2], high: vec![0.4; 2] },
-            AgentStreams::new(1, "td3"),
-        );
+        for config in [Td3Config::preset(Td3Preset::Paper2018, "hopper"), Td3Config::cerl(0.99)] {
+            check_actor_gradient(Td3Config { hidden: vec![8, 8], batch_size: 4, ..config });
+        }
+    }
+
+    fn check_actor_gradient(config: Td3Config) {
+        let bounds = ActionBounds { low: vec![-0.4; 2], high: vec![0.4; 2] };
+        let mut td3 = Td3::new(config, 3, bounds, AgentStreams::new(1, "td3"));
         let memory = memory(1.0);
         (&memory).fill(&mut td3.streams.sample, &mut td3.work.batch);
         td3.actor_gradient();
@@ -524,6 +611,29 @@ mod tests {
         let cosine = dot / (norm(&analytic) * norm(&numeric));
         let ratio = norm(&analytic) / norm(&numeric);
         assert!(cosine > 0.99 && (ratio - 1.0).abs() < 0.05, "cosine {cosine}, norm ratio {ratio}");
+    }
+
+    /// CERL's learners act in [0, 1] (env: low + a·(high − low)) and move their critic
+    /// targets after every critic step, the actor and its target every second (§6.2).
+    #[test]
+    fn cerl_style_acts_in_the_unit_box_and_updates_critic_targets_every_step() {
+        let bounds = ActionBounds { low: vec![-1.0, 0.0], high: vec![1.0, 4.0] };
+        let config = Td3Config { hidden: vec![8, 8], batch_size: 4, ..Td3Config::cerl(0.9) };
+        let mut td3 = Td3::new(config, 3, bounds, AgentStreams::new(0, "cerl"));
+        let (mut unit, mut env) = ([0.0; 2], [0.0; 2]);
+        td3.unit_action(&[0.2, -0.1, 0.4], &mut unit);
+        td3.policy_action(&[0.2, -0.1, 0.4], &mut env).unwrap();
+        assert!(unit.iter().all(|u| (0.0..=1.0).contains(u)), "{unit:?}");
+        assert!((env[0] - (-1.0 + 2.0 * unit[0])).abs() < 1e-12 && (env[1] - 4.0 * unit[1]).abs() < 1e-12);
+        let memory = memory(1.0);
+        let (critic_target, actor_target) =
+            (td3.q1_target.params().to_vec(), td3.actor_target.params().to_vec());
+        td3.train(1, &mut &memory).unwrap(); // global counter 1: critic only
+        assert_ne!(td3.q1_target.params(), critic_target.as_slice());
+        assert_eq!(td3.actor_target.params(), actor_target.as_slice());
+        td3.train(1, &mut &memory).unwrap(); // counter 2: the actor too
+        assert_ne!(td3.actor_target.params(), actor_target.as_slice());
+        assert_eq!(td3.actor_updates(), 1);
     }
 
     #[test]
