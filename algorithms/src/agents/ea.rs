@@ -15,12 +15,12 @@
 use rand::Rng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use super::ssne::{self, SsneVariant};
 use super::{AgentError, ensure_finite_action};
 use crate::env::ActionBounds;
-use crate::nn::{Activation, Init, Mlp, Norm, TensorKind};
+use crate::nn::{Activation, Init, Mlp, Norm};
 
 /// SSNE's hyper-parameters (`ea.*` keys, §5.2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -50,8 +50,12 @@ pub struct EaConfig {
     pub reset_prob: f64,
     /// Weights are clamped to ±weight_limit. 1e6.
     pub weight_limit: f64,
-    /// Hidden sizes. 128, 128.
+    /// Hidden sizes. 128, 128 (CERL: 400, 300).
     pub hidden: Vec<usize>,
+    /// At least this many elites. 1 (CERL: 2).
+    pub min_elites: usize,
+    /// ERL's SSNE, or CERL's (architecture, operators, migration; §6.5).
+    pub variant: SsneVariant,
 }
 
 impl EaConfig {
@@ -78,13 +82,39 @@ impl EaConfig {
             reset_prob: 0.05,
             weight_limit: 1e6,
             hidden: vec![128, 128],
+            min_elites: 1,
+            variant: SsneVariant::Erl,
         }
     }
 
-    /// Number of elites e = max(1, ⌊elite_fraction · N⌋).
+    /// CERL's population (§6.1, §6.5; intel/cerl @ 3f6909f, `cerl.ea_constants = icml2019`):
+    /// 10 actors `linear → ELU → LN-STD` (400, 300) with a sigmoid output, 2 elites, selected
+    /// pairs crossed with probability 0.15, mutation fraction 0.05, reset window 0.02, clamp ±1e7.
+    #[must_use]
+    pub fn cerl() -> Self {
+        Self {
+            pop_size: 10,
+            elite_fraction: 0.2,
+            num_evals: 1,
+            tournament_size: 3,
+            crossover_prob: 0.15,
+            mutation_prob: 0.9,
+            mut_frac: 0.05,
+            mut_strength: 0.1,
+            super_mut_prob: 0.05,
+            super_mut_strength: 10.0,
+            reset_prob: 0.02,
+            weight_limit: 1e7,
+            hidden: vec![400, 300],
+            min_elites: 2,
+            variant: SsneVariant::Cerl,
+        }
+    }
+
+    /// Number of elites e = max(min_elites, ⌊elite_fraction · N⌋).
     #[must_use]
     pub fn elites(&self) -> usize {
-        ((self.elite_fraction * self.pop_size as f64).floor() as usize).max(1)
+        ((self.elite_fraction * self.pop_size as f64).floor() as usize).max(self.min_elites)
     }
 }
 
@@ -133,8 +163,19 @@ impl Ea {
         let sizes: Vec<usize> =
             std::iter::once(obs_dim).chain(config.hidden.iter().copied()).chain([bounds.low.len()]).collect();
         let population = (0..config.pop_size)
-            .map(|_| {
-                Mlp::with_sizes(&sizes, Activation::Tanh, Norm::Erl, Activation::Tanh, Init::Torch, init)
+            .map(|_| match config.variant {
+                SsneVariant::Erl => {
+                    Mlp::with_sizes(&sizes, Activation::Tanh, Norm::Erl, Activation::Tanh, Init::Torch, init)
+                }
+                SsneVariant::Cerl => Mlp::with_sizes(
+                    &sizes,
+                    Activation::Elu,
+                    Norm::Std,
+                    Activation::Sigmoid,
+                    Init::Torch,
+                    init,
+                )
+                .with_norm_after_activation(),
             })
             .collect();
         Self {
@@ -189,16 +230,26 @@ impl Ea {
         self.champion
     }
 
-    fn act_with(&mut self, slot: usize, obs: &[f64], action: &mut [f64]) {
+    /// Slot `slot`'s raw output: tanh in [−1, 1] (ERL) or sigmoid in [0, 1] (CERL, whose
+    /// memory stores these unit actions).
+    pub fn raw_action(&mut self, slot: usize, obs: &[f64], output: &mut [f64]) {
         for (o32, &o) in self.obs32.iter_mut().zip(obs) {
             *o32 = o as f32;
         }
         let out = self.population[slot].forward_one(&self.obs32, &mut self.scratch);
-        // tanh output in [−1, 1], mapped affinely onto [low, high] (D-36).
-        for ((a, &y), (lo, hi)) in
-            action.iter_mut().zip(out).zip(self.bounds.low.iter().zip(&self.bounds.high))
-        {
-            *a = lo + (f64::from(y) + 1.0) * 0.5 * (hi - lo);
+        for (a, &y) in output.iter_mut().zip(out) {
+            *a = f64::from(y);
+        }
+    }
+
+    /// Slot `slot`'s noise-free action in environment units: the output mapped affinely onto
+    /// [low, high] (D-36).
+    pub fn act_with(&mut self, slot: usize, obs: &[f64], action: &mut [f64]) {
+        self.raw_action(slot, obs, action);
+        let erl = self.config.variant == SsneVariant::Erl;
+        for (a, (lo, hi)) in action.iter_mut().zip(self.bounds.low.iter().zip(&self.bounds.high)) {
+            let unit = if erl { (*a + 1.0) * 0.5 } else { *a };
+            *a = lo + unit * (hi - lo);
         }
     }
 
@@ -232,24 +283,37 @@ impl Ea {
             return None;
         }
         let fitness = self.fitness.clone();
-        let max_fitness = fitness.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        self.champion = self.epoch(&fitness);
-        self.previous_max = max_fitness;
-        self.generations += 1;
+        let max_fitness = self.evolve(&fitness, &[]);
         self.pending = 0;
         Some(GenerationSummary { generation: self.generations, fitness, max_fitness })
     }
 
-    /// One SSNE epoch (§5.4) given every slot's fitness; returns the champion's new slot.
-    fn epoch(&mut self, fitness: &[f64]) -> usize {
+    /// Ends a generation with the given fitness of every slot: one SSNE epoch, with CERL's
+    /// `migrants` (learner actors' parameters) if any. Returns the generation's best fitness.
+    ///
+    /// # Panics
+    /// If `fitness` does not have one value per slot.
+    pub fn evolve(&mut self, fitness: &[f64], migrants: &[Vec<f32>]) -> f64 {
+        assert_eq!(fitness.len(), self.config.pop_size, "one fitness per individual");
+        let max_fitness = fitness.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        self.champion = self.epoch(fitness, migrants);
+        self.previous_max = max_fitness;
+        self.generations += 1;
+        max_fitness
+    }
+
+    /// One SSNE epoch (§5.4; CERL's differences §6.5) given every slot's fitness; returns
+    /// the champion's new slot.
+    fn epoch(&mut self, fitness: &[f64], migrants: &[Vec<f32>]) -> usize {
         let n = self.config.pop_size;
         let elites = self.config.elites().min(n);
         // 1–2. Rank slots best first (ties by slot); the top e are the elites.
         let mut ranked: Vec<usize> = (0..n).collect();
         ranked.sort_by(|&a, &b| fitness[b].total_cmp(&fitness[a]).then(a.cmp(&b)));
-        // 3. Tournament selection; duplicates removed (ERL's `list(set(…))`: ascending
-        //    order for small integers); an odd list gets one random member again.
-        let mut selected: Vec<usize> = (0..n - elites)
+        // 3. Tournament selection (CERL: as many fewer draws as there are migrants);
+        //    duplicates removed (`list(set(…))`: ascending order for small integers); an odd
+        //    list gets one random member again (CERL: the last one).
+        let mut selected: Vec<usize> = (0..n.saturating_sub(elites + migrants.len()))
             .map(|_| {
                 let best_rank = (0..self.config.tournament_size)
                     .map(|_| self.operators.random_range(0..n))
@@ -261,13 +325,24 @@ impl Ea {
         selected.sort_unstable();
         selected.dedup();
         if selected.len() % 2 == 1 {
-            let extra = selected[self.operators.random_range(0..selected.len())];
+            let extra = match self.config.variant {
+                SsneVariant::Erl => selected[self.operators.random_range(0..selected.len())],
+                SsneVariant::Cerl => selected[selected.len() - 1],
+            };
             selected.push(extra);
         }
         // 4. Unselected: neither elite nor selected, shuffled.
         let mut unselected: Vec<usize> =
             (0..n).filter(|slot| !ranked[..elites].contains(slot) && !selected.contains(slot)).collect();
         unselected.shuffle(&mut self.operators);
+        // CERL's migration, before elitism: each learner actor overwrites the next unselected slot.
+        for migrant in migrants {
+            if unselected.is_empty() {
+                break;
+            }
+            let slot = unselected.remove(0);
+            self.population[slot].params_mut().copy_from_slice(migrant);
+        }
         // 5. Elitism: each elite, best first, is copied into the next unselected slot (or
         //    the first selected one when none is left).
         let mut new_elites = Vec::with_capacity(elites);
@@ -312,12 +387,11 @@ impl Ea {
         }
     }
 
-    /// ERL's crossover (§5.5), in place on slots `i` and `j`.
+    /// Crossover (§5.5 / §6.5), in place on slots `i` and `j`.
     fn crossover(&mut self, i: usize, j: usize) {
         if i == j {
             return;
         }
-        let tensors = self.population[i].tensors();
         let (a, b) = if i < j {
             let (head, tail) = self.population.split_at_mut(j);
             (&mut head[i], &mut tail[0])
@@ -325,69 +399,19 @@ impl Ea {
             let (head, tail) = self.population.split_at_mut(i);
             (&mut tail[0], &mut head[j])
         };
-        let rng = &mut self.operators;
-        for tensor in tensors {
-            let (units, draws) = if tensor.kind == TensorKind::Weight {
-                (tensor.rows, rng.random_range(0..2 * tensor.rows))
-            } else {
-                (tensor.len(), rng.random_range(0..tensor.len()))
-            };
-            for _ in 0..draws {
-                let unit = rng.random_range(0..units);
-                let from_j = rng.random::<f64>() < 0.5;
-                let indices: Vec<usize> = if tensor.kind == TensorKind::Weight {
-                    (0..tensor.cols).map(|c| tensor.index(unit, c)).collect()
-                } else {
-                    vec![tensor.offset + unit]
-                };
-                for index in indices {
-                    if from_j {
-                        a.params_mut()[index] = b.params()[index];
-                    } else {
-                        b.params_mut()[index] = a.params()[index];
-                    }
-                }
-            }
-        }
+        ssne::crossover(self.config.variant, a, b, &mut self.operators);
     }
 
-    /// ERL's mutation (§5.6) of slot `slot`: weight matrices only.
+    /// Mutation (§5.6 / §6.5) of slot `slot`.
     fn mutate(&mut self, slot: usize) {
-        let c = &self.config;
-        let (limit, strength, super_strength) =
-            (c.weight_limit as f32, c.mut_strength as f32, c.super_mut_strength as f32);
-        let (super_prob, reset_until) = (c.super_mut_prob, c.super_mut_prob + c.reset_prob);
-        let mut_frac = c.mut_frac;
-        let rng = &mut self.operators;
-        let net = &mut self.population[slot];
-        for tensor in net.tensors().into_iter().filter(|t| t.kind == TensorKind::Weight) {
-            let q: f64 = rng.random_range(0.0..2.0);
-            if rng.random::<f64>() >= q.min(1.0) {
-                continue;
-            }
-            let bound = (mut_frac * tensor.len() as f64).ceil() as usize;
-            let mutations = if bound == 0 { 0 } else { rng.random_range(0..bound) };
-            for _ in 0..mutations {
-                let index = tensor.index(rng.random_range(0..tensor.rows), rng.random_range(0..tensor.cols));
-                let w = &mut net.params_mut()[index];
-                let u: f64 = rng.random();
-                let noise: f32 = rng.sample(StandardNormal);
-                *w = if u < super_prob {
-                    *w + noise * super_strength * *w
-                } else if u < reset_until {
-                    noise
-                } else {
-                    *w + noise * strength * *w
-                };
-                *w = w.clamp(-limit, limit);
-            }
-        }
+        ssne::mutate(&self.config, &mut self.population[slot], &mut self.operators);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::nn::TensorKind;
     use crate::seeding::stream;
 
     fn ea(task: &str) -> Ea {
@@ -496,5 +520,75 @@ mod tests {
         ea.act(&[0.1, -0.2, 0.3], &mut action).unwrap();
         assert!((-0.4..=0.4).contains(&action[0]) && (0.0..=2.0).contains(&action[1]), "{action:?}");
         assert_eq!(ea.env_steps(), 1);
+    }
+
+    fn cerl_ea() -> Ea {
+        let bounds = ActionBounds { low: vec![-1.0, 0.0], high: vec![1.0, 2.0] };
+        let config = EaConfig { hidden: vec![16, 16], ..EaConfig::cerl() };
+        Ea::new(config, 3, bounds, &mut stream(0, "cerl/init"), stream(0, "cerl/operators"))
+    }
+
+    #[test]
+    fn cerl_population_acts_through_a_sigmoid_onto_the_bounds() {
+        let mut ea = cerl_ea();
+        assert_eq!(ea.config.elites(), 2);
+        let (mut raw, mut env) = ([0.0; 2], [0.0; 2]);
+        ea.raw_action(3, &[0.5, -0.5, 0.1], &mut raw);
+        ea.act_with(3, &[0.5, -0.5, 0.1], &mut env);
+        assert!(raw.iter().all(|y| (0.0..=1.0).contains(y)), "{raw:?}");
+        assert!((env[0] - (-1.0 + 2.0 * raw[0])).abs() < 1e-12 && (env[1] - 2.0 * raw[1]).abs() < 1e-12);
+    }
+
+    /// §6.5: migrants overwrite population slots (they are not elites, so they may be mutated
+    /// afterwards — but the champion is still the best individual, unchanged).
+    #[test]
+    fn cerl_migrants_enter_the_population_and_the_best_survives() {
+        let mut ea = cerl_ea();
+        let best_before = ea.population[4].params().to_vec();
+        let migrant = vec![0.25_f32; best_before.len()];
+        let fitness = [1.0, 2.0, 3.0, 4.0, 10.0, 5.0, 6.0, 7.0, 8.0, 0.0];
+        let max = ea.evolve(&fitness, &[migrant.clone(), migrant.clone()]);
+        assert_eq!(max, 10.0);
+        assert_eq!(ea.population[ea.champion()].params(), best_before.as_slice());
+        // Each migrant lands in a slot; a mutation changes at most a few entries of it.
+        let near_migrant = ea
+            .population
+            .iter()
+            .filter(|p| p.params().iter().filter(|&&w| w == 0.25).count() > best_before.len() / 2)
+            .count();
+        assert!(near_migrant >= 1, "a migrant should be in the population");
+    }
+
+    #[test]
+    fn cerl_mutation_also_reaches_vectors_erl_never_does() {
+        let mut ea = cerl_ea();
+        let tensors = ea.population[0].tensors();
+        let vectors_changed = |before: &[f32], after: &[f32]| {
+            tensors
+                .iter()
+                .filter(|t| t.kind != TensorKind::Weight)
+                .any(|t| (t.offset..t.offset + t.len()).any(|i| before[i] != after[i]))
+        };
+        let before = ea.population[0].params().to_vec();
+        for _ in 0..300 {
+            ea.mutate(0);
+        }
+        assert!(vectors_changed(&before, ea.population[0].params()));
+    }
+
+    #[test]
+    fn cerl_crosses_selected_pairs_and_erl_with_probability_zero_does_not() {
+        // With crossover_prob 1 every selected pair is crossed; ERL's default 0 never crosses
+        // one (Appendix A) — checked through the operator count on a fixed generation.
+        let fitness: Vec<f64> = (0..10).map(f64::from).collect();
+        let run = |crossover_prob: f64| {
+            let mut ea = cerl_ea();
+            ea.config.crossover_prob = crossover_prob;
+            ea.config.mutation_prob = 0.0;
+            let before: Vec<Vec<f32>> = ea.population.iter().map(|p| p.params().to_vec()).collect();
+            ea.evolve(&fitness, &[]);
+            ea.population.iter().zip(&before).filter(|(p, b)| p.params() != b.as_slice()).count()
+        };
+        assert!(run(1.0) > run(0.0));
     }
 }

@@ -4,6 +4,7 @@
 pub mod ea;
 pub mod sac;
 mod squashed_gaussian;
+pub mod ssne;
 pub mod td3;
 
 use rand::RngCore;
