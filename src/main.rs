@@ -45,7 +45,7 @@ struct TrainArgs {
     /// Task: hopper, walker2d, halfcheetah, ant, humanoid, swimmer.
     #[arg(long)]
     task: String,
-    /// Method: td3, sac, ea, c2hrl, c2hrl-hm, c2hrl-gc.
+    /// Method: td3, sac, ea, cerl, c2hrl, c2hrl-hm, c2hrl-gc.
     #[arg(long)]
     method: String,
     /// Hyper-parameter preset (td3: paper2018, repo2019, repo2023; sac: spinup2018, spinup2020).

@@ -146,7 +146,8 @@ fn train_names_the_known_methods_and_presets() {
     let output = c2hrl(&["train", "--task", "hopper", "--method", "ddpg", "--steps", "10"]);
     assert!(!output.status.success());
     assert!(
-        stderr(&output).contains("unknown method \"ddpg\"; known: td3, sac, ea, c2hrl, c2hrl-hm, c2hrl-gc"),
+        stderr(&output)
+            .contains("unknown method \"ddpg\"; known: td3, sac, ea, cerl, c2hrl, c2hrl-hm, c2hrl-gc"),
         "{}",
         stderr(&output)
     );
@@ -183,8 +184,11 @@ fn the_population_methods_run_on_every_task_and_c2hrl_prints_its_selections() {
     let dir = tempfile::tempdir().unwrap();
     for task in ["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"] {
         // The ablations are the same code with a switch: one task is enough for them.
-        let methods: &[&str] =
-            if task == "hopper" { &["ea", "c2hrl", "c2hrl-hm", "c2hrl-gc"] } else { &["ea", "c2hrl"] };
+        let methods: &[&str] = if task == "hopper" {
+            &["ea", "cerl", "c2hrl", "c2hrl-hm", "c2hrl-gc"]
+        } else {
+            &["ea", "cerl", "c2hrl"]
+        };
         for &method in methods {
             let out = dir.path().join(format!("{task}-{method}.csv"));
             let args = format!(
@@ -195,7 +199,7 @@ fn the_population_methods_run_on_every_task_and_c2hrl_prints_its_selections() {
             assert!(output.status.success(), "{task} {method}: {}", stderr(&output));
             let text = stdout(&output);
             assert!(std::fs::read_to_string(&out).unwrap().starts_with("env_steps,mean_return"));
-            if method != "ea" {
+            if method.starts_with("c2hrl") {
                 // The forced generation, each iteration printed. Where random episodes last
                 // 1000 steps (halfcheetah, swimmer, often ant), TD3's first iteration finishes
                 // its episode (D-3) and already spends this tiny budget.

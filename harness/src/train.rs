@@ -12,6 +12,7 @@ use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, SacPreset, Td3, 
 use algorithms::env::Env;
 use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
 use algorithms::methods::c2hrl::{C2hrlConfig, C2hrlRun, IterationRecord, PoolAgent, run_c2hrl};
+use algorithms::methods::cerl::{CerlConfig, CerlRun, run_cerl};
 use algorithms::methods::{
     EvolutionRun, MethodError, MethodName, Observer, StandaloneRun, run_evolution, run_standalone,
 };
@@ -93,7 +94,7 @@ pub fn build_learner(
                 learner: Box::new(Sac::new(config, obs_dim, bounds, streams)),
             }
         }
-        MethodName::Ea | MethodName::C2hrl | MethodName::C2hrlHm | MethodName::C2hrlGc => {
+        MethodName::Ea | MethodName::Cerl | MethodName::C2hrl | MethodName::C2hrlHm | MethodName::C2hrlGc => {
             return Err(TrainError::BadSpec(format!("{method} is not a single gradient learner")));
         }
     })
@@ -109,6 +110,29 @@ pub fn build_ea(task: TaskId, obs_dim: usize, bounds: algorithms::env::ActionBou
         &mut stream(seed, "ea/init"),
         stream(seed, "ea/operators"),
     )
+}
+
+/// CERL's portfolio: one TD3 learner of CERL's style per discount, streams `cerl/learner<k>`.
+#[must_use]
+pub fn build_cerl_portfolio(
+    config: &CerlConfig,
+    obs_dim: usize,
+    bounds: &algorithms::env::ActionBounds,
+    seed: u64,
+) -> Vec<Td3> {
+    config
+        .gammas
+        .iter()
+        .enumerate()
+        .map(|(k, &gamma)| {
+            Td3::new(
+                Td3Config::cerl(gamma),
+                obs_dim,
+                bounds.clone(),
+                AgentStreams::new(seed, &format!("cerl/learner{k}")),
+            )
+        })
+        .collect()
 }
 
 /// C2HRL's pool (D-35): TD3 (paper2018), SAC (spinup2018) and the EA, each with streams
@@ -183,6 +207,29 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
         };
         let result = run_c2hrl(&config, run, observer).map_err(run_error)?;
         return Ok(TrainResult { curve: result.curve, iterations: result.iterations });
+    }
+    if spec.method == MethodName::Cerl {
+        if let Some(preset) = &spec.preset {
+            return Err(TrainError::BadSpec(format!("cerl has no presets (got {preset:?})")));
+        }
+        let config = CerlConfig { total_steps: spec.total_steps, ..CerlConfig::default() };
+        let run = CerlRun {
+            learners: build_cerl_portfolio(&config, obs_dim, &bounds, spec.seed),
+            population: Ea::new(
+                EaConfig::cerl(),
+                obs_dim,
+                bounds,
+                &mut stream(spec.seed, "cerl/population/init"),
+                stream(spec.seed, "cerl/population/operators"),
+            ),
+            env: &mut env,
+            reset_rng: &mut reset_rng,
+            evaluator: &mut evaluator,
+            noise: stream(spec.seed, "cerl/noise"),
+            allocation: stream(spec.seed, "cerl/allocation"),
+        };
+        let result = run_cerl(&config, run, observer).map_err(run_error)?;
+        return Ok(TrainResult { curve: result.curve, iterations: Vec::new() });
     }
     if spec.method == MethodName::Ea {
         if let Some(preset) = &spec.preset {

@@ -2,6 +2,7 @@
 //! learning curve to an [`Observer`]. Methods never write files.
 
 pub mod c2hrl;
+pub mod cerl;
 mod evolution;
 mod standalone;
 
@@ -48,6 +49,7 @@ pub enum MethodName {
     Td3,
     Sac,
     Ea,
+    Cerl,
     C2hrl,
     #[serde(rename = "c2hrl-hm")]
     C2hrlHm,
@@ -56,7 +58,8 @@ pub enum MethodName {
 }
 
 impl Named for MethodName {
-    const ALL: &'static [Self] = &[Self::Td3, Self::Sac, Self::Ea, Self::C2hrl, Self::C2hrlHm, Self::C2hrlGc];
+    const ALL: &'static [Self] =
+        &[Self::Td3, Self::Sac, Self::Ea, Self::Cerl, Self::C2hrl, Self::C2hrlHm, Self::C2hrlGc];
     const KIND: &'static str = "method";
     const FIRST_IS_DEFAULT: bool = false;
     fn name(self) -> &'static str {
@@ -64,6 +67,7 @@ impl Named for MethodName {
             Self::Td3 => "td3",
             Self::Sac => "sac",
             Self::Ea => "ea",
+            Self::Cerl => "cerl",
             Self::C2hrl => "c2hrl",
             Self::C2hrlHm => "c2hrl-hm",
             Self::C2hrlGc => "c2hrl-gc",
@@ -79,7 +83,7 @@ impl MethodName {
             Self::C2hrl => Some(c2hrl::Variant::Full),
             Self::C2hrlHm => Some(c2hrl::Variant::NoHighValueMemory),
             Self::C2hrlGc => Some(c2hrl::Variant::ClassicUcb),
-            Self::Td3 | Self::Sac | Self::Ea => None,
+            Self::Td3 | Self::Sac | Self::Ea | Self::Cerl => None,
         }
     }
 }

@@ -1,0 +1,81 @@
+//! CERL's generation loop (spec/ALGORITHMS.md §6.6) on the pendulum, with small networks.
+
+use algorithms::agents::ea::{Ea, EaConfig};
+use algorithms::agents::{AgentStreams, Td3, Td3Config};
+use algorithms::env::{Env, Pendulum};
+use algorithms::evaluation::{EvalConfig, Evaluator};
+use algorithms::methods::Silent;
+use algorithms::methods::cerl::{CerlConfig, CerlResult, CerlRun, run_cerl};
+use algorithms::seeding::stream;
+
+/// 3 generations of 20 pendulum episodes (200 steps each): 12,000 frames.
+fn config() -> CerlConfig {
+    CerlConfig { burn_in: 1_000, migration_period: 2, total_steps: 12_000, ..CerlConfig::default() }
+}
+
+fn run(config: &CerlConfig, seed: u64) -> CerlResult {
+    let mut env = Pendulum::new();
+    let bounds = env.action_bounds().clone();
+    let learners = config
+        .gammas
+        .iter()
+        .enumerate()
+        .map(|(k, &gamma)| {
+            let small = Td3Config { hidden: vec![16, 16], batch_size: 32, ..Td3Config::cerl(gamma) };
+            Td3::new(small, 3, bounds.clone(), AgentStreams::new(seed, &format!("cerl/learner{k}")))
+        })
+        .collect();
+    let population = Ea::new(
+        EaConfig { hidden: vec![16, 16], ..EaConfig::cerl() },
+        3,
+        bounds,
+        &mut stream(seed, "cerl/population/init"),
+        stream(seed, "cerl/population/operators"),
+    );
+    let mut reset_rng = stream(seed, "env/reset");
+    let eval = EvalConfig { episodes: 2, freq_steps: 5_000, reseed_each_eval: true };
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), eval, seed);
+    let run = CerlRun {
+        learners,
+        population,
+        env: &mut env,
+        reset_rng: &mut reset_rng,
+        evaluator: &mut evaluator,
+        noise: stream(seed, "cerl/noise"),
+        allocation: stream(seed, "cerl/allocation"),
+    };
+    run_cerl(config, run, &mut Silent).unwrap()
+}
+
+#[test]
+fn the_generation_loop_follows_section_6_6() {
+    let config = config();
+    let result = run(&config, 0);
+    let g = &result.generations;
+    assert_eq!(g.len(), 3);
+    // Every frame counts: 20 episodes of 200 steps per generation.
+    assert_eq!(g.iter().map(|r| r.total_steps).collect::<Vec<_>>(), vec![4_000, 8_000, 12_000]);
+    // Generation 1: slot i → learner i mod 4 (§6.4), and no training yet (the buffer is empty).
+    assert_eq!(g[0].allocation, vec![0, 1, 2, 3, 0, 1, 2, 3, 0, 1]);
+    assert_eq!(g[0].iterations, 0);
+    // Later: as many iterations as frames arrived since the last training (1.0 per frame).
+    assert_eq!((g[1].iterations, g[2].iterations), (4_000, 4_000));
+    // Migration every `migration_period` generations.
+    assert_eq!(g.iter().map(|r| r.migrated).collect::<Vec<_>>(), vec![false, true, false]);
+    for record in g {
+        assert_eq!(record.fitness.len(), 10);
+        assert_eq!(record.slot_returns.len(), 10);
+        assert!((record.probabilities.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(record.scores.iter().all(|u| u.is_finite()));
+    }
+    // Evaluations: step 0, then the first generation end at or after 5k and 10k, and the end.
+    assert_eq!(result.curve.iter().map(|p| p.env_steps).collect::<Vec<_>>(), vec![0, 8_000, 12_000]);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run_and_another_seed_does_not() {
+    let config = CerlConfig { total_steps: 8_000, ..config() };
+    let (a, b, c) = (run(&config, 1), run(&config, 1), run(&config, 2));
+    assert_eq!(a, b);
+    assert_ne!(a.generations[0].fitness, c.generations[0].fitness);
+}
