@@ -257,6 +257,15 @@ pub fn bench_learner(
         "  training loop (act, step, store, train on its schedule): {:.1} env steps/s",
         r.env_steps_per_sec
     );
+    if method == MethodName::Cerl {
+        // CERL's four learners each take one gradient iteration per env step (§10.4).
+        let learners = 4.0;
+        println!(
+            "  CERL runs {learners} such learners, one update each per env step: {:.1} ms of updates per env step ({:.1} env steps/s at most)",
+            1e3 * learners / r.updates_per_sec,
+            r.updates_per_sec / learners
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -110,7 +110,8 @@ enum BenchCommand {
     },
     /// Gradient updates/s and the GFLOP/s they imply, against this CPU's GEMM rate.
     Learner {
-        /// Method: td3 or sac (gradient updates), or c2hrl (its overhead over its running TD3 member).
+        /// Method: td3 or sac (gradient updates), cerl (one of its four learners), or c2hrl
+        /// (its overhead over its running TD3 member).
         #[arg(long)]
         method: String,
         /// Preset (default: the method's default).

@@ -94,7 +94,16 @@ pub fn build_learner(
                 learner: Box::new(Sac::new(config, obs_dim, bounds, streams)),
             }
         }
-        MethodName::Ea | MethodName::Cerl | MethodName::C2hrl | MethodName::C2hrlHm | MethodName::C2hrlGc => {
+        // One learner of CERL's portfolio (for benchmarks: CERL runs four of these).
+        MethodName::Cerl => {
+            let config = Td3Config::cerl(0.99);
+            BuiltLearner {
+                buffer: config.buffer,
+                preset: "cerl learner (γ 0.99)",
+                learner: Box::new(Td3::new(config, obs_dim, bounds, streams)),
+            }
+        }
+        MethodName::Ea | MethodName::C2hrl | MethodName::C2hrlHm | MethodName::C2hrlGc => {
             return Err(TrainError::BadSpec(format!("{method} is not a single gradient learner")));
         }
     })
