@@ -299,3 +299,36 @@ fn mean_std(values: &[f64]) -> (f64, f64) {
     let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
     (mean, var.sqrt())
 }
+
+pub fn validate(file: &Path, profile: &str) -> Result<ExitCode> {
+    let e = harness::config::Experiment::load(file, profile)?;
+    let distinct = |f: &dyn Fn(&harness::config::Cell) -> String| {
+        let mut values: Vec<String> = Vec::new();
+        for cell in &e.cells {
+            let value = f(cell);
+            if !values.contains(&value) {
+                values.push(value);
+            }
+        }
+        values
+    };
+    let (tasks, methods, seeds) = (
+        distinct(&|c| c.task.to_string()),
+        distinct(&|c| c.method.to_string()),
+        distinct(&|c| c.seed.to_string()),
+    );
+    println!("{}: experiment {:?} is valid", file.display(), e.name);
+    println!("  {}", e.scaling_summary());
+    println!(
+        "  {} cells = {} tasks ({}) × {} methods ({}) × {} seeds ({})",
+        e.cells.len(),
+        tasks.len(),
+        tasks.join(", "),
+        methods.len(),
+        methods.join(", "),
+        seeds.len(),
+        seeds.join(", ")
+    );
+    println!("  {} environment steps in all", e.cells.len() * e.total_steps);
+    Ok(ExitCode::SUCCESS)
+}

@@ -27,7 +27,15 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
-    /// Train one learner on one task and print its learning curve.
+    /// Check an experiment file (and a profile) without running anything.
+    Validate {
+        /// The experiment file (TOML).
+        file: PathBuf,
+        /// Profile: paper (the file as written) or one the file defines.
+        #[arg(long, default_value = "paper")]
+        profile: String,
+    },
+    /// Train one method on one task and print its learning curve.
     Train(TrainArgs),
     /// Summarise learning-curve CSV files (as written by `train --out`).
     #[command(subcommand)]
@@ -133,6 +141,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
+        Command::Validate { file, profile } => commands::validate(&file, &profile),
         Command::Train(args) => commands::train(&args),
         Command::Curves(CurvesCommand::Summary { files }) => commands::curves_summary(&files),
         Command::Env(EnvCommand::List) => commands::env_list(),

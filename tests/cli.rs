@@ -222,3 +222,30 @@ fn the_population_methods_run_on_every_task_and_c2hrl_prints_its_selections() {
         }
     }
 }
+
+#[test]
+fn validate_checks_experiment_files_and_names_what_is_wrong() {
+    let output = c2hrl(&["validate", "experiments/table2.toml", "--profile", "quick"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(
+        text.contains("48 cells = 6 tasks")
+            && text.contains("scale 0.05")
+            && text.contains("50000 env steps per cell"),
+        "{text}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "name = \"x\"\ntasks = [\"hopper\"]\nmethods = [\"ppo\"]\nseeds = [0]\ntotal_steps = 10\n",
+    )
+    .unwrap();
+    let output = c2hrl(&["validate", bad.to_str().unwrap()]);
+    assert!(!output.status.success());
+    let err = stderr(&output);
+    assert!(
+        err.contains("bad.toml") && err.contains("`methods`") && err.contains("unknown method \"ppo\""),
+        "{err}"
+    );
+}

@@ -4,6 +4,7 @@
 
 pub mod assets;
 pub mod bench;
+pub mod config;
 pub mod conformance;
 pub mod curve_file;
 pub mod mujoco;

@@ -1,0 +1,343 @@
+//! Experiment files (TOML): what to run, validated completely before anything runs.
+//!
+//! ```toml
+//! name = "table2"
+//! tasks = ["hopper", "walker2d"]
+//! methods = ["c2hrl", "td3"]
+//! seeds = [0, 1, 2, 3, 4]
+//! total_steps = 1_000_000
+//!
+//! [eval]                     # spec/ALGORITHMS.md §8 (these are the defaults)
+//! episodes = 5
+//! freq_steps = 10_000
+//!
+//! [c2hrl]
+//! iteration_steps = 10_000   # T
+//!
+//! [profiles.quick]           # `--profile quick`: every step-based parameter × scale
+//! scale = 0.05
+//! seeds = [0, 1]             # optional: fewer seeds
+//! ```
+//!
+//! **Profiles** scale step-based parameters by one factor, so that a reduced run keeps the
+//! paper's proportions (a quick C2HRL run still has T_m/T iterations). Scaled so far: the
+//! budget, the evaluation frequency and C2HRL's iteration length T. Still to be wired when the
+//! grid runner builds each method's configuration: the agents' warm-ups, the HM sizes and
+//! CERL's burn-in. The built-in profile `paper` has scale 1. Scaled values are rounded, and
+//! never below 1. T may come out shorter than an episode; an iteration then finishes its one
+//! episode (D-3). Unknown keys are errors that name the file, the key and what is allowed.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use algorithms::evaluation::EvalConfig;
+use algorithms::methods::MethodName;
+use serde::Deserialize;
+
+use crate::tasks::TaskId;
+
+/// An experiment file as written.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentFile {
+    pub name: String,
+    pub tasks: Vec<String>,
+    pub methods: Vec<String>,
+    pub seeds: Vec<u64>,
+    pub total_steps: usize,
+    #[serde(default)]
+    pub eval: EvalConfig,
+    #[serde(default)]
+    pub c2hrl: C2hrlSection,
+    #[serde(default)]
+    pub profiles: BTreeMap<String, Profile>,
+}
+
+/// Per-method settings of C2HRL and its ablations (`c2hrl.*` keys).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct C2hrlSection {
+    /// T: the iteration length in environment steps. 10,000.
+    pub iteration_steps: usize,
+}
+
+impl Default for C2hrlSection {
+    fn default() -> Self {
+        Self { iteration_steps: 10_000 }
+    }
+}
+
+/// A named reduction of the experiment.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// Factor on every step-based parameter, in (0, 1].
+    pub scale: f64,
+    /// Seeds to run instead of the experiment's.
+    pub seeds: Option<Vec<u64>>,
+}
+
+/// One run of the grid: a task, a method and a seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Cell {
+    pub task: TaskId,
+    pub method: MethodName,
+    pub seed: u64,
+}
+
+/// An experiment with a profile applied: everything a run needs, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    pub name: String,
+    pub path: PathBuf,
+    pub profile: String,
+    pub scale: f64,
+    /// Task-major, then method, then seed (the order of the file's lists).
+    pub cells: Vec<Cell>,
+    pub total_steps: usize,
+    pub eval: EvalConfig,
+    pub iteration_steps: usize,
+}
+
+/// A file that cannot be run, and why.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("cannot read experiment file {}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{}: {message}", path.display())]
+    Syntax { path: PathBuf, message: String },
+    #[error("{}: `{key}`: {message}", path.display())]
+    Invalid { path: PathBuf, key: String, message: String },
+}
+
+/// The built-in full-scale profile.
+pub const PAPER_PROFILE: &str = "paper";
+
+impl Experiment {
+    /// Reads, parses and validates `path` with profile `profile` (`paper` = as written).
+    pub fn load(path: &Path, profile: &str) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ConfigError::Io { path: path.to_owned(), source })?;
+        Self::parse(&text, path, profile)
+    }
+
+    /// Parses and validates the text of an experiment file (`path` is for messages).
+    pub fn parse(text: &str, path: &Path, profile: &str) -> Result<Self, ConfigError> {
+        let file: ExperimentFile = toml::from_str(text)
+            .map_err(|e| ConfigError::Syntax { path: path.to_owned(), message: e.to_string() })?;
+        let invalid = |key: &str, message: String| ConfigError::Invalid {
+            path: path.to_owned(),
+            key: key.to_owned(),
+            message,
+        };
+        if file.name.trim().is_empty() || file.name.contains(['/', '\\']) {
+            return Err(invalid(
+                "name",
+                "must be a non-empty name without slashes (it names the results folder)".into(),
+            ));
+        }
+        let tasks =
+            parse_list(&file.tasks, "tasks", |t| TaskId::from_str(t).map_err(|e| e.to_string()), &invalid)?;
+        let methods = parse_list(&file.methods, "methods", MethodName::from_str, &invalid)?;
+        if file.total_steps == 0 {
+            return Err(invalid("total_steps", "must be a positive number of environment steps".into()));
+        }
+        if file.eval.episodes == 0 || file.eval.freq_steps == 0 {
+            return Err(invalid("eval", "episodes and freq_steps must be positive".into()));
+        }
+        if file.c2hrl.iteration_steps == 0 {
+            return Err(invalid("c2hrl.iteration_steps", "must be positive".into()));
+        }
+        for (name, p) in &file.profiles {
+            if name == PAPER_PROFILE {
+                return Err(invalid(
+                    "profiles.paper",
+                    "is built in (the file as written) and cannot be redefined".into(),
+                ));
+            }
+            if !(p.scale > 0.0 && p.scale <= 1.0) {
+                return Err(invalid(
+                    &format!("profiles.{name}.scale"),
+                    format!("is {}; a scale must lie in (0, 1]", p.scale),
+                ));
+            }
+        }
+        let (scale, seeds) = if profile == PAPER_PROFILE {
+            (1.0, file.seeds.clone())
+        } else {
+            let p = file.profiles.get(profile).ok_or_else(|| {
+                let mut known: Vec<&str> = vec![PAPER_PROFILE];
+                known.extend(file.profiles.keys().map(String::as_str));
+                invalid("profiles", format!("has no profile {profile:?}; known: {}", known.join(", ")))
+            })?;
+            (p.scale, p.seeds.clone().unwrap_or_else(|| file.seeds.clone()))
+        };
+        let key =
+            if profile == PAPER_PROFILE { "seeds".to_owned() } else { format!("profiles.{profile}.seeds") };
+        check_unique(&seeds, &key, &invalid)?;
+        let scaled = |steps: usize| ((steps as f64 * scale).round() as usize).max(1);
+        let mut cells = Vec::with_capacity(tasks.len() * methods.len() * seeds.len());
+        for &task in &tasks {
+            for &method in &methods {
+                cells.extend(seeds.iter().map(|&seed| Cell { task, method, seed }));
+            }
+        }
+        Ok(Self {
+            name: file.name,
+            path: path.to_owned(),
+            profile: profile.to_owned(),
+            scale,
+            cells,
+            total_steps: scaled(file.total_steps),
+            eval: EvalConfig { freq_steps: scaled(file.eval.freq_steps), ..file.eval },
+            iteration_steps: scaled(file.c2hrl.iteration_steps),
+        })
+    }
+
+    /// The scaling rule as applied, for printing with every run.
+    #[must_use]
+    pub fn scaling_summary(&self) -> String {
+        format!(
+            "profile {} (scale {}): {} env steps per cell, evaluation every {} steps ({} episodes), C2HRL iterations of {} steps",
+            self.profile,
+            self.scale,
+            self.total_steps,
+            self.eval.freq_steps,
+            self.eval.episodes,
+            self.iteration_steps
+        )
+    }
+}
+
+/// Parses every name of a list key, refusing empty lists and duplicates.
+fn parse_list<T: PartialEq, E: Fn(&str, String) -> ConfigError>(
+    names: &[String],
+    key: &str,
+    parse: impl Fn(&str) -> Result<T, String>,
+    invalid: &E,
+) -> Result<Vec<T>, ConfigError> {
+    if names.is_empty() {
+        return Err(invalid(key, "must list at least one".into()));
+    }
+    let values =
+        names.iter().map(|n| parse(n).map_err(|m| invalid(key, m))).collect::<Result<Vec<T>, _>>()?;
+    for (i, v) in values.iter().enumerate() {
+        if values[..i].contains(v) {
+            return Err(invalid(key, format!("lists {:?} twice", names[i])));
+        }
+    }
+    Ok(values)
+}
+
+fn check_unique<E: Fn(&str, String) -> ConfigError>(
+    seeds: &[u64],
+    key: &str,
+    invalid: &E,
+) -> Result<(), ConfigError> {
+    if seeds.is_empty() {
+        return Err(invalid(key, "must list at least one seed".into()));
+    }
+    for (i, s) in seeds.iter().enumerate() {
+        if seeds[..i].contains(s) {
+            return Err(invalid(key, format!("lists seed {s} twice")));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+name = "demo"
+tasks = ["hopper", "Walker2d-v4"]
+methods = ["td3", "c2hrl"]
+seeds = [0, 1, 2]
+total_steps = 1_000_000
+
+[profiles.quick]
+scale = 0.05
+seeds = [0]
+"#;
+
+    fn parse(text: &str, profile: &str) -> Result<Experiment, ConfigError> {
+        Experiment::parse(text, Path::new("exp.toml"), profile)
+    }
+
+    fn error(text: &str) -> String {
+        parse(text, PAPER_PROFILE).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_good_file_expands_into_task_method_seed_cells() {
+        let e = parse(GOOD, PAPER_PROFILE).unwrap();
+        assert_eq!(e.cells.len(), 2 * 2 * 3);
+        assert_eq!(e.cells[0], Cell { task: TaskId::Hopper, method: MethodName::Td3, seed: 0 });
+        assert_eq!(e.cells[11], Cell { task: TaskId::Walker2d, method: MethodName::C2hrl, seed: 2 });
+        assert_eq!((e.total_steps, e.eval.freq_steps, e.iteration_steps), (1_000_000, 10_000, 10_000));
+    }
+
+    #[test]
+    fn a_profile_scales_every_step_based_parameter_together() {
+        let e = parse(GOOD, "quick").unwrap();
+        assert_eq!((e.total_steps, e.eval.freq_steps, e.iteration_steps), (50_000, 500, 500));
+        assert_eq!(e.total_steps / e.iteration_steps, 100, "as many C2HRL iterations as at full scale");
+        assert_eq!(e.cells.len(), 2 * 2);
+        assert!(e.scaling_summary().contains("scale 0.05"));
+    }
+
+    #[test]
+    fn errors_name_the_file_the_key_and_what_is_allowed() {
+        let unknown_task = error(&GOOD.replace("\"hopper\"", "\"hoper\""));
+        assert!(
+            unknown_task.contains("exp.toml")
+                && unknown_task.contains("`tasks`")
+                && unknown_task.contains("hopper, walker2d"),
+            "{unknown_task}"
+        );
+        let unknown_method = error(&GOOD.replace("\"td3\"", "\"ddpg\""));
+        assert!(
+            unknown_method.contains("`methods`") && unknown_method.contains("cerl, c2hrl"),
+            "{unknown_method}"
+        );
+        let unknown_key = error(&format!("budget = 3\n{GOOD}"));
+        assert!(
+            unknown_key.contains("unknown field `budget`") && unknown_key.contains("`total_steps`"),
+            "{unknown_key}"
+        );
+        let unknown_profile_key = error(&format!("{GOOD}\nbudget = 3\n"));
+        assert!(unknown_profile_key.contains("expected `scale` or `seeds`"), "{unknown_profile_key}");
+        let wrong_type = error(&GOOD.replace("total_steps = 1_000_000", "total_steps = \"lots\""));
+        assert!(wrong_type.contains("total_steps") && wrong_type.contains("line"), "{wrong_type}");
+        let missing = error(&GOOD.replace("seeds = [0, 1, 2]\n", ""));
+        assert!(missing.contains("seeds"), "{missing}");
+        assert!(error(&GOOD.replace("1_000_000", "0")).contains("`total_steps`"));
+        assert!(error(&GOOD.replace("total_steps = 1_000_000", "total_steps = -5")).contains("total_steps"));
+        assert!(error(&GOOD.replace("[0, 1, 2]", "[0, 1, 1]")).contains("seed 1 twice"));
+        assert!(error(&GOOD.replace("\"c2hrl\"]", "\"td3\"]")).contains("\"td3\" twice"));
+        assert!(error(&GOOD.replace("scale = 0.05", "scale = 2.0")).contains("profiles.quick.scale"));
+        let no_profile = parse(GOOD, "huge").unwrap_err().to_string();
+        assert!(no_profile.contains("paper, quick"), "{no_profile}");
+    }
+
+    #[test]
+    fn every_shipped_experiment_file_validates_under_every_profile() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+        let mut checked = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let text = std::fs::read_to_string(&path).unwrap();
+                let file: ExperimentFile = toml::from_str(&text).unwrap();
+                for profile in std::iter::once(PAPER_PROFILE.to_owned()).chain(file.profiles.keys().cloned())
+                {
+                    Experiment::parse(&text, &path, &profile).unwrap_or_else(|e| panic!("{e}"));
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked >= 6, "only {checked} files × profiles found in {}", dir.display());
+    }
+}
