@@ -332,3 +332,56 @@ pub fn validate(file: &Path, profile: &str) -> Result<ExitCode> {
     println!("  {} environment steps in all", e.cells.len() * e.total_steps);
     Ok(ExitCode::SUCCESS)
 }
+
+pub fn run(file: &Path, profile: &str, jobs: Option<usize>, out: &Path, force: bool) -> Result<ExitCode> {
+    let experiment = harness::config::Experiment::load(file, profile)?;
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZero::get));
+    println!(
+        "{}: {} cells, {} workers, results in {}",
+        experiment.name,
+        experiment.cells.len(),
+        jobs,
+        out.display()
+    );
+    println!("  {}", experiment.scaling_summary());
+    let options = harness::grid::RunOptions { jobs, out: out.to_owned(), force };
+    let summary = harness::grid::run_experiment(&experiment, &options)?;
+    println!(
+        "{} cells ran, {} were already complete, {} failed",
+        summary.ran,
+        summary.skipped,
+        summary.failed.len()
+    );
+    for (cell, reason) in &summary.failed {
+        println!("  FAILED {} {} seed {}: {reason}", cell.task, cell.method, cell.seed);
+    }
+    Ok(if summary.failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
+
+pub fn status(file: &Path, profile: &str, out: &Path) -> Result<ExitCode> {
+    use harness::results::{CellState, cell_dir, cell_state};
+    let experiment = harness::config::Experiment::load(file, profile)?;
+    let (mut done, mut to_do) = (0, 0);
+    let mut failed = Vec::new();
+    for cell in &experiment.cells {
+        match cell_state(&cell_dir(out, &experiment.name, cell)) {
+            CellState::Done { .. } => done += 1,
+            CellState::Failed { reason } => failed.push((cell, reason)),
+            CellState::ToDo => to_do += 1,
+        }
+    }
+    println!(
+        "{} ({} profile) in {}: {} done, {} failed, {} to do, of {}",
+        experiment.name,
+        experiment.profile,
+        out.display(),
+        done,
+        failed.len(),
+        to_do,
+        experiment.cells.len()
+    );
+    for (cell, reason) in failed {
+        println!("  FAILED {} {} seed {}: {reason}", cell.task, cell.method, cell.seed);
+    }
+    Ok(ExitCode::SUCCESS)
+}

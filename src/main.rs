@@ -27,6 +27,34 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Run every cell of an experiment that is not complete yet, in parallel.
+    Run {
+        /// The experiment file (TOML).
+        file: PathBuf,
+        /// Profile: paper (the file as written) or one the file defines.
+        #[arg(long, default_value = "paper")]
+        profile: String,
+        /// Cells run in parallel (each is single-threaded; results do not depend on this).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Results folder.
+        #[arg(long, default_value = "runs")]
+        out: PathBuf,
+        /// Replace complete cells whose configuration changed.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Cells of an experiment that are done, failed (with the reason) or still to do.
+    Status {
+        /// The experiment file (TOML).
+        file: PathBuf,
+        /// Profile: paper (the file as written) or one the file defines.
+        #[arg(long, default_value = "paper")]
+        profile: String,
+        /// Results folder.
+        #[arg(long, default_value = "runs")]
+        out: PathBuf,
+    },
     /// Check an experiment file (and a profile) without running anything.
     Validate {
         /// The experiment file (TOML).
@@ -142,6 +170,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
         Command::Validate { file, profile } => commands::validate(&file, &profile),
+        Command::Run { file, profile, jobs, out, force } => commands::run(&file, &profile, jobs, &out, force),
+        Command::Status { file, profile, out } => commands::status(&file, &profile, &out),
         Command::Train(args) => commands::train(&args),
         Command::Curves(CurvesCommand::Summary { files }) => commands::curves_summary(&files),
         Command::Env(EnvCommand::List) => commands::env_list(),

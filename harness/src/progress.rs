@@ -4,12 +4,14 @@
 use algorithms::evaluation::EvalPoint;
 use algorithms::methods::Observer;
 use algorithms::methods::c2hrl::IterationRecord;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 
 /// A progress bar over a run's environment-step budget.
 #[derive(Debug)]
 pub struct ProgressObserver {
     bar: ProgressBar,
+    /// Prefix of printed selection events when several cells run at once.
+    label: Option<String>,
     /// Every evaluation, in order (for printing the curve afterwards).
     pub curve: Vec<EvalPoint>,
 }
@@ -24,7 +26,13 @@ impl ProgressObserver {
         bar.set_style(style.progress_chars("=> "));
         bar.set_prefix(label.to_owned());
         bar.set_message("–");
-        Self { bar, curve: Vec::new() }
+        Self { bar, label: None, curve: Vec::new() }
+    }
+
+    /// Draws this bar in `bars` (a grid's), and labels printed events with the cell.
+    pub fn attach(&mut self, bars: &MultiProgress) {
+        self.bar = bars.add(self.bar.clone());
+        self.label = Some(self.bar.prefix());
     }
 
     pub fn finish(&self) {
@@ -62,6 +70,10 @@ impl Observer for ProgressObserver {
             r.admitted_to_high_value,
             100.0 * r.high_value_batch_fraction
         );
+        let line = match &self.label {
+            Some(label) => format!("{label} | {line}"),
+            None => line,
+        };
         // A hidden bar (not a terminal) drops `println`; the events must be seen anyway.
         if self.bar.is_hidden() {
             println!("{line}");

@@ -1,0 +1,145 @@
+//! Running an experiment: its cells on a rayon pool, one single-threaded cell per worker, so
+//! results are bit-identical whatever the number of workers. Complete cells are skipped on a
+//! rerun; a complete cell whose configuration changed is refused unless forced; a cell that
+//! fails (an error or a panic) is recorded with its reason and the others go on.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
+use rayon::prelude::*;
+
+use crate::config::{Cell, Experiment};
+use crate::progress::ProgressObserver;
+use crate::results::{self, CellState};
+use crate::train::{TrainSpec, train};
+
+/// How to run an experiment.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Worker threads (cells in parallel).
+    pub jobs: usize,
+    /// Where cell folders go.
+    pub out: PathBuf,
+    /// Rerun complete cells even if their configuration differs.
+    pub force: bool,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RunSummary {
+    pub ran: usize,
+    pub skipped: usize,
+    pub failed: Vec<(Cell, String)>,
+}
+
+/// Why a run did not start.
+#[derive(Debug, thiserror::Error)]
+pub enum GridError {
+    #[error(
+        "{} already holds a complete result of {cell:?} from another configuration; use a new experiment name, \
+         another --out, or --force to replace it", dir.display()
+    )]
+    ConfigChanged { dir: PathBuf, cell: Cell },
+    #[error("cannot start {jobs} workers: {message}")]
+    Pool { jobs: usize, message: String },
+}
+
+/// The cells that still need to run, or an error if a complete one would be silently mixed
+/// with a changed configuration.
+pub fn pending_cells(
+    experiment: &Experiment,
+    out: &Path,
+    force: bool,
+) -> Result<(Vec<Cell>, usize), GridError> {
+    let mut pending = Vec::new();
+    let mut skipped = 0;
+    for cell in &experiment.cells {
+        let dir = results::cell_dir(out, &experiment.name, cell);
+        match results::cell_state(&dir) {
+            CellState::Done { config_hash } => {
+                let expected =
+                    crate::assets::sha256_hex(results::resolved_config(experiment, cell).as_bytes());
+                if config_hash == expected {
+                    skipped += 1;
+                } else if force {
+                    pending.push(*cell);
+                } else {
+                    return Err(GridError::ConfigChanged { dir, cell: *cell });
+                }
+            }
+            CellState::ToDo | CellState::Failed { .. } => pending.push(*cell),
+        }
+    }
+    Ok((pending, skipped))
+}
+
+/// Runs every pending cell of `experiment` on `options.jobs` workers.
+pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<RunSummary, GridError> {
+    let (pending, skipped) = pending_cells(experiment, &options.out, options.force)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.max(1))
+        .build()
+        .map_err(|e| GridError::Pool { jobs: options.jobs, message: e.to_string() })?;
+    let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
+    let overall = bars.add(ProgressBar::new(pending.len() as u64));
+    overall.set_message("cells");
+    let outcomes: Vec<(Cell, Option<String>)> = pool.install(|| {
+        pending
+            .par_iter()
+            .map(|cell| {
+                let failure = run_cell(experiment, cell, &options.out, &bars);
+                overall.inc(1);
+                (*cell, failure)
+            })
+            .collect()
+    });
+    overall.finish_and_clear();
+    let failed: Vec<(Cell, String)> =
+        outcomes.into_iter().filter_map(|(cell, f)| f.map(|f| (cell, f))).collect();
+    Ok(RunSummary { ran: pending.len() - failed.len(), skipped, failed })
+}
+
+/// Runs one cell into its folder; returns the failure reason, if any.
+fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgress) -> Option<String> {
+    let spec = TrainSpec {
+        task: cell.task,
+        method: cell.method,
+        preset: None,
+        seed: cell.seed,
+        total_steps: experiment.total_steps,
+        eval: experiment.eval.clone(),
+        iteration_steps: Some(experiment.iteration_steps),
+    };
+    let label = format!("{} {} seed {}", cell.task, cell.method, cell.seed);
+    let mut observer = ProgressObserver::new(&label, spec.total_steps);
+    observer.attach(bars);
+    let start = Instant::now();
+    // A panic inside one cell must not take the other cells down.
+    let outcome = catch_unwind(AssertUnwindSafe(|| train(&spec, &mut observer)));
+    observer.finish();
+    let wall = start.elapsed().as_secs_f64();
+    let dir = results::cell_dir(out, &experiment.name, cell);
+    let failure = match outcome {
+        Ok(Ok(result)) => {
+            let meta = results::meta(experiment, cell, None, wall);
+            return results::write_done(&dir, &result, &meta)
+                .err()
+                .map(|e| format!("cannot write results: {e}"));
+        }
+        Ok(Err(error)) => error.to_string(),
+        Err(panic) => {
+            let message = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| (*s).to_owned()));
+            format!("panicked: {}", message.unwrap_or_else(|| "(no message)".into()))
+        }
+    };
+    let meta = results::meta(experiment, cell, Some(failure.clone()), wall);
+    if let Err(e) = results::write_failed(&dir, &meta) {
+        return Some(format!("{failure} (and its failure could not be recorded: {e})"));
+    }
+    Some(failure)
+}

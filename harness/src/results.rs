@@ -1,0 +1,143 @@
+//! One folder per cell: `<out>/<experiment>/<task>/<method>/seed<k>/` with the learning
+//! curve (`curve.csv`), C2HRL's iteration log (`iterations.csv`), `meta.json` (the resolved
+//! cell configuration and its hash, versions, timing, status), and the completion marker
+//! `DONE`, written last. Every file is written atomically (temporary file, then rename), so a
+//! killed run leaves each cell either complete or visibly incomplete, never half-written.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::assets::sha256_hex;
+use crate::config::{Cell, Experiment};
+use crate::curve_file::{write_atomically, write_curve_csv, write_iterations_csv};
+use crate::train::TrainResult;
+
+/// The completion marker of a cell folder.
+pub const DONE_MARKER: &str = "DONE";
+
+/// What `meta.json` records about a cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellMeta {
+    pub experiment: String,
+    pub task: String,
+    pub method: String,
+    pub seed: u64,
+    pub profile: String,
+    /// The resolved configuration this cell ran with, and its sha256.
+    pub config: String,
+    pub config_hash: String,
+    pub mujoco_version: String,
+    pub c2hrl_version: String,
+    pub status: CellStatus,
+    /// Why the cell failed, if it did.
+    pub failure: Option<String>,
+    pub wall_seconds: f64,
+}
+
+/// How a cell ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CellStatus {
+    Done,
+    Failed,
+}
+
+/// The folder of `cell` under `out`.
+#[must_use]
+pub fn cell_dir(out: &Path, experiment: &str, cell: &Cell) -> PathBuf {
+    out.join(experiment)
+        .join(cell.task.name())
+        .join(cell.method.to_string())
+        .join(format!("seed{}", cell.seed))
+}
+
+/// The resolved configuration of a cell as canonical text: everything that determines its
+/// numbers (task, method, seed, budget, evaluation, T). Its sha256 decides whether an existing
+/// result belongs to this experiment.
+#[must_use]
+pub fn resolved_config(experiment: &Experiment, cell: &Cell) -> String {
+    format!(
+        "task={} method={} seed={} total_steps={} eval.episodes={} eval.freq_steps={} eval.reseed_each_eval={} c2hrl.iteration_steps={}",
+        cell.task,
+        cell.method,
+        cell.seed,
+        experiment.total_steps,
+        experiment.eval.episodes,
+        experiment.eval.freq_steps,
+        experiment.eval.reseed_each_eval,
+        experiment.iteration_steps
+    )
+}
+
+/// The state of a cell folder on disk.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CellState {
+    /// No result yet (or an incomplete one, e.g. from a killed run).
+    ToDo,
+    /// Complete, with the given configuration hash.
+    Done { config_hash: String },
+    /// Failed before, with its reason.
+    Failed { reason: String },
+}
+
+/// Reads the state of `dir`.
+#[must_use]
+pub fn cell_state(dir: &Path) -> CellState {
+    let meta = std::fs::read_to_string(dir.join("meta.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<CellMeta>(&t).ok());
+    match meta {
+        Some(meta) if meta.status == CellStatus::Done && dir.join(DONE_MARKER).exists() => {
+            CellState::Done { config_hash: meta.config_hash }
+        }
+        Some(meta) if meta.status == CellStatus::Failed => {
+            CellState::Failed { reason: meta.failure.unwrap_or_default() }
+        }
+        _ => CellState::ToDo,
+    }
+}
+
+/// The metadata of a cell that ran (or tried to).
+#[must_use]
+pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, wall_seconds: f64) -> CellMeta {
+    let config = resolved_config(experiment, cell);
+    CellMeta {
+        experiment: experiment.name.clone(),
+        task: cell.task.to_string(),
+        method: cell.method.to_string(),
+        seed: cell.seed,
+        profile: experiment.profile.clone(),
+        config_hash: sha256_hex(config.as_bytes()),
+        config,
+        mujoco_version: crate::mujoco::version_string(crate::mujoco::library_version()),
+        c2hrl_version: env!("CARGO_PKG_VERSION").to_owned(),
+        status: if failure.is_some() { CellStatus::Failed } else { CellStatus::Done },
+        failure,
+        wall_seconds,
+    }
+}
+
+/// Writes a finished cell: curve, iteration log, metadata, then the completion marker.
+pub fn write_done(dir: &Path, result: &TrainResult, meta: &CellMeta) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let _ = std::fs::remove_file(dir.join(DONE_MARKER));
+    write_curve_csv(&dir.join("curve.csv"), &result.curve)?;
+    if !result.iterations.is_empty() {
+        write_iterations_csv(&dir.join("iterations.csv"), &result.iterations)?;
+    }
+    write_meta(dir, meta)?;
+    write_atomically(&dir.join(DONE_MARKER), meta.config_hash.as_bytes())
+}
+
+/// Records a failed cell (no completion marker, so a rerun tries it again).
+pub fn write_failed(dir: &Path, meta: &CellMeta) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let _ = std::fs::remove_file(dir.join(DONE_MARKER));
+    write_meta(dir, meta)
+}
+
+fn write_meta(dir: &Path, meta: &CellMeta) -> std::io::Result<()> {
+    let text = serde_json::to_string_pretty(meta).map_err(std::io::Error::other)?;
+    write_atomically(&dir.join("meta.json"), text.as_bytes())
+}

@@ -1,0 +1,129 @@
+//! The grid runner through the binary: results independent of the worker count, complete
+//! cells skipped, changed configurations refused, and a run killed mid-grid resumed to the
+//! same results as an uninterrupted one.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const TINY: &str = r#"
+name = "tiny"
+tasks = ["hopper", "swimmer"]
+methods = ["td3", "ea", "c2hrl"]
+seeds = [0, 1]
+total_steps = 300
+
+[eval]
+episodes = 1
+freq_steps = 100
+
+[c2hrl]
+iteration_steps = 100
+"#;
+
+fn c2hrl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_c2hrl")).args(args).output().expect("the binary runs")
+}
+
+/// Every result file under `root`, with the informational wall-clock column removed.
+fn results(root: &Path) -> Vec<(String, String)> {
+    let mut files = Vec::new();
+    let mut stack = vec![root.to_owned()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "csv") {
+                let text = std::fs::read_to_string(&path).unwrap();
+                let text = if path.ends_with("iterations.csv") {
+                    text.lines()
+                        .map(|l| l.rsplit_once(',').map_or(l, |(rest, _)| rest))
+                        .collect::<Vec<_>>()
+                        .join("\n")
+                } else {
+                    text
+                };
+                files.push((path.strip_prefix(root).unwrap().display().to_string(), text));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+fn write_experiment(dir: &Path, text: &str) -> String {
+    let path = dir.join("tiny.toml");
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn results_do_not_depend_on_the_number_of_workers_and_reruns_skip_complete_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write_experiment(dir.path(), TINY);
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    for (out, jobs) in [(&one, "1"), (&two, "2")] {
+        let output = c2hrl(&["run", &file, "--jobs", jobs, "--out", out.to_str().unwrap()]);
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        assert!(
+            String::from_utf8_lossy(&output.stdout)
+                .contains("12 cells ran, 0 were already complete, 0 failed")
+        );
+    }
+    let (a, b) = (results(&one), results(&two));
+    assert_eq!(a.len(), 12 + 4, "a curve per cell, an iteration log per C2HRL cell");
+    assert_eq!(a, b);
+    let again = c2hrl(&["run", &file, "--jobs", "2", "--out", two.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&again.stdout).contains("0 cells ran, 12 were already complete"));
+    let status = c2hrl(&["status", &file, "--out", two.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&status.stdout).contains("12 done, 0 failed, 0 to do, of 12"));
+}
+
+#[test]
+fn a_changed_configuration_is_refused_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("runs");
+    let small = TINY
+        .replace("methods = [\"td3\", \"ea\", \"c2hrl\"]", "methods = [\"ea\"]")
+        .replace("seeds = [0, 1]", "seeds = [0]");
+    let file = write_experiment(dir.path(), &small);
+    assert!(c2hrl(&["run", &file, "--out", out.to_str().unwrap()]).status.success());
+    let file = write_experiment(dir.path(), &small.replace("total_steps = 300", "total_steps = 400"));
+    let refused = c2hrl(&["run", &file, "--out", out.to_str().unwrap()]);
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("another configuration") && err.contains("--force"), "{err}");
+    assert!(c2hrl(&["run", &file, "--out", out.to_str().unwrap(), "--force"]).status.success());
+}
+
+/// A real SIGKILL in the middle of a grid, then the same command again: the final results
+/// equal those of an uninterrupted run, bit for bit.
+#[test]
+fn a_killed_run_resumes_to_the_same_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write_experiment(dir.path(), TINY);
+    let (whole, killed) = (dir.path().join("whole"), dir.path().join("killed"));
+    assert!(c2hrl(&["run", &file, "--jobs", "1", "--out", whole.to_str().unwrap()]).status.success());
+
+    let mut child = Command::new(env!("CARGO_BIN_EXE_c2hrl"))
+        .args(["run", &file, "--jobs", "1", "--out", killed.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill it once the first few cells are complete (bounded wait).
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let done = || results(&killed).iter().filter(|(p, _)| p.ends_with("curve.csv")).count();
+    while Instant::now() < deadline && killed.exists().then(done).unwrap_or(0) < 3 {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let completed_before = done();
+    assert!((3..12).contains(&completed_before), "killed after {completed_before} cells");
+
+    let resumed = c2hrl(&["run", &file, "--jobs", "1", "--out", killed.to_str().unwrap()]);
+    assert!(resumed.status.success());
+    assert_eq!(results(&killed), results(&whole));
+}
