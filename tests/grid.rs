@@ -127,3 +127,26 @@ fn a_killed_run_resumes_to_the_same_results() {
     assert!(resumed.status.success());
     assert_eq!(results(&killed), results(&whole));
 }
+
+/// A cell that fails (here: its results cannot be written, because a directory stands where
+/// its curve file goes) is recorded as failed with the reason; the other cells complete; the
+/// command exits non-zero with a summary; `status` shows the failure.
+#[test]
+fn a_failing_cell_does_not_stop_the_others_and_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let small = TINY.replace("methods = [\"td3\", \"ea\", \"c2hrl\"]", "methods = [\"ea\"]");
+    let file = write_experiment(dir.path(), &small);
+    let out = dir.path().join("runs");
+    std::fs::create_dir_all(out.join("tiny/hopper/ea/seed1/curve.csv")).unwrap();
+    let output = c2hrl(&["run", &file, "--jobs", "2", "--out", out.to_str().unwrap()]);
+    assert!(!output.status.success());
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(text.contains("3 cells ran, 0 were already complete, 1 failed"), "{text}");
+    assert!(text.contains("FAILED hopper ea seed 1: cannot write results"), "{text}");
+    let status = String::from_utf8_lossy(&c2hrl(&["status", &file, "--out", out.to_str().unwrap()]).stdout)
+        .into_owned();
+    assert!(
+        status.contains("3 done, 1 failed, 0 to do, of 4") && status.contains("FAILED hopper ea seed 1"),
+        "{status}"
+    );
+}

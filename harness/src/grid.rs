@@ -124,9 +124,10 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
     let failure = match outcome {
         Ok(Ok(result)) => {
             let meta = results::meta(experiment, cell, None, wall);
-            return results::write_done(&dir, &result, &meta)
-                .err()
-                .map(|e| format!("cannot write results: {e}"));
+            match results::write_done(&dir, &result, &meta) {
+                Ok(()) => return None,
+                Err(e) => format!("cannot write results: {e}"),
+            }
         }
         Ok(Err(error)) => error.to_string(),
         Err(panic) => {
