@@ -333,8 +333,17 @@ pub fn validate(file: &Path, profile: &str) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn run(file: &Path, profile: &str, jobs: Option<usize>, out: &Path, force: bool) -> Result<ExitCode> {
-    let experiment = harness::config::Experiment::load(file, profile)?;
+pub fn run(
+    file: &Path,
+    profile: &str,
+    jobs: Option<usize>,
+    out: &Path,
+    force: bool,
+    only: Option<&str>,
+    seeds: Option<&str>,
+) -> Result<ExitCode> {
+    let mut experiment = harness::config::Experiment::load(file, profile)?;
+    experiment.select(only, seeds)?;
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZero::get));
     println!(
         "{}: {} cells, {} workers, results in {}",

@@ -43,6 +43,12 @@ enum Command {
         /// Replace complete cells whose configuration changed.
         #[arg(long)]
         force: bool,
+        /// Only these cells: `task=hopper,method=td3` (keys task, method, seed).
+        #[arg(long)]
+        only: Option<String>,
+        /// Only these seeds: `0,1`.
+        #[arg(long)]
+        seeds: Option<String>,
     },
     /// Cells of an experiment that are done, failed (with the reason) or still to do.
     Status {
@@ -170,7 +176,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
         Command::Validate { file, profile } => commands::validate(&file, &profile),
-        Command::Run { file, profile, jobs, out, force } => commands::run(&file, &profile, jobs, &out, force),
+        Command::Run { file, profile, jobs, out, force, only, seeds } => {
+            commands::run(&file, &profile, jobs, &out, force, only.as_deref(), seeds.as_deref())
+        }
         Command::Status { file, profile, out } => commands::status(&file, &profile, &out),
         Command::Train(args) => commands::train(&args),
         Command::Curves(CurvesCommand::Summary { files }) => commands::curves_summary(&files),
