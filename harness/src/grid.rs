@@ -5,7 +5,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::SystemTime;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
 use rayon::prelude::*;
@@ -115,15 +115,14 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
     let label = format!("{} {} seed {}", cell.task, cell.method, cell.seed);
     let mut observer = ProgressObserver::new(&label, spec.total_steps);
     observer.attach(bars);
-    let start = Instant::now();
+    let started = SystemTime::now();
     // A panic inside one cell must not take the other cells down.
     let outcome = catch_unwind(AssertUnwindSafe(|| train(&spec, &mut observer)));
     observer.finish();
-    let wall = start.elapsed().as_secs_f64();
     let dir = results::cell_dir(out, &experiment.name, cell);
     let failure = match outcome {
         Ok(Ok(result)) => {
-            let meta = results::meta(experiment, cell, None, wall);
+            let meta = results::meta(experiment, cell, None, started);
             match results::write_done(&dir, &result, &meta) {
                 Ok(()) => return None,
                 Err(e) => format!("cannot write results: {e}"),
@@ -138,7 +137,7 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
             format!("panicked: {}", message.unwrap_or_else(|| "(no message)".into()))
         }
     };
-    let meta = results::meta(experiment, cell, Some(failure.clone()), wall);
+    let meta = results::meta(experiment, cell, Some(failure.clone()), started);
     if let Err(e) = results::write_failed(&dir, &meta) {
         return Some(format!("{failure} (and its failure could not be recorded: {e})"));
     }

@@ -5,6 +5,7 @@
 //! killed run leaves each cell either complete or visibly incomplete, never half-written.
 
 use std::path::{Path, PathBuf};
+use std::time::SystemTime;
 
 use serde::{Deserialize, Serialize};
 
@@ -29,6 +30,17 @@ pub struct CellMeta {
     pub config_hash: String,
     pub mujoco_version: String,
     pub c2hrl_version: String,
+    /// The build's git commit and whether its tree had uncommitted changes ("unknown" without git).
+    pub git_commit: String,
+    pub git_dirty: String,
+    /// sha256 of the Cargo.lock the binary was built with, and the compiler.
+    pub cargo_lock_sha256: String,
+    pub rustc: String,
+    /// The machine's CPU model (from /proc/cpuinfo).
+    pub cpu: String,
+    /// Start and end, seconds since the Unix epoch.
+    pub started_unix: u64,
+    pub finished_unix: u64,
     pub status: CellStatus,
     /// Why the cell failed, if it did.
     pub failure: Option<String>,
@@ -98,10 +110,30 @@ pub fn cell_state(dir: &Path) -> CellState {
     }
 }
 
-/// The metadata of a cell that ran (or tried to).
+/// The Cargo.lock this binary was built with.
+const CARGO_LOCK: &[u8] = include_bytes!("../../Cargo.lock");
+
+fn unix_seconds(t: SystemTime) -> u64 {
+    t.duration_since(SystemTime::UNIX_EPOCH).map_or(0, |d| d.as_secs())
+}
+
+/// The first "model name" of /proc/cpuinfo.
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|text| {
+            text.lines().find_map(|l| {
+                l.strip_prefix("model name").map(|rest| rest.trim_start_matches([' ', '\t', ':']).to_owned())
+            })
+        })
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// The metadata of a cell that ran (or tried to) from `started` until now.
 #[must_use]
-pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, wall_seconds: f64) -> CellMeta {
+pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, started: SystemTime) -> CellMeta {
     let config = resolved_config(experiment, cell);
+    let finished = SystemTime::now();
     CellMeta {
         experiment: experiment.name.clone(),
         task: cell.task.to_string(),
@@ -112,9 +144,16 @@ pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, wall_
         config,
         mujoco_version: crate::mujoco::version_string(crate::mujoco::library_version()),
         c2hrl_version: env!("CARGO_PKG_VERSION").to_owned(),
+        git_commit: env!("C2HRL_GIT_COMMIT").to_owned(),
+        git_dirty: env!("C2HRL_GIT_DIRTY").to_owned(),
+        cargo_lock_sha256: sha256_hex(CARGO_LOCK),
+        rustc: env!("C2HRL_RUSTC").to_owned(),
+        cpu: cpu_model(),
+        started_unix: unix_seconds(started),
+        finished_unix: unix_seconds(finished),
         status: if failure.is_some() { CellStatus::Failed } else { CellStatus::Done },
         failure,
-        wall_seconds,
+        wall_seconds: finished.duration_since(started).map_or(0.0, |d| d.as_secs_f64()),
     }
 }
 
