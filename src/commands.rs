@@ -76,6 +76,7 @@ pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
             ..EvalConfig::default()
         },
         iteration_steps: args.iteration_steps,
+        step_scale: train::StepScale::FULL,
     };
     let label = format!("{} {} seed {}", spec.task, spec.method, spec.seed);
     println!(

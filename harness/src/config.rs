@@ -19,13 +19,14 @@
 //! seeds = [0, 1]             # optional: fewer seeds
 //! ```
 //!
-//! **Profiles** scale step-based parameters by one factor, so that a reduced run keeps the
-//! paper's proportions (a quick C2HRL run still has T_m/T iterations). Scaled so far: the
-//! budget, the evaluation frequency and C2HRL's iteration length T. Still to be wired when the
-//! grid runner builds each method's configuration: the agents' warm-ups, the HM sizes and
-//! CERL's burn-in. The built-in profile `paper` has scale 1. Scaled values are rounded, and
-//! never below 1. T may come out shorter than an episode; an iteration then finishes its one
-//! episode (D-3). Unknown keys are errors that name the file, the key and what is allowed.
+//! **Profiles** scale every step-based parameter by one factor, so that a reduced run keeps
+//! the paper's proportions (a quick C2HRL run still has T_m/T iterations): here the budget,
+//! the evaluation frequency and C2HRL's iteration length T; inside the methods
+//! ([`crate::train::StepScale`]) TD3's and SAC's warm-ups, SAC's first update, C2HRL's HM
+//! capacity and threshold, and CERL's burn-in. The built-in profile `paper` has scale 1.
+//! Scaled values are rounded, and never below 1. T may come out shorter than an episode; an
+//! iteration then finishes its one episode (D-3). Unknown keys are errors that name the file,
+//! the key and what is allowed.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -111,6 +111,7 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
         total_steps: experiment.total_steps,
         eval: experiment.eval.clone(),
         iteration_steps: Some(experiment.iteration_steps),
+        step_scale: crate::train::StepScale(experiment.scale),
     };
     let label = format!("{} {} seed {}", cell.task, cell.method, cell.seed);
     let mut observer = ProgressObserver::new(&label, spec.total_steps);

@@ -34,6 +34,51 @@ pub struct TrainSpec {
     pub eval: EvalConfig,
     /// C2HRL's iteration length T (default 10,000).
     pub iteration_steps: Option<usize>,
+    /// A profile's factor on the other step-based hyper-parameters (1 = as published).
+    pub step_scale: StepScale,
+}
+
+/// A profile's factor on step-based hyper-parameters that live inside the methods'
+/// configurations: TD3's and SAC's warm-ups (and SAC's first update), C2HRL's HM capacity and
+/// threshold, CERL's burn-in. (The budget, the evaluation frequency and T are scaled by the
+/// experiment itself.) So a reduced run keeps the published proportions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepScale(pub f64);
+
+impl StepScale {
+    /// As published.
+    pub const FULL: Self = Self(1.0);
+
+    fn steps(self, n: usize) -> usize {
+        (n as f64 * self.0).round() as usize
+    }
+
+    #[must_use]
+    pub fn td3(self, config: Td3Config) -> Td3Config {
+        Td3Config { start_steps: self.steps(config.start_steps), ..config }
+    }
+
+    #[must_use]
+    pub fn sac(self, config: SacConfig) -> SacConfig {
+        SacConfig {
+            start_steps: self.steps(config.start_steps),
+            update_after: self.steps(config.update_after),
+            ..config
+        }
+    }
+
+    #[must_use]
+    pub fn c2hrl(self, mut config: C2hrlConfig) -> C2hrlConfig {
+        config.hm.capacity = self.steps(config.hm.capacity).max(1);
+        config.hm.min_size = self.steps(config.hm.min_size);
+        config
+    }
+
+    /// CERL's burn-in, never below one batch (its minibatches are drawn without replacement).
+    #[must_use]
+    pub fn cerl(self, config: CerlConfig, batch: usize) -> CerlConfig {
+        CerlConfig { burn_in: self.steps(config.burn_in).max(batch), ..config }
+    }
 }
 
 /// What a training run produced: the learning curve, and for C2HRL its iteration log.
@@ -71,13 +116,14 @@ pub fn build_learner(
     obs_dim: usize,
     bounds: algorithms::env::ActionBounds,
     seed: u64,
+    scale: StepScale,
 ) -> Result<BuiltLearner, TrainError> {
     let streams = AgentStreams::new(seed, method.name());
     Ok(match method {
         MethodName::Td3 => {
             let preset =
                 preset.map_or(Ok(Td3Preset::Paper2018), Td3Preset::from_str).map_err(TrainError::BadSpec)?;
-            let config = Td3Config::preset(preset, task.name());
+            let config = scale.td3(Td3Config::preset(preset, task.name()));
             BuiltLearner {
                 buffer: config.buffer,
                 preset: preset.name(),
@@ -87,7 +133,7 @@ pub fn build_learner(
         MethodName::Sac => {
             let preset =
                 preset.map_or(Ok(SacPreset::Spinup2018), SacPreset::from_str).map_err(TrainError::BadSpec)?;
-            let config = SacConfig::preset(preset);
+            let config = scale.sac(SacConfig::preset(preset));
             BuiltLearner {
                 buffer: config.buffer,
                 preset: preset.name(),
@@ -148,6 +194,7 @@ pub fn build_cerl_portfolio(
 /// named after its pool position.
 #[must_use]
 pub fn build_pool(
+    scale: StepScale,
     task: TaskId,
     obs_dim: usize,
     bounds: &algorithms::env::ActionBounds,
@@ -155,13 +202,13 @@ pub fn build_pool(
     config: &C2hrlConfig,
 ) -> Vec<PoolAgent> {
     let td3 = Td3::new(
-        Td3Config::preset(Td3Preset::Paper2018, task.name()),
+        scale.td3(Td3Config::preset(Td3Preset::Paper2018, task.name())),
         obs_dim,
         bounds.clone(),
         AgentStreams::new(seed, "c2hrl/0/td3"),
     );
     let sac = Sac::new(
-        SacConfig::preset(SacPreset::Spinup2018),
+        scale.sac(SacConfig::preset(SacPreset::Spinup2018)),
         obs_dim,
         bounds.clone(),
         AgentStreams::new(seed, "c2hrl/1/sac"),
@@ -199,7 +246,7 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
         if let Some(preset) = &spec.preset {
             return Err(TrainError::BadSpec(format!("{} has no presets (got {preset:?})", spec.method)));
         }
-        let mut config = C2hrlConfig::for_variant(variant);
+        let mut config = spec.step_scale.c2hrl(C2hrlConfig::for_variant(variant));
         config.total_steps = spec.total_steps;
         config.iteration_steps = spec.iteration_steps.unwrap_or(config.iteration_steps);
         if config.iteration_steps == 0 {
@@ -208,7 +255,7 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
         let fitness_eval = EvalConfig { episodes: config.fitness_eval_episodes, ..spec.eval.clone() };
         let mut fitness_evaluator = Evaluator::new(evaluator.into_env(), fitness_eval, spec.seed);
         let run = C2hrlRun {
-            agents: build_pool(spec.task, obs_dim, &bounds, spec.seed, &config),
+            agents: build_pool(spec.step_scale, spec.task, obs_dim, &bounds, spec.seed, &config),
             env: &mut env,
             reset_rng: &mut reset_rng,
             evaluator: &mut fitness_evaluator,
@@ -221,7 +268,10 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
         if let Some(preset) = &spec.preset {
             return Err(TrainError::BadSpec(format!("cerl has no presets (got {preset:?})")));
         }
-        let config = CerlConfig { total_steps: spec.total_steps, ..CerlConfig::default() };
+        let batch = Td3Config::cerl(0.99).batch_size;
+        let config = spec
+            .step_scale
+            .cerl(CerlConfig { total_steps: spec.total_steps, ..CerlConfig::default() }, batch);
         let run = CerlRun {
             learners: build_cerl_portfolio(&config, obs_dim, &bounds, spec.seed),
             population: Ea::new(
@@ -254,8 +304,15 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
         let curve = run_evolution(&mut ea, run, observer).map_err(run_error)?;
         return Ok(TrainResult { curve, iterations: Vec::new() });
     }
-    let BuiltLearner { mut learner, buffer, .. } =
-        build_learner(spec.method, spec.preset.as_deref(), spec.task, obs_dim, bounds, spec.seed)?;
+    let BuiltLearner { mut learner, buffer, .. } = build_learner(
+        spec.method,
+        spec.preset.as_deref(),
+        spec.task,
+        obs_dim,
+        bounds,
+        spec.seed,
+        spec.step_scale,
+    )?;
     let mut memory = ReplayMemory::new(obs_dim, env.action_dim(), buffer.min(spec.total_steps.max(1)));
     let run = StandaloneRun {
         env: &mut env,
@@ -266,4 +323,22 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
     };
     let curve = run_standalone(learner.as_mut(), run, observer).map_err(run_error)?;
     Ok(TrainResult { curve, iterations: Vec::new() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A quick profile (× 0.05) keeps the published proportions inside the methods too.
+    #[test]
+    fn a_step_scale_shrinks_warm_ups_memories_and_burn_in_together() {
+        let scale = StepScale(0.05);
+        assert_eq!(scale.td3(Td3Config::preset(Td3Preset::Paper2018, "hopper")).start_steps, 50);
+        let sac = scale.sac(SacConfig::preset(SacPreset::Spinup2020));
+        assert_eq!((sac.start_steps, sac.update_after), (500, 50));
+        let c2hrl = scale.c2hrl(C2hrlConfig::default());
+        assert_eq!((c2hrl.hm.capacity, c2hrl.hm.min_size), (1_000, 500));
+        assert_eq!(scale.cerl(CerlConfig::default(), 256).burn_in, 256, "never below one batch");
+        assert_eq!(StepScale::FULL.td3(Td3Config::preset(Td3Preset::Repo2023, "ant")).start_steps, 25_000);
+    }
 }

@@ -18,7 +18,7 @@ use rand::Rng;
 
 use super::median;
 use crate::tasks::{self, TaskId, TaskOptions};
-use crate::train::{TrainError, build_learner};
+use crate::train::{StepScale, TrainError, build_learner};
 
 /// Transitions in the memory the updates sample from.
 const FILL_STEPS: usize = 5_000;
@@ -81,7 +81,15 @@ pub fn bench_learner(
     trials: usize,
 ) -> Result<LearnerBenchResult, TrainError> {
     let mut env = tasks::make(task, TaskOptions::default())?;
-    let built = build_learner(method, preset, task, env.observation_dim(), env.action_bounds().clone(), 0)?;
+    let built = build_learner(
+        method,
+        preset,
+        task,
+        env.observation_dim(),
+        env.action_bounds().clone(),
+        0,
+        StepScale::FULL,
+    )?;
     let mut learner = built.learner;
     let mut memory =
         ReplayMemory::new(env.observation_dim(), env.action_dim(), FILL_STEPS + (updates + 1) * trials);
@@ -203,6 +211,7 @@ pub fn bench_pool_overhead(task: TaskId, steps: usize, trials: usize) -> Result<
         total_steps: steps,
         eval: EvalConfig { episodes: 1, freq_steps: steps, reseed_each_eval: true },
         iteration_steps: Some(steps),
+        step_scale: crate::train::StepScale::FULL,
     };
     let rate = |method| -> Result<f64, TrainError> {
         let start = Instant::now();
