@@ -60,3 +60,9 @@ bench-learner: setup
     cargo build --release --quiet
     for args in "td3" "td3 --preset repo2019" "sac" "sac --preset spinup2020"; do \
       target/release/c2hrl bench learner --method $args --updates 500 --trials 5; done
+
+# Every method on two tasks for 3,000 steps, all cells in parallel (a few minutes).
+[group('run')]
+smoke jobs="2": setup
+    cargo run --release --quiet -- run experiments/smoke.toml --jobs {{jobs}} --out runs
+    cargo run --release --quiet -- status experiments/smoke.toml --out runs
