@@ -242,8 +242,8 @@ struct Episode {
 struct Pool<'a> {
     config: &'a C2hrlConfig,
     agents: Vec<PoolAgent>,
-    /// The selection state as of the current iteration's start (for the HM threshold).
-    status: Vec<AgentStatus>,
+    /// θ = min_j F_j as of the current iteration's start (D-16).
+    hm_threshold: f64,
     shared: ReplayMemory,
     high_value: Option<ReplayMemory>,
     total: usize,
@@ -257,8 +257,7 @@ impl Pool<'_> {
     /// STORE_EPISODE (§7.11): every transition is already in M; maybe copy the episode to HM.
     fn store(&mut self, episode: &Episode, ea_previous_max: Option<f64>) -> usize {
         let Some(hm) = self.high_value.as_mut() else { return 0 };
-        let threshold = self.status.iter().map(|s| s.fitness).fold(f64::INFINITY, f64::min);
-        if !admits(episode.total, threshold, ea_previous_max, self.config.hm.ea_margin) {
+        if !admits(episode.total, self.hm_threshold, ea_previous_max, self.config.hm.ea_margin) {
             return 0;
         }
         for t in &episode.transitions {
@@ -407,7 +406,7 @@ impl Competitors for Pool<'_> {
         budget: usize,
         status: &[AgentStatus],
     ) -> Result<IterationOutcome, MethodError> {
-        self.status.clone_from_slice(status);
+        self.hm_threshold = status.iter().map(|s| s.fitness).fold(f64::INFINITY, f64::min);
         let mut counters = IterationCounters::default();
         while counters.steps < budget {
             self.run_episode(index, &mut counters)?;
@@ -447,7 +446,7 @@ pub fn run_c2hrl(
     }
     let mut pool = Pool {
         config,
-        status: initial.iter().map(|p| AgentStatus::new(p.mean_return)).collect(),
+        hm_threshold: f64::NEG_INFINITY,
         agents,
         shared: ReplayMemory::new(
             obs_dim,
