@@ -17,7 +17,7 @@ use rand::{Rng, RngCore};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{MethodError, Observer};
+use super::{MethodError, Observer, Transition};
 use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner};
 use crate::env::Env;
@@ -222,15 +222,6 @@ impl BatchSource for PoolBatches<'_> {
     }
 }
 
-/// One step of an episode, as the memories store it.
-struct Transition {
-    obs: Vec<f64>,
-    action: Vec<f64>,
-    reward: f64,
-    next_obs: Vec<f64>,
-    terminal: bool,
-}
-
 /// A finished episode, kept until the HM decision (§7.11).
 #[derive(Default)]
 struct Episode {
@@ -261,7 +252,7 @@ impl Pool<'_> {
             return 0;
         }
         for t in &episode.transitions {
-            hm.push(&t.obs, &t.action, t.reward, &t.next_obs, t.terminal);
+            t.push_into(hm);
         }
         episode.transitions.len()
     }

@@ -18,7 +18,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::{MethodError, Observer};
+use super::{MethodError, Observer, Transition};
 use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner, Td3};
 use crate::env::Env;
@@ -170,7 +170,13 @@ impl Rollouts<'_> {
             let outcome = self.env.step(&action)?;
             episode_return += outcome.reward;
             let done = outcome.terminated || (self.config.timelimit_is_terminal && outcome.truncated);
-            staged.push((obs, unit.clone(), outcome.reward, self.env.observation().to_vec(), done));
+            staged.push(Transition {
+                obs,
+                action: unit.clone(),
+                reward: outcome.reward,
+                next_obs: self.env.observation().to_vec(),
+                terminal: done,
+            });
             if outcome.done() {
                 return Ok(episode_return);
             }
@@ -185,8 +191,8 @@ struct LearnerStats {
     value: Option<f64>,
 }
 
-/// One episode's transitions in [0, 1] action units, staged until the generation's training.
-type Staged = Vec<(Vec<f64>, Vec<f64>, f64, Vec<f64>, bool)>;
+/// A generation's transitions ([0, 1] action units), staged until after its training.
+type Staged = Vec<Transition>;
 
 /// Runs CERL until `config.total_steps` frames are spent; evaluates the latest champion per §8
 /// at the first generation end at or after each multiple of the evaluation frequency.
@@ -241,8 +247,8 @@ pub fn run_cerl(
             frames_since_update = 0;
         }
         // 4. The generation's frames join the buffer and the counts.
-        for (s, a, r, s2, d) in &staged {
-            buffer.push(s, a, *r, s2, *d);
+        for transition in &staged {
+            transition.push_into(&mut buffer);
         }
         frames_since_update += staged.len();
         total += staged.len();

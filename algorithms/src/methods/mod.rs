@@ -26,6 +26,23 @@ pub trait Observer {
     fn iteration(&mut self, _record: &c2hrl::IterationRecord) {}
 }
 
+/// One environment step as the memories store it, kept by a method until it decides where it
+/// goes (C2HRL's HM admission after the episode, CERL's staging until its training).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Transition {
+    pub obs: Vec<f64>,
+    pub action: Vec<f64>,
+    pub reward: f64,
+    pub next_obs: Vec<f64>,
+    pub terminal: bool,
+}
+
+impl Transition {
+    pub(crate) fn push_into(&self, memory: &mut crate::replay::ReplayMemory) {
+        memory.push(&self.obs, &self.action, self.reward, &self.next_obs, self.terminal);
+    }
+}
+
 /// An observer that ignores everything.
 #[derive(Debug, Default, Clone, Copy)]
 pub struct Silent;
