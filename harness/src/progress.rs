@@ -12,8 +12,6 @@ pub struct ProgressObserver {
     bar: ProgressBar,
     /// Prefix of printed selection events when several cells run at once.
     label: Option<String>,
-    /// Every evaluation, in order (for printing the curve afterwards).
-    pub curve: Vec<EvalPoint>,
 }
 
 impl ProgressObserver {
@@ -26,7 +24,7 @@ impl ProgressObserver {
         bar.set_style(style.progress_chars("=> "));
         bar.set_prefix(label.to_owned());
         bar.set_message("–");
-        Self { bar, label: None, curve: Vec::new() }
+        Self { bar, label: None }
     }
 
     /// Draws this bar in `bars` (a grid's), and labels printed events with the cell.
@@ -44,7 +42,6 @@ impl Observer for ProgressObserver {
     fn evaluation(&mut self, point: &EvalPoint) {
         self.bar.set_message(format!("{:.1}", point.mean_return));
         self.bar.set_position(point.env_steps as u64);
-        self.curve.push(point.clone());
     }
 
     fn progress(&mut self, env_steps: usize) {
