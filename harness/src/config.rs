@@ -271,12 +271,15 @@ fn parse_list<T: PartialEq, E: Fn(&str, String) -> ConfigError>(
     }
     let values =
         names.iter().map(|n| parse(n).map_err(|m| invalid(key, m))).collect::<Result<Vec<T>, _>>()?;
-    for (i, v) in values.iter().enumerate() {
-        if values[..i].contains(v) {
-            return Err(invalid(key, format!("lists {:?} twice", names[i])));
-        }
+    match first_repeat(&values) {
+        Some(i) => Err(invalid(key, format!("lists {:?} twice", names[i]))),
+        None => Ok(values),
     }
-    Ok(values)
+}
+
+/// The index of the first value that already appeared earlier in `values`.
+fn first_repeat<T: PartialEq>(values: &[T]) -> Option<usize> {
+    (0..values.len()).find(|&i| values[..i].contains(&values[i]))
 }
 
 fn check_unique<E: Fn(&str, String) -> ConfigError>(
@@ -287,12 +290,10 @@ fn check_unique<E: Fn(&str, String) -> ConfigError>(
     if seeds.is_empty() {
         return Err(invalid(key, "must list at least one seed".into()));
     }
-    for (i, s) in seeds.iter().enumerate() {
-        if seeds[..i].contains(s) {
-            return Err(invalid(key, format!("lists seed {s} twice")));
-        }
+    match first_repeat(seeds) {
+        Some(i) => Err(invalid(key, format!("lists seed {} twice", seeds[i]))),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 #[cfg(test)]
