@@ -82,6 +82,12 @@ pub fn resolved_config(experiment: &Experiment, cell: &Cell) -> String {
     )
 }
 
+/// The sha256 of [`resolved_config`]: what a complete result must match to be reused.
+#[must_use]
+pub fn config_hash(experiment: &Experiment, cell: &Cell) -> String {
+    sha256_hex(resolved_config(experiment, cell).as_bytes())
+}
+
 /// The state of a cell folder on disk.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CellState {
@@ -140,7 +146,7 @@ pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, start
         method: cell.method.to_string(),
         seed: cell.seed,
         profile: experiment.profile.clone(),
-        config_hash: sha256_hex(config.as_bytes()),
+        config_hash: config_hash(experiment, cell),
         config,
         mujoco_version: crate::mujoco::version_string(crate::mujoco::library_version()),
         c2hrl_version: env!("CARGO_PKG_VERSION").to_owned(),
