@@ -59,9 +59,7 @@ pub fn pending_cells(
         let dir = results::cell_dir(out, &experiment.name, cell);
         match results::cell_state(&dir) {
             CellState::Done { config_hash } => {
-                let expected =
-                    crate::assets::sha256_hex(results::resolved_config(experiment, cell).as_bytes());
-                if config_hash == expected {
+                if config_hash == results::config_hash(experiment, cell) {
                     skipped += 1;
                 } else if force {
                     pending.push(*cell);
