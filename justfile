@@ -12,7 +12,48 @@ default:
 setup:
     bash scripts/setup.sh
 
-# Main job (for now): load every task, run random-policy episodes, print dims and returns.
+# Profiles: paper (days on a laptop: use a cluster), quick (about 1.5 h on 2 cores), smoke.
+# Table 2 from scratch: run the cells not yet complete, report into reports/table2[-profile]/.
+[group('reproduce')]
+reproduce-table2 profile="paper" jobs="": (_reproduce "table2" profile jobs)
+
+# Table 1 (TD3, SAC and the EA alone on Swimmer, Humanoid, Walker2d; seed 0).
+[group('reproduce')]
+reproduce-table1 profile="paper" jobs="": (_reproduce "table1" profile jobs)
+
+# Table 3 (C2HRL's resource distribution rate) and its selection timelines.
+[group('reproduce')]
+reproduce-table3 profile="paper" jobs="": (_reproduce "table3" profile jobs)
+
+# Table 4 (the ablations C2HRL-HM and C2HRL-GC on Walker2d and Hopper).
+[group('reproduce')]
+reproduce-table4 profile="paper" jobs="": (_reproduce "table4" profile jobs)
+
+alias ablation := reproduce-table4
+
+# Run an experiment, then report it even if some cells failed (the report names them), and
+# exit non-zero if any did.
+_reproduce experiment profile jobs: setup
+    cargo build --release --quiet
+    status=0; target/release/c2hrl run experiments/{{experiment}}.toml --profile {{profile}} \
+      {{ if jobs == "" { "" } else { "--jobs " + jobs } }} || status=$?; \
+    target/release/c2hrl report experiments/{{experiment}}.toml --profile {{profile}}; \
+    exit $status
+
+# Every evaluation return and C2HRL selection of a fresh run, to the bit, against the golden file.
+[group('test')]
+regression: setup
+    cargo run --release --quiet -- regression experiments/regression.toml --profile short \
+      --golden tests/data/regression-golden.jsonl
+
+# Only for a change meant to move the numbers; the commit must say which and why.
+# Rewrite the regression golden file from a fresh run (see harness/src/regression.rs).
+[group('dev')]
+regression-update: setup
+    cargo run --release --quiet -- regression experiments/regression.toml --profile short \
+      --golden tests/data/regression-golden.jsonl --update
+
+# Load every task, run random-policy episodes, print dims and returns.
 [group('run')]
 demo episodes="2" seed="0": setup
     cargo run --release --quiet -- demo --episodes {{episodes}} --seed {{seed}}
@@ -48,8 +89,8 @@ bench: bench-env bench-learner
 bindings:
     bash scripts/gen-mujoco-bindings.sh
 
-# TD3 and SAC on Hopper, 100k steps x seeds 0-2 (about 25 min on 2 cores); curves, logs and
-# a summary in reports/learning-benchmark/.
+# Curves, logs and a summary go to reports/learning-benchmark/.
+# TD3 and SAC on Hopper, 100k steps x seeds 0-2 (about 25 min on 2 cores).
 [group('bench')]
 bench-learning steps="100000" task="hopper": setup
     bash scripts/learning-benchmark.sh {{steps}} {{task}}

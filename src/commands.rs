@@ -77,6 +77,7 @@ pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
         },
         iteration_steps: args.iteration_steps,
         step_scale: train::StepScale::FULL,
+        overrides: harness::overrides::MethodOverrides::default(),
     };
     let label = format!("{} {} seed {}", spec.task, spec.method, spec.seed);
     println!(
@@ -345,7 +346,7 @@ pub fn run(
 ) -> Result<ExitCode> {
     let mut experiment = harness::config::Experiment::load(file, profile)?;
     experiment.select(only, seeds)?;
-    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZero::get));
+    let jobs = jobs.unwrap_or_else(default_jobs);
     println!(
         "{}: {} cells, {} workers, results in {}",
         experiment.name,
@@ -368,30 +369,100 @@ pub fn run(
     Ok(if summary.failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
-pub fn status(file: &Path, profile: &str, out: &Path) -> Result<ExitCode> {
-    use harness::results::{CellState, cell_dir, cell_state};
+pub fn status(file: &Path, profile: &str, out: &Path, jobs: Option<usize>) -> Result<ExitCode> {
     let experiment = harness::config::Experiment::load(file, profile)?;
-    let (mut done, mut to_do) = (0, 0);
-    let mut failed = Vec::new();
-    for cell in &experiment.cells {
-        match cell_state(&cell_dir(out, &experiment.name, cell)) {
-            CellState::Done { .. } => done += 1,
-            CellState::Failed { reason } => failed.push((cell, reason)),
-            CellState::ToDo => to_do += 1,
-        }
-    }
+    let gathered = harness::results::gather(&experiment, out).map_err(anyhow::Error::msg)?;
+    let report = harness::status::StatusReport::from_cells(&gathered.cells)?;
+    println!("{} ({} profile) in {}", experiment.name, experiment.profile, out.display());
+    print!("{}", report.render(jobs.unwrap_or_else(default_jobs)));
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn report(file: &Path, profile: &str, out: &Path, dir: Option<&Path>) -> Result<ExitCode> {
+    let experiment = harness::config::Experiment::load(file, profile)?;
+    let dir = dir.map_or_else(|| Path::new("reports").join(&experiment.results_name), Path::to_owned);
+    let summary = harness::report::render(&experiment, out, &dir).map_err(anyhow::Error::msg)?;
+    let tables: Vec<String> = summary.tables.iter().map(ToString::to_string).collect();
     println!(
-        "{} ({} profile) in {}: {} done, {} failed, {} to do, of {}",
-        experiment.name,
-        experiment.profile,
-        out.display(),
-        done,
-        failed.len(),
-        to_do,
-        experiment.cells.len()
+        "report of {} in {}: {} ({} figures), from {} of {} cells",
+        experiment.results_name,
+        summary.dir.display(),
+        tables.join(", "),
+        summary.figures.len(),
+        summary.complete_cells,
+        summary.cells
     );
-    for (cell, reason) in failed {
-        println!("  FAILED {} {} seed {}: {reason}", cell.task, cell.method, cell.seed);
+    if summary.complete_cells < summary.cells {
+        println!(
+            "  INCOMPLETE: {} cells have no result yet; the tables' captions list them",
+            summary.cells - summary.complete_cells
+        );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+pub fn regression(
+    file: &Path,
+    golden: &Path,
+    profile: &str,
+    jobs: Option<usize>,
+    out: Option<&Path>,
+    update: bool,
+) -> Result<ExitCode> {
+    let experiment = harness::config::Experiment::load(file, profile)?;
+    let scratch = tempfile::tempdir().context("cannot create a temporary results folder")?;
+    let out = out.unwrap_or(scratch.path());
+    println!(
+        "{}: {} cells; {}",
+        experiment.results_name,
+        experiment.cells.len(),
+        experiment.scaling_summary()
+    );
+    let options = harness::grid::RunOptions {
+        jobs: jobs.unwrap_or_else(default_jobs),
+        out: out.to_owned(),
+        force: false,
+    };
+    let summary = harness::grid::run_experiment(&experiment, &options)?;
+    for (cell, reason) in &summary.failed {
+        println!("  FAILED {} {} seed {}: {reason}", cell.task, cell.method, cell.seed);
+    }
+    anyhow::ensure!(summary.failed.is_empty(), "{} cells failed; nothing to compare", summary.failed.len());
+    let gathered = harness::results::gather(&experiment, out).map_err(anyhow::Error::msg)?;
+    let runs = harness::report::runs::Runs::from_gathered(&gathered)?;
+    let now = harness::regression::records(&runs);
+    if update {
+        std::fs::write(golden, harness::regression::golden_text(&now))
+            .with_context(|| format!("cannot write {}", golden.display()))?;
+        println!(
+            "wrote {} records to {}; say in the commit why the numbers moved",
+            now.len(),
+            golden.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let text = std::fs::read_to_string(golden).with_context(|| {
+        format!("cannot read the golden file {} (create it with --update)", golden.display())
+    })?;
+    let expected =
+        harness::regression::parse_golden(&text).map_err(|e| anyhow::anyhow!("{}: {e}", golden.display()))?;
+    match harness::regression::compare(&expected, &now) {
+        Ok(()) => {
+            println!("regression check passed: {} records equal {} to the bit", now.len(), golden.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(difference) => {
+            println!(
+                "REGRESSION: results differ from {}
+  {difference}",
+                golden.display()
+            );
+            Ok(ExitCode::FAILURE)
+        }
+    }
+}
+
+/// Cells in parallel unless told otherwise: one per core.
+fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
 }

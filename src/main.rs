@@ -50,7 +50,8 @@ enum Command {
         #[arg(long)]
         seeds: Option<String>,
     },
-    /// Cells of an experiment that are done, failed (with the reason) or still to do.
+    /// Cells of an experiment that are done, running, interrupted, failed (with the reason)
+    /// or still to do, and the time left estimated from measured throughput.
     Status {
         /// The experiment file (TOML).
         file: PathBuf,
@@ -60,6 +61,45 @@ enum Command {
         /// Results folder.
         #[arg(long, default_value = "runs")]
         out: PathBuf,
+        /// Cells in parallel assumed by the estimate (default: this machine's cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
+    /// Tables 1–4 beside the paper's numbers, training curves and selection timelines, from
+    /// an experiment's results (complete or not: captions say what is missing).
+    Report {
+        /// The experiment file (TOML).
+        file: PathBuf,
+        /// Profile: paper (the file as written) or one the file defines.
+        #[arg(long, default_value = "paper")]
+        profile: String,
+        /// Results folder.
+        #[arg(long, default_value = "runs")]
+        out: PathBuf,
+        /// Where the report goes (default: reports/<experiment>[-<profile>]).
+        #[arg(long)]
+        dir: Option<PathBuf>,
+    },
+    /// Run an experiment afresh and compare every evaluation return and C2HRL selection, to the
+    /// bit, with a golden file; name the first cell and step that differs.
+    Regression {
+        /// The experiment file (TOML).
+        file: PathBuf,
+        /// The golden file (JSON Lines).
+        #[arg(long)]
+        golden: PathBuf,
+        /// Profile: paper (the file as written) or one the file defines.
+        #[arg(long, default_value = "paper")]
+        profile: String,
+        /// Cells run in parallel (results do not depend on this).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Results folder (default: a fresh temporary one, so nothing stale is compared).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write the golden file from this run instead of comparing (explain why in the commit).
+        #[arg(long)]
+        update: bool,
     },
     /// Check an experiment file (and a profile) without running anything.
     Validate {
@@ -179,7 +219,13 @@ fn main() -> ExitCode {
         Command::Run { file, profile, jobs, out, force, only, seeds } => {
             commands::run(&file, &profile, jobs, &out, force, only.as_deref(), seeds.as_deref())
         }
-        Command::Status { file, profile, out } => commands::status(&file, &profile, &out),
+        Command::Status { file, profile, out, jobs } => commands::status(&file, &profile, &out, jobs),
+        Command::Report { file, profile, out, dir } => {
+            commands::report(&file, &profile, &out, dir.as_deref())
+        }
+        Command::Regression { file, golden, profile, jobs, out, update } => {
+            commands::regression(&file, &golden, &profile, jobs, out.as_deref(), update)
+        }
         Command::Train(args) => commands::train(&args),
         Command::Curves(CurvesCommand::Summary { files }) => commands::curves_summary(&files),
         Command::Env(EnvCommand::List) => commands::env_list(),

@@ -6,6 +6,9 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use harness::config::Experiment;
+use harness::polars::prelude::DataFrame;
+
 const TINY: &str = r#"
 name = "tiny"
 tasks = ["hopper", "swimmer"]
@@ -25,31 +28,29 @@ fn c2hrl(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_c2hrl")).args(args).output().expect("the binary runs")
 }
 
-/// Every result file under `root`, with the informational wall-clock column removed.
-fn results(root: &Path) -> Vec<(String, String)> {
-    let mut files = Vec::new();
-    let mut stack = vec![root.to_owned()];
+/// Every result of the experiment in `file` under `out`, gathered into frames (curves, and
+/// selection logs without their informational wall-clock column).
+fn results(file: &str, out: &Path) -> (DataFrame, DataFrame) {
+    let experiment = Experiment::load(Path::new(file), "paper").unwrap();
+    let gathered = harness::results::gather(&experiment, out).unwrap();
+    (gathered.curves, gathered.selections.drop("wall_seconds").unwrap())
+}
+
+/// Complete cells under `out` (completion markers).
+fn complete_cells(out: &Path) -> usize {
+    let mut count = 0;
+    let mut stack = vec![out.to_owned()];
     while let Some(dir) = stack.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
+        for entry in std::fs::read_dir(&dir).into_iter().flatten() {
             let path = entry.unwrap().path();
             if path.is_dir() {
                 stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "csv") {
-                let text = std::fs::read_to_string(&path).unwrap();
-                let text = if path.ends_with("iterations.csv") {
-                    text.lines()
-                        .map(|l| l.rsplit_once(',').map_or(l, |(rest, _)| rest))
-                        .collect::<Vec<_>>()
-                        .join("\n")
-                } else {
-                    text
-                };
-                files.push((path.strip_prefix(root).unwrap().display().to_string(), text));
+            } else if path.ends_with(harness::results::DONE_MARKER) {
+                count += 1;
             }
         }
     }
-    files.sort();
-    files
+    count
 }
 
 fn write_experiment(dir: &Path, text: &str) -> String {
@@ -71,13 +72,18 @@ fn results_do_not_depend_on_the_number_of_workers_and_reruns_skip_complete_cells
                 .contains("12 cells ran, 0 were already complete, 0 failed")
         );
     }
-    let (a, b) = (results(&one), results(&two));
-    assert_eq!(a.len(), 12 + 4, "a curve per cell, an iteration log per C2HRL cell");
+    let (a, b) = (results(&file, &one), results(&file, &two));
+    assert_eq!(a.0.height(), 12 * 4, "four evaluations (steps 0, 100, 200, 300) per cell");
+    assert!(a.1.height() >= 4 * 3, "every C2HRL cell logged its forced phase");
     assert_eq!(a, b);
     let again = c2hrl(&["run", &file, "--jobs", "2", "--out", two.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&again.stdout).contains("0 cells ran, 12 were already complete"));
     let status = c2hrl(&["status", &file, "--out", two.to_str().unwrap()]);
-    assert!(String::from_utf8_lossy(&status.stdout).contains("12 done, 0 failed, 0 to do, of 12"));
+    let status = String::from_utf8_lossy(&status.stdout).into_owned();
+    assert!(
+        status.contains("12 cells: 12 done, 0 running, 0 interrupted, 0 failed, 0 stale, 0 to do"),
+        "{status}"
+    );
 }
 
 #[test]
@@ -114,8 +120,8 @@ fn a_killed_run_resumes_to_the_same_results() {
         .unwrap();
     // Kill it once the first few cells are complete (bounded wait).
     let deadline = Instant::now() + Duration::from_secs(60);
-    let done = || results(&killed).iter().filter(|(p, _)| p.ends_with("curve.csv")).count();
-    while Instant::now() < deadline && killed.exists().then(done).unwrap_or(0) < 3 {
+    let done = || complete_cells(&killed);
+    while Instant::now() < deadline && done() < 3 {
         std::thread::sleep(Duration::from_millis(20));
     }
     child.kill().unwrap();
@@ -125,7 +131,7 @@ fn a_killed_run_resumes_to_the_same_results() {
 
     let resumed = c2hrl(&["run", &file, "--jobs", "1", "--out", killed.to_str().unwrap()]);
     assert!(resumed.status.success());
-    assert_eq!(results(&killed), results(&whole));
+    assert_eq!(results(&file, &killed), results(&file, &whole));
 }
 
 /// A cell that fails (here: its results cannot be written, because a directory stands where
@@ -137,7 +143,7 @@ fn a_failing_cell_does_not_stop_the_others_and_is_reported() {
     let small = TINY.replace("methods = [\"td3\", \"ea\", \"c2hrl\"]", "methods = [\"ea\"]");
     let file = write_experiment(dir.path(), &small);
     let out = dir.path().join("runs");
-    std::fs::create_dir_all(out.join("tiny/hopper/ea/seed1/curve.csv")).unwrap();
+    std::fs::create_dir_all(out.join("tiny/hopper/ea/seed1/curve.parquet")).unwrap();
     let output = c2hrl(&["run", &file, "--jobs", "2", "--out", out.to_str().unwrap()]);
     assert!(!output.status.success());
     let text = String::from_utf8_lossy(&output.stdout);
@@ -146,7 +152,8 @@ fn a_failing_cell_does_not_stop_the_others_and_is_reported() {
     let status = String::from_utf8_lossy(&c2hrl(&["status", &file, "--out", out.to_str().unwrap()]).stdout)
         .into_owned();
     assert!(
-        status.contains("3 done, 1 failed, 0 to do, of 4") && status.contains("FAILED hopper ea seed 1"),
+        status.contains("4 cells: 3 done, 0 running, 0 interrupted, 1 failed")
+            && status.contains("failed      hopper ea seed 1: cannot write results"),
         "{status}"
     );
 }

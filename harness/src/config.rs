@@ -17,7 +17,14 @@
 //! [profiles.quick]           # `--profile quick`: every step-based parameter × scale
 //! scale = 0.05
 //! seeds = [0, 1]             # optional: fewer seeds
+//! eval_episodes = 2          # optional: fewer evaluation episodes
+//!
+//! [report]
+//! tables = ["table2"]        # optional: default, every table whose methods are run
 //! ```
+//!
+//! Results of a profile other than `paper` go to `<out>/<name>-<profile>/`, so a reduced
+//! run never mixes with the full one.
 //!
 //! **Profiles** scale every step-based parameter by one factor, so that a reduced run keeps
 //! the paper's proportions (a quick C2HRL run still has T_m/T iterations): here the budget,
@@ -34,8 +41,10 @@ use std::str::FromStr;
 
 use algorithms::evaluation::EvalConfig;
 use algorithms::methods::MethodName;
+use algorithms::methods::c2hrl::{C2hrlConfig, Variant};
 use serde::Deserialize;
 
+use crate::overrides::MethodOverrides;
 use crate::tasks::TaskId;
 
 /// An experiment file as written.
@@ -49,23 +58,70 @@ pub struct ExperimentFile {
     pub total_steps: usize,
     #[serde(default)]
     pub eval: EvalConfig,
+    /// Per-method hyper-parameters (crate::overrides): `[td3]`, `[sac]`, `[ea]`, `[cerl]`,
+    /// `[c2hrl]` (whose `iteration_steps` is T, scaled by profiles like the budget).
     #[serde(default)]
-    pub c2hrl: C2hrlSection,
+    pub td3: toml::Table,
+    #[serde(default)]
+    pub sac: toml::Table,
+    #[serde(default)]
+    pub ea: toml::Table,
+    #[serde(default)]
+    pub cerl: toml::Table,
+    #[serde(default)]
+    pub c2hrl: toml::Table,
     #[serde(default)]
     pub profiles: BTreeMap<String, Profile>,
+    #[serde(default)]
+    pub report: ReportSection,
 }
 
-/// Per-method settings of C2HRL and its ablations (`c2hrl.*` keys).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+/// What `c2hrl report` renders (`report.*` keys).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct C2hrlSection {
-    /// T: the iteration length in environment steps. 10,000.
-    pub iteration_steps: usize,
+pub struct ReportSection {
+    /// The paper's tables to compute (`table1` … `table4`); default: each one whose methods
+    /// the experiment runs.
+    pub tables: Option<Vec<String>>,
 }
 
-impl Default for C2hrlSection {
-    fn default() -> Self {
-        Self { iteration_steps: 10_000 }
+/// A table of the paper (spec/ALGORITHMS.md §9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum TableId {
+    Table1,
+    Table2,
+    Table3,
+    Table4,
+}
+
+impl TableId {
+    pub const ALL: [Self; 4] = [Self::Table1, Self::Table2, Self::Table3, Self::Table4];
+
+    /// Whether an experiment running `methods` has what this table needs.
+    fn applies_to(self, methods: &[MethodName]) -> bool {
+        use MethodName::{C2hrl, C2hrlGc, C2hrlHm, Cerl, Ea, Sac, Td3};
+        match self {
+            Self::Table1 => methods.contains(&Ea),
+            Self::Table2 => methods.iter().any(|m| [C2hrl, Cerl, Sac, Td3].contains(m)),
+            Self::Table3 => methods.contains(&C2hrl),
+            Self::Table4 => methods.iter().any(|m| [C2hrlHm, C2hrlGc].contains(m)),
+        }
+    }
+}
+
+impl std::fmt::Display for TableId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "table{}", *self as usize + 1)
+    }
+}
+
+impl FromStr for TableId {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|t| t.to_string() == s.trim().to_ascii_lowercase())
+            .ok_or_else(|| format!("unknown table {s:?}; known: table1, table2, table3, table4"))
     }
 }
 
@@ -77,6 +133,8 @@ pub struct Profile {
     pub scale: f64,
     /// Seeds to run instead of the experiment's.
     pub seeds: Option<Vec<u64>>,
+    /// Evaluation episodes instead of the experiment's (a smoke test's shortcut).
+    pub eval_episodes: Option<usize>,
 }
 
 /// One run of the grid: a task, a method and a seed.
@@ -91,6 +149,9 @@ pub struct Cell {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Experiment {
     pub name: String,
+    /// The results folder's name: the experiment's name, with `-<profile>` for a profile
+    /// other than `paper`, so that a quick run never mixes with (or blocks) the full one.
+    pub results_name: String,
     pub path: PathBuf,
     pub profile: String,
     pub scale: f64,
@@ -99,6 +160,10 @@ pub struct Experiment {
     pub total_steps: usize,
     pub eval: EvalConfig,
     pub iteration_steps: usize,
+    /// Per-method hyper-parameters (T excluded: it is `iteration_steps`).
+    pub overrides: MethodOverrides,
+    /// The tables `report` renders.
+    pub tables: Vec<TableId>,
 }
 
 /// A file that cannot be run, and why.
@@ -147,9 +212,31 @@ impl Experiment {
         if file.eval.episodes == 0 || file.eval.freq_steps == 0 {
             return Err(invalid("eval", "episodes and freq_steps must be positive".into()));
         }
-        if file.c2hrl.iteration_steps == 0 {
-            return Err(invalid("c2hrl.iteration_steps", "must be positive".into()));
+        let mut c2hrl = file.c2hrl.clone();
+        let iteration_steps = match c2hrl.remove("iteration_steps") {
+            None => C2hrlConfig::default().iteration_steps,
+            Some(toml::Value::Integer(t)) if t > 0 => t as usize,
+            Some(other) => {
+                return Err(invalid(
+                    "c2hrl.iteration_steps",
+                    format!("is {other}; T must be a positive number of steps"),
+                ));
+            }
+        };
+        if c2hrl.contains_key("total_steps") {
+            return Err(invalid(
+                "c2hrl.total_steps",
+                "is the experiment's `total_steps`; set that instead".into(),
+            ));
         }
+        let overrides = MethodOverrides {
+            td3: file.td3.clone(),
+            sac: file.sac.clone(),
+            ea: file.ea.clone(),
+            cerl: file.cerl.clone(),
+            c2hrl,
+        };
+        check_overrides(&overrides, tasks[0], &invalid)?;
         for (name, p) in &file.profiles {
             if name == PAPER_PROFILE {
                 return Err(invalid(
@@ -174,6 +261,11 @@ impl Experiment {
             })?;
             (p.scale, p.seeds.clone().unwrap_or_else(|| file.seeds.clone()))
         };
+        let eval_episodes =
+            file.profiles.get(profile).and_then(|p| p.eval_episodes).unwrap_or(file.eval.episodes);
+        if eval_episodes == 0 {
+            return Err(invalid(&format!("profiles.{profile}.eval_episodes"), "must be positive".into()));
+        }
         let key =
             if profile == PAPER_PROFILE { "seeds".to_owned() } else { format!("profiles.{profile}.seeds") };
         check_unique(&seeds, &key, &invalid)?;
@@ -184,15 +276,30 @@ impl Experiment {
                 cells.extend(seeds.iter().map(|&seed| Cell { task, method, seed }));
             }
         }
+        let tables = match &file.report.tables {
+            Some(names) => parse_list(names, "report.tables", TableId::from_str, &invalid)?,
+            None => TableId::ALL.into_iter().filter(|t| t.applies_to(&methods)).collect(),
+        };
         Ok(Self {
+            results_name: if profile == PAPER_PROFILE {
+                file.name.clone()
+            } else {
+                format!("{}-{profile}", file.name)
+            },
             name: file.name,
             path: path.to_owned(),
             profile: profile.to_owned(),
             scale,
             cells,
             total_steps: scaled(file.total_steps),
-            eval: EvalConfig { freq_steps: scaled(file.eval.freq_steps), ..file.eval },
-            iteration_steps: scaled(file.c2hrl.iteration_steps),
+            eval: EvalConfig {
+                freq_steps: scaled(file.eval.freq_steps),
+                episodes: eval_episodes,
+                ..file.eval
+            },
+            iteration_steps: scaled(iteration_steps),
+            overrides,
+            tables,
         })
     }
 
@@ -257,6 +364,29 @@ impl Experiment {
             self.iteration_steps
         )
     }
+}
+
+/// Builds every method's configuration with `overrides`, so that a bad key or value is an
+/// error before anything runs (the key is in the message: `td3.hiden`, `c2hrl.hm.capacity`).
+fn check_overrides<E: Fn(&str, String) -> ConfigError>(
+    overrides: &MethodOverrides,
+    task: TaskId,
+    invalid: &E,
+) -> Result<(), ConfigError> {
+    use crate::train::{StepScale, c2hrl_config, cerl_config, ea_config, sac_config, td3_config};
+    let scale = StepScale::FULL;
+    let message = |e: crate::train::TrainError| e.to_string();
+    let checks: [(&str, Result<(), String>); 5] = [
+        ("td3", td3_config(None, task, overrides, scale).map(drop).map_err(message)),
+        ("sac", sac_config(None, overrides, scale).map(drop).map_err(message)),
+        ("ea", ea_config(task, overrides).map(drop).map_err(message)),
+        ("cerl", cerl_config(1, overrides, scale).map(drop).map_err(message)),
+        ("c2hrl", c2hrl_config(Variant::Full, 1, None, overrides, scale).map(drop).map_err(message)),
+    ];
+    for (section, check) in checks {
+        check.map_err(|m| invalid(section, m))?;
+    }
+    Ok(())
 }
 
 /// Parses every name of a list key, refusing empty lists and duplicates.
@@ -358,7 +488,7 @@ seeds = [0]
             "{unknown_key}"
         );
         let unknown_profile_key = error(&format!("{GOOD}\nbudget = 3\n"));
-        assert!(unknown_profile_key.contains("expected `scale` or `seeds`"), "{unknown_profile_key}");
+        assert!(unknown_profile_key.contains("expected one of `scale`, `seeds`"), "{unknown_profile_key}");
         let wrong_type = error(&GOOD.replace("total_steps = 1_000_000", "total_steps = \"lots\""));
         assert!(wrong_type.contains("total_steps") && wrong_type.contains("line"), "{wrong_type}");
         let missing = error(&GOOD.replace("seeds = [0, 1, 2]\n", ""));
@@ -370,6 +500,24 @@ seeds = [0]
         assert!(error(&GOOD.replace("scale = 0.05", "scale = 2.0")).contains("profiles.quick.scale"));
         let no_profile = parse(GOOD, "huge").unwrap_err().to_string();
         assert!(no_profile.contains("paper, quick"), "{no_profile}");
+    }
+
+    #[test]
+    fn per_method_overrides_are_checked_before_anything_runs() {
+        let e = parse(
+            &format!("{GOOD}\n[td3]\npreset = \"repo2019\"\nbatch_size = 64\n[c2hrl.hm]\ncapacity = 500\n"),
+            PAPER_PROFILE,
+        )
+        .unwrap();
+        assert_eq!(e.overrides.td3.get("batch_size").and_then(toml::Value::as_integer), Some(64));
+        assert!(e.overrides.canonical().contains("batch_size = 64"), "{}", e.overrides.canonical());
+        let bad = error(&format!("{GOOD}\n[sac]\nlr = \"fast\"\n"));
+        assert!(bad.contains("`sac`") && bad.contains("`sac.lr` must be a number"), "{bad}");
+        let unknown = error(&format!("{GOOD}\n[c2hrl.hm]\nsize = 5\n"));
+        assert!(unknown.contains("unknown key `c2hrl.hm.size`") && unknown.contains("capacity"), "{unknown}");
+        let preset = error(&format!("{GOOD}\n[td3]\npreset = \"paper2030\"\n"));
+        assert!(preset.contains("paper2018"), "{preset}");
+        assert!(error(&format!("{GOOD}\n[c2hrl]\ntotal_steps = 5\n")).contains("c2hrl.total_steps"));
     }
 
     #[test]

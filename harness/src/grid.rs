@@ -12,6 +12,7 @@ use rayon::prelude::*;
 
 use crate::config::{Cell, Experiment};
 use crate::progress::ProgressObserver;
+use crate::results::heartbeat::Heartbeat;
 use crate::results::{self, CellState};
 use crate::train::{TrainSpec, train};
 
@@ -56,7 +57,7 @@ pub fn pending_cells(
     let mut pending = Vec::new();
     let mut skipped = 0;
     for cell in &experiment.cells {
-        let dir = results::cell_dir(out, &experiment.name, cell);
+        let dir = results::cell_dir(out, &experiment.results_name, cell);
         match results::cell_state(&dir) {
             CellState::Done { config_hash } => {
                 if config_hash == results::config_hash(experiment, cell) {
@@ -67,7 +68,7 @@ pub fn pending_cells(
                     return Err(GridError::ConfigChanged { dir, cell: *cell });
                 }
             }
-            CellState::ToDo | CellState::Failed { .. } => pending.push(*cell),
+            CellState::ToDo | CellState::Failed { .. } | CellState::InProgress(_) => pending.push(*cell),
         }
     }
     Ok((pending, skipped))
@@ -110,15 +111,17 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
         eval: experiment.eval.clone(),
         iteration_steps: Some(experiment.iteration_steps),
         step_scale: crate::train::StepScale(experiment.scale),
+        overrides: experiment.overrides.clone(),
     };
     let label = format!("{} {} seed {}", cell.task, cell.method, cell.seed);
-    let mut observer = ProgressObserver::new(&label, spec.total_steps);
-    observer.attach(bars);
+    let mut bar = ProgressObserver::new(&label, spec.total_steps);
+    bar.attach(bars);
+    let dir = results::cell_dir(out, &experiment.results_name, cell);
+    let mut observer = Heartbeat::new(&dir, spec.total_steps, bar);
     let started = SystemTime::now();
     // A panic inside one cell must not take the other cells down.
     let outcome = catch_unwind(AssertUnwindSafe(|| train(&spec, &mut observer)));
-    observer.finish();
-    let dir = results::cell_dir(out, &experiment.name, cell);
+    observer.finish().finish();
     let failure = match outcome {
         Ok(Ok(result)) => {
             let meta = results::meta(experiment, cell, None, started);

@@ -20,6 +20,7 @@ use algorithms::named::Named as _;
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 
+use crate::overrides::{MethodOverrides, overlay};
 use crate::tasks::{self, TaskError, TaskId, TaskOptions};
 
 /// What to train.
@@ -36,6 +37,8 @@ pub struct TrainSpec {
     pub iteration_steps: Option<usize>,
     /// A profile's factor on the other step-based hyper-parameters (1 = as published).
     pub step_scale: StepScale,
+    /// An experiment file's per-method hyper-parameters.
+    pub overrides: MethodOverrides,
 }
 
 /// A profile's factor on step-based hyper-parameters that live inside the methods'
@@ -99,6 +102,76 @@ pub enum TrainError {
     Run { task: TaskId, method: MethodName, seed: u64, source: MethodError },
 }
 
+/// `table` without its `preset` key (the preset chooses the base the other keys override).
+fn without_preset(table: &toml::Table) -> toml::Table {
+    table.iter().filter(|(k, _)| *k != "preset").map(|(k, v)| (k.clone(), v.clone())).collect()
+}
+
+/// TD3's configuration: the preset (`preset`, else `td3.preset`, else paper2018), the
+/// experiment's `td3.*` overrides, then the profile's scale.
+pub fn td3_config(
+    preset: Option<&str>,
+    task: TaskId,
+    overrides: &MethodOverrides,
+    scale: StepScale,
+) -> Result<Td3Config, TrainError> {
+    let preset = preset
+        .or_else(|| MethodOverrides::preset(&overrides.td3))
+        .map_or(Ok(Td3Preset::Paper2018), Td3Preset::from_str)
+        .map_err(TrainError::BadSpec)?;
+    let base = Td3Config::preset(preset, task.name());
+    Ok(scale.td3(overlay(&base, &without_preset(&overrides.td3), "td3").map_err(TrainError::BadSpec)?))
+}
+
+/// SAC's configuration, as [`td3_config`] (default preset spinup2018).
+pub fn sac_config(
+    preset: Option<&str>,
+    overrides: &MethodOverrides,
+    scale: StepScale,
+) -> Result<SacConfig, TrainError> {
+    let preset = preset
+        .or_else(|| MethodOverrides::preset(&overrides.sac))
+        .map_or(Ok(SacPreset::Spinup2018), SacPreset::from_str)
+        .map_err(TrainError::BadSpec)?;
+    let base = SacConfig::preset(preset);
+    Ok(scale.sac(overlay(&base, &without_preset(&overrides.sac), "sac").map_err(TrainError::BadSpec)?))
+}
+
+/// The EA's configuration for `task` with the `ea.*` overrides.
+pub fn ea_config(task: TaskId, overrides: &MethodOverrides) -> Result<EaConfig, TrainError> {
+    overlay(&EaConfig::for_task(task.name()), &overrides.ea, "ea").map_err(TrainError::BadSpec)
+}
+
+/// CERL's configuration with the `cerl.*` overrides, then the profile's scale.
+pub fn cerl_config(
+    total_steps: usize,
+    overrides: &MethodOverrides,
+    scale: StepScale,
+) -> Result<CerlConfig, TrainError> {
+    let base = CerlConfig { total_steps, ..CerlConfig::default() };
+    let config = overlay(&base, &overrides.cerl, "cerl").map_err(TrainError::BadSpec)?;
+    Ok(scale.cerl(config, Td3Config::cerl(0.99).batch_size))
+}
+
+/// C2HRL's (or an ablation's) configuration with the `c2hrl.*` overrides, then the profile's
+/// scale; the budget and T are the experiment's.
+pub fn c2hrl_config(
+    variant: algorithms::methods::c2hrl::Variant,
+    total_steps: usize,
+    iteration_steps: Option<usize>,
+    overrides: &MethodOverrides,
+    scale: StepScale,
+) -> Result<C2hrlConfig, TrainError> {
+    let base = C2hrlConfig::for_variant(variant);
+    let mut config = scale.c2hrl(overlay(&base, &overrides.c2hrl, "c2hrl").map_err(TrainError::BadSpec)?);
+    config.total_steps = total_steps;
+    config.iteration_steps = iteration_steps.unwrap_or(config.iteration_steps);
+    if config.iteration_steps == 0 {
+        return Err(TrainError::BadSpec("the C2HRL iteration length must be positive".into()));
+    }
+    Ok(config)
+}
+
 /// A configured learner and the replay capacity its standalone method uses.
 #[derive(Debug)]
 pub struct BuiltLearner {
@@ -108,7 +181,8 @@ pub struct BuiltLearner {
     pub preset: &'static str,
 }
 
-/// Builds `method` with `preset` (or its default) for `task`'s dimensions.
+/// Builds `method` with `preset` (or its default) and `overrides` for `task`'s dimensions.
+#[allow(clippy::too_many_arguments)] // one per independent input of a learner
 pub fn build_learner(
     method: MethodName,
     preset: Option<&str>,
@@ -117,26 +191,23 @@ pub fn build_learner(
     bounds: algorithms::env::ActionBounds,
     seed: u64,
     scale: StepScale,
+    overrides: &MethodOverrides,
 ) -> Result<BuiltLearner, TrainError> {
     let streams = AgentStreams::new(seed, method.name());
     Ok(match method {
         MethodName::Td3 => {
-            let preset =
-                preset.map_or(Ok(Td3Preset::Paper2018), Td3Preset::from_str).map_err(TrainError::BadSpec)?;
-            let config = scale.td3(Td3Config::preset(preset, task.name()));
+            let config = td3_config(preset, task, overrides, scale)?;
             BuiltLearner {
                 buffer: config.buffer,
-                preset: preset.name(),
+                preset: config.preset.name(),
                 learner: Box::new(Td3::new(config, obs_dim, bounds, streams)),
             }
         }
         MethodName::Sac => {
-            let preset =
-                preset.map_or(Ok(SacPreset::Spinup2018), SacPreset::from_str).map_err(TrainError::BadSpec)?;
-            let config = scale.sac(SacConfig::preset(preset));
+            let config = sac_config(preset, overrides, scale)?;
             BuiltLearner {
                 buffer: config.buffer,
-                preset: preset.name(),
+                preset: config.preset.name(),
                 learner: Box::new(Sac::new(config, obs_dim, bounds, streams)),
             }
         }
@@ -155,16 +226,10 @@ pub fn build_learner(
     })
 }
 
-/// The EA agent for `task`, with its `ea/init` and `ea/operators` streams.
+/// The EA agent with `config`, with its `ea/init` and `ea/operators` streams.
 #[must_use]
-pub fn build_ea(task: TaskId, obs_dim: usize, bounds: algorithms::env::ActionBounds, seed: u64) -> Ea {
-    Ea::new(
-        EaConfig::for_task(task.name()),
-        obs_dim,
-        bounds,
-        &mut stream(seed, "ea/init"),
-        stream(seed, "ea/operators"),
-    )
+pub fn build_ea(config: EaConfig, obs_dim: usize, bounds: algorithms::env::ActionBounds, seed: u64) -> Ea {
+    Ea::new(config, obs_dim, bounds, &mut stream(seed, "ea/init"), stream(seed, "ea/operators"))
 }
 
 /// CERL's portfolio: one TD3 learner of CERL's style per discount, streams `cerl/learner<k>`.
@@ -190,41 +255,39 @@ pub fn build_cerl_portfolio(
         .collect()
 }
 
-/// C2HRL's pool (D-35): TD3 (paper2018), SAC (spinup2018) and the EA, each with streams
-/// named after its pool position.
-#[must_use]
+/// C2HRL's pool (D-35): TD3 (paper2018), SAC (spinup2018) and the EA, with the experiment's
+/// `td3.*`, `sac.*` and `ea.*` overrides, each with streams named after its pool position.
 pub fn build_pool(
-    scale: StepScale,
-    task: TaskId,
+    spec: &TrainSpec,
     obs_dim: usize,
     bounds: &algorithms::env::ActionBounds,
-    seed: u64,
     config: &C2hrlConfig,
-) -> Vec<PoolAgent> {
+) -> Result<Vec<PoolAgent>, TrainError> {
+    let (scale, seed) = (spec.step_scale, spec.seed);
     let td3 = Td3::new(
-        scale.td3(Td3Config::preset(Td3Preset::Paper2018, task.name())),
+        td3_config(None, spec.task, &spec.overrides, scale)?,
         obs_dim,
         bounds.clone(),
         AgentStreams::new(seed, "c2hrl/0/td3"),
     );
     let sac = Sac::new(
-        scale.sac(SacConfig::preset(SacPreset::Spinup2018)),
+        sac_config(None, &spec.overrides, scale)?,
         obs_dim,
         bounds.clone(),
         AgentStreams::new(seed, "c2hrl/1/sac"),
     );
     let ea = Ea::new(
-        EaConfig::for_task(task.name()),
+        ea_config(spec.task, &spec.overrides)?,
         obs_dim,
         bounds.clone(),
         &mut stream(seed, "c2hrl/2/ea/init"),
         stream(seed, "c2hrl/2/ea/operators"),
     );
-    vec![
+    Ok(vec![
         PoolAgent::Learner { learner: Box::new(td3), hm_prob: config.hm.sample_prob_td3 },
         PoolAgent::Learner { learner: Box::new(sac), hm_prob: config.hm.sample_prob_sac },
         PoolAgent::Ea(Box::new(ea)),
-    ]
+    ])
 }
 
 /// Trains one method on one task and returns its learning curve (and C2HRL's iteration log).
@@ -246,16 +309,12 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
         if let Some(preset) = &spec.preset {
             return Err(TrainError::BadSpec(format!("{} has no presets (got {preset:?})", spec.method)));
         }
-        let mut config = spec.step_scale.c2hrl(C2hrlConfig::for_variant(variant));
-        config.total_steps = spec.total_steps;
-        config.iteration_steps = spec.iteration_steps.unwrap_or(config.iteration_steps);
-        if config.iteration_steps == 0 {
-            return Err(TrainError::BadSpec("the C2HRL iteration length must be positive".into()));
-        }
+        let config =
+            c2hrl_config(variant, spec.total_steps, spec.iteration_steps, &spec.overrides, spec.step_scale)?;
         let fitness_eval = EvalConfig { episodes: config.fitness_eval_episodes, ..spec.eval.clone() };
         let mut fitness_evaluator = Evaluator::new(evaluator.into_env(), fitness_eval, spec.seed);
         let run = C2hrlRun {
-            agents: build_pool(spec.step_scale, spec.task, obs_dim, &bounds, spec.seed, &config),
+            agents: build_pool(spec, obs_dim, &bounds, &config)?,
             env: &mut env,
             reset_rng: &mut reset_rng,
             evaluator: &mut fitness_evaluator,
@@ -268,10 +327,7 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
         if let Some(preset) = &spec.preset {
             return Err(TrainError::BadSpec(format!("cerl has no presets (got {preset:?})")));
         }
-        let batch = Td3Config::cerl(0.99).batch_size;
-        let config = spec
-            .step_scale
-            .cerl(CerlConfig { total_steps: spec.total_steps, ..CerlConfig::default() }, batch);
+        let config = cerl_config(spec.total_steps, &spec.overrides, spec.step_scale)?;
         let run = CerlRun {
             learners: build_cerl_portfolio(&config, obs_dim, &bounds, spec.seed),
             population: Ea::new(
@@ -294,7 +350,7 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
         if let Some(preset) = &spec.preset {
             return Err(TrainError::BadSpec(format!("the ea method has no presets (got {preset:?})")));
         }
-        let mut ea = build_ea(spec.task, obs_dim, bounds, spec.seed);
+        let mut ea = build_ea(ea_config(spec.task, &spec.overrides)?, obs_dim, bounds, spec.seed);
         let run = EvolutionRun {
             env: &mut env,
             reset_rng: &mut reset_rng,
@@ -312,6 +368,7 @@ pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResul
         bounds,
         spec.seed,
         spec.step_scale,
+        &spec.overrides,
     )?;
     let mut memory = ReplayMemory::new(obs_dim, env.action_dim(), buffer.min(spec.total_steps.max(1)));
     let run = StandaloneRun {

@@ -89,6 +89,7 @@ pub fn bench_learner(
         env.action_bounds().clone(),
         0,
         StepScale::FULL,
+        &crate::overrides::MethodOverrides::default(),
     )?;
     let mut learner = built.learner;
     let mut memory =
@@ -212,6 +213,7 @@ pub fn bench_pool_overhead(task: TaskId, steps: usize, trials: usize) -> Result<
         eval: EvalConfig { episodes: 1, freq_steps: steps, reseed_each_eval: true },
         iteration_steps: Some(steps),
         step_scale: crate::train::StepScale::FULL,
+        overrides: crate::overrides::MethodOverrides::default(),
     };
     let rate = |method| -> Result<f64, TrainError> {
         let start = Instant::now();

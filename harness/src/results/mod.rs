@@ -1,7 +1,7 @@
 //! One folder per cell: `<out>/<experiment>/<task>/<method>/seed<k>/` with the learning
-//! curve (`curve.csv`), C2HRL's iteration log (`iterations.csv`), `meta.json` (the resolved
-//! cell configuration and its hash, versions, timing, status), and the completion marker
-//! `DONE`, written last. Every file is written atomically (temporary file, then rename), so a
+//! curve (`curve.parquet`), C2HRL's iteration log (`iterations.parquet`), `meta.json` (the
+//! resolved cell configuration and its hash, versions, timing, status), the heartbeat of a
+//! running cell (`progress.json`), and the completion marker `DONE`, written last. Every file is written atomically (temporary file, then rename), so a
 //! killed run leaves each cell either complete or visibly incomplete, never half-written.
 
 use std::path::{Path, PathBuf};
@@ -11,8 +11,15 @@ use serde::{Deserialize, Serialize};
 
 use crate::assets::sha256_hex;
 use crate::config::{Cell, Experiment};
-use crate::curve_file::{write_atomically, write_curve_csv, write_iterations_csv};
+use crate::curve_file::write_atomically;
 use crate::train::TrainResult;
+
+pub mod gather;
+pub mod heartbeat;
+pub mod parquet;
+
+pub use gather::{Gathered, gather};
+use heartbeat::{Progress, unix_seconds};
 
 /// The completion marker of a cell folder.
 pub const DONE_MARKER: &str = "DONE";
@@ -65,12 +72,13 @@ pub fn cell_dir(out: &Path, experiment: &str, cell: &Cell) -> PathBuf {
 }
 
 /// The resolved configuration of a cell as canonical text: everything that determines its
-/// numbers (task, method, seed, budget, evaluation, T). Its sha256 decides whether an existing
-/// result belongs to this experiment.
+/// numbers (task, method, seed, budget, evaluation, T, the profile's scale, the per-method
+/// overrides). Its sha256 decides whether an existing result belongs to this experiment.
 #[must_use]
 pub fn resolved_config(experiment: &Experiment, cell: &Cell) -> String {
+    let overrides = experiment.overrides.canonical();
     format!(
-        "task={} method={} seed={} total_steps={} eval.episodes={} eval.freq_steps={} eval.reseed_each_eval={} c2hrl.iteration_steps={}",
+        "task={} method={} seed={} total_steps={} eval.episodes={} eval.freq_steps={} eval.reseed_each_eval={} c2hrl.iteration_steps={} scale={}{}{}",
         cell.task,
         cell.method,
         cell.seed,
@@ -78,7 +86,10 @@ pub fn resolved_config(experiment: &Experiment, cell: &Cell) -> String {
         experiment.eval.episodes,
         experiment.eval.freq_steps,
         experiment.eval.reseed_each_eval,
-        experiment.iteration_steps
+        experiment.iteration_steps,
+        experiment.scale,
+        if overrides.is_empty() { "" } else { " " },
+        overrides
     )
 }
 
@@ -97,6 +108,8 @@ pub enum CellState {
     Done { config_hash: String },
     /// Failed before, with its reason.
     Failed { reason: String },
+    /// Started and not finished: running now, or interrupted (see [`Progress::writer_alive`]).
+    InProgress(Progress),
 }
 
 /// Reads the state of `dir`.
@@ -112,16 +125,12 @@ pub fn cell_state(dir: &Path) -> CellState {
         Some(meta) if meta.status == CellStatus::Failed => {
             CellState::Failed { reason: meta.failure.unwrap_or_default() }
         }
-        _ => CellState::ToDo,
+        _ => Progress::read(dir).map_or(CellState::ToDo, CellState::InProgress),
     }
 }
 
 /// The Cargo.lock this binary was built with.
-const CARGO_LOCK: &[u8] = include_bytes!("../../Cargo.lock");
-
-fn unix_seconds(t: SystemTime) -> u64 {
-    t.duration_since(SystemTime::UNIX_EPOCH).map_or(0, |d| d.as_secs())
-}
+const CARGO_LOCK: &[u8] = include_bytes!("../../../Cargo.lock");
 
 /// The first "model name" of /proc/cpuinfo.
 fn cpu_model() -> String {
@@ -167,9 +176,14 @@ pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, start
 pub fn write_done(dir: &Path, result: &TrainResult, meta: &CellMeta) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let _ = std::fs::remove_file(dir.join(DONE_MARKER));
-    write_curve_csv(&dir.join("curve.csv"), &result.curve)?;
+    let frame_error = std::io::Error::other;
+    parquet::write_parquet(
+        &dir.join(parquet::CURVE_FILE),
+        &mut parquet::curve_frame(&result.curve).map_err(frame_error)?,
+    )?;
     if !result.iterations.is_empty() {
-        write_iterations_csv(&dir.join("iterations.csv"), &result.iterations)?;
+        let mut frame = parquet::iterations_frame(&result.iterations).map_err(frame_error)?;
+        parquet::write_parquet(&dir.join(parquet::ITERATIONS_FILE), &mut frame)?;
     }
     write_meta(dir, meta)?;
     write_atomically(&dir.join(DONE_MARKER), meta.config_hash.as_bytes())

@@ -1,0 +1,154 @@
+//! Per-method hyper-parameter overrides from an experiment file: `[td3]`, `[sac]`, `[ea]`,
+//! `[cerl]` and `[c2hrl]` (with `[c2hrl.hm]` and `[c2hrl.selection]`), whose keys are the
+//! fields of the methods' configurations (the `td3.*`, `sac.*`, … keys of
+//! spec/ALGORITHMS.md §12; `td3.preset` and `sac.preset` choose the preset the other keys
+//! then override).
+//!
+//! Order: the preset's values, then these overrides, then a profile's scale (so an override
+//! is written in the paper's units and shrinks with the rest). `td3`, `sac` and `ea` apply
+//! wherever that agent runs: standalone and as a member of C2HRL's pool.
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use toml::{Table, Value};
+
+/// The overrides of one experiment, one table per method family.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MethodOverrides {
+    pub td3: Table,
+    pub sac: Table,
+    pub ea: Table,
+    pub cerl: Table,
+    pub c2hrl: Table,
+}
+
+impl MethodOverrides {
+    /// Canonical text of every override (sorted keys), for the resolved configuration and its
+    /// hash: changing an override changes the cell's identity.
+    #[must_use]
+    pub fn canonical(&self) -> String {
+        let sections = [
+            ("td3", &self.td3),
+            ("sac", &self.sac),
+            ("ea", &self.ea),
+            ("cerl", &self.cerl),
+            ("c2hrl", &self.c2hrl),
+        ];
+        sections
+            .iter()
+            .filter(|(_, t)| !t.is_empty())
+            .map(|(name, t)| format!("{name}={}", Value::Table((*t).clone())))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    /// The `preset` key of a section, if given.
+    #[must_use]
+    pub fn preset(table: &Table) -> Option<&str> {
+        table.get("preset").and_then(Value::as_str)
+    }
+}
+
+/// `base` with every key of `table` replacing its field (recursively for nested tables).
+/// An unknown key or a value of the wrong type is an error naming `section.key` and the
+/// allowed keys.
+pub fn overlay<T: Serialize + DeserializeOwned>(base: &T, table: &Table, section: &str) -> Result<T, String> {
+    let mut value =
+        Value::try_from(base).map_err(|e| format!("`{section}`: cannot represent the defaults: {e}"))?;
+    merge(&mut value, table, section)?;
+    value.try_into().map_err(|e: toml::de::Error| format!("`{section}`: {}", e.message()))
+}
+
+fn merge(into: &mut Value, table: &Table, section: &str) -> Result<(), String> {
+    let Some(fields) = into.as_table_mut() else {
+        return Err(format!("`{section}` is a single value, not a table"));
+    };
+    for (key, new) in table {
+        let path = format!("{section}.{key}");
+        let Some(old) = fields.get_mut(key) else {
+            let known: Vec<&str> = fields.keys().map(String::as_str).collect();
+            return Err(format!("unknown key `{path}`; known: {}", known.join(", ")));
+        };
+        match (old.is_table(), new) {
+            (true, Value::Table(inner)) => merge(old, inner, &path)?,
+            (true, _) => return Err(format!("`{path}` is a table of keys, not a single value")),
+            (false, _)
+                if std::mem::discriminant(old) != std::mem::discriminant(new) && !both_numbers(old, new) =>
+            {
+                return Err(format!("`{path}` must be {} like its default {old}, not {new}", kind(old)));
+            }
+            (false, _) => *old = coerce(old, new),
+        }
+    }
+    Ok(())
+}
+
+fn both_numbers(a: &Value, b: &Value) -> bool {
+    matches!((a, b), (Value::Float(_), Value::Integer(_)))
+}
+
+/// `1` where a float is expected means `1.0`.
+fn coerce(old: &Value, new: &Value) -> Value {
+    match (old, new) {
+        (Value::Float(_), Value::Integer(i)) => Value::Float(*i as f64),
+        _ => new.clone(),
+    }
+}
+
+fn kind(v: &Value) -> &'static str {
+    match v {
+        Value::String(_) => "a string",
+        Value::Integer(_) => "an integer",
+        Value::Float(_) => "a number",
+        Value::Boolean(_) => "true or false",
+        Value::Datetime(_) => "a date",
+        Value::Array(_) => "a list",
+        Value::Table(_) => "a table",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use algorithms::agents::{Td3Config, Td3Preset};
+    use algorithms::methods::c2hrl::C2hrlConfig;
+
+    fn table(text: &str) -> Table {
+        text.parse().unwrap()
+    }
+
+    #[test]
+    fn an_override_replaces_exactly_the_fields_it_names() {
+        let base = Td3Config::preset(Td3Preset::Paper2018, "hopper");
+        let changed =
+            overlay(&base, &table("hidden = [64, 64]\nactor_lr = 1\nbatch_size = 32"), "td3").unwrap();
+        assert_eq!((changed.hidden.clone(), changed.actor_lr, changed.batch_size), (vec![64, 64], 1.0, 32));
+        assert_eq!(
+            Td3Config {
+                hidden: base.hidden.clone(),
+                actor_lr: base.actor_lr,
+                batch_size: base.batch_size,
+                ..changed
+            },
+            base
+        );
+        let nested =
+            overlay(&C2hrlConfig::default(), &table("[hm]\ncapacity = 5\n[selection]\nc = 0.5"), "c2hrl")
+                .unwrap();
+        assert_eq!((nested.hm.capacity, nested.selection.c), (5, 0.5));
+        assert!(nested.hm.enabled, "untouched fields keep their defaults");
+    }
+
+    #[test]
+    fn bad_overrides_name_the_key_and_what_is_allowed() {
+        let base = Td3Config::preset(Td3Preset::Paper2018, "hopper");
+        let unknown = overlay(&base, &table("hiden = [1]"), "td3").unwrap_err();
+        assert!(unknown.contains("unknown key `td3.hiden`") && unknown.contains("hidden"), "{unknown}");
+        let wrong = overlay(&base, &table("batch_size = \"big\""), "td3").unwrap_err();
+        assert!(wrong.contains("`td3.batch_size` must be an integer"), "{wrong}");
+        let negative = overlay(&base, &table("batch_size = -3"), "td3").unwrap_err();
+        assert!(negative.contains("td3"), "{negative}");
+        let style = overlay(&base, &table("style = \"keras\""), "td3").unwrap_err();
+        assert!(style.contains("fujimoto") && style.contains("cerl"), "{style}");
+    }
+}

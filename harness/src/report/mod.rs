@@ -1,0 +1,165 @@
+//! `c2hrl report`: Tables 1–4 beside the paper's numbers, training curves and C2HRL's
+//! selection timelines, rendered from an experiment's gathered results into a folder:
+//! `README.md` (what was run, how complete it is, every table, every figure), and each table
+//! as `tableN.md`, `tableN.csv` and `tableN.tex`, each figure as PNG.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::config::{Experiment, TableId};
+use crate::curve_file::write_atomically;
+use crate::results::gather;
+
+pub mod figures;
+pub mod paper;
+pub mod runs;
+pub mod stats;
+pub mod table;
+pub mod tables;
+
+use runs::Runs;
+use table::Table;
+use tables::Scope;
+
+/// What a report holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportSummary {
+    pub dir: PathBuf,
+    pub tables: Vec<TableId>,
+    pub figures: Vec<PathBuf>,
+    pub complete_cells: usize,
+    pub cells: usize,
+}
+
+/// The methods, tasks and seeds of the experiment that a table covers, in the paper's order.
+fn scope<'a>(experiment: &'a Experiment, id: TableId) -> Scope<'a> {
+    let (tasks, methods): (&[&str], &[&str]) = match id {
+        TableId::Table1 => (&["swimmer", "humanoid", "walker2d"], &["td3", "sac", "ea"]),
+        TableId::Table2 => (
+            &["humanoid", "ant", "walker2d", "hopper", "halfcheetah", "swimmer"],
+            &["c2hrl", "cerl", "sac", "td3"],
+        ),
+        TableId::Table3 => (&["humanoid", "ant", "walker2d", "hopper", "halfcheetah", "swimmer"], &["c2hrl"]),
+        TableId::Table4 => (&["walker2d", "hopper"], &["c2hrl", "c2hrl-hm", "c2hrl-gc"]),
+    };
+    let has_task = |t: &&str| experiment.cells.iter().any(|c| c.task.name() == *t);
+    let has_method = |m: &&str| experiment.cells.iter().any(|c| c.method.to_string() == *m);
+    let mut seeds: Vec<u64> = experiment.cells.iter().map(|c| c.seed).collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    if id == TableId::Table1 {
+        seeds.retain(|&s| s == 0);
+    }
+    Scope {
+        tasks: tasks.iter().copied().filter(has_task).collect(),
+        methods: methods.iter().copied().filter(has_method).collect(),
+        seeds,
+        profile: &experiment.profile,
+        total_steps: experiment.total_steps,
+        eval_episodes: experiment.eval.episodes,
+    }
+}
+
+fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, String> {
+    let scope = scope(experiment, id);
+    if scope.tasks.is_empty() || scope.methods.is_empty() || scope.seeds.is_empty() {
+        return Err(format!(
+            "{}: {id} needs cells of its tasks and methods (see spec/ALGORITHMS.md §9), and this experiment has none; \
+             remove it from `report.tables`",
+            experiment.path.display()
+        ));
+    }
+    Ok(match id {
+        TableId::Table1 => tables::table1(runs, &scope),
+        TableId::Table2 => tables::comparison_table(runs, &scope, "Table 2", paper::TABLE2),
+        TableId::Table3 => tables::table3(runs, &scope),
+        TableId::Table4 => tables::comparison_table(runs, &scope, "Table 4 (ablations)", paper::TABLE4),
+    })
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    write_atomically(path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Renders the report of `experiment` (results under `out`) into `dir`.
+pub fn render(experiment: &Experiment, out: &Path, dir: &Path) -> Result<ReportSummary, String> {
+    let gathered = gather(experiment, out)?;
+    let runs =
+        Runs::from_gathered(&gathered).map_err(|e| format!("cannot read the gathered results: {e}"))?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let complete = runs.cells - runs.incomplete.len();
+    let mut readme = format!("# {}: report\n\n", experiment.name);
+    let _ = writeln!(
+        readme,
+        "Experiment `{}`, {}.\n\n**{complete} of {} cells complete.**{}\n",
+        experiment.path.display(),
+        experiment.scaling_summary(),
+        runs.cells,
+        if complete < runs.cells {
+            " Tables built from incomplete cells say so in their captions; missing cells are listed there."
+        } else {
+            ""
+        }
+    );
+    let mut commits: Vec<String> = gathered
+        .cells
+        .column("git_commit")
+        .and_then(|c| Ok(c.str()?.iter().flatten().map(str::to_owned).collect()))
+        .unwrap_or_default();
+    commits.sort();
+    commits.dedup();
+    if !commits.is_empty() {
+        let _ = writeln!(readme, "Computed by c2hrl at commit(s) {}.\n", commits.join(", "));
+    }
+    for &id in &experiment.tables {
+        let table = build(&runs, experiment, id)?;
+        let stem = dir.join(id.to_string());
+        write(&stem.with_extension("md"), &table.markdown())?;
+        write(&stem.with_extension("csv"), &table.csv().map_err(|e| e.to_string())?)?;
+        write(&stem.with_extension("tex"), &table.latex())?;
+        let _ = writeln!(readme, "## {id}\n\n{}", table.markdown());
+    }
+    let mut figures = Vec::new();
+    let methods: Vec<String> = {
+        let mut m: Vec<String> = Vec::new();
+        for cell in &experiment.cells {
+            let name = cell.method.to_string();
+            if !m.contains(&name) {
+                m.push(name);
+            }
+        }
+        m
+    };
+    let methods: Vec<&str> = methods.iter().map(String::as_str).collect();
+    let mut tasks: Vec<&str> = experiment.cells.iter().map(|c| c.task.name()).collect();
+    tasks.dedup();
+    let _ = writeln!(readme, "## Training curves\n");
+    let subtitle =
+        format!("profile {}, {} seeds", experiment.profile, scope(experiment, TableId::Table2).seeds.len());
+    for task in &tasks {
+        let path = dir.join(format!("curves-{task}.png"));
+        let budget = (experiment.total_steps, experiment.eval.freq_steps);
+        if figures::training_curves(&path, &runs, task, &methods, budget, &subtitle)? {
+            let _ = writeln!(readme, "![{task}](curves-{task}.png)\n");
+            figures.push(path);
+        }
+    }
+    if experiment.tables.contains(&TableId::Table3) {
+        let _ = writeln!(readme, "## C2HRL's selections\n");
+        for task in &tasks {
+            let path = dir.join(format!("selection-{task}.png"));
+            if figures::selection_timeline(&path, &runs, task, experiment.total_steps)? {
+                let _ = writeln!(readme, "![{task}](selection-{task}.png)\n");
+                figures.push(path);
+            }
+        }
+    }
+    write(&dir.join("README.md"), &readme)?;
+    Ok(ReportSummary {
+        dir: dir.to_owned(),
+        tables: experiment.tables.clone(),
+        figures,
+        complete_cells: complete,
+        cells: runs.cells,
+    })
+}

@@ -1,0 +1,139 @@
+//! The statistics of the reports (spec/ALGORITHMS.md §8–§9): per-run max average return, the
+//! final-evaluation mean, mean ± population std over seeds, and the interquartile mean with a
+//! stratified-bootstrap confidence interval (Agarwal et al. 2021, "rliable").
+
+use algorithms::evaluation::EvalPoint;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// Evaluations averaged by the final-performance statistic (the last 10, as the TD3 author
+/// now recommends reporting).
+pub const FINAL_EVALUATIONS: usize = 10;
+
+/// Bootstrap resamples of [`iqm_interval`]; enough that the 2.5% and 97.5% quantiles move by
+/// well under 1% of the spread between reruns with other seeds.
+pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
+
+/// §8: the maximum score over a run's evaluations, the untrained evaluation at step 0
+/// excluded. `None` for a run that never evaluated after step 0.
+#[must_use]
+pub fn max_average_return(curve: &[EvalPoint]) -> Option<f64> {
+    curve.iter().filter(|p| p.env_steps > 0).map(|p| p.mean_return).reduce(f64::max)
+}
+
+/// The mean of the last [`FINAL_EVALUATIONS`] scores of a run (fewer if it has fewer).
+#[must_use]
+pub fn final_return(curve: &[EvalPoint]) -> Option<f64> {
+    let tail: Vec<f64> = curve.iter().rev().take(FINAL_EVALUATIONS).map(|p| p.mean_return).collect();
+    (!tail.is_empty()).then(|| mean(&tail))
+}
+
+/// Arithmetic mean (NaN for no values).
+#[must_use]
+pub fn mean(values: &[f64]) -> f64 {
+    values.iter().sum::<f64>() / values.len() as f64
+}
+
+/// Population standard deviation (ddof 0, `metrics.std_ddof = 0`, D-27).
+#[must_use]
+pub fn std_ddof0(values: &[f64]) -> f64 {
+    let m = mean(values);
+    (values.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / values.len() as f64).sqrt()
+}
+
+/// Interquartile mean: the mean of what is left after removing ⌊n/4⌋ values from each end of
+/// the sorted values (`scipy.stats.trim_mean(x, 0.25)`, as rliable computes it).
+#[must_use]
+pub fn iqm(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let cut = sorted.len() / 4;
+    mean(&sorted[cut..sorted.len() - cut])
+}
+
+/// A 95% percentile interval of the IQM by stratified bootstrap: each resample draws, within
+/// every stratum (a task), as many runs as it has, with replacement, and takes the IQM of all
+/// drawn runs. `rng` is a fixed stream, so the interval is the same on every rerun.
+#[must_use]
+pub fn iqm_interval(strata: &[Vec<f64>], resamples: usize, rng: &mut ChaCha8Rng) -> (f64, f64) {
+    let mut statistics = Vec::with_capacity(resamples);
+    let mut drawn = Vec::with_capacity(strata.iter().map(Vec::len).sum());
+    for _ in 0..resamples {
+        drawn.clear();
+        for stratum in strata.iter().filter(|s| !s.is_empty()) {
+            drawn.extend((0..stratum.len()).map(|_| stratum[rng.random_range(0..stratum.len())]));
+        }
+        statistics.push(iqm(&drawn));
+    }
+    statistics.sort_by(f64::total_cmp);
+    (quantile(&statistics, 0.025), quantile(&statistics, 0.975))
+}
+
+/// The `q` quantile of sorted values, linearly interpolated (NumPy's default).
+#[must_use]
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let position = q * (sorted.len() - 1) as f64;
+    let (low, high) = (position.floor() as usize, position.ceil() as usize);
+    sorted[low] + (sorted[high] - sorted[low]) * (position - low as f64)
+}
+
+/// The step function "latest score at or before x" (§8) of a run, on `grid`. Grid points
+/// before the first evaluation have no value.
+#[must_use]
+pub fn on_grid(curve: &[EvalPoint], grid: &[usize]) -> Vec<Option<f64>> {
+    grid.iter()
+        .map(|&x| curve.iter().take_while(|p| p.env_steps <= x).last().map(|p| p.mean_return))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use algorithms::seeding::stream;
+
+    fn point(env_steps: usize, mean_return: f64) -> EvalPoint {
+        EvalPoint { env_steps, mean_return, episode_returns: vec![mean_return] }
+    }
+
+    #[test]
+    fn the_max_average_return_excludes_the_untrained_evaluation() {
+        let curve = [point(0, 900.0), point(1_000, 10.0), point(2_050, 30.0), point(3_000, 20.0)];
+        assert_eq!(max_average_return(&curve), Some(30.0));
+        assert_eq!(max_average_return(&curve[..1]), None);
+        assert_eq!(final_return(&curve), Some(240.0));
+    }
+
+    #[test]
+    fn mean_std_and_iqm_match_hand_computed_values() {
+        let runs = [3741.0, 3530.0, 2490.0, 5818.0, 4511.0];
+        assert_eq!(mean(&runs), 20_090.0 / 5.0);
+        // Σ(x − 4018)² = 76,729 + 238,144 + 2,334,784 + 3,240,000 + 243,049 = 6,132,706.
+        assert!((std_ddof0(&runs) - (6_132_706.0_f64 / 5.0).sqrt()).abs() < 1e-9);
+        // ⌊5/4⌋ = 1 cut from each end: mean of 3530, 3741, 4511.
+        assert_eq!(iqm(&runs), (3530.0 + 3741.0 + 4511.0) / 3.0);
+        assert_eq!(iqm(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 100.0]), 4.5, "two cut from each end");
+        assert_eq!(iqm(&[1.0, 3.0]), 2.0, "nothing to cut from two runs");
+        assert_eq!(quantile(&[0.0, 10.0, 20.0], 0.25), 5.0);
+    }
+
+    #[test]
+    fn the_bootstrap_interval_is_reproducible_and_brackets_the_iqm() {
+        let strata = vec![vec![1.0, 2.0, 3.0, 4.0, 5.0], vec![10.0, 12.0, 14.0]];
+        let a = iqm_interval(&strata, 2_000, &mut stream(0, "report/bootstrap"));
+        let b = iqm_interval(&strata, 2_000, &mut stream(0, "report/bootstrap"));
+        assert_eq!(a, b, "a fixed stream gives the same interval");
+        let all: Vec<f64> = strata.concat();
+        assert!(a.0 < iqm(&all) && iqm(&all) < a.1, "{a:?} around {}", iqm(&all));
+        assert_eq!(iqm_interval(&[vec![7.0; 4]], 100, &mut stream(0, "x")), (7.0, 7.0));
+    }
+
+    #[test]
+    fn a_curve_on_a_grid_is_the_latest_score_at_or_before_each_point() {
+        let curve = [point(0, 1.0), point(1_040, 2.0), point(2_000, 3.0)];
+        assert_eq!(
+            on_grid(&curve, &[0, 1_000, 2_000, 3_000]),
+            vec![Some(1.0), Some(1.0), Some(3.0), Some(3.0)]
+        );
+        assert_eq!(on_grid(&curve[1..], &[0]), vec![None]);
+    }
+}
