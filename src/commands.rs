@@ -432,7 +432,7 @@ pub fn regression(
     let runs = harness::report::runs::Runs::from_gathered(&gathered)?;
     let now = harness::regression::records(&runs);
     if update {
-        std::fs::write(golden, harness::regression::golden_text(&now))
+        std::fs::write(golden, harness::regression::golden_text(&now)?)
             .with_context(|| format!("cannot write {}", golden.display()))?;
         println!(
             "wrote {} records to {}; say in the commit why the numbers moved",

@@ -212,30 +212,7 @@ impl Experiment {
         if file.eval.episodes == 0 || file.eval.freq_steps == 0 {
             return Err(invalid("eval", "episodes and freq_steps must be positive".into()));
         }
-        let mut c2hrl = file.c2hrl.clone();
-        let iteration_steps = match c2hrl.remove("iteration_steps") {
-            None => C2hrlConfig::default().iteration_steps,
-            Some(toml::Value::Integer(t)) if t > 0 => t as usize,
-            Some(other) => {
-                return Err(invalid(
-                    "c2hrl.iteration_steps",
-                    format!("is {other}; T must be a positive number of steps"),
-                ));
-            }
-        };
-        if c2hrl.contains_key("total_steps") {
-            return Err(invalid(
-                "c2hrl.total_steps",
-                "is the experiment's `total_steps`; set that instead".into(),
-            ));
-        }
-        let overrides = MethodOverrides {
-            td3: file.td3.clone(),
-            sac: file.sac.clone(),
-            ea: file.ea.clone(),
-            cerl: file.cerl.clone(),
-            c2hrl,
-        };
+        let (iteration_steps, overrides) = parse_overrides(&file, &invalid)?;
         check_overrides(&overrides, tasks[0], &invalid)?;
         for (name, p) in &file.profiles {
             if name == PAPER_PROFILE {
@@ -364,6 +341,38 @@ impl Experiment {
             self.iteration_steps
         )
     }
+}
+
+/// T (`c2hrl.iteration_steps`, unscaled) and the per-method override tables of `file`.
+fn parse_overrides<E: Fn(&str, String) -> ConfigError>(
+    file: &ExperimentFile,
+    invalid: &E,
+) -> Result<(usize, MethodOverrides), ConfigError> {
+    let mut c2hrl = file.c2hrl.clone();
+    let iteration_steps = match c2hrl.remove("iteration_steps") {
+        None => C2hrlConfig::default().iteration_steps,
+        Some(toml::Value::Integer(t)) if t > 0 => t as usize,
+        Some(other) => {
+            return Err(invalid(
+                "c2hrl.iteration_steps",
+                format!("is {other}; T must be a positive number of steps"),
+            ));
+        }
+    };
+    if c2hrl.contains_key("total_steps") {
+        return Err(invalid(
+            "c2hrl.total_steps",
+            "is the experiment's `total_steps`; set that instead".into(),
+        ));
+    }
+    let overrides = MethodOverrides {
+        td3: file.td3.clone(),
+        sac: file.sac.clone(),
+        ea: file.ea.clone(),
+        cerl: file.cerl.clone(),
+        c2hrl,
+    };
+    Ok((iteration_steps, overrides))
 }
 
 /// Builds every method's configuration with `overrides`, so that a bad key or value is an

@@ -100,6 +100,14 @@ pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<R
     Ok(RunSummary { ran: pending.len() - failed.len(), skipped, failed })
 }
 
+/// Runs `f` on a plain thread and waits for it. Writing results calls polars, which runs on
+/// its own rayon pool; a worker of *our* pool that waits for another pool keeps executing our
+/// pool's jobs meanwhile (rayon's cross-pool `install`), so without this a finished cell's
+/// files would reach the disk only after some other whole cell, started in the wait, ended.
+fn off_the_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    std::thread::scope(|scope| scope.spawn(f).join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+}
+
 /// Runs one cell into its folder; returns the failure reason, if any.
 fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgress) -> Option<String> {
     let spec = TrainSpec {
@@ -125,7 +133,7 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
     let failure = match outcome {
         Ok(Ok(result)) => {
             let meta = results::meta(experiment, cell, None, started);
-            match results::write_done(&dir, &result, &meta) {
+            match off_the_pool(|| results::write_done(&dir, &result, &meta)) {
                 Ok(()) => return None,
                 Err(e) => format!("cannot write results: {e}"),
             }
@@ -144,4 +152,35 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
         return Some(format!("{failure} (and its failure could not be recorded: {e})"));
     }
     Some(failure)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Mutex;
+
+    use algorithms::evaluation::EvalPoint;
+
+    use super::*;
+
+    /// With one worker, a cell's results are on disk before the next cell starts.
+    #[test]
+    fn a_cell_finishes_writing_before_the_worker_takes_the_next_cell() {
+        let dir = tempfile::tempdir().unwrap();
+        let events = Mutex::new(Vec::new());
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        pool.install(|| {
+            (0..2).into_par_iter().for_each(|cell| {
+                events.lock().unwrap().push(format!("start {cell}"));
+                let path = dir.path().join(format!("{cell}.parquet"));
+                let curve: Vec<_> = (0..200)
+                    .map(|k| EvalPoint { env_steps: k, mean_return: 1.0, episode_returns: vec![1.0; 5] })
+                    .collect();
+                let mut frame = results::parquet::curve_frame(&curve).unwrap();
+                off_the_pool(|| results::parquet::write_parquet(&path, &mut frame)).unwrap();
+                events.lock().unwrap().push(format!("written {cell}"));
+            });
+        });
+        let events = events.into_inner().unwrap();
+        assert_eq!(events, ["start 0", "written 0", "start 1", "written 1"]);
+    }
 }

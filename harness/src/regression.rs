@@ -69,13 +69,12 @@ pub fn records(runs: &Runs) -> Vec<Record> {
 }
 
 /// The golden file's text for `records`.
-#[must_use]
-pub fn golden_text(records: &[Record]) -> String {
+pub fn golden_text(records: &[Record]) -> Result<String, serde_json::Error> {
     let mut text = String::new();
     for r in records {
-        let _ = writeln!(text, "{}", serde_json::to_string(r).expect("records serialise"));
+        let _ = writeln!(text, "{}", serde_json::to_string(r)?);
     }
-    text
+    Ok(text)
 }
 
 /// Parses a golden file.
@@ -147,7 +146,7 @@ mod tests {
                 total_steps: 80,
             },
         ];
-        assert_eq!(parse_golden(&golden_text(&records)).unwrap(), records);
+        assert_eq!(parse_golden(&golden_text(&records).unwrap()).unwrap(), records);
         assert!(parse_golden("{\"kind\":\"evaluation\"}").unwrap_err().starts_with("line 1"));
     }
 

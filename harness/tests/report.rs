@@ -23,7 +23,7 @@ fn fixture() -> Runs {
                 let curve = (0..=4)
                     .map(|k| {
                         let r = scale * gain * (100.0 * k as f64 + 10.0 * seed as f64)
-                            - 5.0 * (k == 4) as u8 as f64;
+                            - if k == 4 { 5.0 } else { 0.0 };
                         EvalPoint {
                             env_steps: k * 1_000,
                             mean_return: r,
@@ -108,8 +108,9 @@ fn table2_numbers_are_the_hand_computed_statistics() {
     assert!((c.max_average.1 - (1800.0_f64 / 3.0).sqrt()).abs() < 1e-9, "ddof 0 of ±30");
     assert_eq!(c.iqm.0, 1225.0, "nothing trimmed from three runs");
     assert!(c.iqm.1 >= 1195.0 && c.iqm.2 <= 1255.0 && c.iqm.1 < c.iqm.2);
-    // Final return: the mean of all five evaluations (fewer than 10): 3(1000 + 50s)/5 − 1.
-    assert_eq!(c.final_return.0, 600.0 - 1.0 + 30.0 * 1.0);
+    // Final return: the mean of the four trained evaluations (fewer than 10):
+    // (3(1000 + 40s) − 5) / 4 = 748.75 + 30s, i.e. 778.75 on average over the seeds.
+    assert_eq!(c.final_return.0, 778.75);
 }
 
 #[test]

@@ -32,7 +32,7 @@ pub struct ReportSummary {
 }
 
 /// The methods, tasks and seeds of the experiment that a table covers, in the paper's order.
-fn scope<'a>(experiment: &'a Experiment, id: TableId) -> Scope<'a> {
+fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
     let (tasks, methods): (&[&str], &[&str]) = match id {
         TableId::Table1 => (&["swimmer", "humanoid", "walker2d"], &["td3", "sac", "ea"]),
         TableId::Table2 => (

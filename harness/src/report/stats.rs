@@ -21,10 +21,12 @@ pub fn max_average_return(curve: &[EvalPoint]) -> Option<f64> {
     curve.iter().filter(|p| p.env_steps > 0).map(|p| p.mean_return).reduce(f64::max)
 }
 
-/// The mean of the last [`FINAL_EVALUATIONS`] scores of a run (fewer if it has fewer).
+/// The mean of the last [`FINAL_EVALUATIONS`] scores of a run (fewer if it has fewer), the
+/// untrained evaluation at step 0 excluded as in [`max_average_return`].
 #[must_use]
 pub fn final_return(curve: &[EvalPoint]) -> Option<f64> {
-    let tail: Vec<f64> = curve.iter().rev().take(FINAL_EVALUATIONS).map(|p| p.mean_return).collect();
+    let trained = curve.iter().rev().filter(|p| p.env_steps > 0);
+    let tail: Vec<f64> = trained.take(FINAL_EVALUATIONS).map(|p| p.mean_return).collect();
     (!tail.is_empty()).then(|| mean(&tail))
 }
 
@@ -100,7 +102,8 @@ mod tests {
         let curve = [point(0, 900.0), point(1_000, 10.0), point(2_050, 30.0), point(3_000, 20.0)];
         assert_eq!(max_average_return(&curve), Some(30.0));
         assert_eq!(max_average_return(&curve[..1]), None);
-        assert_eq!(final_return(&curve), Some(240.0));
+        assert_eq!(final_return(&curve), Some(20.0), "the mean of 10, 30 and 20");
+        assert_eq!(final_return(&curve[..1]), None);
     }
 
     #[test]

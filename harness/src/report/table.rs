@@ -113,7 +113,7 @@ impl Table {
             writer.write_record(row.iter().flat_map(|e| e.raw.iter()))?;
         }
         let bytes = writer.into_inner().map_err(|e| csv::Error::from(e.into_error()))?;
-        Ok(String::from_utf8(bytes).expect("CSV of UTF-8 fields"))
+        String::from_utf8(bytes).map_err(|e| csv::Error::from(std::io::Error::other(e)))
     }
 
     #[must_use]

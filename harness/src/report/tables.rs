@@ -35,7 +35,7 @@ pub fn comparison(runs: &Runs, task: &str, method: &str) -> Option<Comparison> {
     // One stratum: the runs of this task. The stream is named after the cell, so an interval
     // does not depend on which other cells the report holds.
     let mut rng = stream(0, &format!("report/bootstrap/{task}/{method}"));
-    let (low, high) = iqm_interval(&[maxima.clone()], BOOTSTRAP_RESAMPLES, &mut rng);
+    let (low, high) = iqm_interval(std::slice::from_ref(&maxima), BOOTSTRAP_RESAMPLES, &mut rng);
     Some(Comparison {
         seeds: maxima.len(),
         max_average: (mean(&maxima), std_ddof0(&maxima)),

@@ -109,14 +109,32 @@ fn stack(frames: Vec<DataFrame>) -> PolarsResult<Option<DataFrame>> {
 }
 
 /// An empty frame with the identity columns and the given (name, type) columns.
-fn empty_frame(columns: &[(&str, DataType)]) -> DataFrame {
+fn empty_frame(columns: &[(&str, DataType)]) -> PolarsResult<DataFrame> {
     let identity = [("task", DataType::String), ("method", DataType::String), ("seed", DataType::UInt64)];
     let columns = identity
         .iter()
         .chain(columns)
         .map(|(name, dtype)| Column::new_empty((*name).into(), dtype))
         .collect();
-    DataFrame::new(0, columns).expect("empty columns of one length")
+    DataFrame::new(0, columns)
+}
+
+/// The curves frame of an experiment without complete cells.
+fn empty_curves() -> PolarsResult<DataFrame> {
+    let list = DataType::List(Box::new(DataType::Float64));
+    empty_frame(&[
+        ("env_steps", DataType::UInt64),
+        ("mean_return", DataType::Float64),
+        ("episode_returns", list),
+    ])
+}
+
+/// The selections frame of an experiment without complete C2HRL cells.
+fn empty_selections() -> PolarsResult<DataFrame> {
+    let log = super::parquet::iterations_frame(&[])?;
+    let columns: Vec<(&str, DataType)> =
+        log.columns().iter().map(|c| (c.name().as_str(), c.dtype().clone())).collect();
+    empty_frame(&columns)
 }
 
 /// Gathers every cell of `experiment` from `out`. A complete cell whose files cannot be read
@@ -155,19 +173,8 @@ pub fn gather(experiment: &Experiment, out: &Path) -> Result<Gathered, String> {
         Column::new("git_commit".into(), text(&|r| r.git_commit.clone())),
     ])
     .map_err(|e| e.to_string())?;
-    let list = DataType::List(Box::new(DataType::Float64));
-    let curves = stack(curves).map_err(|e| e.to_string())?.unwrap_or_else(|| {
-        empty_frame(&[
-            ("env_steps", DataType::UInt64),
-            ("mean_return", DataType::Float64),
-            ("episode_returns", list),
-        ])
-    });
-    let selections = stack(selections).map_err(|e| e.to_string())?.unwrap_or_else(|| {
-        let empty = super::parquet::iterations_frame(&[]).expect("an empty log");
-        let columns: Vec<(&str, DataType)> =
-            empty.columns().iter().map(|c| (c.name().as_str(), c.dtype().clone())).collect();
-        empty_frame(&columns)
-    });
+    let curves = stack(curves).and_then(|f| f.map_or_else(empty_curves, Ok)).map_err(|e| e.to_string())?;
+    let selections =
+        stack(selections).and_then(|f| f.map_or_else(empty_selections, Ok)).map_err(|e| e.to_string())?;
     Ok(Gathered { cells, curves, selections })
 }
