@@ -302,7 +302,7 @@ fn mean_std(values: &[f64]) -> (f64, f64) {
     (mean, var.sqrt())
 }
 
-pub fn validate(file: &Path, profile: &str) -> Result<ExitCode> {
+pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode> {
     let e = harness::config::Experiment::load(file, profile)?;
     let distinct = |f: &dyn Fn(&harness::config::Cell) -> String| {
         let mut values: Vec<String> = Vec::new();
@@ -332,6 +332,11 @@ pub fn validate(file: &Path, profile: &str) -> Result<ExitCode> {
         seeds.join(", ")
     );
     println!("  {} environment steps in all", e.cells.len() * e.total_steps);
+    if list_cells {
+        for (k, c) in e.cells.iter().enumerate() {
+            println!("  cell {k:>4}: {} {} seed {}", c.task, c.method, c.seed);
+        }
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -369,12 +374,99 @@ pub fn run(
     Ok(if summary.failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
+pub fn submit(args: &crate::SubmitArgs) -> Result<ExitCode> {
+    use harness::slurm::{self, ScriptPaths, SlurmOptions};
+    let experiment = harness::config::Experiment::load(&args.file, &args.profile)?;
+    let (pending, _) = harness::grid::pending_cells(&experiment, &args.out, false)?;
+    let indices: Vec<usize> =
+        experiment.cells.iter().enumerate().filter(|(_, c)| pending.contains(c)).map(|(k, _)| k).collect();
+    if indices.is_empty() {
+        println!("{}: every cell is complete; nothing to submit", experiment.results_name);
+        return Ok(ExitCode::SUCCESS);
+    }
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let out = std::fs::canonicalize(&args.out)?;
+    if let Some(warning) = slurm::shared_filesystem_warning(&out) {
+        eprintln!("{warning}");
+    }
+    let paths = ScriptPaths {
+        binary: std::env::current_exe().context("cannot locate this c2hrl binary")?,
+        experiment: std::fs::canonicalize(&args.file)?,
+        slurm_dir: out.join(&experiment.results_name).join("slurm"),
+        out,
+        assets: std::fs::canonicalize(harness::assets::assets_dir())
+            .context("cannot find the MuJoCo models; run `just setup`")?,
+    };
+    let options = SlurmOptions {
+        partition: args.partition.clone(),
+        time: args.time.clone(),
+        mem: args.mem.clone(),
+        cpus_per_task: args.cpus_per_task,
+        max_parallel: args.max_parallel,
+        sbatch_args: args.sbatch_arg.clone(),
+    };
+    let cells = slurm::array_script(&experiment, &paths, &indices, &options);
+    let report = slurm::report_script(&experiment, &paths, &options);
+    if args.dry_run {
+        println!("{cells}\n{report}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    if !slurm::sbatch_available() {
+        return Err(slurm::SlurmError::NoSbatch.into());
+    }
+    let (cells_path, report_path) =
+        (paths.slurm_dir.join("cells.sbatch"), paths.slurm_dir.join("report.sbatch"));
+    slurm::write_script(&cells_path, &cells)?;
+    slurm::write_script(&report_path, &report)?;
+    let array = slurm::sbatch(&cells_path, &[])?;
+    let after = slurm::sbatch(&report_path, &[format!("--dependency=afterany:{array}")])?;
+    println!(
+        "{}: submitted {} cells as job array {array} and the report as job {after}; logs in {}",
+        experiment.results_name,
+        indices.len(),
+        paths.slurm_dir.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn run_cell(file: &Path, profile: &str, index: usize, out: &Path, force: bool) -> Result<ExitCode> {
+    use harness::grid::CellOutcome;
+    let experiment = harness::config::Experiment::load(file, profile)?;
+    let outcome = harness::grid::run_one(&experiment, index, out, force)?;
+    let cell = experiment.cells[index];
+    let label = format!(
+        "{} cell {index} ({} {} seed {})",
+        experiment.results_name, cell.task, cell.method, cell.seed
+    );
+    Ok(match outcome {
+        CellOutcome::AlreadyComplete => {
+            println!("{label}: already complete");
+            ExitCode::SUCCESS
+        }
+        CellOutcome::Ran => {
+            println!("{label}: done");
+            ExitCode::SUCCESS
+        }
+        CellOutcome::Failed(reason) => {
+            println!("{label}: FAILED: {reason}");
+            ExitCode::FAILURE
+        }
+    })
+}
+
 pub fn status(file: &Path, profile: &str, out: &Path, jobs: Option<usize>) -> Result<ExitCode> {
     let experiment = harness::config::Experiment::load(file, profile)?;
     let gathered = harness::results::gather(&experiment, out).map_err(anyhow::Error::msg)?;
     let report = harness::status::StatusReport::from_cells(&gathered.cells)?;
     println!("{} ({} profile) in {}", experiment.name, experiment.profile, out.display());
     print!("{}", report.render(jobs.unwrap_or_else(default_jobs)));
+    if let Some(queued) = harness::slurm::queued_cells(&format!("c2hrl-{}", experiment.results_name)) {
+        for (index, state) in queued {
+            if let Some(c) = experiment.cells.get(index) {
+                println!("  SLURM {state:<9} cell {index}: {} {} seed {}", c.task, c.method, c.seed);
+            }
+        }
+    }
     Ok(ExitCode::SUCCESS)
 }
 

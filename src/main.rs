@@ -50,6 +50,27 @@ enum Command {
         #[arg(long)]
         seeds: Option<String>,
     },
+    /// Run one cell of an experiment (by its index in the file's task × method × seed order)
+    /// into the same results layout as `run`: what each task of a cluster job array executes.
+    RunCell {
+        /// The experiment file (TOML).
+        file: PathBuf,
+        /// The cell's index (0-based; `validate --cells` lists them).
+        #[arg(long)]
+        cell: usize,
+        /// Profile: paper (the file as written) or one the file defines.
+        #[arg(long, default_value = "paper")]
+        profile: String,
+        /// Results folder.
+        #[arg(long, default_value = "runs")]
+        out: PathBuf,
+        /// Replace the cell's result if its configuration changed.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Submit the cells of an experiment that are not complete as a SLURM job array, and a
+    /// report job that runs after it.
+    Submit(SubmitArgs),
     /// Cells of an experiment that are done, running, interrupted, failed (with the reason)
     /// or still to do, and the time left estimated from measured throughput.
     Status {
@@ -108,6 +129,9 @@ enum Command {
         /// Profile: paper (the file as written) or one the file defines.
         #[arg(long, default_value = "paper")]
         profile: String,
+        /// Also list every cell with its index (what `run-cell --cell K` runs).
+        #[arg(long)]
+        cells: bool,
     },
     /// Train one method on one task and print its learning curve.
     Train(TrainArgs),
@@ -120,6 +144,42 @@ enum Command {
     /// Throughput benchmarks.
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+#[derive(Debug, clap::Args)]
+struct SubmitArgs {
+    /// The experiment file (TOML).
+    file: PathBuf,
+    /// Submit to SLURM (the one cluster executor).
+    #[arg(long, required = true)]
+    slurm: bool,
+    /// Profile: paper (the file as written) or one the file defines.
+    #[arg(long, default_value = "paper")]
+    profile: String,
+    /// Results folder; must be on a filesystem every compute node sees.
+    #[arg(long, default_value = "runs")]
+    out: PathBuf,
+    /// SLURM partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Time limit per cell (HH:MM:SS).
+    #[arg(long)]
+    time: Option<String>,
+    /// Memory per cell (e.g. 4G).
+    #[arg(long)]
+    mem: Option<String>,
+    /// CPUs per cell (a cell is single-threaded).
+    #[arg(long, default_value_t = 1)]
+    cpus_per_task: usize,
+    /// At most this many cells at once.
+    #[arg(long)]
+    max_parallel: Option<usize>,
+    /// An extra #SBATCH line (repeatable): --sbatch-arg=--account=lab
+    #[arg(long, allow_hyphen_values = true)]
+    sbatch_arg: Vec<String>,
+    /// Print the scripts instead of submitting them.
+    #[arg(long)]
+    dry_run: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -215,9 +275,13 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
-        Command::Validate { file, profile } => commands::validate(&file, &profile),
+        Command::Validate { file, profile, cells } => commands::validate(&file, &profile, cells),
         Command::Run { file, profile, jobs, out, force, only, seeds } => {
             commands::run(&file, &profile, jobs, &out, force, only.as_deref(), seeds.as_deref())
+        }
+        Command::Submit(args) => commands::submit(&args),
+        Command::RunCell { file, cell, profile, out, force } => {
+            commands::run_cell(&file, &profile, cell, &out, force)
         }
         Command::Status { file, profile, out, jobs } => commands::status(&file, &profile, &out, jobs),
         Command::Report { file, profile, out, dir } => {

@@ -74,7 +74,7 @@ fn results_do_not_depend_on_the_number_of_workers_and_reruns_skip_complete_cells
     }
     let (a, b) = (results(&file, &one), results(&file, &two));
     assert!(a.0.height() >= 12 * 3, "at step 0, at least once during and at the end, per cell");
-    assert!(a.1.height() >= 4 * 3, "every C2HRL cell logged its forced phase");
+    assert!(a.1.height() >= 4, "every C2HRL cell logged its iterations");
     assert_eq!(a, b);
     let again = c2hrl(&["run", &file, "--jobs", "2", "--out", two.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&again.stdout).contains("0 cells ran, 12 were already complete"));

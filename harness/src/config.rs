@@ -97,14 +97,20 @@ pub enum TableId {
 impl TableId {
     pub const ALL: [Self; 4] = [Self::Table1, Self::Table2, Self::Table3, Self::Table4];
 
-    /// Whether an experiment running `methods` has what this table needs.
-    fn applies_to(self, methods: &[MethodName]) -> bool {
+    /// Whether an experiment running `methods` on `tasks` has what this table needs (§9).
+    fn applies_to(self, methods: &[MethodName], tasks: &[TaskId]) -> bool {
         use MethodName::{C2hrl, C2hrlGc, C2hrlHm, Cerl, Ea, Sac, Td3};
+        use TaskId::{Hopper, Humanoid, Swimmer, Walker2d};
         match self {
-            Self::Table1 => methods.contains(&Ea),
+            Self::Table1 => {
+                methods.contains(&Ea) && tasks.iter().any(|t| [Swimmer, Humanoid, Walker2d].contains(t))
+            }
             Self::Table2 => methods.iter().any(|m| [C2hrl, Cerl, Sac, Td3].contains(m)),
             Self::Table3 => methods.contains(&C2hrl),
-            Self::Table4 => methods.iter().any(|m| [C2hrlHm, C2hrlGc].contains(m)),
+            Self::Table4 => {
+                methods.iter().any(|m| [C2hrlHm, C2hrlGc].contains(m))
+                    && tasks.iter().any(|t| [Walker2d, Hopper].contains(t))
+            }
         }
     }
 }
@@ -255,7 +261,7 @@ impl Experiment {
         }
         let tables = match &file.report.tables {
             Some(names) => parse_list(names, "report.tables", TableId::from_str, &invalid)?,
-            None => TableId::ALL.into_iter().filter(|t| t.applies_to(&methods)).collect(),
+            None => TableId::ALL.into_iter().filter(|t| t.applies_to(&methods, &tasks)).collect(),
         };
         Ok(Self {
             results_name: if profile == PAPER_PROFILE {

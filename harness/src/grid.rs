@@ -45,6 +45,44 @@ pub enum GridError {
     ConfigChanged { dir: PathBuf, cell: Cell },
     #[error("cannot start {jobs} workers: {message}")]
     Pool { jobs: usize, message: String },
+    #[error("{file}: there is no cell {index}; this experiment (with this profile) has cells 0 to {last}")]
+    NoSuchCell { file: PathBuf, index: usize, last: usize },
+}
+
+/// What [`run_one`] did with its cell.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CellOutcome {
+    /// It was complete already, with this configuration.
+    AlreadyComplete,
+    Ran,
+    Failed(String),
+}
+
+/// Runs cell `index` of `experiment` (its position in `experiment.cells`, the order of the
+/// file's lists) into the same folder layout as [`run_experiment`], unless it is complete:
+/// what one task of a cluster job array executes. A cell is a pure function of the resolved
+/// configuration and its index, so any executor gives the same results.
+pub fn run_one(
+    experiment: &Experiment,
+    index: usize,
+    out: &Path,
+    force: bool,
+) -> Result<CellOutcome, GridError> {
+    let cell = experiment.cells.get(index).ok_or_else(|| GridError::NoSuchCell {
+        file: experiment.path.clone(),
+        index,
+        last: experiment.cells.len().saturating_sub(1),
+    })?;
+    let single = Experiment { cells: vec![*cell], ..experiment.clone() };
+    let (pending, _) = pending_cells(&single, out, force)?;
+    if pending.is_empty() {
+        return Ok(CellOutcome::AlreadyComplete);
+    }
+    let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
+    Ok(match run_cell(experiment, cell, out, &bars) {
+        None => CellOutcome::Ran,
+        Some(reason) => CellOutcome::Failed(reason),
+    })
 }
 
 /// The cells that still need to run, or an error if a complete one would be silently mixed

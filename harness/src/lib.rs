@@ -17,6 +17,7 @@ pub mod progress;
 pub mod regression;
 pub mod report;
 pub mod results;
+pub mod slurm;
 pub mod status;
 pub mod tasks;
 pub mod train;

@@ -62,6 +62,7 @@ fn scope<'a>(tasks: &[&'a str], methods: &[&'a str], seeds: &[u64]) -> Scope<'a>
         seeds: seeds.to_vec(),
         profile: "fixture",
         total_steps: 4_000,
+        freq_steps: 1_000,
         eval_episodes: 2,
     }
 }
@@ -101,7 +102,7 @@ fn table2_renders_as_its_snapshot_and_says_what_is_missing() {
 #[test]
 fn table2_numbers_are_the_hand_computed_statistics() {
     let runs = fixture();
-    let c = harness::report::tables::comparison(&runs, "hopper", "c2hrl").unwrap();
+    let c = harness::report::tables::comparison(&runs, "hopper", "c2hrl", (4_000, 1_000)).unwrap();
     // Seed s: evaluations 3(100k + 10s) for k = 1..4, the last one 5 lower: the maximum is
     // max(3(300 + 10s), 3(400 + 10s) − 5) = 1195 + 30s, i.e. 1195, 1225, 1255.
     assert_eq!(c.max_average.0, 1225.0);
@@ -111,6 +112,9 @@ fn table2_numbers_are_the_hand_computed_statistics() {
     // Final return: the mean of the four trained evaluations (fewer than 10):
     // (3(1000 + 40s) − 5) / 4 = 748.75 + 30s, i.e. 778.75 on average over the seeds.
     assert_eq!(c.final_return.0, 778.75);
+    // The mean curve peaks at step 4000 (mean 1225, the same ±30 spread as the maxima).
+    assert_eq!(c.max_of_mean_curve.0, 1225.0);
+    assert!((c.max_of_mean_curve.1 - (1800.0_f64 / 3.0).sqrt()).abs() < 1e-9);
 }
 
 #[test]

@@ -56,6 +56,7 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
         seeds,
         profile: &experiment.profile,
         total_steps: experiment.total_steps,
+        freq_steps: experiment.eval.freq_steps,
         eval_episodes: experiment.eval.episodes,
     }
 }
@@ -75,6 +76,46 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Str
         TableId::Table3 => tables::table3(runs, &scope),
         TableId::Table4 => tables::comparison_table(runs, &scope, "Table 4 (ablations)", paper::TABLE4),
     })
+}
+
+/// `2026-12-13 14:42 UTC` for a Unix time (the proleptic Gregorian calendar, from Howard
+/// Hinnant's days-to-civil algorithm).
+#[must_use]
+pub fn utc(unix: u64) -> String {
+    let days = (unix / 86_400) as i64 + 719_468;
+    let era = days.div_euclid(146_097);
+    let doe = days - era * 146_097;
+    let yoe = (doe - doe / 1_460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    let seconds = unix % 86_400;
+    format!("{year:04}-{month:02}-{day:02} {:02}:{:02} UTC", seconds / 3_600, (seconds % 3_600) / 60)
+}
+
+/// When the cells ran and how long they took, from the cells frame.
+fn provenance(cells: &polars::prelude::DataFrame) -> String {
+    let column = |name: &str| -> Vec<u64> {
+        cells
+            .column(name)
+            .and_then(|c| Ok(c.u64()?.iter().flatten().filter(|&t| t > 0).collect()))
+            .unwrap_or_default()
+    };
+    let (starts, ends) = (column("started_unix"), column("updated_unix"));
+    let busy: f64 =
+        cells.column("elapsed_seconds").and_then(|c| Ok(c.f64()?.iter().flatten().sum())).unwrap_or(0.0);
+    match (starts.iter().min(), ends.iter().max()) {
+        (Some(&first), Some(&last)) => format!(
+            "Cells ran from {} to {} ({} of wall time; {} of cell time in all).",
+            utc(first),
+            utc(last),
+            crate::status::human_duration(last.saturating_sub(first) as f64),
+            crate::status::human_duration(busy)
+        ),
+        _ => "No cell has run yet.".into(),
+    }
 }
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
@@ -100,6 +141,12 @@ pub fn render(experiment: &Experiment, out: &Path, dir: &Path) -> Result<ReportS
         } else {
             ""
         }
+    );
+    let (path, profile) = (experiment.path.display(), &experiment.profile);
+    let _ = writeln!(
+        readme,
+        "Made by `c2hrl run {path} --profile {profile}` and `c2hrl report {path} --profile {profile}`. {}\n",
+        provenance(&gathered.cells)
     );
     let mut commits: Vec<String> = gathered
         .cells
@@ -162,4 +209,14 @@ pub fn render(experiment: &Experiment, out: &Path, dir: &Path) -> Result<ReportS
         complete_cells: complete,
         cells: runs.cells,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn unix_times_print_as_utc_dates() {
+        assert_eq!(super::utc(0), "1970-01-01 00:00 UTC");
+        assert_eq!(super::utc(951_782_400), "2000-02-29 00:00 UTC");
+        assert_eq!(super::utc(1_797_172_566), "2026-12-13 14:36 UTC");
+    }
 }

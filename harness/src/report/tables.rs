@@ -8,7 +8,7 @@ use algorithms::seeding::stream;
 use super::paper;
 use super::runs::Runs;
 use super::stats::{
-    BOOTSTRAP_RESAMPLES, final_return, iqm, iqm_interval, max_average_return, mean, std_ddof0,
+    BOOTSTRAP_RESAMPLES, final_return, iqm, iqm_interval, max_average_return, mean, on_grid, std_ddof0,
 };
 use super::table::{ColumnSpec, Entry, Table};
 
@@ -22,11 +22,31 @@ pub struct Comparison {
     pub final_return: (f64, f64),
     /// IQM of the per-run max average returns, with its 95% bootstrap interval.
     pub iqm: (f64, f64, f64),
+    /// D-26's alternative (`metrics.table2_mode = max_of_mean_curve`): the maximum of the
+    /// mean over seeds of the grid curves, and the std over seeds at that grid point.
+    pub max_of_mean_curve: (f64, f64),
 }
 
-/// The statistics of `method` on `task`, if it has complete runs.
+/// D-26: the seeds' curves on the grid 0, freq, 2·freq, … ≤ total (step function, §8), their
+/// mean at each point where every seed has a score, the maximum of that mean after step 0,
+/// and the std over seeds there.
+fn max_of_mean_curve(
+    runs: &Runs,
+    task: &str,
+    method: &str,
+    (total, freq): (usize, usize),
+) -> Option<(f64, f64)> {
+    let grid: Vec<usize> = (1..=total / freq.max(1)).map(|k| k * freq.max(1)).collect();
+    let curves: Vec<Vec<Option<f64>>> = runs.of(task, method).map(|(_, c)| on_grid(c, &grid)).collect();
+    (0..grid.len())
+        .filter_map(|i| curves.iter().map(|c| c[i]).collect::<Option<Vec<f64>>>())
+        .map(|values| (mean(&values), std_ddof0(&values)))
+        .reduce(|best, next| if next.0 > best.0 { next } else { best })
+}
+
+/// The statistics of `method` on `task` (grid `(total_steps, freq_steps)`), if it has runs.
 #[must_use]
-pub fn comparison(runs: &Runs, task: &str, method: &str) -> Option<Comparison> {
+pub fn comparison(runs: &Runs, task: &str, method: &str, grid: (usize, usize)) -> Option<Comparison> {
     let maxima: Vec<f64> = runs.of(task, method).filter_map(|(_, c)| max_average_return(c)).collect();
     let finals: Vec<f64> = runs.of(task, method).filter_map(|(_, c)| final_return(c)).collect();
     if maxima.is_empty() {
@@ -41,6 +61,7 @@ pub fn comparison(runs: &Runs, task: &str, method: &str) -> Option<Comparison> {
         max_average: (mean(&maxima), std_ddof0(&maxima)),
         final_return: (mean(&finals), std_ddof0(&finals)),
         iqm: (iqm(&maxima), low, high),
+        max_of_mean_curve: max_of_mean_curve(runs, task, method, grid).unwrap_or((f64::NAN, f64::NAN)),
     })
 }
 
@@ -66,6 +87,8 @@ pub struct Scope<'a> {
     pub seeds: Vec<u64>,
     pub profile: &'a str,
     pub total_steps: usize,
+    /// The evaluation grid's step (for the mean curve, §9 D-26).
+    pub freq_steps: usize,
     pub eval_episodes: usize,
 }
 
@@ -97,8 +120,8 @@ pub fn comparison_table(
 ) -> Table {
     let caption = format!(
         "{title}: max average return, mean ± std (ddof 0) over seeds of each run's best evaluation (§9), beside the paper's; \
-         also the mean of the last 10 evaluations and the IQM with a 95% stratified-bootstrap interval ({BOOTSTRAP_RESAMPLES} \
-         resamples). {}.{}",
+         also the mean of the last 10 evaluations, the IQM with a 95% stratified-bootstrap interval ({BOOTSTRAP_RESAMPLES} \
+         resamples), and the maximum of the seeds' mean curve with the std there (D-26). {}.{}",
         scope.describe(),
         completeness(runs, |k| scope.expects(k), scope.cells())
     );
@@ -111,11 +134,15 @@ pub fn comparison_table(
         ColumnSpec::new("Δ vs paper", &["difference"]),
         ColumnSpec::new("final (last 10)", &["final_mean", "final_std"]),
         ColumnSpec::new("IQM [95% CI]", &["iqm", "iqm_low", "iqm_high"]),
+        ColumnSpec::new("max of mean curve", &["max_of_mean_curve", "max_of_mean_curve_std"]),
     ];
     let mut rows = Vec::new();
     for task in &scope.tasks {
-        let stats: Vec<(&str, Option<Comparison>)> =
-            scope.methods.iter().map(|m| (*m, comparison(runs, task, m))).collect();
+        let stats: Vec<(&str, Option<Comparison>)> = scope
+            .methods
+            .iter()
+            .map(|m| (*m, comparison(runs, task, m, (scope.total_steps, scope.freq_steps))))
+            .collect();
         let best = stats.iter().filter_map(|(_, s)| s.as_ref().map(|s| s.max_average.0)).reduce(f64::max);
         for (method, s) in stats {
             let ours = s.as_ref().map(|s| s.max_average);
@@ -129,6 +156,7 @@ pub fn comparison_table(
                 Entry::number(ours.zip(theirs).map(|(o, p)| o.0 - p.0), 0),
                 Entry::mean_std(s.as_ref().map(|s| s.final_return)),
                 Entry::interval(s.as_ref().map(|s| s.iqm)),
+                Entry::mean_std(s.as_ref().map(|s| s.max_of_mean_curve).filter(|m| m.0.is_finite())),
             ]);
         }
     }

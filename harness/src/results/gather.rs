@@ -26,7 +26,7 @@ pub mod status {
 #[derive(Debug, Clone)]
 pub struct Gathered {
     /// One row per cell: task, method, seed, status, failure, env_steps_done, total_steps,
-    /// elapsed_seconds, updated_unix (heartbeat or end), git_commit.
+    /// elapsed_seconds, started_unix, updated_unix (heartbeat or end), git_commit.
     pub cells: DataFrame,
     /// One row per evaluation of a complete cell: task, method, seed, env_steps, mean_return,
     /// episode_returns (list).
@@ -42,6 +42,7 @@ struct CellRow {
     failure: Option<String>,
     env_steps_done: u64,
     elapsed_seconds: f64,
+    started_unix: u64,
     updated_unix: u64,
     git_commit: Option<String>,
 }
@@ -59,6 +60,7 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             failure,
             env_steps_done: if status == status::DONE { experiment.total_steps as u64 } else { 0 },
             elapsed_seconds: meta.map_or(0.0, |m| m.wall_seconds),
+            started_unix: meta.map_or(0, |m| m.started_unix),
             updated_unix: meta.map_or(0, |m| m.finished_unix),
             git_commit: meta.map(|m| m.git_commit.clone()),
         }
@@ -74,6 +76,7 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             failure: None,
             env_steps_done: p.env_steps as u64,
             elapsed_seconds: p.updated_unix.saturating_sub(p.started_unix) as f64,
+            started_unix: p.started_unix,
             updated_unix: p.updated_unix,
             git_commit: None,
         },
@@ -82,6 +85,7 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             failure: None,
             env_steps_done: 0,
             elapsed_seconds: 0.0,
+            started_unix: 0,
             updated_unix: 0,
             git_commit: None,
         },
@@ -169,6 +173,7 @@ pub fn gather(experiment: &Experiment, out: &Path) -> Result<Gathered, String> {
             "elapsed_seconds".into(),
             rows.iter().map(|(_, r)| r.elapsed_seconds).collect::<Vec<_>>(),
         ),
+        Column::new("started_unix".into(), rows.iter().map(|(_, r)| r.started_unix).collect::<Vec<_>>()),
         Column::new("updated_unix".into(), rows.iter().map(|(_, r)| r.updated_unix).collect::<Vec<_>>()),
         Column::new("git_commit".into(), text(&|r| r.git_commit.clone())),
     ])
