@@ -230,8 +230,8 @@ fn validate_checks_experiment_files_and_names_what_is_wrong() {
     let text = stdout(&output);
     assert!(
         text.contains("48 cells = 6 tasks")
-            && text.contains("scale 0.01")
-            && text.contains("10000 env steps per cell"),
+            && text.contains("scale 0.005")
+            && text.contains("5000 env steps per cell"),
         "{text}"
     );
     let dir = tempfile::tempdir().unwrap();
