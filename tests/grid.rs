@@ -3,11 +3,11 @@
 //! same results as an uninterrupted one.
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use harness::config::Experiment;
-use harness::polars::prelude::DataFrame;
+mod common;
+use common::{c2hrl, results};
 
 const TINY: &str = r#"
 name = "tiny"
@@ -23,18 +23,6 @@ freq_steps = 100
 [c2hrl]
 iteration_steps = 100
 "#;
-
-fn c2hrl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_c2hrl")).args(args).output().expect("the binary runs")
-}
-
-/// Every result of the experiment in `file` under `out`, gathered into frames (curves, and
-/// selection logs without their informational wall-clock column).
-fn results(file: &str, out: &Path) -> (DataFrame, DataFrame) {
-    let experiment = Experiment::load(Path::new(file), "paper").unwrap();
-    let gathered = harness::results::gather(&experiment, out).unwrap();
-    (gathered.curves, gathered.selections.drop("wall_seconds").unwrap())
-}
 
 /// Complete cells under `out` (completion markers).
 fn complete_cells(out: &Path) -> usize {
@@ -72,7 +60,7 @@ fn results_do_not_depend_on_the_number_of_workers_and_reruns_skip_complete_cells
                 .contains("12 cells ran, 0 were already complete, 0 failed")
         );
     }
-    let (a, b) = (results(&file, &one), results(&file, &two));
+    let (a, b) = (results(Path::new(&file), &one), results(Path::new(&file), &two));
     assert!(a.0.height() >= 12 * 3, "at step 0, at least once during and at the end, per cell");
     assert!(a.1.height() >= 4, "every C2HRL cell logged its iterations");
     assert_eq!(a, b);
@@ -131,7 +119,7 @@ fn a_killed_run_resumes_to_the_same_results() {
 
     let resumed = c2hrl(&["run", &file, "--jobs", "1", "--out", killed.to_str().unwrap()]);
     assert!(resumed.status.success());
-    assert_eq!(results(&file, &killed), results(&file, &whole));
+    assert_eq!(results(Path::new(&file), &killed), results(Path::new(&file), &whole));
 }
 
 /// A cell that fails (here: its results cannot be written, because a directory stands where

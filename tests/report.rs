@@ -2,15 +2,9 @@
 //! reproduce-table2 smoke` does), and the regression check against the committed golden file.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn c2hrl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_c2hrl")).args(args).output().expect("the binary runs")
-}
-
-fn text(output: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr))
-}
+mod common;
+use common::{c2hrl, text};
 
 #[test]
 fn the_table2_smoke_run_renders_every_table_and_figure() {

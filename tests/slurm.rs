@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use harness::config::Experiment;
-use harness::polars::prelude::DataFrame;
+mod common;
+use common::{results, text};
 
 const TINY: &str = r#"
 name = "tiny"
@@ -90,16 +90,6 @@ impl Drop for LocalSlurm {
 
 fn c2hrl(slurm: &LocalSlurm, args: &[&str]) -> Output {
     slurm.command(env!("CARGO_BIN_EXE_c2hrl")).args(args).output().expect("the binary runs")
-}
-
-fn text(output: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr))
-}
-
-fn results(file: &Path, out: &Path) -> (DataFrame, DataFrame) {
-    let experiment = Experiment::load(file, "paper").unwrap();
-    let gathered = harness::results::gather(&experiment, out).unwrap();
-    (gathered.curves, gathered.selections.drop("wall_seconds").unwrap())
 }
 
 #[test]

@@ -6,6 +6,8 @@
 use std::path::Path;
 use std::sync::Once;
 
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
@@ -53,6 +55,26 @@ pub fn steps_label(x: f64) -> String {
 
 fn plot_error(e: impl std::fmt::Display) -> String {
     format!("cannot draw figure: {e}")
+}
+
+type Chart<'a> = ChartContext<'a, BitMapBackend<'a>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws the legend at `position` and writes the file.
+fn finish<'a>(
+    mut chart: Chart<'a>,
+    root: &DrawingArea<BitMapBackend<'a>, Shift>,
+    position: SeriesLabelPosition,
+) -> Result<bool, String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((FAMILY, 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error)?;
+    root.present().map_err(plot_error)?;
+    Ok(true)
 }
 
 /// One method's mean curve and band on a grid.
@@ -142,16 +164,7 @@ pub fn training_curves(
             .label(band.method.clone())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(3)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font((FAMILY, 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(plot_error)?;
-    root.present().map_err(plot_error)?;
-    Ok(true)
+    finish(chart, &root, SeriesLabelPosition::UpperLeft)
 }
 
 /// Table 3 as a picture: one row per C2HRL run of `task`, each iteration a bar coloured by
@@ -223,14 +236,5 @@ pub fn selection_timeline(path: &Path, runs: &Runs, task: &str, total_steps: usi
             .label(agent)
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.filled()));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FAMILY, 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(plot_error)?;
-    root.present().map_err(plot_error)?;
-    Ok(true)
+    finish(chart, &root, SeriesLabelPosition::UpperRight)
 }
