@@ -115,6 +115,14 @@ impl TableId {
     }
 }
 
+impl TableId {
+    /// "Table 2", as headings say it.
+    #[must_use]
+    pub fn title(self) -> String {
+        format!("Table {}", self as usize + 1)
+    }
+}
+
 impl std::fmt::Display for TableId {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "table{}", *self as usize + 1)

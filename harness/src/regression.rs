@@ -138,6 +138,9 @@ mod tests {
     fn the_golden_file_round_trips_to_the_bit() {
         let records = vec![
             eval("hopper/td3/seed0", 0, 0.1 + 0.2),
+            // serde_json's default parser reads this one back as 102.39051420859003; the golden
+            // file needs its `float_roundtrip` feature.
+            eval("hopper/c2hrl/seed0", 0, 102.390_514_208_590_05),
             Record::Iteration {
                 cell: "hopper/c2hrl/seed0".into(),
                 agent: "sac".into(),

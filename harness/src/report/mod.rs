@@ -164,7 +164,7 @@ pub fn render(experiment: &Experiment, out: &Path, dir: &Path) -> Result<ReportS
         write(&stem.with_extension("md"), &table.markdown())?;
         write(&stem.with_extension("csv"), &table.csv().map_err(|e| e.to_string())?)?;
         write(&stem.with_extension("tex"), &table.latex())?;
-        let _ = writeln!(readme, "## {id}\n\n{}", table.markdown());
+        let _ = writeln!(readme, "## {}\n\n{}", id.title(), table.markdown());
     }
     let mut figures = Vec::new();
     let methods: Vec<String> = {

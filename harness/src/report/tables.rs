@@ -253,19 +253,28 @@ pub fn table3(runs: &Runs, scope: &Scope) -> Table {
     columns.push(ColumnSpec::new("iterations", &["ea_iterations", "sac_iterations", "td3_iterations"]));
     columns.push(ColumnSpec::new("UCB choices", &["ea_ucb", "sac_ucb", "td3_ucb"]));
     let mut rows = Vec::new();
-    for ((task, method, seed), log) in &runs.selections {
-        if method != "c2hrl" || !scope.tasks.contains(&task.as_str()) {
-            continue;
-        }
+    // The paper's task order, then seeds.
+    let logs = scope.tasks.iter().flat_map(|task| {
+        runs.selections
+            .iter()
+            .filter(move |((t, m, _), _)| t == task && m == "c2hrl")
+            .map(|((t, _, s), log)| (t, *s, log))
+    });
+    for (task, seed, log) in logs {
         let d = distribution(log);
         let rate = |a: &str| d.steps.get(a).copied().unwrap_or(0.0);
         let top = POOL.iter().map(|a| rate(a)).fold(0.0, f64::max);
         let mut row = vec![Entry::text(task.as_str()), Entry::text(seed.to_string())];
         for agent in POOL {
             row.push(Entry::number(Some(rate(agent)), 2).bold(rate(agent) == top));
-            row.push(Entry::number(paper::table3(task, agent, *seed), 2));
+            row.push(Entry::number(paper::table3(task, agent, seed), 2));
         }
         for shares in [&d.iterations, &d.ucb_choices] {
+            if shares.is_empty() {
+                // No UCB choice yet: the budget ended inside the forced phase.
+                row.push(Entry::missing(POOL.len()));
+                continue;
+            }
             let values: Vec<f64> = POOL.iter().map(|a| shares.get(*a).copied().unwrap_or(0.0)).collect();
             let shown: Vec<String> = values.iter().map(|v| format!("{v:.2}")).collect();
             row.push(Entry {
