@@ -142,6 +142,15 @@ pub fn render(experiment: &Experiment, out: &Path, dir: &Path) -> Result<ReportS
             ""
         }
     );
+    if experiment.scale < 1.0 {
+        let _ = writeln!(
+            readme,
+            "**A reduced run.** Profile `{}` gives every method {}× the paper's budget (every step-based \
+             parameter scaled alike), so its returns are far below the paper's at 1M steps; the `Δ vs paper` \
+             columns show that gap, they do not test a reproduction. Only the `paper` profile does.\n",
+            experiment.profile, experiment.scale
+        );
+    }
     let (path, profile) = (experiment.path.display(), &experiment.profile);
     let _ = writeln!(
         readme,
