@@ -304,21 +304,9 @@ fn mean_std(values: &[f64]) -> (f64, f64) {
 
 pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode> {
     let e = harness::config::Experiment::load(file, profile)?;
-    let distinct = |f: &dyn Fn(&harness::config::Cell) -> String| {
-        let mut values: Vec<String> = Vec::new();
-        for cell in &e.cells {
-            let value = f(cell);
-            if !values.contains(&value) {
-                values.push(value);
-            }
-        }
-        values
-    };
-    let (tasks, methods, seeds) = (
-        distinct(&|c| c.task.to_string()),
-        distinct(&|c| c.method.to_string()),
-        distinct(&|c| c.seed.to_string()),
-    );
+    let tasks: Vec<String> = e.tasks().iter().map(ToString::to_string).collect();
+    let methods: Vec<String> = e.methods().iter().map(ToString::to_string).collect();
+    let seeds: Vec<String> = e.seeds().iter().map(ToString::to_string).collect();
     println!("{}: experiment {:?} is valid", file.display(), e.name);
     println!("  {}", e.scaling_summary());
     println!(

@@ -342,6 +342,24 @@ impl Experiment {
         Ok(())
     }
 
+    /// The distinct tasks of the cells, in the file's order.
+    #[must_use]
+    pub fn tasks(&self) -> Vec<TaskId> {
+        distinct(self.cells.iter().map(|c| c.task))
+    }
+
+    /// The distinct methods of the cells, in the file's order.
+    #[must_use]
+    pub fn methods(&self) -> Vec<MethodName> {
+        distinct(self.cells.iter().map(|c| c.method))
+    }
+
+    /// The distinct seeds of the cells, in the file's (or profile's) order.
+    #[must_use]
+    pub fn seeds(&self) -> Vec<u64> {
+        distinct(self.cells.iter().map(|c| c.seed))
+    }
+
     /// The scaling rule as applied, for printing with every run.
     #[must_use]
     pub fn scaling_summary(&self) -> String {
@@ -428,6 +446,17 @@ fn parse_list<T: PartialEq, E: Fn(&str, String) -> ConfigError>(
         Some(i) => Err(invalid(key, format!("lists {:?} twice", names[i]))),
         None => Ok(values),
     }
+}
+
+/// The values in their first-seen order, each once.
+fn distinct<T: PartialEq>(values: impl Iterator<Item = T>) -> Vec<T> {
+    let mut seen = Vec::new();
+    for v in values {
+        if !seen.contains(&v) {
+            seen.push(v);
+        }
+    }
+    seen
 }
 
 /// The index of the first value that already appeared earlier in `values`.

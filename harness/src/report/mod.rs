@@ -42,11 +42,11 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
         TableId::Table3 => (&["humanoid", "ant", "walker2d", "hopper", "halfcheetah", "swimmer"], &["c2hrl"]),
         TableId::Table4 => (&["walker2d", "hopper"], &["c2hrl", "c2hrl-hm", "c2hrl-gc"]),
     };
-    let has_task = |t: &&str| experiment.cells.iter().any(|c| c.task.name() == *t);
-    let has_method = |m: &&str| experiment.cells.iter().any(|c| c.method.to_string() == *m);
-    let mut seeds: Vec<u64> = experiment.cells.iter().map(|c| c.seed).collect();
+    let (run_tasks, run_methods) = (experiment.tasks(), experiment.methods());
+    let has_task = |t: &&str| run_tasks.iter().any(|r| r.name() == *t);
+    let has_method = |m: &&str| run_methods.iter().any(|r| r.to_string() == *m);
+    let mut seeds = experiment.seeds();
     seeds.sort_unstable();
-    seeds.dedup();
     if id == TableId::Table1 {
         seeds.retain(|&s| s == 0);
     }
@@ -176,19 +176,9 @@ pub fn render(experiment: &Experiment, out: &Path, dir: &Path) -> Result<ReportS
         let _ = writeln!(readme, "## {}\n\n{}", id.title(), table.markdown());
     }
     let mut figures = Vec::new();
-    let methods: Vec<String> = {
-        let mut m: Vec<String> = Vec::new();
-        for cell in &experiment.cells {
-            let name = cell.method.to_string();
-            if !m.contains(&name) {
-                m.push(name);
-            }
-        }
-        m
-    };
+    let methods: Vec<String> = experiment.methods().iter().map(ToString::to_string).collect();
     let methods: Vec<&str> = methods.iter().map(String::as_str).collect();
-    let mut tasks: Vec<&str> = experiment.cells.iter().map(|c| c.task.name()).collect();
-    tasks.dedup();
+    let tasks: Vec<&str> = experiment.tasks().iter().map(|t| t.name()).collect();
     let _ = writeln!(readme, "## Training curves\n");
     let subtitle =
         format!("profile {}, {} seeds", experiment.profile, scope(experiment, TableId::Table2).seeds.len());
