@@ -85,6 +85,18 @@ impl Evaluator {
         &self.config
     }
 
+    /// The start-state stream at its current position (a checkpoint keeps it; evaluations
+    /// run whole episodes, so nothing else of the evaluator outlives one).
+    #[must_use]
+    pub fn stream(&self) -> &ChaCha8Rng {
+        &self.rng
+    }
+
+    /// Continues from a saved stream position.
+    pub fn set_stream(&mut self, rng: ChaCha8Rng) {
+        self.rng = rng;
+    }
+
     /// The evaluation environment back (to build another evaluator on it).
     #[must_use]
     pub fn into_env(self) -> Box<dyn Env + Send> {

@@ -11,5 +11,6 @@ pub mod methods;
 pub mod named;
 pub mod nn;
 pub mod replay;
+pub mod scratch;
 pub mod seeding;
 pub mod select;

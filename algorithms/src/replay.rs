@@ -43,17 +43,24 @@ pub struct ReplayMemory {
 
 /// A minibatch, one column per sample, laid out for the critics: `[s; a]` and `[s'; ·]`
 /// stacked, so that `Q(s, a)` reads one matrix and the actor reads a row view of it.
-#[derive(Debug, Clone)]
+///
+/// A minibatch is scratch: every draw overwrites it, so it serialises as its shape.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Batch {
     obs_dim: usize,
     /// `[s; a]`, (S + A) × B.
+    #[serde(with = "crate::scratch::matrix")]
     pub obs_action: DMatrix<f32>,
     /// `[s'; a']`, (S + A) × B: gathering fills `s'`; the agent writes its target action
     /// `a'` into the bottom rows.
+    #[serde(with = "crate::scratch::matrix")]
     pub next_obs_action: DMatrix<f32>,
+    #[serde(with = "crate::scratch::vec")]
     pub rewards: Vec<f32>,
     /// `1 − d`: 0 after a true terminal state, 1 otherwise (time-limit ends included, §1.2).
+    #[serde(with = "crate::scratch::vec")]
     pub not_done: Vec<f32>,
+    #[serde(skip)]
     indices: Vec<usize>,
 }
 
@@ -158,11 +165,19 @@ impl ReplayMemory {
         self.frames.len() * 4 + self.capacity * (8 + 4 * self.action_dim + 4 + 1)
     }
 
-    /// Stores one transition; when full, the oldest is overwritten (FIFO).
+    /// Stores one transition; when full, the oldest is overwritten (FIFO). Values are stored
+    /// as f32, so f32 input (a staged [`crate::methods`] trajectory) goes in unchanged.
     ///
     /// # Panics
     /// If a vector has the wrong length.
-    pub fn push(&mut self, obs: &[f64], action: &[f64], reward: f64, next_obs: &[f64], terminal: bool) {
+    pub fn push<T: Copy + Into<f64>>(
+        &mut self,
+        obs: &[T],
+        action: &[T],
+        reward: f64,
+        next_obs: &[T],
+        terminal: bool,
+    ) {
         assert_eq!(obs.len(), self.obs_dim, "replay: observation of the wrong length");
         assert_eq!(next_obs.len(), self.obs_dim, "replay: next observation of the wrong length");
         assert_eq!(action.len(), self.action_dim, "replay: action of the wrong length");
@@ -179,7 +194,7 @@ impl ReplayMemory {
         for (stored, &a) in
             self.actions[slot * self.action_dim..(slot + 1) * self.action_dim].iter_mut().zip(action)
         {
-            *stored = a as f32;
+            *stored = a.into() as f32;
         }
         self.rewards[slot] = reward as f32;
         self.terminals[slot] = terminal;
@@ -206,11 +221,11 @@ impl ReplayMemory {
         &self.frames[start..start + self.obs_dim]
     }
 
-    fn frame_equals(&self, frame: u64, obs: &[f64]) -> bool {
-        self.frame(frame).iter().zip(obs).all(|(&stored, &o)| stored.to_bits() == (o as f32).to_bits())
+    fn frame_equals<T: Copy + Into<f64>>(&self, frame: u64, obs: &[T]) -> bool {
+        self.frame(frame).iter().zip(obs).all(|(&stored, &o)| stored.to_bits() == (o.into() as f32).to_bits())
     }
 
-    fn write_frame(&mut self, obs: &[f64]) -> u64 {
+    fn write_frame<T: Copy + Into<f64>>(&mut self, obs: &[T]) -> u64 {
         // The frame being written must not land on one a live transition still reads.
         let oldest = self.oldest_live_frame().min(self.next_frame.saturating_sub(1));
         if self.next_frame - oldest >= self.frame_slots as u64 {
@@ -223,7 +238,7 @@ impl ReplayMemory {
             self.frames.resize(start + self.obs_dim, 0.0);
         }
         for (stored, &o) in self.frames[start..start + self.obs_dim].iter_mut().zip(obs) {
-            *stored = o as f32;
+            *stored = o.into() as f32;
         }
         self.next_frame += 1;
         number

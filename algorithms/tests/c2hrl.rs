@@ -9,7 +9,7 @@ use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
 use algorithms::methods::c2hrl::{
     C2hrlConfig, C2hrlResult, C2hrlRun, Competitors, IterationOutcome, PoolAgent, Variant, compete, run_c2hrl,
 };
-use algorithms::methods::{MethodError, Silent};
+use algorithms::methods::{MethodError, Pause, Silent};
 use algorithms::seeding::stream;
 use algorithms::select::AgentStatus;
 
@@ -37,11 +37,12 @@ impl Competitors for Scripted {
         index: usize,
         budget: usize,
         _: &[AgentStatus],
-    ) -> Result<IterationOutcome, MethodError> {
+        _: &mut dyn Pause,
+    ) -> Result<Option<IterationOutcome>, MethodError> {
         let f = self.fitness[index][self.runs[index]];
         self.runs[index] += 1;
         self.total += budget;
-        Ok(IterationOutcome {
+        Ok(Some(IterationOutcome {
             steps: budget,
             episodes: 10,
             fitness: point(self.total, f),
@@ -49,7 +50,7 @@ impl Competitors for Scripted {
             high_value_len: 0,
             admitted_to_high_value: 0,
             high_value_batch_fraction: 0.0,
-        })
+        }))
     }
 }
 
@@ -157,8 +158,8 @@ fn pendulum_pool(seed: u64, td3_steps: usize) -> Vec<PoolAgent> {
         stream(seed, "c2hrl/2/ea/operators"),
     );
     vec![
-        PoolAgent::Learner { learner: Box::new(td3), hm_prob: 0.4 },
-        PoolAgent::Learner { learner: Box::new(sac), hm_prob: 0.3 },
+        PoolAgent::Learner { learner: td3.into(), hm_prob: 0.4 },
+        PoolAgent::Learner { learner: sac.into(), hm_prob: 0.3 },
         PoolAgent::Ea(Box::new(ea)),
     ]
 }

@@ -11,17 +11,16 @@ use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::Env;
 use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
-use algorithms::methods::c2hrl::{C2hrlConfig, C2hrlRun, IterationRecord, PoolAgent, run_c2hrl};
-use algorithms::methods::cerl::{CerlConfig, CerlRun, run_cerl};
-use algorithms::methods::{
-    EvolutionRun, MethodError, MethodName, Observer, StandaloneRun, run_evolution, run_standalone,
-};
+use algorithms::methods::c2hrl::{C2hrl, C2hrlConfig, IterationRecord, PoolAgent};
+use algorithms::methods::cerl::{Cerl, CerlConfig};
+use algorithms::methods::{Advance, Evolution, MethodError, MethodName, Never, Observer, Pause, Standalone};
 use algorithms::named::Named as _;
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 
 use crate::overrides::{MethodOverrides, overlay};
-use crate::tasks::{self, TaskError, TaskId, TaskOptions};
+use crate::tasks::{self, TaskError, TaskId, TaskOptions, TaskSnapshot};
+use rand_chacha::ChaCha8Rng;
 
 /// What to train.
 #[derive(Debug, Clone, PartialEq)]
@@ -284,102 +283,217 @@ pub fn build_pool(
         stream(seed, "c2hrl/2/ea/operators"),
     );
     Ok(vec![
-        PoolAgent::Learner { learner: Box::new(td3), hm_prob: config.hm.sample_prob_td3 },
-        PoolAgent::Learner { learner: Box::new(sac), hm_prob: config.hm.sample_prob_sac },
+        PoolAgent::Learner { learner: td3.into(), hm_prob: config.hm.sample_prob_td3 },
+        PoolAgent::Learner { learner: sac.into(), hm_prob: config.hm.sample_prob_sac },
         PoolAgent::Ea(Box::new(ea)),
     ])
 }
 
-/// Trains one method on one task and returns its learning curve (and C2HRL's iteration log).
-pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResult, TrainError> {
-    if spec.eval.episodes == 0 || spec.eval.freq_steps == 0 {
-        return Err(TrainError::BadSpec(
-            "evaluation needs at least 1 episode and a positive frequency".into(),
-        ));
-    }
-    let model = tasks::load_model(spec.task, &crate::assets::assets_dir())?;
-    let mut env = tasks::LocomotionEnv::new(spec.task, TaskOptions::default(), model.clone())?;
-    let eval_env = tasks::LocomotionEnv::new(spec.task, TaskOptions::default(), model)?;
-    let run_error =
-        |source| TrainError::Run { task: spec.task, method: spec.method, seed: spec.seed, source };
-    let mut evaluator = Evaluator::new(Box::new(eval_env), spec.eval.clone(), spec.seed);
-    let mut reset_rng = stream(spec.seed, "env/reset");
-    let (obs_dim, bounds) = (env.observation_dim(), env.action_bounds().clone());
-    if let Some(variant) = spec.method.c2hrl_variant() {
-        if let Some(preset) = &spec.preset {
-            return Err(TrainError::BadSpec(format!("{} has no presets (got {preset:?})", spec.method)));
+/// A method's whole run state, by method: what a checkpoint holds besides the environment.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub enum MethodState {
+    Td3(Box<Standalone<Td3>>),
+    Sac(Box<Standalone<Sac>>),
+    Ea(Box<Evolution>),
+    Cerl(Box<Cerl>),
+    C2hrl(Box<C2hrl>),
+}
+
+impl MethodState {
+    /// Environment steps taken.
+    #[must_use]
+    pub fn env_steps(&self) -> usize {
+        match self {
+            Self::Td3(run) => run.env_steps(),
+            Self::Sac(run) => run.env_steps(),
+            Self::Ea(run) => run.env_steps(),
+            Self::Cerl(run) => run.env_steps(),
+            Self::C2hrl(run) => run.env_steps(),
         }
+    }
+
+    fn advance(
+        &mut self,
+        env: &mut dyn Env,
+        evaluator: &mut Evaluator,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<TrainResult>, MethodError> {
+        let curve_only = |advance: Advance<Vec<EvalPoint>>| match advance {
+            Advance::Done(curve) => Advance::Done(TrainResult { curve, iterations: Vec::new() }),
+            Advance::Paused => Advance::Paused,
+        };
+        Ok(match self {
+            Self::Td3(run) => curve_only(run.advance(env, evaluator, observer, pause)?),
+            Self::Sac(run) => curve_only(run.advance(env, evaluator, observer, pause)?),
+            Self::Ea(run) => curve_only(run.advance(env, evaluator, observer, pause)?),
+            Self::Cerl(run) => match run.advance(env, evaluator, observer, pause)? {
+                Advance::Done(result) => {
+                    Advance::Done(TrainResult { curve: result.curve, iterations: Vec::new() })
+                }
+                Advance::Paused => Advance::Paused,
+            },
+            Self::C2hrl(run) => match run.advance(env, evaluator, observer, pause)? {
+                Advance::Done(result) => {
+                    Advance::Done(TrainResult { curve: result.curve, iterations: result.iterations })
+                }
+                Advance::Paused => Advance::Paused,
+            },
+        })
+    }
+}
+
+/// Everything of a run that is not its method's state: where to resume besides it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnvState {
+    pub train: TaskSnapshot,
+    /// The evaluator's start-state stream.
+    pub eval_stream: ChaCha8Rng,
+}
+
+/// A training run in progress: the method's state, the training environment and the
+/// evaluator. [`Session::advance`] runs it; between two calls it can be saved and restored.
+#[derive(Debug)]
+pub struct Session {
+    spec: TrainSpec,
+    env: tasks::LocomotionEnv,
+    evaluator: Evaluator,
+    state: MethodState,
+}
+
+impl Session {
+    /// A fresh run of `spec`.
+    pub fn new(spec: &TrainSpec) -> Result<Self, TrainError> {
+        if spec.eval.episodes == 0 || spec.eval.freq_steps == 0 {
+            return Err(TrainError::BadSpec(
+                "evaluation needs at least 1 episode and a positive frequency".into(),
+            ));
+        }
+        let (env, evaluator) = Self::environments(spec)?;
+        let state = initial_state(spec, &env)?;
+        Ok(Self { spec: spec.clone(), env, evaluator, state })
+    }
+
+    /// The run of `spec` continued from a saved state.
+    pub fn restore(spec: &TrainSpec, state: MethodState, env_state: &EnvState) -> Result<Self, TrainError> {
+        let (mut env, mut evaluator) = Self::environments(spec)?;
+        env.restore(&env_state.train).map_err(|e| TrainError::BadSpec(e.to_string()))?;
+        evaluator.set_stream(env_state.eval_stream.clone());
+        Ok(Self { spec: spec.clone(), env, evaluator, state })
+    }
+
+    /// The training environment, and the evaluator on its own instance (C2HRL's with its
+    /// FITNESS episode count).
+    fn environments(spec: &TrainSpec) -> Result<(tasks::LocomotionEnv, Evaluator), TrainError> {
+        let model = tasks::load_model(spec.task, &crate::assets::assets_dir())?;
+        let env = tasks::LocomotionEnv::new(spec.task, TaskOptions::default(), model.clone())?;
+        let eval_env = tasks::LocomotionEnv::new(spec.task, TaskOptions::default(), model)?;
+        let mut eval = spec.eval.clone();
+        if let Some(variant) = spec.method.c2hrl_variant() {
+            let config = c2hrl_config(
+                variant,
+                spec.total_steps,
+                spec.iteration_steps,
+                &spec.overrides,
+                spec.step_scale,
+            )?;
+            eval.episodes = config.fitness_eval_episodes;
+        }
+        Ok((env, Evaluator::new(Box::new(eval_env), eval, spec.seed)))
+    }
+
+    /// The method's state.
+    #[must_use]
+    pub fn state(&self) -> &MethodState {
+        &self.state
+    }
+
+    /// The environments' state.
+    #[must_use]
+    pub fn env_state(&self) -> EnvState {
+        EnvState { train: self.env.snapshot(), eval_stream: self.evaluator.stream().clone() }
+    }
+
+    /// Environment steps taken.
+    #[must_use]
+    pub fn env_steps(&self) -> usize {
+        self.state.env_steps()
+    }
+
+    /// Runs until the budget is spent or `pause` says stop.
+    pub fn advance(
+        &mut self,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<TrainResult>, TrainError> {
+        let spec = &self.spec;
+        self.state.advance(&mut self.env, &mut self.evaluator, observer, pause).map_err(|source| {
+            TrainError::Run { task: spec.task, method: spec.method, seed: spec.seed, source }
+        })
+    }
+}
+
+/// The state of a fresh run of `spec` on `env`.
+fn initial_state(spec: &TrainSpec, env: &tasks::LocomotionEnv) -> Result<MethodState, TrainError> {
+    let reset_rng = stream(spec.seed, "env/reset");
+    let (obs_dim, bounds) = (env.observation_dim(), env.action_bounds().clone());
+    let no_presets = |what: &str| match &spec.preset {
+        Some(preset) => Err(TrainError::BadSpec(format!("{what} has no presets (got {preset:?})"))),
+        None => Ok(()),
+    };
+    if let Some(variant) = spec.method.c2hrl_variant() {
+        no_presets(spec.method.name())?;
         let config =
             c2hrl_config(variant, spec.total_steps, spec.iteration_steps, &spec.overrides, spec.step_scale)?;
-        let fitness_eval = EvalConfig { episodes: config.fitness_eval_episodes, ..spec.eval.clone() };
-        let mut fitness_evaluator = Evaluator::new(evaluator.into_env(), fitness_eval, spec.seed);
-        let run = C2hrlRun {
-            agents: build_pool(spec, obs_dim, &bounds, &config)?,
-            env: &mut env,
-            reset_rng: &mut reset_rng,
-            evaluator: &mut fitness_evaluator,
-            hm_coins: stream(spec.seed, "c2hrl/hm-coins"),
-        };
-        let result = run_c2hrl(&config, run, observer).map_err(run_error)?;
-        return Ok(TrainResult { curve: result.curve, iterations: result.iterations });
+        let agents = build_pool(spec, obs_dim, &bounds, &config)?;
+        let dims = (obs_dim, env.action_dim());
+        let run = C2hrl::new(&config, agents, dims, reset_rng, stream(spec.seed, "c2hrl/hm-coins"));
+        return Ok(MethodState::C2hrl(Box::new(run)));
     }
-    if spec.method == MethodName::Cerl {
-        if let Some(preset) = &spec.preset {
-            return Err(TrainError::BadSpec(format!("cerl has no presets (got {preset:?})")));
-        }
-        let config = cerl_config(spec.total_steps, &spec.overrides, spec.step_scale)?;
-        let run = CerlRun {
-            learners: build_cerl_portfolio(&config, obs_dim, &bounds, spec.seed),
-            population: Ea::new(
+    let memory =
+        |buffer: usize| ReplayMemory::new(obs_dim, env.action_dim(), buffer.min(spec.total_steps.max(1)));
+    Ok(match spec.method {
+        MethodName::Cerl => {
+            no_presets("cerl")?;
+            let config = cerl_config(spec.total_steps, &spec.overrides, spec.step_scale)?;
+            let learners = build_cerl_portfolio(&config, obs_dim, &bounds, spec.seed);
+            let population = Ea::new(
                 EaConfig::cerl(),
                 obs_dim,
                 bounds,
                 &mut stream(spec.seed, "cerl/population/init"),
                 stream(spec.seed, "cerl/population/operators"),
-            ),
-            env: &mut env,
-            reset_rng: &mut reset_rng,
-            evaluator: &mut evaluator,
-            noise: stream(spec.seed, "cerl/noise"),
-            allocation: stream(spec.seed, "cerl/allocation"),
-        };
-        let result = run_cerl(&config, run, observer).map_err(run_error)?;
-        return Ok(TrainResult { curve: result.curve, iterations: Vec::new() });
-    }
-    if spec.method == MethodName::Ea {
-        if let Some(preset) = &spec.preset {
-            return Err(TrainError::BadSpec(format!("the ea method has no presets (got {preset:?})")));
+            );
+            let (noise, allocation) = (stream(spec.seed, "cerl/noise"), stream(spec.seed, "cerl/allocation"));
+            let dims = (obs_dim, env.action_dim());
+            let run = Cerl::new(&config, learners, population, dims, reset_rng, noise, allocation);
+            MethodState::Cerl(Box::new(run))
         }
-        let mut ea = build_ea(ea_config(spec.task, &spec.overrides)?, obs_dim, bounds, spec.seed);
-        let run = EvolutionRun {
-            env: &mut env,
-            reset_rng: &mut reset_rng,
-            evaluator: &mut evaluator,
-            total_steps: spec.total_steps,
-        };
-        let curve = run_evolution(&mut ea, run, observer).map_err(run_error)?;
-        return Ok(TrainResult { curve, iterations: Vec::new() });
-    }
-    let BuiltLearner { mut learner, buffer, .. } = build_learner(
-        spec.method,
-        spec.preset.as_deref(),
-        spec.task,
-        obs_dim,
-        bounds,
-        spec.seed,
-        spec.step_scale,
-        &spec.overrides,
-    )?;
-    let mut memory = ReplayMemory::new(obs_dim, env.action_dim(), buffer.min(spec.total_steps.max(1)));
-    let run = StandaloneRun {
-        env: &mut env,
-        reset_rng: &mut reset_rng,
-        memory: &mut memory,
-        evaluator: &mut evaluator,
-        total_steps: spec.total_steps,
-    };
-    let curve = run_standalone(learner.as_mut(), run, observer).map_err(run_error)?;
-    Ok(TrainResult { curve, iterations: Vec::new() })
+        MethodName::Ea => {
+            no_presets("the ea method")?;
+            let ea = build_ea(ea_config(spec.task, &spec.overrides)?, obs_dim, bounds, spec.seed);
+            MethodState::Ea(Box::new(Evolution::new(ea, reset_rng, spec.total_steps)))
+        }
+        MethodName::Td3 => {
+            let config = td3_config(spec.preset.as_deref(), spec.task, &spec.overrides, spec.step_scale)?;
+            let buffer = config.buffer;
+            let agent = Td3::new(config, obs_dim, bounds, AgentStreams::new(spec.seed, "td3"));
+            MethodState::Td3(Box::new(Standalone::new(agent, memory(buffer), reset_rng, spec.total_steps)))
+        }
+        MethodName::Sac => {
+            let config = sac_config(spec.preset.as_deref(), &spec.overrides, spec.step_scale)?;
+            let buffer = config.buffer;
+            let agent = Sac::new(config, obs_dim, bounds, AgentStreams::new(spec.seed, "sac"));
+            MethodState::Sac(Box::new(Standalone::new(agent, memory(buffer), reset_rng, spec.total_steps)))
+        }
+        MethodName::C2hrl | MethodName::C2hrlHm | MethodName::C2hrlGc => unreachable!("handled above"),
+    })
+}
+
+/// Trains one method on one task, uninterrupted, and returns its learning curve (and
+/// C2HRL's iteration log).
+pub fn train(spec: &TrainSpec, observer: &mut dyn Observer) -> Result<TrainResult, TrainError> {
+    Ok(Session::new(spec)?.advance(observer, &mut Never)?.done())
 }
 
 #[cfg(test)]

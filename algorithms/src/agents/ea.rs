@@ -128,8 +128,9 @@ pub struct GenerationSummary {
     pub max_fitness: f64,
 }
 
-/// The EA agent.
-#[derive(Debug, Clone)]
+/// The EA agent; serialises with its population, the generation in progress and its
+/// operator stream's position.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Ea {
     config: EaConfig,
     bounds: ActionBounds,
@@ -146,7 +147,9 @@ pub struct Ea {
     generations: u64,
     env_steps: usize,
     operators: ChaCha8Rng,
+    #[serde(with = "crate::scratch::vec")]
     obs32: Vec<f32>,
+    #[serde(skip)]
     scratch: Vec<Vec<f32>>,
 }
 

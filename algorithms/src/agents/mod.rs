@@ -91,7 +91,8 @@ impl BatchSource for &ReplayMemory {
 }
 
 /// The random streams an agent owns, all derived from the run seed and the agent's name.
-#[derive(Debug, Clone)]
+/// Each serialises with its position, so a restored agent draws what it would have drawn.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AgentStreams {
     /// Network initialisation.
     pub init: ChaCha8Rng,
@@ -138,6 +139,34 @@ pub trait Learner: std::fmt::Debug {
     fn iterations(&self) -> u64;
     /// Floating-point operations of one gradient iteration (spec/ALGORITHMS.md §10).
     fn flops_per_iteration(&self) -> f64;
+}
+
+/// A borrowed learner is a learner (the uninterrupted `run_standalone` lends its agent).
+impl<L: Learner + ?Sized> Learner for &mut L {
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+    fn behaviour_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError> {
+        (**self).behaviour_action(obs, action)
+    }
+    fn policy_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError> {
+        (**self).policy_action(obs, action)
+    }
+    fn env_steps(&self) -> usize {
+        (**self).env_steps()
+    }
+    fn schedule(&self) -> TrainSchedule {
+        (**self).schedule()
+    }
+    fn train(&mut self, iterations: usize, source: &mut dyn BatchSource) -> Result<(), AgentError> {
+        (**self).train(iterations, source)
+    }
+    fn iterations(&self) -> u64 {
+        (**self).iterations()
+    }
+    fn flops_per_iteration(&self) -> f64 {
+        (**self).flops_per_iteration()
+    }
 }
 
 /// Fails with `NonFinite` unless `value` is finite.

@@ -123,7 +123,7 @@ impl SacConfig {
 }
 
 /// The policy network: trunk and the two heads, with their tapes and optimisers.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct GaussianPolicy {
     trunk: Mlp<f32>,
     mean: Mlp<f32>,
@@ -131,11 +131,16 @@ struct GaussianPolicy {
     dist: SquashedGaussian,
     opts: [Adam<f32>; 3],
     tapes: [Tape<f32>; 3],
+    #[serde(with = "crate::scratch::vecs")]
     grads: [Vec<f32>; 3],
     samples: Samples<f32>,
+    #[serde(with = "crate::scratch::matrix")]
     d_mean: DMatrix<f32>,
+    #[serde(with = "crate::scratch::matrix")]
     d_log_std: DMatrix<f32>,
+    #[serde(with = "crate::scratch::matrix")]
     d_trunk_from_log_std: DMatrix<f32>,
+    #[serde(skip)]
     scratch: [Vec<Vec<f32>>; 3],
 }
 
@@ -260,10 +265,11 @@ impl GaussianPolicy {
 }
 
 /// Critic networks with their optimisers, tapes and gradients.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct Critic {
     net: Mlp<f32>,
     opt: Adam<f32>,
+    #[serde(with = "crate::scratch::vec")]
     grads: Vec<f32>,
     /// Tape for the minibatch's own input, and for a policy action's input.
     data_tape: Tape<f32>,
@@ -305,8 +311,8 @@ impl Critic {
     }
 }
 
-/// A SAC agent.
-#[derive(Debug, Clone)]
+/// A SAC agent; serialises like [`crate::agents::Td3`] (scratch as shapes only).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Sac {
     config: SacConfig,
     bounds: ActionBounds,
@@ -323,13 +329,21 @@ pub struct Sac {
     env_steps: usize,
     iterations: u64,
     batch: Batch,
+    #[serde(with = "crate::scratch::matrix")]
     policy_obs_action: DMatrix<f32>,
+    #[serde(with = "crate::scratch::matrix")]
     d_obs_action: DMatrix<f32>,
+    #[serde(with = "crate::scratch::matrix")]
     d_obs_action_2: DMatrix<f32>,
+    #[serde(with = "crate::scratch::matrix")]
     d_actions: DMatrix<f32>,
+    #[serde(with = "crate::scratch::vec")]
     d_log_prob: Vec<f32>,
+    #[serde(with = "crate::scratch::vec")]
     y: Vec<f32>,
+    #[serde(with = "crate::scratch::vec")]
     y_v: Vec<f32>,
+    #[serde(with = "crate::scratch::vec")]
     obs32: Vec<f32>,
 }
 

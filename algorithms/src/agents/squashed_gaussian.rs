@@ -12,10 +12,12 @@
 
 use nalgebra::DMatrix;
 
+use serde::{Deserialize, Serialize};
+
 use crate::nn::Float;
 
 /// How the raw log-std head output becomes log σ.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) enum LogStdMap {
     /// spinup2018: `min + ½(max − min)(tanh(r) + 1)`.
     TanhRescale { min: f64, max: f64 },
@@ -24,7 +26,7 @@ pub(crate) enum LogStdMap {
 }
 
 /// Which squash correction (and Gaussian ε) a preset uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub(crate) enum Squash {
     /// spinup2018: `log(clip01(1 − tanh²u) + 1e-6)`, ε = 1e-8 in the Gaussian term.
     Epsilon,
@@ -86,17 +88,27 @@ impl Squash {
 }
 
 /// A batch of samples and what their backward pass needs (A × B each, log π per column).
-#[derive(Debug, Clone)]
+/// Scratch: every `sample` overwrites it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(bound = "T: Float")]
 pub(crate) struct Samples<T: nalgebra::Scalar> {
     /// Actions m·tanh(u), environment units.
+    #[serde(with = "crate::scratch::matrix")]
     pub actions: DMatrix<T>,
+    #[serde(with = "crate::scratch::vec")]
     pub log_prob: Vec<T>,
+    #[serde(with = "crate::scratch::matrix")]
     tanh_u: DMatrix<T>,
+    #[serde(with = "crate::scratch::matrix")]
     sigma: DMatrix<T>,
+    #[serde(with = "crate::scratch::matrix")]
     noise: DMatrix<T>,
+    #[serde(with = "crate::scratch::matrix")]
     d_log_std_d_raw: DMatrix<T>,
     /// ∂ log π/∂μ and the part of ∂ log π/∂ log σ, per element.
+    #[serde(with = "crate::scratch::matrix")]
     d_logp_d_mu: DMatrix<T>,
+    #[serde(with = "crate::scratch::matrix")]
     d_logp_d_log_std: DMatrix<T>,
 }
 
@@ -122,7 +134,7 @@ impl<T: Float> Samples<T> {
 }
 
 /// The squashed Gaussian of one preset, with action scale m.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct SquashedGaussian {
     pub log_std: LogStdMap,
     pub squash: Squash,

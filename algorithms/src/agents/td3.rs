@@ -192,8 +192,9 @@ pub fn paper2018_start_steps(task: &str) -> usize {
     }
 }
 
-/// Buffers reused by every update, so that a gradient step does not allocate.
-#[derive(Debug, Clone)]
+/// Buffers reused by every update, so that a gradient step does not allocate. All scratch:
+/// a checkpoint keeps their shapes only ([`crate::scratch`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct Workspace {
     batch: Batch,
     actor: Tape<f32>,
@@ -204,19 +205,28 @@ struct Workspace {
     q2_target: Tape<f32>,
     q1_policy: Tape<f32>,
     /// `[s; μ(s)]` for the actor loss.
+    #[serde(with = "crate::scratch::matrix")]
     policy_obs_action: DMatrix<f32>,
     /// dL/d[s; a] from Q1 at (s, μ(s)).
+    #[serde(with = "crate::scratch::matrix")]
     d_obs_action: DMatrix<f32>,
+    #[serde(with = "crate::scratch::vec")]
     targets: Vec<f32>,
+    #[serde(with = "crate::scratch::vec")]
     actor_grads: Vec<f32>,
+    #[serde(with = "crate::scratch::vec")]
     q1_grads: Vec<f32>,
+    #[serde(with = "crate::scratch::vec")]
     q2_grads: Vec<f32>,
+    #[serde(with = "crate::scratch::vec")]
     obs32: Vec<f32>,
+    #[serde(skip)]
     act_scratch: Vec<Vec<f32>>,
 }
 
-/// A TD3 agent.
-#[derive(Debug, Clone)]
+/// A TD3 agent. It serialises (for checkpoints) to everything that determines its future:
+/// networks, targets, optimiser moments, streams with their positions and counters.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Td3 {
     config: Td3Config,
     bounds: ActionBounds,

@@ -45,7 +45,7 @@ pub struct RewardComponents {
 }
 
 /// Per-dimension action bounds `[low, high]`, in environment units.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ActionBounds {
     pub low: Vec<f64>,
     pub high: Vec<f64>,

@@ -17,9 +17,9 @@ use rand::{Rng, RngCore};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{MethodError, Observer, Transition};
+use super::{Advance, MethodError, Never, Observer, Pause, Trajectory};
 use crate::agents::ea::Ea;
-use crate::agents::{BatchSource, Learner};
+use crate::agents::{BatchSource, Learner, Sac, Td3};
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
 use crate::replay::{Batch, ReplayMemory};
@@ -114,12 +114,47 @@ pub enum Variant {
     ClassicUcb,
 }
 
+/// A gradient learner of the pool: concrete types, so that the pool serialises (issue #8).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum RlAgent {
+    Td3(Box<Td3>),
+    Sac(Box<Sac>),
+}
+
+impl From<Td3> for RlAgent {
+    fn from(agent: Td3) -> Self {
+        Self::Td3(Box::new(agent))
+    }
+}
+
+impl From<Sac> for RlAgent {
+    fn from(agent: Sac) -> Self {
+        Self::Sac(Box::new(agent))
+    }
+}
+
+impl RlAgent {
+    fn learner(&self) -> &dyn Learner {
+        match self {
+            Self::Td3(agent) => agent.as_ref(),
+            Self::Sac(agent) => agent.as_ref(),
+        }
+    }
+
+    fn learner_mut(&mut self) -> &mut dyn Learner {
+        match self {
+            Self::Td3(agent) => agent.as_mut(),
+            Self::Sac(agent) => agent.as_mut(),
+        }
+    }
+}
+
 /// A pool member.
-#[derive(Debug)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub enum PoolAgent {
     /// TD3 or SAC, with its HM sampling probability.
     Learner {
-        learner: Box<dyn Learner + Send>,
+        learner: RlAgent,
         hm_prob: f64,
     },
     Ea(Box<Ea>),
@@ -129,14 +164,14 @@ impl PoolAgent {
     #[must_use]
     pub fn name(&self) -> &'static str {
         match self {
-            Self::Learner { learner, .. } => learner.name(),
+            Self::Learner { learner, .. } => learner.learner().name(),
             Self::Ea(_) => "ea",
         }
     }
 
     fn policy_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), crate::agents::AgentError> {
         match self {
-            Self::Learner { learner, .. } => learner.policy_action(obs, action),
+            Self::Learner { learner, .. } => learner.learner_mut().policy_action(obs, action),
             Self::Ea(ea) => ea.policy_action(obs, action),
         }
     }
@@ -169,7 +204,8 @@ pub struct IterationRecord {
     pub admitted_to_high_value: usize,
     /// Fraction of this iteration's minibatches drawn from HM.
     pub high_value_batch_fraction: f64,
-    /// Wall-clock seconds (informational: the only field that differs between reruns).
+    /// Wall-clock seconds (informational: the only field that differs between reruns; an
+    /// iteration resumed from a checkpoint counts its time since the resume).
     pub wall_seconds: f64,
 }
 
@@ -222,83 +258,113 @@ impl BatchSource for PoolBatches<'_> {
     }
 }
 
-/// A finished episode, kept until the HM decision (§7.11).
-#[derive(Default)]
+/// The episode in progress, kept until the HM decision (§7.11).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct Episode {
-    transitions: Vec<Transition>,
+    transitions: Trajectory,
     total: f64,
 }
 
-/// The pool's state between iterations.
-struct Pool<'a> {
-    config: &'a C2hrlConfig,
+/// What the iteration in progress has done so far.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+struct IterationCounters {
+    steps: usize,
+    episodes: usize,
+    admitted: usize,
+    batches: usize,
+    batches_from_high_value: usize,
+}
+
+/// The pool's state: agents, memories, the training environment's stream, and the iteration
+/// and episode in progress.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct PoolState {
     agents: Vec<PoolAgent>,
     /// θ = min_j F_j as of the current iteration's start (D-16).
     hm_threshold: f64,
     shared: ReplayMemory,
     high_value: Option<ReplayMemory>,
     total: usize,
-    env: &'a mut dyn Env,
-    reset_rng: &'a mut ChaCha8Rng,
-    evaluator: &'a mut Evaluator,
+    reset_rng: ChaCha8Rng,
     coins: ChaCha8Rng,
+    iteration: Option<IterationCounters>,
+    episode: Option<Episode>,
+}
+
+/// The pool at work: its state with the environment and the FITNESS evaluator.
+struct Pool<'a> {
+    config: &'a C2hrlConfig,
+    state: &'a mut PoolState,
+    env: &'a mut dyn Env,
+    evaluator: &'a mut Evaluator,
 }
 
 impl Pool<'_> {
     /// STORE_EPISODE (§7.11): every transition is already in M; maybe copy the episode to HM.
     fn store(&mut self, episode: &Episode, ea_previous_max: Option<f64>) -> usize {
-        let Some(hm) = self.high_value.as_mut() else { return 0 };
-        if !admits(episode.total, self.hm_threshold, ea_previous_max, self.config.hm.ea_margin) {
+        let Some(hm) = self.state.high_value.as_mut() else { return 0 };
+        if !admits(episode.total, self.state.hm_threshold, ea_previous_max, self.config.hm.ea_margin) {
             return 0;
         }
-        for t in &episode.transitions {
-            t.push_into(hm);
-        }
+        episode.transitions.push_into(hm);
         episode.transitions.len()
     }
 
-    /// Runs one episode of agent `index`; every step goes to M, and (for RL agents) training
-    /// happens on the agent's native schedule, minibatches routed by [`PoolBatches`].
-    fn run_episode(&mut self, index: usize, counters: &mut IterationCounters) -> Result<(), MethodError> {
-        self.env.reset(self.reset_rng)?;
-        let mut episode = Episode::default();
+    /// Runs (or continues) one episode of agent `index`; every step goes to M, and (for RL
+    /// agents) training happens on the agent's native schedule, minibatches routed by
+    /// [`PoolBatches`]. `false` if `pause` stopped it.
+    fn run_episode(
+        &mut self,
+        index: usize,
+        counters: &mut IterationCounters,
+        pause: &mut dyn Pause,
+    ) -> Result<bool, MethodError> {
+        let mut episode = if let Some(episode) = self.state.episode.take() {
+            episode
+        } else {
+            self.env.reset(&mut self.state.reset_rng)?;
+            let (obs_dim, action_dim) = (self.env.observation_dim(), self.env.action_dim());
+            Episode { transitions: Trajectory::new(obs_dim, action_dim), total: 0.0 }
+        };
         let mut action = vec![0.0; self.env.action_dim()];
-        let mut obs = self.env.observation().to_vec();
         loop {
-            match &mut self.agents[index] {
-                PoolAgent::Learner { learner, .. } => learner.behaviour_action(&obs, &mut action)?,
+            if pause.now(self.state.total) {
+                self.state.episode = Some(episode);
+                return Ok(false);
+            }
+            let obs = self.env.observation().to_vec();
+            match &mut self.state.agents[index] {
+                PoolAgent::Learner { learner, .. } => {
+                    learner.learner_mut().behaviour_action(&obs, &mut action)?;
+                }
                 PoolAgent::Ea(ea) => ea.act(&obs, &mut action)?,
             }
             let outcome = self.env.step(&action)?;
-            let next = self.env.observation().to_vec();
-            self.shared.push(&obs, &action, outcome.reward, &next, outcome.terminated);
+            let next = self.env.observation();
+            self.state.shared.push(&obs, &action, outcome.reward, next, outcome.terminated);
             episode.total += outcome.reward;
-            episode.transitions.push(Transition {
-                obs,
-                action: action.clone(),
-                reward: outcome.reward,
-                next_obs: next.clone(),
-                terminal: outcome.terminated,
-            });
-            obs = next;
-            self.total += 1;
+            episode.transitions.push(&obs, &action, outcome.reward, next, outcome.terminated);
+            self.state.total += 1;
             counters.steps += 1;
-            let due = match &self.agents[index] {
-                PoolAgent::Learner { learner, .. } => learner.schedule().iterations_due(
-                    learner.env_steps() - 1,
-                    outcome.done(),
-                    episode.transitions.len(),
-                ),
+            let due = match &self.state.agents[index] {
+                PoolAgent::Learner { learner, .. } => {
+                    let learner = learner.learner();
+                    learner.schedule().iterations_due(
+                        learner.env_steps() - 1,
+                        outcome.done(),
+                        episode.transitions.len(),
+                    )
+                }
                 PoolAgent::Ea(_) => 0,
             };
             if outcome.done() {
                 // The HM decision comes first, then the episode-end learning (§7.6).
-                let previous_max = match &self.agents[index] {
+                let previous_max = match &self.state.agents[index] {
                     PoolAgent::Ea(ea) => Some(ea.previous_max()),
                     PoolAgent::Learner { .. } => None,
                 };
                 counters.admitted += self.store(&episode, previous_max);
-                if let PoolAgent::Ea(ea) = &mut self.agents[index] {
+                if let PoolAgent::Ea(ea) = &mut self.state.agents[index] {
                     ea.finish_episode(episode.total);
                 }
                 counters.episodes += 1;
@@ -307,7 +373,7 @@ impl Pool<'_> {
                 self.learn(index, due, counters)?;
             }
             if outcome.done() {
-                return Ok(());
+                return Ok(true);
             }
         }
     }
@@ -319,17 +385,18 @@ impl Pool<'_> {
         iterations: usize,
         counters: &mut IterationCounters,
     ) -> Result<(), MethodError> {
-        let PoolAgent::Learner { learner, hm_prob } = &mut self.agents[index] else { return Ok(()) };
+        let state = &mut *self.state;
+        let PoolAgent::Learner { learner, hm_prob } = &mut state.agents[index] else { return Ok(()) };
         let mut source = PoolBatches {
-            shared: &self.shared,
-            high_value: self.high_value.as_ref(),
+            shared: &state.shared,
+            high_value: state.high_value.as_ref(),
             min_size: self.config.hm.min_size,
             prob: *hm_prob,
-            coins: &mut self.coins,
+            coins: &mut state.coins,
             from_high_value: 0,
             drawn: 0,
         };
-        learner.train(iterations, &mut source)?;
+        learner.learner_mut().train(iterations, &mut source)?;
         counters.batches += source.drawn;
         counters.batches_from_high_value += source.from_high_value;
         Ok(())
@@ -342,15 +409,6 @@ impl Pool<'_> {
 #[must_use]
 pub fn admits(episode_return: f64, threshold: f64, ea_previous_max: Option<f64>, ea_margin: f64) -> bool {
     episode_return >= threshold && ea_previous_max.is_none_or(|f_prev| episode_return - f_prev > ea_margin)
-}
-
-#[derive(Default)]
-struct IterationCounters {
-    steps: usize,
-    episodes: usize,
-    admitted: usize,
-    batches: usize,
-    batches_from_high_value: usize,
 }
 
 /// What one iteration of one agent produced.
@@ -372,23 +430,25 @@ pub trait Competitors {
     fn agents(&self) -> usize;
     /// Agent `index`'s name.
     fn name(&self, index: usize) -> &str;
-    /// Runs one iteration of agent `index` (complete episodes until `budget` steps, D-3) and
-    /// evaluates it; `status` is the pool's state before the iteration (HM threshold, D-16).
+    /// Runs (or, after a pause, continues) one iteration of agent `index`: complete episodes
+    /// until `budget` steps (D-3), then its evaluation. `status` is the pool's state before the
+    /// iteration (HM threshold, D-16). `None` if `pause` stopped it.
     fn iteration(
         &mut self,
         index: usize,
         budget: usize,
         status: &[AgentStatus],
-    ) -> Result<IterationOutcome, MethodError>;
+        pause: &mut dyn Pause,
+    ) -> Result<Option<IterationOutcome>, MethodError>;
 }
 
 impl Competitors for Pool<'_> {
     fn agents(&self) -> usize {
-        self.agents.len()
+        self.state.agents.len()
     }
 
     fn name(&self, index: usize) -> &str {
-        self.agents[index].name()
+        self.state.agents[index].name()
     }
 
     fn iteration(
@@ -396,141 +456,252 @@ impl Competitors for Pool<'_> {
         index: usize,
         budget: usize,
         status: &[AgentStatus],
-    ) -> Result<IterationOutcome, MethodError> {
-        self.hm_threshold = status.iter().map(|s| s.fitness).fold(f64::INFINITY, f64::min);
-        let mut counters = IterationCounters::default();
+        pause: &mut dyn Pause,
+    ) -> Result<Option<IterationOutcome>, MethodError> {
+        let mut counters = if let Some(counters) = self.state.iteration.take() {
+            counters
+        } else {
+            self.state.hm_threshold = status.iter().map(|s| s.fitness).fold(f64::INFINITY, f64::min);
+            IterationCounters::default()
+        };
         while counters.steps < budget {
-            self.run_episode(index, &mut counters)?;
+            if !self.run_episode(index, &mut counters, pause)? {
+                self.state.iteration = Some(counters);
+                return Ok(None);
+            }
         }
-        let steps = self.total;
-        let agent = &mut self.agents[index];
+        let steps = self.state.total;
+        let agent = &mut self.state.agents[index];
         let fitness = self.evaluator.evaluate(steps, &mut |obs, action| agent.policy_action(obs, action))?;
-        Ok(IterationOutcome {
+        Ok(Some(IterationOutcome {
             steps: counters.steps,
             episodes: counters.episodes,
             fitness,
-            shared_len: self.shared.len(),
-            high_value_len: self.high_value.as_ref().map_or(0, ReplayMemory::len),
+            shared_len: self.state.shared.len(),
+            high_value_len: self.state.high_value.as_ref().map_or(0, ReplayMemory::len),
             admitted_to_high_value: counters.admitted,
             high_value_batch_fraction: if counters.batches == 0 {
                 0.0
             } else {
                 counters.batches_from_high_value as f64 / counters.batches as f64
             },
-        })
+        }))
     }
 }
 
-/// Runs C2HRL (§7.4–7.5) with `config` over the agents of `run`; reports the curve (max over
-/// the agents' latest fitness, D-24) and one record per iteration to `observer`.
+/// The selection loop's state (§7.5): statuses, the curve and log so far, and where in the
+/// current generation it is.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Selection {
+    status: Vec<AgentStatus>,
+    latest: Vec<EvalPoint>,
+    curve: Vec<EvalPoint>,
+    records: Vec<IterationRecord>,
+    total: usize,
+    generation: usize,
+    chosen: Option<usize>,
+    /// The generation in progress: its first record, and the next agent to consider.
+    in_generation: Option<(usize, usize)>,
+}
+
+impl Selection {
+    /// The loop before its first generation, from the untrained agents' evaluations.
+    pub fn new(config: &C2hrlConfig, initial: Vec<EvalPoint>, observer: &mut dyn Observer) -> Self {
+        let status = initial.iter().map(|p| AgentStatus::new(p.mean_return)).collect();
+        let curve = vec![best_point(&initial, 0)];
+        observer.evaluation(&curve[0]);
+        Self {
+            status,
+            latest: initial,
+            curve,
+            records: Vec::new(),
+            total: 0,
+            generation: config.generation_counter_start,
+            chosen: None,
+            in_generation: None,
+        }
+    }
+
+    /// A forced generation, then one iteration per generation of the agent SELECT chose,
+    /// until T_m steps are spent or `pause` says stop.
+    pub fn advance(
+        &mut self,
+        config: &C2hrlConfig,
+        competitors: &mut dyn Competitors,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<C2hrlResult>, MethodError> {
+        while self.total < config.total_steps || self.in_generation.is_some() {
+            let (first_record, mut index) = self.in_generation.unwrap_or((self.records.len(), 0));
+            while index < competitors.agents() {
+                self.in_generation = Some((first_record, index));
+                let forced = self.generation < config.fair_generations;
+                if self.total < config.total_steps && (forced || self.chosen == Some(index)) {
+                    let started = Instant::now();
+                    let budget = config.iteration_steps.min(config.total_steps - self.total);
+                    let Some(outcome) = competitors.iteration(index, budget, &self.status, pause)? else {
+                        return Ok(Advance::Paused);
+                    };
+                    let record =
+                        self.record(config, index, forced, competitors.name(index), &outcome, started);
+                    self.records.push(record);
+                    self.latest[index] = outcome.fitness;
+                    let point = best_point(&self.latest, self.total);
+                    observer.evaluation(&point);
+                    self.curve.push(point);
+                }
+                index += 1;
+            }
+            // SELECT after every generation (§7.10); its scores go into the generation's records.
+            let (scores, next) = select(&self.status, &config.selection);
+            for record in &mut self.records[first_record..] {
+                record.scores.clone_from(&scores);
+                record.chosen = next;
+                observer.iteration(record);
+            }
+            self.chosen = Some(next);
+            self.generation += 1;
+            self.in_generation = None;
+        }
+        Ok(Advance::Done(C2hrlResult { curve: self.curve.clone(), iterations: self.records.clone() }))
+    }
+
+    /// UPDATE_STATUS after agent `index`'s iteration, and its record (scores come at SELECT).
+    fn record(
+        &mut self,
+        config: &C2hrlConfig,
+        index: usize,
+        forced: bool,
+        name: &str,
+        outcome: &IterationOutcome,
+        started: Instant,
+    ) -> IterationRecord {
+        self.total += outcome.steps;
+        let status = &mut self.status[index];
+        status.env_steps += outcome.steps;
+        status.visits += outcome.episodes;
+        let terms = update_status(status, outcome.fitness.mean_return, config.total_steps, &config.selection);
+        let s = *status;
+        IterationRecord {
+            generation: self.generation,
+            agent: index,
+            agent_name: name.to_owned(),
+            forced,
+            steps: outcome.steps,
+            episodes: outcome.episodes,
+            total_steps: self.total,
+            agent_steps: s.env_steps,
+            agent_visits: s.visits,
+            fitness: s.fitness,
+            scaled_growth: terms.scaled_growth,
+            growth: s.growth,
+            classic: s.classic.unwrap_or(f64::NAN),
+            scores: Vec::new(),
+            chosen: index,
+            shared_len: outcome.shared_len,
+            high_value_len: outcome.high_value_len,
+            admitted_to_high_value: outcome.admitted_to_high_value,
+            high_value_batch_fraction: outcome.high_value_batch_fraction,
+            wall_seconds: started.elapsed().as_secs_f64(),
+        }
+    }
+}
+
+/// A C2HRL run's whole state between two environment steps (issue #8).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct C2hrl {
+    config: C2hrlConfig,
+    pool: PoolState,
+    /// `None` until the untrained agents are evaluated (§7.4).
+    selection: Option<Selection>,
+}
+
+impl C2hrl {
+    /// A run of `agents` with `config` on an environment of these dimensions.
+    #[must_use]
+    pub fn new(
+        config: &C2hrlConfig,
+        agents: Vec<PoolAgent>,
+        dims: (usize, usize),
+        reset_rng: ChaCha8Rng,
+        hm_coins: ChaCha8Rng,
+    ) -> Self {
+        let (obs_dim, action_dim) = dims;
+        let shared_capacity = config.shared_capacity.min(config.total_steps + 1_000).max(1);
+        let pool = PoolState {
+            agents,
+            hm_threshold: f64::NEG_INFINITY,
+            shared: ReplayMemory::new(obs_dim, action_dim, shared_capacity),
+            high_value: config
+                .hm
+                .enabled
+                .then(|| ReplayMemory::new(obs_dim, action_dim, config.hm.capacity.max(1))),
+            total: 0,
+            reset_rng,
+            coins: hm_coins,
+            iteration: None,
+            episode: None,
+        };
+        Self { config: config.clone(), pool, selection: None }
+    }
+
+    /// Environment steps taken.
+    #[must_use]
+    pub fn env_steps(&self) -> usize {
+        self.pool.total
+    }
+
+    /// The pool's agents.
+    #[must_use]
+    pub fn agents(&self) -> &[PoolAgent] {
+        &self.pool.agents
+    }
+
+    /// Runs C2HRL (§7.4–7.5) until T_m steps are spent or `pause` says stop; reports the
+    /// curve (max over the agents' latest fitness, D-24) and one record per iteration to
+    /// `observer`.
+    pub fn advance(
+        &mut self,
+        env: &mut dyn Env,
+        evaluator: &mut Evaluator,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<C2hrlResult>, MethodError> {
+        let selection = if let Some(selection) = &mut self.selection {
+            selection
+        } else {
+            // §7.4: every agent's untrained representative is evaluated once (D-6); not counted.
+            let mut initial = Vec::new();
+            for agent in &mut self.pool.agents {
+                initial.push(evaluator.evaluate(0, &mut |obs, action| agent.policy_action(obs, action))?);
+            }
+            self.selection.insert(Selection::new(&self.config, initial, observer))
+        };
+        let mut pool = Pool { config: &self.config, state: &mut self.pool, env, evaluator };
+        selection.advance(&self.config, &mut pool, observer, pause)
+    }
+}
+
+/// Runs C2HRL with `config` over the agents of `run`, uninterrupted.
 pub fn run_c2hrl(
     config: &C2hrlConfig,
     run: C2hrlRun<'_>,
     observer: &mut dyn Observer,
 ) -> Result<C2hrlResult, MethodError> {
-    let C2hrlRun { mut agents, env, reset_rng, evaluator, hm_coins } = run;
-    let (obs_dim, action_dim) = (env.observation_dim(), env.action_dim());
-    // §7.4: every agent's untrained representative is evaluated once (D-6); not counted.
-    let mut initial = Vec::new();
-    for agent in &mut agents {
-        initial.push(evaluator.evaluate(0, &mut |obs, action| agent.policy_action(obs, action))?);
-    }
-    let mut pool = Pool {
-        config,
-        hm_threshold: f64::NEG_INFINITY,
-        agents,
-        shared: ReplayMemory::new(
-            obs_dim,
-            action_dim,
-            config.shared_capacity.min(config.total_steps + 1_000).max(1),
-        ),
-        high_value: config
-            .hm
-            .enabled
-            .then(|| ReplayMemory::new(obs_dim, action_dim, config.hm.capacity.max(1))),
-        total: 0,
-        env,
-        reset_rng,
-        evaluator,
-        coins: hm_coins,
-    };
-    compete(config, &mut pool, initial, observer)
+    let C2hrlRun { agents, env, reset_rng, evaluator, hm_coins } = run;
+    let dims = (env.observation_dim(), env.action_dim());
+    let mut state = C2hrl::new(config, agents, dims, reset_rng.clone(), hm_coins);
+    Ok(state.advance(env, evaluator, observer, &mut Never)?.done())
 }
 
-/// The main loop of §7.5: a forced generation, then one iteration per generation of the
-/// agent SELECT chose, until T_m steps are spent.
+/// The main loop of §7.5 over any competitors, uninterrupted.
 pub fn compete(
     config: &C2hrlConfig,
     competitors: &mut dyn Competitors,
     initial: Vec<EvalPoint>,
     observer: &mut dyn Observer,
 ) -> Result<C2hrlResult, MethodError> {
-    let mut status: Vec<AgentStatus> = initial.iter().map(|p| AgentStatus::new(p.mean_return)).collect();
-    let mut latest = initial;
-    let mut curve = vec![best_point(&latest, 0)];
-    observer.evaluation(&curve[0]);
-    let mut records: Vec<IterationRecord> = Vec::new();
-    let mut total = 0;
-    let mut generation = config.generation_counter_start;
-    let mut chosen: Option<usize> = None;
-    while total < config.total_steps {
-        let first_record = records.len();
-        for index in 0..competitors.agents() {
-            let forced = generation < config.fair_generations;
-            if total >= config.total_steps || (!forced && chosen != Some(index)) {
-                continue;
-            }
-            let started = Instant::now();
-            let budget = config.iteration_steps.min(config.total_steps - total);
-            let outcome = competitors.iteration(index, budget, &status)?;
-            total += outcome.steps;
-            status[index].env_steps += outcome.steps;
-            status[index].visits += outcome.episodes;
-            let terms = update_status(
-                &mut status[index],
-                outcome.fitness.mean_return,
-                config.total_steps,
-                &config.selection,
-            );
-            let s = status[index];
-            records.push(IterationRecord {
-                generation,
-                agent: index,
-                agent_name: competitors.name(index).to_owned(),
-                forced,
-                steps: outcome.steps,
-                episodes: outcome.episodes,
-                total_steps: total,
-                agent_steps: s.env_steps,
-                agent_visits: s.visits,
-                fitness: s.fitness,
-                scaled_growth: terms.scaled_growth,
-                growth: s.growth,
-                classic: s.classic.unwrap_or(f64::NAN),
-                scores: Vec::new(),
-                chosen: index,
-                shared_len: outcome.shared_len,
-                high_value_len: outcome.high_value_len,
-                admitted_to_high_value: outcome.admitted_to_high_value,
-                high_value_batch_fraction: outcome.high_value_batch_fraction,
-                wall_seconds: started.elapsed().as_secs_f64(),
-            });
-            latest[index] = outcome.fitness;
-            let point = best_point(&latest, total);
-            observer.evaluation(&point);
-            curve.push(point);
-        }
-        // SELECT after every generation (§7.10); its scores go into the generation's records.
-        let (scores, next) = select(&status, &config.selection);
-        for record in &mut records[first_record..] {
-            record.scores.clone_from(&scores);
-            record.chosen = next;
-            observer.iteration(record);
-        }
-        chosen = Some(next);
-        generation += 1;
-    }
-    Ok(C2hrlResult { curve, iterations: records })
+    Ok(Selection::new(config, initial, observer).advance(config, competitors, observer, &mut Never)?.done())
 }
 
 /// The pool's reported score: the best agent's latest evaluation (D-24).

@@ -18,7 +18,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::{MethodError, Observer, Transition};
+use super::{Advance, MethodError, Never, Observer, Pause, Trajectory};
 use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner, Td3};
 use crate::env::Env;
@@ -133,23 +133,259 @@ enum Actor<'a> {
     Learner(&'a mut Td3),
 }
 
-/// Runs CERL's episodes on the training environment.
-struct Rollouts<'a> {
+/// A learner's UCB statistics (§6.4).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+struct LearnerStats {
+    visits: usize,
+    value: Option<f64>,
+}
+
+/// The generation in progress: its rollouts so far.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Generation {
+    /// The learners' actors as this generation's rollouts see them (for migration).
+    snapshots: Vec<Vec<f32>>,
+    /// Its transitions ([0, 1] action units), staged until after its training.
+    staged: Trajectory,
+    /// Returns of the population's episodes, then of the learner slots' episodes.
+    fitness: Vec<f64>,
+    slot_returns: Vec<f64>,
+    /// The return so far of the episode in progress.
+    episode_return: Option<f64>,
+}
+
+/// A CERL run's whole state between two environment steps (issue #8).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Cerl {
+    config: CerlConfig,
+    /// The portfolio: TD3 learners of `Td3Style::Cerl`, one per γ.
+    pub learners: Vec<Td3>,
+    /// The population: an EA of `SsneVariant::Cerl`.
+    pub population: Ea,
+    reset_rng: ChaCha8Rng,
+    noise: ChaCha8Rng,
+    roulette: ChaCha8Rng,
+    buffer: ReplayMemory,
+    curve: Vec<EvalPoint>,
+    stats: Vec<LearnerStats>,
+    /// The learner of each rollout slot of the next (or current) generation.
+    slots: Vec<usize>,
+    total: usize,
+    frames_since_update: usize,
+    next_eval: usize,
+    records: Vec<GenerationRecord>,
+    generation: usize,
+    current: Option<Generation>,
+}
+
+impl Cerl {
+    /// A run of `learners` and `population` (see [`CerlRun`] for the streams); the
+    /// environment and evaluator are passed to [`Cerl::advance`].
+    #[must_use]
+    pub fn new(
+        config: &CerlConfig,
+        learners: Vec<Td3>,
+        population: Ea,
+        dims: (usize, usize),
+        reset_rng: ChaCha8Rng,
+        noise: ChaCha8Rng,
+        allocation: ChaCha8Rng,
+    ) -> Self {
+        Self {
+            stats: vec![LearnerStats::default(); learners.len()],
+            slots: (0..config.rollout_slots).map(|i| i % learners.len()).collect(),
+            config: config.clone(),
+            learners,
+            population,
+            reset_rng,
+            noise,
+            roulette: allocation,
+            buffer: ReplayMemory::new(dims.0, dims.1, config.buffer.min(config.total_steps + 50_000).max(1)),
+            curve: Vec::new(),
+            total: 0,
+            frames_since_update: 0,
+            next_eval: 0,
+            records: Vec::new(),
+            generation: 0,
+            current: None,
+        }
+    }
+
+    /// Environment steps taken (frames of the generation in progress included).
+    #[must_use]
+    pub fn env_steps(&self) -> usize {
+        self.total + self.current.as_ref().map_or(0, |g| g.staged.len())
+    }
+
+    /// Runs until `config.total_steps` frames are spent or `pause` says stop. Evaluates the
+    /// latest champion per §8 at the first generation end at or after each multiple of the
+    /// evaluation frequency.
+    pub fn advance(
+        &mut self,
+        env: &mut dyn Env,
+        evaluator: &mut Evaluator,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<CerlResult>, MethodError> {
+        let freq = evaluator.config().freq_steps.max(1);
+        let config = self.config.clone();
+        if self.curve.is_empty() {
+            let point = evaluator.evaluate(0, &mut |o, a| self.population.policy_action(o, a))?;
+            observer.evaluation(&point);
+            self.curve.push(point);
+            self.next_eval = freq;
+        }
+        while self.total < config.total_steps || self.current.is_some() {
+            let mut generation = if let Some(generation) = self.current.take() {
+                generation
+            } else {
+                self.generation += 1;
+                Generation {
+                    snapshots: self.learners.iter().map(|l| l.actor().params().to_vec()).collect(),
+                    staged: Trajectory::new(env.observation_dim(), env.action_dim()),
+                    fitness: Vec::new(),
+                    slot_returns: Vec::new(),
+                    episode_return: None,
+                }
+            };
+            if !self.rollouts(env, &mut generation, pause)? {
+                self.current = Some(generation);
+                return Ok(Advance::Paused);
+            }
+            self.finish_generation(&config, generation, observer)?;
+            if self.total >= self.next_eval || self.total >= config.total_steps {
+                let point =
+                    evaluator.evaluate(self.total, &mut |o, a| self.population.policy_action(o, a))?;
+                observer.evaluation(&point);
+                self.curve.push(point);
+                self.next_eval = (self.total / freq + 1) * freq;
+            }
+        }
+        Ok(Advance::Done(CerlResult { curve: self.curve.clone(), generations: self.records.clone() }))
+    }
+
+    /// Step 2: the population's episodes, then the learner slots' episodes, staged; `false`
+    /// if `pause` stopped them.
+    fn rollouts(
+        &mut self,
+        env: &mut dyn Env,
+        generation: &mut Generation,
+        pause: &mut dyn Pause,
+    ) -> Result<bool, MethodError> {
+        let individuals = self.population.population().len();
+        loop {
+            let done = generation.fitness.len() + generation.slot_returns.len();
+            let actor = if done < individuals {
+                Actor::Individual(&mut self.population, done)
+            } else if let Some(&k) = self.slots.get(done - individuals) {
+                Actor::Learner(&mut self.learners[k])
+            } else {
+                return Ok(true);
+            };
+            let mut rollout = Rollout {
+                env: &mut *env,
+                reset_rng: &mut self.reset_rng,
+                noise: &mut self.noise,
+                config: &self.config,
+                steps_before: self.total,
+            };
+            let Some(episode_return) = rollout.episode(actor, generation, pause)? else {
+                return Ok(false);
+            };
+            if done < individuals {
+                generation.fitness.push(episode_return);
+            } else {
+                generation.slot_returns.push(episode_return);
+            }
+        }
+    }
+
+    /// Steps 3–8 of a generation whose rollouts are done.
+    fn finish_generation(
+        &mut self,
+        config: &CerlConfig,
+        generation: Generation,
+        observer: &mut dyn Observer,
+    ) -> Result<(), MethodError> {
+        let Generation { snapshots, staged, fitness, slot_returns, .. } = generation;
+        let buffer = &mut self.buffer;
+        // 3. Training on the buffer as it was before this generation (D-33).
+        let mut iterations = 0;
+        if buffer.len() > config.burn_in {
+            iterations = (self.frames_since_update as f64 * config.grad_per_step).floor() as usize;
+            for learner in &mut self.learners {
+                learner.train(iterations, &mut WithoutReplacement(buffer))?;
+            }
+            self.frames_since_update = 0;
+        }
+        // 4. The generation's frames join the buffer and the counts.
+        staged.push_into(buffer);
+        self.frames_since_update += staged.len();
+        self.total += staged.len();
+        // 5. Learner statistics from the slot returns.
+        for (&k, &r) in self.slots.iter().zip(&slot_returns) {
+            let stats = &mut self.stats[k];
+            stats.visits += 1;
+            stats.value =
+                Some(stats.value.map_or(r, |v| config.value_alpha * r + (1.0 - config.value_alpha) * v));
+        }
+        // 6–7. SSNE, with migration every `migration_period` generations; the champion
+        // (this generation's best) becomes the evaluated policy.
+        let migrated = self.generation % config.migration_period.max(1) == 0;
+        self.population.evolve(&fitness, if migrated { &snapshots } else { &[] });
+        // 8. UCB + roulette over the learners for the next generation's slots.
+        let values: Vec<f64> = self.stats.iter().map(|s| s.value.unwrap_or(0.0)).collect();
+        let visits: Vec<usize> = self.stats.iter().map(|s| s.visits).collect();
+        let scores = ucb_scores(&values, &visits, config.ucb_c, Normalize::Cerl);
+        let probabilities = roulette_probabilities(&scores);
+        let allocation = self.slots.clone();
+        self.slots = (0..config.rollout_slots).map(|_| draw(&probabilities, &mut self.roulette)).collect();
+        self.records.push(GenerationRecord {
+            generation: self.generation,
+            total_steps: self.total,
+            allocation,
+            slot_returns,
+            fitness,
+            iterations,
+            migrated,
+            scores,
+            probabilities,
+        });
+        observer.progress(self.total);
+        Ok(())
+    }
+}
+
+/// Runs one of CERL's episodes on the training environment.
+struct Rollout<'a> {
     env: &'a mut dyn Env,
     reset_rng: &'a mut ChaCha8Rng,
     noise: &'a mut ChaCha8Rng,
-    bounds: crate::env::ActionBounds,
     config: &'a CerlConfig,
+    /// Frames of earlier generations (for the pause's step count).
+    steps_before: usize,
 }
 
-impl Rollouts<'_> {
-    /// One episode of `actor`; its transitions ([0, 1] actions) go to `staged`.
-    fn episode(&mut self, mut actor: Actor<'_>, staged: &mut Staged) -> Result<f64, MethodError> {
-        self.env.reset(self.reset_rng)?;
+impl Rollout<'_> {
+    /// Runs (or continues) the episode of `actor`, staging its transitions ([0, 1] actions)
+    /// into `generation`; its return, or `None` if `pause` stopped it.
+    fn episode(
+        &mut self,
+        mut actor: Actor<'_>,
+        generation: &mut Generation,
+        pause: &mut dyn Pause,
+    ) -> Result<Option<f64>, MethodError> {
+        if generation.episode_return.is_none() {
+            self.env.reset(self.reset_rng)?;
+        }
+        let episode_return = generation.episode_return.get_or_insert(0.0);
+        let bounds = self.env.action_bounds().clone();
         let action_dim = self.env.action_dim();
         let (mut unit, mut action) = (vec![0.0; action_dim], vec![0.0; action_dim]);
-        let mut episode_return = 0.0;
         loop {
+            if pause.now(self.steps_before + generation.staged.len()) {
+                return Ok(None);
+            }
             let obs = self.env.observation().to_vec();
             match &mut actor {
                 Actor::Individual(population, slot) => population.raw_action(*slot, &obs, &mut unit),
@@ -162,133 +398,32 @@ impl Rollouts<'_> {
                     }
                 }
             }
-            for ((a, &u), (lo, hi)) in
-                action.iter_mut().zip(&unit).zip(self.bounds.low.iter().zip(&self.bounds.high))
-            {
+            for ((a, &u), (lo, hi)) in action.iter_mut().zip(&unit).zip(bounds.low.iter().zip(&bounds.high)) {
                 *a = lo + u * (hi - lo);
             }
             let outcome = self.env.step(&action)?;
-            episode_return += outcome.reward;
+            *episode_return += outcome.reward;
             let done = outcome.terminated || (self.config.timelimit_is_terminal && outcome.truncated);
-            staged.push(Transition {
-                obs,
-                action: unit.clone(),
-                reward: outcome.reward,
-                next_obs: self.env.observation().to_vec(),
-                terminal: done,
-            });
+            generation.staged.push(&obs, &unit, outcome.reward, self.env.observation(), done);
             if outcome.done() {
-                return Ok(episode_return);
+                let total = *episode_return;
+                generation.episode_return = None;
+                return Ok(Some(total));
             }
         }
     }
 }
 
-/// A learner's UCB statistics (§6.4).
-#[derive(Debug, Clone, Copy, Default)]
-struct LearnerStats {
-    visits: usize,
-    value: Option<f64>,
-}
-
-/// A generation's transitions ([0, 1] action units), staged until after its training.
-type Staged = Vec<Transition>;
-
-/// Runs CERL until `config.total_steps` frames are spent; evaluates the latest champion per §8
-/// at the first generation end at or after each multiple of the evaluation frequency.
+/// Runs CERL until `config.total_steps` frames are spent, uninterrupted.
 pub fn run_cerl(
     config: &CerlConfig,
     run: CerlRun<'_>,
     observer: &mut dyn Observer,
 ) -> Result<CerlResult, MethodError> {
-    let CerlRun {
-        mut learners,
-        mut population,
-        env,
-        reset_rng,
-        evaluator,
-        mut noise,
-        allocation: mut roulette,
-    } = run;
-    let freq = evaluator.config().freq_steps.max(1);
-    let (obs_dim, action_dim) = (env.observation_dim(), env.action_dim());
-    let bounds = env.action_bounds().clone();
-    let mut rollouts = Rollouts { env, reset_rng, noise: &mut noise, bounds, config };
-    let mut buffer =
-        ReplayMemory::new(obs_dim, action_dim, config.buffer.min(config.total_steps + 50_000).max(1));
-    let mut curve = vec![evaluator.evaluate(0, &mut |o, a| population.policy_action(o, a))?];
-    observer.evaluation(&curve[0]);
-    let mut stats = vec![LearnerStats::default(); learners.len()];
-    let mut slots: Vec<usize> = (0..config.rollout_slots).map(|i| i % learners.len()).collect();
-    let (mut total, mut frames_since_update, mut next_eval) = (0, 0, freq);
-    let mut records = Vec::new();
-    let mut generation = 0;
-    while total < config.total_steps {
-        generation += 1;
-        // 1. The learners' actors as this generation's rollouts see them (for migration).
-        let snapshots: Vec<Vec<f32>> = learners.iter().map(|l| l.actor().params().to_vec()).collect();
-        // 2. Population and learner-slot episodes, staged.
-        let mut staged: Staged = Vec::new();
-        let mut fitness = Vec::new();
-        for slot in 0..population.population().len() {
-            fitness.push(rollouts.episode(Actor::Individual(&mut population, slot), &mut staged)?);
-        }
-        let mut slot_returns = Vec::with_capacity(slots.len());
-        for &k in &slots {
-            slot_returns.push(rollouts.episode(Actor::Learner(&mut learners[k]), &mut staged)?);
-        }
-        // 3. Training on the buffer as it was before this generation (D-33).
-        let mut iterations = 0;
-        if buffer.len() > config.burn_in {
-            iterations = (frames_since_update as f64 * config.grad_per_step).floor() as usize;
-            for learner in &mut learners {
-                learner.train(iterations, &mut WithoutReplacement(&buffer))?;
-            }
-            frames_since_update = 0;
-        }
-        // 4. The generation's frames join the buffer and the counts.
-        for transition in &staged {
-            transition.push_into(&mut buffer);
-        }
-        frames_since_update += staged.len();
-        total += staged.len();
-        // 5. Learner statistics from the slot returns.
-        for (&k, &r) in slots.iter().zip(&slot_returns) {
-            stats[k].visits += 1;
-            stats[k].value =
-                Some(stats[k].value.map_or(r, |v| config.value_alpha * r + (1.0 - config.value_alpha) * v));
-        }
-        // 6–7. SSNE, with migration every `migration_period` generations; the champion
-        // (this generation's best) becomes the evaluated policy.
-        let migrated = generation % config.migration_period.max(1) == 0;
-        population.evolve(&fitness, if migrated { &snapshots } else { &[] });
-        // 8. UCB + roulette over the learners for the next generation's slots.
-        let values: Vec<f64> = stats.iter().map(|s| s.value.unwrap_or(0.0)).collect();
-        let visits: Vec<usize> = stats.iter().map(|s| s.visits).collect();
-        let scores = ucb_scores(&values, &visits, config.ucb_c, Normalize::Cerl);
-        let probabilities = roulette_probabilities(&scores);
-        let allocation = slots.clone();
-        slots = (0..config.rollout_slots).map(|_| draw(&probabilities, &mut roulette)).collect();
-        records.push(GenerationRecord {
-            generation,
-            total_steps: total,
-            allocation,
-            slot_returns,
-            fitness,
-            iterations,
-            migrated,
-            scores,
-            probabilities,
-        });
-        observer.progress(total);
-        if total >= next_eval || total >= config.total_steps {
-            let point = evaluator.evaluate(total, &mut |o, a| population.policy_action(o, a))?;
-            observer.evaluation(&point);
-            curve.push(point);
-            next_eval = (total / freq + 1) * freq;
-        }
-    }
-    Ok(CerlResult { curve, generations: records })
+    let CerlRun { learners, population, env, reset_rng, evaluator, noise, allocation } = run;
+    let dims = (env.observation_dim(), env.action_dim());
+    let mut state = Cerl::new(config, learners, population, dims, reset_rng.clone(), noise, allocation);
+    Ok(state.advance(env, evaluator, observer, &mut Never)?.done())
 }
 
 /// One index drawn with the given probabilities.

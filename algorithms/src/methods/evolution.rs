@@ -6,8 +6,9 @@
 //! last episode may run past the budget.
 
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
-use super::{MethodError, Observer};
+use super::{Advance, MethodError, Never, Observer, Pause};
 use crate::agents::ea::Ea;
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
@@ -21,44 +22,105 @@ pub struct EvolutionRun<'a> {
     pub total_steps: usize,
 }
 
-/// Runs `ea` until `run.total_steps` environment steps are spent; returns its curve.
+/// A standalone EA run's whole state between two environment steps.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Evolution {
+    pub ea: Ea,
+    reset_rng: ChaCha8Rng,
+    total_steps: usize,
+    curve: Vec<EvalPoint>,
+    steps: usize,
+    next_eval: usize,
+    /// The return so far of the episode in progress (`None` between episodes).
+    episode_return: Option<f64>,
+    started: bool,
+}
+
+impl Evolution {
+    #[must_use]
+    pub fn new(ea: Ea, reset_rng: ChaCha8Rng, total_steps: usize) -> Self {
+        Self {
+            ea,
+            reset_rng,
+            total_steps,
+            curve: Vec::new(),
+            steps: 0,
+            next_eval: 0,
+            episode_return: None,
+            started: false,
+        }
+    }
+
+    /// Environment steps taken.
+    #[must_use]
+    pub fn env_steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Runs until `total_steps` are spent (returns the curve) or `pause` says stop.
+    pub fn advance(
+        &mut self,
+        env: &mut dyn Env,
+        evaluator: &mut Evaluator,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<Vec<EvalPoint>>, MethodError> {
+        let freq = evaluator.config().freq_steps.max(1);
+        let ea = &mut self.ea;
+        let mut evaluate = |steps: usize, ea: &mut Ea, observer: &mut dyn Observer| {
+            let point = evaluator.evaluate(steps, &mut |obs, action| ea.policy_action(obs, action))?;
+            observer.evaluation(&point);
+            Ok::<_, MethodError>(point)
+        };
+        if !self.started {
+            self.curve.push(evaluate(0, ea, observer)?);
+            self.next_eval = freq;
+            self.started = true;
+        }
+        let mut action = vec![0.0; env.action_dim()];
+        while self.episode_return.is_some() || self.steps < self.total_steps {
+            if self.episode_return.is_none() {
+                env.reset(&mut self.reset_rng)?;
+            }
+            let episode_return = self.episode_return.get_or_insert(0.0);
+            loop {
+                if pause.now(self.steps) {
+                    return Ok(Advance::Paused);
+                }
+                ea.act(env.observation(), &mut action)?;
+                let outcome = env.step(&action)?;
+                *episode_return += outcome.reward;
+                self.steps += 1;
+                if outcome.done() {
+                    break;
+                }
+            }
+            ea.finish_episode(*episode_return);
+            self.episode_return = None;
+            observer.progress(self.steps);
+            if self.steps >= self.next_eval {
+                self.curve.push(evaluate(self.steps, ea, observer)?);
+                self.next_eval = (self.steps / freq + 1) * freq;
+            }
+        }
+        if self.curve.last().is_some_and(|p| p.env_steps != self.steps) {
+            self.curve.push(evaluate(self.steps, ea, observer)?);
+        }
+        Ok(Advance::Done(self.curve.clone()))
+    }
+}
+
+/// Runs `ea` until `run.total_steps` environment steps are spent, uninterrupted; returns its
+/// curve.
 pub fn run_evolution(
     ea: &mut Ea,
     run: EvolutionRun<'_>,
     observer: &mut dyn Observer,
 ) -> Result<Vec<EvalPoint>, MethodError> {
     let EvolutionRun { env, reset_rng, evaluator, total_steps } = run;
-    let freq = evaluator.config().freq_steps.max(1);
-    let mut evaluate = |steps: usize, ea: &mut Ea, observer: &mut dyn Observer| {
-        let point = evaluator.evaluate(steps, &mut |obs, action| ea.policy_action(obs, action))?;
-        observer.evaluation(&point);
-        Ok::<_, MethodError>(point)
-    };
-    let mut curve = vec![evaluate(0, ea, observer)?];
-    let mut action = vec![0.0; env.action_dim()];
-    let mut steps = 0;
-    let mut next_eval = freq;
-    while steps < total_steps {
-        env.reset(reset_rng)?;
-        let mut episode_return = 0.0;
-        loop {
-            ea.act(env.observation(), &mut action)?;
-            let outcome = env.step(&action)?;
-            episode_return += outcome.reward;
-            steps += 1;
-            if outcome.done() {
-                break;
-            }
-        }
-        ea.finish_episode(episode_return);
-        observer.progress(steps);
-        if steps >= next_eval {
-            curve.push(evaluate(steps, ea, observer)?);
-            next_eval = (steps / freq + 1) * freq;
-        }
-    }
-    if curve.last().is_some_and(|p| p.env_steps != steps) {
-        curve.push(evaluate(steps, ea, observer)?);
-    }
+    let mut state = Evolution::new(ea.clone(), reset_rng.clone(), total_steps);
+    let curve = state.advance(env, evaluator, observer, &mut Never)?.done();
+    *ea = state.ea;
+    *reset_rng = state.reset_rng;
     Ok(curve)
 }

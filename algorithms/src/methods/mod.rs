@@ -5,11 +5,14 @@ pub mod c2hrl;
 pub mod cerl;
 mod evolution;
 mod standalone;
+mod trajectory;
 
 use serde::{Deserialize, Serialize};
 
-pub use evolution::{EvolutionRun, run_evolution};
-pub use standalone::{StandaloneRun, run_standalone};
+pub use evolution::{Evolution, EvolutionRun, run_evolution};
+pub use standalone::{Standalone, StandaloneRun, run_standalone};
+
+pub(crate) use trajectory::Trajectory;
 
 use crate::agents::AgentError;
 use crate::env::EnvError;
@@ -26,20 +29,62 @@ pub trait Observer {
     fn iteration(&mut self, _record: &c2hrl::IterationRecord) {}
 }
 
-/// One environment step as the memories store it, kept by a method until it decides where it
-/// goes (C2HRL's HM admission after the episode, CERL's staging until its training).
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Transition {
-    pub obs: Vec<f64>,
-    pub action: Vec<f64>,
-    pub reward: f64,
-    pub next_obs: Vec<f64>,
-    pub terminal: bool,
+/// Where a run may stop so that its state can be saved: asked before every training
+/// environment step (with the steps taken so far). Stopping there and going on later, in this
+/// process or after a checkpoint round trip, gives the same run bit for bit: a pause changes
+/// no state (issue #8's contract, tested for every method).
+pub trait Pause {
+    /// Stop before the next step?
+    fn now(&mut self, env_steps: usize) -> bool;
 }
 
-impl Transition {
-    pub(crate) fn push_into(&self, memory: &mut crate::replay::ReplayMemory) {
-        memory.push(&self.obs, &self.action, self.reward, &self.next_obs, self.terminal);
+/// Never pauses: an uninterrupted run.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Never;
+impl Pause for Never {
+    fn now(&mut self, _env_steps: usize) -> bool {
+        false
+    }
+}
+
+/// Pauses once at every multiple of `every` steps (tests, and checkpoints every N steps).
+#[derive(Debug, Clone, Copy)]
+pub struct Every {
+    pub every: usize,
+    /// The last step count it paused at.
+    pub last: Option<usize>,
+}
+
+impl Pause for Every {
+    fn now(&mut self, env_steps: usize) -> bool {
+        let due = env_steps > 0 && env_steps % self.every.max(1) == 0 && self.last != Some(env_steps);
+        if due {
+            self.last = Some(env_steps);
+        }
+        due
+    }
+}
+
+/// How far a call of a method's `advance` got.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Advance<T> {
+    /// The budget is spent: the run's result.
+    Done(T),
+    /// [`Pause`] said stop; the state is consistent and can be saved or advanced again.
+    Paused,
+}
+
+impl<T> Advance<T> {
+    /// The result of a run that cannot pause.
+    ///
+    /// # Panics
+    /// If it paused.
+    #[must_use]
+    pub fn done(self) -> T {
+        match self {
+            Self::Done(result) => result,
+            Self::Paused => panic!("a run advanced with `Never` paused"),
+        }
     }
 }
 

@@ -3,8 +3,9 @@
 //! its deterministic policy is evaluated per §8.
 
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
-use super::{MethodError, Observer};
+use super::{Advance, MethodError, Observer, Pause};
 use crate::agents::Learner;
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
@@ -25,53 +26,115 @@ pub struct StandaloneRun<'a> {
     pub total_steps: usize,
 }
 
-/// Runs `learner` for `run.total_steps` environment steps and returns its learning curve:
-/// an evaluation before training, one every `eval.freq_steps`, and one at the end.
+/// A standalone run's whole state between two environment steps: with the environment's
+/// and the evaluator's, everything its future depends on (a checkpoint, issue #8).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Standalone<L> {
+    pub learner: L,
+    pub memory: ReplayMemory,
+    reset_rng: ChaCha8Rng,
+    total_steps: usize,
+    curve: Vec<EvalPoint>,
+    /// Steps taken, and steps of the episode in progress.
+    steps: usize,
+    episode_len: usize,
+    /// The step-0 evaluation is done and the first episode has started.
+    started: bool,
+}
+
+impl<L: Learner> Standalone<L> {
+    /// A run of `learner` for `total_steps` steps, storing into `memory`.
+    #[must_use]
+    pub fn new(learner: L, memory: ReplayMemory, reset_rng: ChaCha8Rng, total_steps: usize) -> Self {
+        Self {
+            learner,
+            memory,
+            reset_rng,
+            total_steps,
+            curve: Vec::new(),
+            steps: 0,
+            episode_len: 0,
+            started: false,
+        }
+    }
+
+    /// Environment steps taken.
+    #[must_use]
+    pub fn env_steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Runs until the budget is spent (returns the learning curve: an evaluation before
+    /// training, one every `eval.freq_steps`, one at the end) or until `pause` says stop.
+    pub fn advance(
+        &mut self,
+        env: &mut dyn Env,
+        evaluator: &mut Evaluator,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<Vec<EvalPoint>>, MethodError> {
+        let freq = evaluator.config().freq_steps.max(1);
+        let learner = &mut self.learner;
+        let mut evaluate = |steps: usize, learner: &mut L, observer: &mut dyn Observer| {
+            let point = evaluator.evaluate(steps, &mut |obs, action| learner.policy_action(obs, action))?;
+            observer.evaluation(&point);
+            Ok::<_, MethodError>(point)
+        };
+        if !self.started {
+            self.curve.push(evaluate(0, learner, observer)?);
+            env.reset(&mut self.reset_rng)?;
+            self.started = true;
+        }
+        let mut obs = vec![0.0; env.observation_dim()];
+        let mut action = vec![0.0; env.action_dim()];
+        while self.steps < self.total_steps {
+            if pause.now(self.steps) {
+                return Ok(Advance::Paused);
+            }
+            let step = self.steps;
+            obs.copy_from_slice(env.observation());
+            learner.behaviour_action(&obs, &mut action)?;
+            let outcome = env.step(&action)?;
+            // d = 1 only at a true terminal state; time-limit ends bootstrap (§1.2).
+            self.memory.push(&obs, &action, outcome.reward, env.observation(), outcome.terminated);
+            self.episode_len += 1;
+            let iterations = learner.schedule().iterations_due(step, outcome.done(), self.episode_len);
+            if iterations > 0 {
+                let mut source: &ReplayMemory = &self.memory;
+                learner.train(iterations, &mut source)?;
+            }
+            if outcome.done() {
+                env.reset(&mut self.reset_rng)?;
+                self.episode_len = 0;
+            }
+            self.steps = step + 1;
+            if self.steps % freq == 0 {
+                self.curve.push(evaluate(self.steps, learner, observer)?);
+            }
+            if self.steps % PROGRESS_EVERY == 0 {
+                observer.progress(self.steps);
+            }
+        }
+        if self.curve.last().is_some_and(|p| p.env_steps != self.total_steps) {
+            self.curve.push(evaluate(self.total_steps, learner, observer)?);
+        }
+        Ok(Advance::Done(self.curve.clone()))
+    }
+}
+
+/// Runs `learner` for `run.total_steps` environment steps, uninterrupted, and returns its
+/// learning curve.
 pub fn run_standalone(
     learner: &mut dyn Learner,
     run: StandaloneRun<'_>,
     observer: &mut dyn Observer,
 ) -> Result<Vec<EvalPoint>, MethodError> {
     let StandaloneRun { env, reset_rng, memory, evaluator, total_steps } = run;
-    let freq = evaluator.config().freq_steps.max(1);
-    let mut curve = Vec::new();
-    let mut evaluate = |steps: usize, learner: &mut dyn Learner, observer: &mut dyn Observer| {
-        let point = evaluator.evaluate(steps, &mut |obs, action| learner.policy_action(obs, action))?;
-        observer.evaluation(&point);
-        Ok::<_, MethodError>(point)
-    };
-    curve.push(evaluate(0, learner, observer)?);
-
-    let mut obs = vec![0.0; env.observation_dim()];
-    let mut action = vec![0.0; env.action_dim()];
-    env.reset(reset_rng)?;
-    let mut episode_len = 0;
-    for step in 0..total_steps {
-        obs.copy_from_slice(env.observation());
-        learner.behaviour_action(&obs, &mut action)?;
-        let outcome = env.step(&action)?;
-        // d = 1 only at a true terminal state; time-limit ends bootstrap (§1.2).
-        memory.push(&obs, &action, outcome.reward, env.observation(), outcome.terminated);
-        episode_len += 1;
-        let iterations = learner.schedule().iterations_due(step, outcome.done(), episode_len);
-        if iterations > 0 {
-            let mut source: &ReplayMemory = memory;
-            learner.train(iterations, &mut source)?;
-        }
-        if outcome.done() {
-            env.reset(reset_rng)?;
-            episode_len = 0;
-        }
-        let taken = step + 1;
-        if taken % freq == 0 {
-            curve.push(evaluate(taken, learner, observer)?);
-        }
-        if taken % PROGRESS_EVERY == 0 {
-            observer.progress(taken);
-        }
-    }
-    if total_steps % freq != 0 {
-        curve.push(evaluate(total_steps, learner, observer)?);
-    }
+    let empty = ReplayMemory::new(memory.obs_dim(), memory.action_dim(), 1);
+    let mut state =
+        Standalone::new(learner, std::mem::replace(memory, empty), reset_rng.clone(), total_steps);
+    let curve = state.advance(env, evaluator, observer, &mut super::Never)?.done();
+    *memory = state.memory;
+    *reset_rng = state.reset_rng;
     Ok(curve)
 }

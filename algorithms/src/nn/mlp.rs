@@ -94,25 +94,35 @@ pub struct Mlp<T> {
 }
 
 /// What a forward pass keeps for the backward pass, and the buffers both reuse. Allocated
-/// once per batch size, so a training step does not allocate.
-#[derive(Debug, Clone)]
+/// once per batch size, so a training step does not allocate. Every pass overwrites it, so it
+/// serialises as its shapes only ([`crate::scratch`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(bound = "T: Float")]
 pub struct Tape<T: Float> {
     batch: usize,
     layers: Vec<LayerTape<T>>,
     /// A weight row, for the narrow-layer kernels.
+    #[serde(skip)]
     row: Vec<T>,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(bound = "T: Float")]
 struct LayerTape<T: Float> {
     /// Post-activation outputs (`outputs × batch`).
+    #[serde(with = "crate::scratch::matrix")]
     out: DMatrix<T>,
     /// x̂ before gain and shift, for layers with a norm.
+    #[serde(with = "crate::scratch::matrix")]
     normalised: DMatrix<T>,
+    /// Filled by each forward pass (cleared first); its capacity is not state.
+    #[serde(skip)]
     stats: Vec<ColumnStats<T>>,
     /// Gradient with respect to `out`, turned into the pre-activation gradient in place.
+    #[serde(with = "crate::scratch::matrix")]
     grad: DMatrix<T>,
     /// The activation's output before the norm, for layers with the norm after it.
+    #[serde(with = "crate::scratch::matrix")]
     activated: DMatrix<T>,
 }
 

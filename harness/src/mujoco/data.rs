@@ -20,7 +20,7 @@ pub struct Data {
 unsafe impl Send for Data {}
 
 /// The kinds of warning MuJoCo counts in `mjData.warning` (`mjtWarning`, mjmodel.h order).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum WarningKind {
     Inertia,
     ContactFull,
@@ -61,7 +61,7 @@ impl WarningKind {
 }
 
 /// A warning kind with how often MuJoCo raised it and its last info value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Warning {
     pub kind: WarningKind,
     pub count: u64,
@@ -225,6 +225,20 @@ impl Data {
         /// Controls, writable.
         ctrl_mut => ctrl: f64, nu
     );
+    field_mut!(
+        /// Actuator activations, writable (restoring a checkpoint).
+        act_mut => act: f64, na
+    );
+    field_mut!(
+        /// The solver's warm start, writable (restoring a checkpoint: `mj_step` reads it).
+        qacc_warmstart_mut => qacc_warmstart: f64, nv
+    );
+
+    /// Sets the simulation time (restoring a checkpoint).
+    pub fn set_time(&mut self, time: f64) {
+        // SAFETY: `ptr` came from mj_makeData and lives until drop; `&mut self` is exclusive.
+        unsafe { self.ptr.as_mut().time = time }
+    }
 
     /// The warnings MuJoCo has counted since the last reset, one entry per kind raised.
     #[must_use]

@@ -16,6 +16,10 @@ use super::spec::{
 use super::{TaskError, TaskOptions};
 use crate::mujoco::{Data, Model, MujocoError, Warning};
 
+mod snapshot;
+
+pub use snapshot::TaskSnapshot;
+
 /// Where an episode is: stepping is only allowed while one runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Episode {
@@ -64,6 +68,8 @@ pub struct LocomotionEnv {
     /// MuJoCo counts warnings in mjData and zeroes them on every reset; this keeps them
     /// for the life of the environment.
     past_warnings: Vec<Warning>,
+    /// After a restore, the next step's "before" position ([`snapshot`]).
+    pending_before: Option<(f64, f64)>,
 }
 
 impl LocomotionEnv {
@@ -103,6 +109,7 @@ impl LocomotionEnv {
             episode: Episode::NotStarted,
             last_info: StepInfo::default(),
             past_warnings: Vec::new(),
+            pending_before: None,
             data: Data::new(model)?,
         };
         env.observation_dim = env.computed_observation_dim();
@@ -216,6 +223,7 @@ impl LocomotionEnv {
         self.data.qvel_mut().copy_from_slice(&self.start_qvel);
         self.data.forward().map_err(|e| self.mujoco_error(&e))?;
         self.elapsed_steps = 0;
+        self.pending_before = None;
         self.episode = Episode::Running;
         self.last_info = StepInfo::default();
         self.write_observation();
@@ -363,7 +371,7 @@ impl Env for LocomotionEnv {
         }
         check_action(self.spec.name, self.action_dim(), action)?;
 
-        let before = self.forward_position();
+        let before = self.pending_before.take().unwrap_or_else(|| self.forward_position());
         // Raw action: MuJoCo clamps to ctrlrange when computing forces, the cost does not.
         self.data.ctrl_mut().copy_from_slice(action);
         let simulated = self

@@ -9,7 +9,7 @@ pub mod spec;
 use std::path::Path;
 use std::sync::Arc;
 
-pub use locomotion::LocomotionEnv;
+pub use locomotion::{LocomotionEnv, TaskSnapshot};
 pub use numpy_sum::{numpy_sum, numpy_sum_of_squares};
 pub use spec::{MAX_EPISODE_STEPS, TaskId, TaskSpec};
 
