@@ -139,8 +139,8 @@ fn sac(name: &str) -> Sac {
     Sac::new(config, 3, bounds(), AgentStreams::new(1, name))
 }
 
-fn ea(config: EaConfig, name: &str) -> Ea {
-    let config = EaConfig { hidden: vec![8, 8], ..config };
+fn ea(config: &EaConfig, name: &str) -> Ea {
+    let config = EaConfig { hidden: vec![8, 8], ..config.clone() };
     Ea::new(
         config,
         3,
@@ -163,7 +163,7 @@ fn td3_and_sac_resume_bit_identically() {
 
 #[test]
 fn the_ea_resumes_bit_identically() {
-    let make = || Evolution::new(ea(EaConfig::for_task("pendulum"), "ea"), stream(1, "env/reset"), 3_000);
+    let make = || Evolution::new(ea(&EaConfig::for_task("pendulum"), "ea"), stream(1, "env/reset"), 3_000);
     check(make, 311, "ea");
 }
 
@@ -181,7 +181,7 @@ fn cerl_resumes_bit_identically() {
                 Td3::new(small, 3, bounds(), AgentStreams::new(1, &format!("cerl/learner{k}")))
             })
             .collect();
-        let population = ea(EaConfig::cerl(), "cerl/population");
+        let population = ea(&EaConfig::cerl(), "cerl/population");
         let (noise, allocation) = (stream(1, "cerl/noise"), stream(1, "cerl/allocation"));
         Cerl::new(&config, learners, population, (3, 1), stream(1, "env/reset"), noise, allocation)
     };
@@ -202,7 +202,7 @@ fn c2hrl_and_its_ablations_resume_bit_identically() {
             let agents = vec![
                 PoolAgent::Learner { learner: td3("c2hrl/0/td3").into(), hm_prob: 0.4 },
                 PoolAgent::Learner { learner: sac("c2hrl/1/sac").into(), hm_prob: 0.3 },
-                PoolAgent::Ea(Box::new(ea(EaConfig::for_task("pendulum"), "c2hrl/2/ea"))),
+                PoolAgent::Ea(Box::new(ea(&EaConfig::for_task("pendulum"), "c2hrl/2/ea"))),
             ];
             C2hrl::new(&config, agents, (3, 1), stream(1, "env/reset"), stream(1, "c2hrl/hm-coins"))
         };
