@@ -328,17 +328,32 @@ pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode
     Ok(ExitCode::SUCCESS)
 }
 
+/// Which cells `run` runs, and how often they checkpoint.
+#[derive(Debug, Default)]
+pub struct Cells<'a> {
+    pub only: Option<&'a str>,
+    pub seeds: Option<&'a str>,
+    pub checkpoint_every: Option<usize>,
+}
+
+/// The exit status of a run stopped by SIGTERM/SIGINT after checkpointing: EX_TEMPFAIL
+/// (sysexits.h), "try again later" — rerunning the same command resumes.
+const INTERRUPTED: u8 = 75;
+
 pub fn run(
     file: &Path,
     profile: &str,
     jobs: Option<usize>,
     out: &Path,
     force: bool,
-    only: Option<&str>,
-    seeds: Option<&str>,
+    cells: &Cells<'_>,
 ) -> Result<ExitCode> {
     let mut experiment = harness::config::Experiment::load(file, profile)?;
-    experiment.select(only, seeds)?;
+    experiment.select(cells.only, cells.seeds)?;
+    if let Some(every) = cells.checkpoint_every {
+        experiment.checkpoint_every = every;
+    }
+    harness::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
     let jobs = jobs.unwrap_or_else(default_jobs);
     println!(
         "{}: {} cells, {} workers, results in {}",
@@ -358,6 +373,17 @@ pub fn run(
     );
     for (cell, reason) in &summary.failed {
         println!("  FAILED {} {} seed {}: {reason}", cell.task, cell.method, cell.seed);
+    }
+    if !summary.interrupted.is_empty() || summary.not_started > 0 {
+        println!(
+            "stopped by a signal: {} cells checkpointed, {} not started; rerun the same command to resume",
+            summary.interrupted.len(),
+            summary.not_started
+        );
+        for (cell, steps) in &summary.interrupted {
+            println!("  interrupted {} {} seed {} at step {steps}", cell.task, cell.method, cell.seed);
+        }
+        return Ok(ExitCode::from(INTERRUPTED));
     }
     Ok(if summary.failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
@@ -417,9 +443,20 @@ pub fn submit(args: &crate::SubmitArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn run_cell(file: &Path, profile: &str, index: usize, out: &Path, force: bool) -> Result<ExitCode> {
+pub fn run_cell(
+    file: &Path,
+    profile: &str,
+    index: usize,
+    out: &Path,
+    force: bool,
+    checkpoint_every: Option<usize>,
+) -> Result<ExitCode> {
     use harness::grid::CellOutcome;
-    let experiment = harness::config::Experiment::load(file, profile)?;
+    let mut experiment = harness::config::Experiment::load(file, profile)?;
+    if let Some(every) = checkpoint_every {
+        experiment.checkpoint_every = every;
+    }
+    harness::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
     let outcome = harness::grid::run_one(&experiment, index, out, force)?;
     let cell = experiment.cells[index];
     let label = format!(
@@ -438,6 +475,10 @@ pub fn run_cell(file: &Path, profile: &str, index: usize, out: &Path, force: boo
         CellOutcome::Failed(reason) => {
             println!("{label}: FAILED: {reason}");
             ExitCode::FAILURE
+        }
+        CellOutcome::Interrupted(steps) => {
+            println!("{label}: stopped by a signal; checkpoint at step {steps}, rerun to resume");
+            ExitCode::from(INTERRUPTED)
         }
     })
 }

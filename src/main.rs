@@ -49,6 +49,10 @@ enum Command {
         /// Only these seeds: `0,1`.
         #[arg(long)]
         seeds: Option<String>,
+        /// Environment steps between checkpoints, instead of the file's `checkpoint.every_steps`
+        /// (0 = only when stopped by SIGTERM/SIGINT).
+        #[arg(long)]
+        checkpoint_every: Option<usize>,
     },
     /// Run one cell of an experiment (by its index in the file's task × method × seed order)
     /// into the same results layout as `run`: what each task of a cluster job array executes.
@@ -64,9 +68,12 @@ enum Command {
         /// Results folder.
         #[arg(long, default_value = "runs")]
         out: PathBuf,
-        /// Replace the cell's result if its configuration changed.
+        /// Replace the cell's result (or checkpoints) if its configuration changed.
         #[arg(long)]
         force: bool,
+        /// Environment steps between checkpoints (as for `run`).
+        #[arg(long)]
+        checkpoint_every: Option<usize>,
     },
     /// Submit the cells of an experiment that are not complete as a SLURM job array, and a
     /// report job that runs after it.
@@ -276,12 +283,13 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
         Command::Validate { file, profile, cells } => commands::validate(&file, &profile, cells),
-        Command::Run { file, profile, jobs, out, force, only, seeds } => {
-            commands::run(&file, &profile, jobs, &out, force, only.as_deref(), seeds.as_deref())
+        Command::Run { file, profile, jobs, out, force, only, seeds, checkpoint_every } => {
+            let cells = commands::Cells { only: only.as_deref(), seeds: seeds.as_deref(), checkpoint_every };
+            commands::run(&file, &profile, jobs, &out, force, &cells)
         }
         Command::Submit(args) => commands::submit(&args),
-        Command::RunCell { file, cell, profile, out, force } => {
-            commands::run_cell(&file, &profile, cell, &out, force)
+        Command::RunCell { file, cell, profile, out, force, checkpoint_every } => {
+            commands::run_cell(&file, &profile, cell, &out, force, checkpoint_every)
         }
         Command::Status { file, profile, out, jobs } => commands::status(&file, &profile, &out, jobs),
         Command::Report { file, profile, out, dir } => {

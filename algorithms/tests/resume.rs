@@ -194,7 +194,8 @@ fn c2hrl_and_its_ablations_resume_bit_identically() {
     for variant in [Variant::Full, Variant::NoHighValueMemory, Variant::ClassicUcb] {
         let mut config = C2hrlConfig::for_variant(variant);
         config.total_steps = 4_000;
-        config.iteration_steps = 600;
+        // Pendulum episodes are 200 steps: an iteration is three, its budget is reached mid-episode.
+        config.iteration_steps = 500;
         config.hm.capacity = 2_000;
         config.hm.min_size = 200;
         config.fitness_eval_episodes = 2;
@@ -207,5 +208,7 @@ fn c2hrl_and_its_ablations_resume_bit_identically() {
             C2hrl::new(&config, agents, (3, 1), stream(1, "env/reset"), stream(1, "c2hrl/hm-coins"))
         };
         check(make, 389, &format!("{variant:?}"));
+        // Pauses exactly at the iterations' budgets, inside their last episodes.
+        check(make, 500, &format!("{variant:?}, pausing at the budget"));
     }
 }

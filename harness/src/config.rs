@@ -74,6 +74,23 @@ pub struct ExperimentFile {
     pub profiles: BTreeMap<String, Profile>,
     #[serde(default)]
     pub report: ReportSection,
+    #[serde(default)]
+    pub checkpoint: CheckpointSection,
+}
+
+/// When cells write checkpoints (`checkpoint.*` keys). Not part of a cell's configuration:
+/// checkpoints never change results.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CheckpointSection {
+    /// Environment steps between checkpoints; 0 = only when stopped by a signal.
+    pub every_steps: usize,
+}
+
+impl Default for CheckpointSection {
+    fn default() -> Self {
+        Self { every_steps: crate::checkpoint::DEFAULT_EVERY_STEPS }
+    }
 }
 
 /// What `c2hrl report` renders (`report.*` keys).
@@ -178,6 +195,8 @@ pub struct Experiment {
     pub overrides: MethodOverrides,
     /// The tables `report` renders.
     pub tables: Vec<TableId>,
+    /// Environment steps between a cell's checkpoints (0 = only on a stop request).
+    pub checkpoint_every: usize,
 }
 
 /// A file that cannot be run, and why.
@@ -291,6 +310,7 @@ impl Experiment {
             iteration_steps: scaled(iteration_steps),
             overrides,
             tables,
+            checkpoint_every: file.checkpoint.every_steps,
         })
     }
 

@@ -1,7 +1,9 @@
 //! Running an experiment: its cells on a rayon pool, one single-threaded cell per worker, so
 //! results are bit-identical whatever the number of workers. Complete cells are skipped on a
 //! rerun; a complete cell whose configuration changed is refused unless forced; a cell that
-//! fails (an error or a panic) is recorded with its reason and the others go on.
+//! fails (an error or a panic) is recorded with its reason and the others go on. A cell writes
+//! checkpoints as it runs and resumes from its newest one ([`crate::checkpoint`]); on SIGTERM
+//! or SIGINT every running cell checkpoints and the run stops, starting no new cell.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -10,11 +12,14 @@ use std::time::SystemTime;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
 use rayon::prelude::*;
 
+use algorithms::methods::Advance;
+
+use crate::checkpoint::{self, Schedule, signals};
 use crate::config::{Cell, Experiment};
 use crate::progress::ProgressObserver;
 use crate::results::heartbeat::Heartbeat;
 use crate::results::{self, CellState};
-use crate::train::{TrainSpec, train};
+use crate::train::{Session, TrainResult, TrainSpec};
 
 /// How to run an experiment.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -33,6 +38,10 @@ pub struct RunSummary {
     pub ran: usize,
     pub skipped: usize,
     pub failed: Vec<(Cell, String)>,
+    /// Cells stopped by a signal, with the step of the checkpoint they will resume from.
+    pub interrupted: Vec<(Cell, usize)>,
+    /// Cells not started because a stop was requested.
+    pub not_started: usize,
 }
 
 /// Why a run did not start.
@@ -56,6 +65,18 @@ pub enum CellOutcome {
     AlreadyComplete,
     Ran,
     Failed(String),
+    /// Stopped by a signal after a checkpoint at this step.
+    Interrupted(usize),
+}
+
+/// How one cell's run ended.
+#[derive(Debug, Clone, PartialEq)]
+enum CellEnd {
+    Done,
+    Failed(String),
+    Interrupted(usize),
+    /// A stop was requested before it started.
+    NotStarted,
 }
 
 /// Runs cell `index` of `experiment` (its position in `experiment.cells`, the order of the
@@ -79,9 +100,13 @@ pub fn run_one(
         return Ok(CellOutcome::AlreadyComplete);
     }
     let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
-    Ok(match run_cell(experiment, cell, out, &bars) {
-        None => CellOutcome::Ran,
-        Some(reason) => CellOutcome::Failed(reason),
+    Ok(match run_cell(experiment, cell, out, &bars, force) {
+        CellEnd::Done => CellOutcome::Ran,
+        CellEnd::Failed(reason) => CellOutcome::Failed(reason),
+        CellEnd::Interrupted(steps) => CellOutcome::Interrupted(steps),
+        CellEnd::NotStarted => CellOutcome::Interrupted(
+            checkpoint::newest_step(&results::cell_dir(out, &experiment.results_name, cell)).unwrap_or(0),
+        ),
     })
 }
 
@@ -122,20 +147,27 @@ pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<R
     let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
     let overall = bars.add(ProgressBar::new(pending.len() as u64));
     overall.set_message("cells");
-    let outcomes: Vec<(Cell, Option<String>)> = pool.install(|| {
+    let outcomes: Vec<(Cell, CellEnd)> = pool.install(|| {
         pending
             .par_iter()
             .map(|cell| {
-                let failure = run_cell(experiment, cell, &options.out, &bars);
+                let end = run_cell(experiment, cell, &options.out, &bars, options.force);
                 overall.inc(1);
-                (*cell, failure)
+                (*cell, end)
             })
             .collect()
     });
     overall.finish_and_clear();
-    let failed: Vec<(Cell, String)> =
-        outcomes.into_iter().filter_map(|(cell, f)| f.map(|f| (cell, f))).collect();
-    Ok(RunSummary { ran: pending.len() - failed.len(), skipped, failed })
+    let mut summary = RunSummary { skipped, ..RunSummary::default() };
+    for (cell, end) in outcomes {
+        match end {
+            CellEnd::Done => summary.ran += 1,
+            CellEnd::Failed(reason) => summary.failed.push((cell, reason)),
+            CellEnd::Interrupted(steps) => summary.interrupted.push((cell, steps)),
+            CellEnd::NotStarted => summary.not_started += 1,
+        }
+    }
+    Ok(summary)
 }
 
 /// Runs `f` on a plain thread and waits for it. Writing results calls polars, which runs on
@@ -146,8 +178,12 @@ fn off_the_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     std::thread::scope(|scope| scope.spawn(f).join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
 }
 
-/// Runs one cell into its folder; returns the failure reason, if any.
-fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgress) -> Option<String> {
+/// Runs one cell into its folder, resuming from its newest checkpoint if it has one.
+fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgress, force: bool) -> CellEnd {
+    let stop = signals::stop_flag();
+    if stop.load(std::sync::atomic::Ordering::Relaxed) {
+        return CellEnd::NotStarted;
+    }
     let spec = TrainSpec {
         task: cell.task,
         method: cell.method,
@@ -160,23 +196,28 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
         overrides: experiment.overrides.clone(),
     };
     let label = format!("{} {} seed {}", cell.task, cell.method, cell.seed);
-    let mut bar = ProgressObserver::new(&label, spec.total_steps);
-    bar.attach(bars);
     let dir = results::cell_dir(out, &experiment.results_name, cell);
-    let mut observer = Heartbeat::new(&dir, spec.total_steps, bar);
+    let hash = results::config_hash(experiment, cell);
     let started = SystemTime::now();
+    let mut warn = |message: String| bars.println(format!("warning: {label}: {message}")).unwrap_or(());
+    let run = Run { spec: &spec, dir: &dir, config_hash: &hash, every: experiment.checkpoint_every, force };
     // A panic inside one cell must not take the other cells down.
-    let outcome = catch_unwind(AssertUnwindSafe(|| train(&spec, &mut observer)));
-    observer.finish().finish();
+    let outcome = catch_unwind(AssertUnwindSafe(|| run.drive(&label, bars, stop, &mut warn)));
     let failure = match outcome {
-        Ok(Ok(result)) => {
-            let meta = results::meta(experiment, cell, None, started);
+        Ok(Ok(Driven::Finished { result, agents_sha256, resumed_from })) => {
+            let mut meta = results::meta(experiment, cell, None, started);
+            meta.final_agents_sha256 = Some(agents_sha256);
+            meta.resumed_from = resumed_from;
             match off_the_pool(|| results::write_done(&dir, &result, &meta)) {
-                Ok(()) => return None,
+                Ok(()) => {
+                    checkpoint::remove_all(&dir);
+                    return CellEnd::Done;
+                }
                 Err(e) => format!("cannot write results: {e}"),
             }
         }
-        Ok(Err(error)) => error.to_string(),
+        Ok(Ok(Driven::Interrupted(steps))) => return CellEnd::Interrupted(steps),
+        Ok(Err(error)) => error,
         Err(panic) => {
             let message = panic
                 .downcast_ref::<String>()
@@ -187,9 +228,85 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
     };
     let meta = results::meta(experiment, cell, Some(failure.clone()), started);
     if let Err(e) = results::write_failed(&dir, &meta) {
-        return Some(format!("{failure} (and its failure could not be recorded: {e})"));
+        return CellEnd::Failed(format!("{failure} (and its failure could not be recorded: {e})"));
     }
-    Some(failure)
+    CellEnd::Failed(failure)
+}
+
+/// How [`Run::drive`] ended.
+enum Driven {
+    Finished { result: TrainResult, agents_sha256: String, resumed_from: Vec<usize> },
+    Interrupted(usize),
+}
+
+/// One cell's training with its checkpoints.
+struct Run<'a> {
+    spec: &'a TrainSpec,
+    dir: &'a Path,
+    config_hash: &'a str,
+    every: usize,
+    force: bool,
+}
+
+impl Run<'_> {
+    /// Resumes or starts the cell, then advances it to its end or to a stop request, writing
+    /// a checkpoint at every pause.
+    fn drive(
+        &self,
+        label: &str,
+        bars: &MultiProgress,
+        stop: &std::sync::atomic::AtomicBool,
+        warn: &mut dyn FnMut(String),
+    ) -> Result<Driven, String> {
+        let resumed = checkpoint::resume(self.dir, self.config_hash, self.spec, self.force, warn)
+            .map_err(|e| e.to_string())?;
+        let mut session = match resumed {
+            Some(session) => {
+                let _ = bars.println(format!(
+                    "{label}: resuming from its checkpoint at step {}",
+                    session.env_steps()
+                ));
+                session
+            }
+            None => Session::new(self.spec).map_err(|e| e.to_string())?,
+        };
+        let mut bar = ProgressObserver::new(label, self.spec.total_steps);
+        bar.attach(bars);
+        let mut observer = Heartbeat::new(self.dir, self.spec.total_steps, bar);
+        observer.resumed_at(session.env_steps(), checkpoint::newest_step(self.dir));
+        let mut schedule = Schedule::new(self.every, session.env_steps(), stop);
+        loop {
+            match session.advance(&mut observer, &mut schedule) {
+                Ok(Advance::Done(result)) => {
+                    observer.finish().finish();
+                    let agents_sha256 = session.state().agents_sha256();
+                    return Ok(Driven::Finished {
+                        result,
+                        agents_sha256,
+                        resumed_from: session.resumed_from,
+                    });
+                }
+                Ok(Advance::Paused) => {
+                    let steps = session.env_steps();
+                    match checkpoint::save(self.dir, self.config_hash, &session) {
+                        Ok(_) => observer.checkpointed(steps),
+                        // A run that cannot checkpoint can still finish: say so, go on.
+                        Err(e) => warn(format!("cannot write a checkpoint at step {steps}: {e}")),
+                    }
+                    if schedule.stopping() {
+                        // The heartbeat stays: the cell shows as interrupted, with its checkpoint.
+                        observer.keep().finish();
+                        return Ok(Driven::Interrupted(steps));
+                    }
+                    schedule.advance_from(steps);
+                }
+                Err(error) => {
+                    observer.finish().finish();
+                    return Err(error.to_string());
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@ pub use polars;
 
 pub mod assets;
 pub mod bench;
+pub mod checkpoint;
 pub mod config;
 pub mod conformance;
 pub mod curve_file;

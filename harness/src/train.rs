@@ -312,6 +312,20 @@ impl MethodState {
         }
     }
 
+    /// sha256 of the agents' state: every network, target, optimiser moment and stream
+    /// position (not the memories nor the logs).
+    #[must_use]
+    pub fn agents_sha256(&self) -> String {
+        let bytes = match self {
+            Self::Td3(run) => encode(&run.learner),
+            Self::Sac(run) => encode(&run.learner),
+            Self::Ea(run) => encode(&run.ea),
+            Self::Cerl(run) => encode(&(&run.learners, &run.population)),
+            Self::C2hrl(run) => encode(&run.agents()),
+        };
+        crate::assets::sha256_hex(&bytes)
+    }
+
     fn advance(
         &mut self,
         env: &mut dyn Env,
@@ -343,6 +357,11 @@ impl MethodState {
     }
 }
 
+/// bincode of a value whose types are plain data (agents, states).
+fn encode<T: serde::Serialize + ?Sized>(value: &T) -> Vec<u8> {
+    bincode::serde::encode_to_vec(value, bincode::config::standard()).expect("plain data always encodes")
+}
+
 /// Everything of a run that is not its method's state: where to resume besides it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnvState {
@@ -359,6 +378,8 @@ pub struct Session {
     env: tasks::LocomotionEnv,
     evaluator: Evaluator,
     state: MethodState,
+    /// The checkpoint steps this run resumed from, in order.
+    pub resumed_from: Vec<usize>,
 }
 
 impl Session {
@@ -371,7 +392,7 @@ impl Session {
         }
         let (env, evaluator) = Self::environments(spec)?;
         let state = initial_state(spec, &env)?;
-        Ok(Self { spec: spec.clone(), env, evaluator, state })
+        Ok(Self { spec: spec.clone(), env, evaluator, state, resumed_from: Vec::new() })
     }
 
     /// The run of `spec` continued from a saved state.
@@ -379,7 +400,7 @@ impl Session {
         let (mut env, mut evaluator) = Self::environments(spec)?;
         env.restore(&env_state.train).map_err(|e| TrainError::BadSpec(e.to_string()))?;
         evaluator.set_stream(env_state.eval_stream.clone());
-        Ok(Self { spec: spec.clone(), env, evaluator, state })
+        Ok(Self { spec: spec.clone(), env, evaluator, state, resumed_from: Vec::new() })
     }
 
     /// The training environment, and the evaluator on its own instance (C2HRL's with its

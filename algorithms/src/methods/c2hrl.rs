@@ -464,7 +464,8 @@ impl Competitors for Pool<'_> {
             self.state.hm_threshold = status.iter().map(|s| s.fitness).fold(f64::INFINITY, f64::min);
             IterationCounters::default()
         };
-        while counters.steps < budget {
+        // An episode paused at the budget still runs to its end (D-3: complete episodes).
+        while counters.steps < budget || self.state.episode.is_some() {
             if !self.run_episode(index, &mut counters, pause)? {
                 self.state.iteration = Some(counters);
                 return Ok(None);

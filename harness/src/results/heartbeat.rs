@@ -29,6 +29,9 @@ pub struct Progress {
     pub updated_unix: u64,
     pub host: String,
     pub pid: u32,
+    /// The step of the cell's newest checkpoint.
+    #[serde(default)]
+    pub checkpoint_steps: Option<usize>,
 }
 
 impl Progress {
@@ -79,6 +82,7 @@ impl<O: Observer> Heartbeat<O> {
             updated_unix: now,
             host: host_name(),
             pid: std::process::id(),
+            checkpoint_steps: None,
         };
         let mut beat = Self { inner, path: dir.join(PROGRESS_FILE), progress, last_write: None };
         beat.write(true);
@@ -95,6 +99,25 @@ impl<O: Observer> Heartbeat<O> {
         if let Ok(text) = serde_json::to_string(&self.progress) {
             let _ = write_atomically(&self.path, text.as_bytes());
         }
+    }
+
+    /// A resumed run: at `env_steps`, with its newest checkpoint at `checkpoint_steps`.
+    pub fn resumed_at(&mut self, env_steps: usize, checkpoint_steps: Option<usize>) {
+        self.progress.env_steps = env_steps;
+        self.progress.checkpoint_steps = checkpoint_steps;
+        self.write(true);
+    }
+
+    /// A checkpoint at `env_steps` is on disk.
+    pub fn checkpointed(&mut self, env_steps: usize) {
+        self.progress.env_steps = env_steps;
+        self.progress.checkpoint_steps = Some(env_steps);
+        self.write(true);
+    }
+
+    /// Leaves the heartbeat in place (the cell was interrupted and will resume).
+    pub fn keep(self) -> O {
+        self.inner
     }
 
     /// Removes the heartbeat (the cell ended; its result or failure says the rest).

@@ -51,7 +51,15 @@ pub struct CellMeta {
     pub status: CellStatus,
     /// Why the cell failed, if it did.
     pub failure: Option<String>,
+    /// Seconds this process spent on the cell (since its last resume, if it resumed).
     pub wall_seconds: f64,
+    /// sha256 of the final agents (every network, target, optimiser moment and stream
+    /// position): two runs with equal curves and equal digests ended in the same state.
+    #[serde(default)]
+    pub final_agents_sha256: Option<String>,
+    /// The checkpoint steps this cell resumed from, in order (empty: it ran uninterrupted).
+    #[serde(default)]
+    pub resumed_from: Vec<usize>,
 }
 
 /// How a cell ended.
@@ -169,6 +177,8 @@ pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, start
         status: if failure.is_some() { CellStatus::Failed } else { CellStatus::Done },
         failure,
         wall_seconds: finished.duration_since(started).map_or(0.0, |d| d.as_secs_f64()),
+        final_agents_sha256: None,
+        resumed_from: Vec::new(),
     }
 }
 

@@ -1,0 +1,101 @@
+//! Checkpoint round trips in process, on real MuJoCo, for all seven methods: a session paused
+//! every 137 steps (mid-episode, mid-iteration, mid-generation), written to a checkpoint file,
+//! and replaced each time by the session read back from it, ends exactly as the uninterrupted
+//! session: same curve, same C2HRL log (wall-clock seconds aside), same final agents. The
+//! process-level tests (SIGKILL, SIGTERM, corrupt files) are in the c2hrl crate's tests.
+
+use algorithms::evaluation::EvalConfig;
+use algorithms::methods::{Advance, Every, MethodName, Never, Pause, Silent};
+use harness::checkpoint;
+use harness::overrides::MethodOverrides;
+use harness::tasks::TaskId;
+use harness::train::{Session, StepScale, TrainResult, TrainSpec};
+
+fn table(text: &str) -> toml::Table {
+    toml::from_str(text).unwrap()
+}
+
+/// 1,500 steps of Hopper with small networks: past every warm-up, through C2HRL's forced
+/// phase into UCB selection, and through several CERL generations.
+fn spec(method: MethodName) -> TrainSpec {
+    TrainSpec {
+        task: TaskId::Hopper,
+        method,
+        preset: None,
+        seed: 3,
+        total_steps: 1_500,
+        eval: EvalConfig { episodes: 2, freq_steps: 250, reseed_each_eval: false },
+        iteration_steps: Some(100),
+        step_scale: StepScale::FULL,
+        overrides: MethodOverrides {
+            td3: table("start_steps = 200\nhidden = [32, 32]\nbatch_size = 32"),
+            sac: table("start_steps = 200\nupdate_after = 200\nhidden = [32, 32]\nbatch_size = 32"),
+            ea: table("hidden = [16, 16]"),
+            cerl: table("burn_in = 256\ngrad_per_step = 0.25"),
+            c2hrl: table("hm = { capacity = 400, min_size = 100 }"),
+        },
+    }
+}
+
+/// Runs `spec` to its end; with `every`, checkpoints at each multiple of it and continues from
+/// the file. Returns the result (wall-clock zeroed), the agents' digest and the checkpoints.
+fn drive(spec: &TrainSpec, every: Option<usize>) -> (TrainResult, String, usize) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut session = Session::new(spec).unwrap();
+    let mut pause: Box<dyn Pause> = match every {
+        Some(every) => Box::new(Every { every, last: None }),
+        None => Box::new(Never),
+    };
+    let mut checkpoints = 0;
+    loop {
+        match session.advance(&mut Silent, pause.as_mut()).unwrap() {
+            Advance::Done(mut result) => {
+                result.iterations.iter_mut().for_each(|r| r.wall_seconds = 0.0);
+                return (result, session.state().agents_sha256(), checkpoints);
+            }
+            Advance::Paused => {
+                checkpoint::save(dir.path(), "hash", &session).unwrap();
+                checkpoints += 1;
+                let mut no_warnings = |w: String| panic!("unexpected warning: {w}");
+                session =
+                    checkpoint::resume(dir.path(), "hash", spec, false, &mut no_warnings).unwrap().unwrap();
+                assert_eq!(session.resumed_from.len(), checkpoints);
+            }
+        }
+    }
+}
+
+#[test]
+fn every_method_resumes_from_its_checkpoint_files_bit_identically() {
+    for method in [
+        MethodName::Td3,
+        MethodName::Sac,
+        MethodName::Ea,
+        MethodName::Cerl,
+        MethodName::C2hrl,
+        MethodName::C2hrlHm,
+        MethodName::C2hrlGc,
+    ] {
+        let spec = spec(method);
+        let (expected, expected_agents, _) = drive(&spec, None);
+        let (resumed, resumed_agents, checkpoints) = drive(&spec, Some(137));
+        assert!(checkpoints >= 5, "{method}: only {checkpoints} checkpoints");
+        assert_eq!(resumed.curve, expected.curve, "{method}: curves differ");
+        assert_eq!(resumed.iterations, expected.iterations, "{method}: C2HRL logs differ");
+        assert_eq!(resumed_agents, expected_agents, "{method}: final agents differ");
+    }
+}
+
+#[test]
+fn only_the_two_newest_checkpoints_are_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = spec(MethodName::Td3);
+    let mut session = Session::new(&spec).unwrap();
+    let mut pause = Every { every: 100, last: None };
+    for _ in 0..4 {
+        assert_eq!(session.advance(&mut Silent, &mut pause).unwrap(), Advance::Paused);
+        checkpoint::save(dir.path(), "hash", &session).unwrap();
+    }
+    let steps: Vec<usize> = checkpoint::list(dir.path()).unwrap().into_iter().map(|(s, _)| s).collect();
+    assert_eq!(steps, vec![400, 300]);
+}
