@@ -199,7 +199,7 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
     let dir = results::cell_dir(out, &experiment.results_name, cell);
     let hash = results::config_hash(experiment, cell);
     let started = SystemTime::now();
-    let mut warn = |message: String| bars.println(format!("warning: {label}: {message}")).unwrap_or(());
+    let mut warn = |message: String| say(bars, &format!("warning: {label}: {message}"));
     let run = Run { spec: &spec, dir: &dir, config_hash: &hash, every: experiment.checkpoint_every, force };
     // A panic inside one cell must not take the other cells down.
     let outcome = catch_unwind(AssertUnwindSafe(|| run.drive(&label, bars, stop, &mut warn)));
@@ -233,6 +233,11 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
     CellEnd::Failed(failure)
 }
 
+/// Prints a line to stderr above the progress bars (which a hidden draw target would drop).
+fn say(bars: &MultiProgress, line: &str) {
+    bars.suspend(|| eprintln!("{line}"));
+}
+
 /// How [`Run::drive`] ended.
 enum Driven {
     Finished { result: TrainResult, agents_sha256: String, resumed_from: Vec<usize> },
@@ -262,10 +267,7 @@ impl Run<'_> {
             .map_err(|e| e.to_string())?;
         let mut session = match resumed {
             Some(session) => {
-                let _ = bars.println(format!(
-                    "{label}: resuming from its checkpoint at step {}",
-                    session.env_steps()
-                ));
+                say(bars, &format!("{label}: resuming from its checkpoint at step {}", session.env_steps()));
                 session
             }
             None => Session::new(self.spec).map_err(|e| e.to_string())?,

@@ -117,6 +117,10 @@ pub fn array_script(
     );
     let mut text = header(&job, &paths.slurm_dir.join("cell-%a.log"), options, &what);
     let _ = writeln!(text, "#SBATCH --array={}", array_spec(indices, options.max_parallel));
+    // SIGTERM two minutes before the time limit: the cell writes a checkpoint and exits (B:
+    // signals the batch shell, which `exec` below makes the c2hrl process); resubmitting the
+    // experiment resumes it from there.
+    let _ = writeln!(text, "#SBATCH --signal=B:TERM@120");
     let _ = writeln!(text, "\nset -euo pipefail\n# Site setup (modules, environments) goes here.\n");
     let _ = writeln!(
         text,
@@ -260,6 +264,7 @@ mod tests {
         for line in [
             "#SBATCH --job-name=c2hrl-t-smoke",
             "#SBATCH --array=0,2-3%2",
+            "#SBATCH --signal=B:TERM@120",
             "#SBATCH --partition=cpu",
             "#SBATCH --time=02:00:00",
             "#SBATCH --account=lab",

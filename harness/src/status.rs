@@ -18,6 +18,8 @@ pub struct CellLine {
     pub status: String,
     pub env_steps_done: u64,
     pub total_steps: u64,
+    /// Where an unfinished cell resumes.
+    pub checkpoint_steps: Option<u64>,
     pub elapsed_seconds: f64,
     pub failure: Option<String>,
 }
@@ -42,6 +44,7 @@ impl StatusReport {
         let seeds = cells.column("seed")?.u64()?;
         let done = cells.column("env_steps_done")?.u64()?;
         let total = cells.column("total_steps")?.u64()?;
+        let checkpoints = cells.column("checkpoint_steps")?.u64()?;
         let elapsed = cells.column("elapsed_seconds")?.f64()?;
         let mut lines = Vec::with_capacity(cells.height());
         for i in 0..cells.height() {
@@ -52,6 +55,7 @@ impl StatusReport {
                 status: statuses[i].clone().unwrap_or_default(),
                 env_steps_done: done.get(i).unwrap_or_default(),
                 total_steps: total.get(i).unwrap_or_default(),
+                checkpoint_steps: checkpoints.get(i),
                 elapsed_seconds: elapsed.get(i).unwrap_or_default(),
                 failure: failures[i].clone(),
             });
@@ -90,7 +94,13 @@ impl StatusReport {
             .filter(|c| c.status != status::DONE)
             .map(|c| {
                 let rate = self.steps_per_second.get(&c.method).copied().unwrap_or(fallback);
-                c.total_steps.saturating_sub(c.env_steps_done) as f64 / rate
+                // An interrupted cell resumes from its checkpoint, not from where it stopped.
+                let done = if c.status == status::INTERRUPTED {
+                    c.checkpoint_steps.unwrap_or(0)
+                } else {
+                    c.env_steps_done
+                };
+                c.total_steps.saturating_sub(done) as f64 / rate
             })
             .sum();
         Some(work / jobs.max(1) as f64)
@@ -121,9 +131,13 @@ impl StatusReport {
             let label = format!("{} {} seed {}", c.task, c.method, c.seed);
             match c.status.as_str() {
                 s if s == status::RUNNING || s == status::INTERRUPTED => {
+                    let checkpoint = c.checkpoint_steps.map_or_else(
+                        || "no checkpoint yet".to_owned(),
+                        |k| format!("checkpoint at step {k}"),
+                    );
                     let _ = writeln!(
                         text,
-                        "  {s:<11} {label}: {} of {} steps after {:.0} s",
+                        "  {s:<11} {label}: {} of {} steps after {:.0} s, {checkpoint}",
                         c.env_steps_done, c.total_steps, c.elapsed_seconds
                     );
                 }
@@ -183,6 +197,7 @@ mod tests {
             "failure" => [None, None, Some("NaN in the critic loss"), None],
             "env_steps_done" => [1_000u64, 500, 0, 0],
             "total_steps" => [1_000u64; 4],
+            "checkpoint_steps" => [None, Some(400u64), None, None],
             "elapsed_seconds" => [10.0, 5.0, 3.0, 0.0],
         }
         .unwrap()
@@ -199,7 +214,12 @@ mod tests {
         let text = report.render(2);
         assert!(text.contains("4 cells: 1 done, 1 running, 0 interrupted, 1 failed"), "{text}");
         assert!(text.contains("failed      hopper sac seed 0: NaN in the critic loss"), "{text}");
-        assert!(text.contains("running     hopper td3 seed 1: 500 of 1000 steps"), "{text}");
+        assert!(
+            text.contains(
+                "running     hopper td3 seed 1: 500 of 1000 steps after 5 s, checkpoint at step 400"
+            ),
+            "{text}"
+        );
         assert!(text.contains("estimated time left with 2 jobs: 13 s"), "{text}");
     }
 

@@ -158,3 +158,65 @@ pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T, FileError> {
     bincode::serde::decode_from_std_read(&mut payload, bincode::config::standard())
         .map_err(|e| invalid(path, format!("cannot decode the state: {e}")))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> (Vec<f32>, String, u64) {
+        ((0..1_000).map(|i| i as f32 * 0.5).collect(), "state".into(), 42)
+    }
+
+    fn written() -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("step-1.ckpt");
+        let size = write(&path, &sample()).unwrap();
+        assert_eq!(size, std::fs::metadata(&path).unwrap().len());
+        (dir, path)
+    }
+
+    fn reason(path: &Path) -> String {
+        match read::<(Vec<f32>, String, u64)>(path) {
+            Err(FileError::Invalid { reason, .. }) => reason,
+            other => panic!("expected an invalid file, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_checkpoint_reads_back_exactly_and_leaves_no_partial_file() {
+        let (dir, path) = written();
+        assert_eq!(read::<(Vec<f32>, String, u64)>(&path).unwrap(), sample());
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("step-1.ckpt")]);
+    }
+
+    #[test]
+    fn truncated_or_flipped_files_are_refused_before_decoding() {
+        let (_dir, path) = written();
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 10]).unwrap();
+        assert!(reason(&path).contains("truncated"), "{}", reason(&path));
+        std::fs::write(&path, &bytes[..10]).unwrap();
+        assert!(reason(&path).contains("shorter than the 24-byte header"));
+        let mut flipped = bytes.clone();
+        flipped[HEADER + 100] ^= 0x01;
+        std::fs::write(&path, &flipped).unwrap();
+        assert!(reason(&path).contains("checksum mismatch"));
+    }
+
+    #[test]
+    fn another_format_version_or_a_foreign_file_is_refused() {
+        let (_dir, path) = written();
+        let mut bytes = std::fs::read(&path).unwrap();
+        bytes[8..12].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
+        std::fs::write(&path, &bytes).unwrap();
+        let why = reason(&path);
+        assert!(
+            why.contains(&format!("format {}", FORMAT_VERSION + 1)) && why.contains("reads format"),
+            "{why}"
+        );
+        bytes[..8].copy_from_slice(b"PAR1PAR1");
+        std::fs::write(&path, &bytes).unwrap();
+        assert!(reason(&path).contains("not a c2hrl checkpoint"));
+    }
+}

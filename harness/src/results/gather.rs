@@ -26,6 +26,7 @@ pub mod status {
 #[derive(Debug, Clone)]
 pub struct Gathered {
     /// One row per cell: task, method, seed, status, failure, env_steps_done, total_steps,
+    /// checkpoint_steps (the newest checkpoint of an unfinished cell: where it resumes),
     /// elapsed_seconds, started_unix, updated_unix (heartbeat or end), git_commit.
     pub cells: DataFrame,
     /// One row per evaluation of a complete cell: task, method, seed, env_steps, mean_return,
@@ -41,6 +42,7 @@ struct CellRow {
     status: &'static str,
     failure: Option<String>,
     env_steps_done: u64,
+    checkpoint_steps: Option<u64>,
     elapsed_seconds: f64,
     started_unix: u64,
     updated_unix: u64,
@@ -53,12 +55,14 @@ fn read_meta(dir: &Path) -> Option<CellMeta> {
 
 fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
     let meta = read_meta(dir);
+    let checkpoint_steps = crate::checkpoint::newest_step(dir).map(|s| s as u64);
     let finished = |status, failure| {
         let meta = meta.as_ref();
         CellRow {
             status,
             failure,
             env_steps_done: if status == status::DONE { experiment.total_steps as u64 } else { 0 },
+            checkpoint_steps: None,
             elapsed_seconds: meta.map_or(0.0, |m| m.wall_seconds),
             started_unix: meta.map_or(0, |m| m.started_unix),
             updated_unix: meta.map_or(0, |m| m.finished_unix),
@@ -70,20 +74,35 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             finished(status::DONE, None)
         }
         CellState::Done { .. } => finished(status::STALE, None),
-        CellState::Failed { reason } => finished(status::FAILED, Some(reason)),
+        CellState::Failed { reason } => {
+            CellRow { checkpoint_steps, ..finished(status::FAILED, Some(reason)) }
+        }
         CellState::InProgress(p) => CellRow {
             status: if p.writer_alive() == Some(false) { status::INTERRUPTED } else { status::RUNNING },
             failure: None,
             env_steps_done: p.env_steps as u64,
+            checkpoint_steps,
             elapsed_seconds: p.updated_unix.saturating_sub(p.started_unix) as f64,
             started_unix: p.started_unix,
             updated_unix: p.updated_unix,
+            git_commit: None,
+        },
+        // Checkpoints without a heartbeat: a run killed before its first heartbeat write.
+        CellState::ToDo if checkpoint_steps.is_some() => CellRow {
+            status: status::INTERRUPTED,
+            failure: None,
+            env_steps_done: checkpoint_steps.unwrap_or(0),
+            checkpoint_steps,
+            elapsed_seconds: 0.0,
+            started_unix: 0,
+            updated_unix: 0,
             git_commit: None,
         },
         CellState::ToDo => CellRow {
             status: status::TO_DO,
             failure: None,
             env_steps_done: 0,
+            checkpoint_steps: None,
             elapsed_seconds: 0.0,
             started_unix: 0,
             updated_unix: 0,
@@ -169,6 +188,10 @@ pub fn gather(experiment: &Experiment, out: &Path) -> Result<Gathered, String> {
         Column::new("failure".into(), text(&|r| r.failure.clone())),
         Column::new("env_steps_done".into(), rows.iter().map(|(_, r)| r.env_steps_done).collect::<Vec<_>>()),
         Column::new("total_steps".into(), vec![experiment.total_steps as u64; rows.len()]),
+        Column::new(
+            "checkpoint_steps".into(),
+            rows.iter().map(|(_, r)| r.checkpoint_steps).collect::<Vec<_>>(),
+        ),
         Column::new(
             "elapsed_seconds".into(),
             rows.iter().map(|(_, r)| r.elapsed_seconds).collect::<Vec<_>>(),

@@ -39,7 +39,11 @@ impl Progress {
     /// that runs it (`None` elsewhere, e.g. a cluster node seen from the login node).
     #[must_use]
     pub fn writer_alive(&self) -> Option<bool> {
-        (self.host == host_name()).then(|| Path::new(&format!("/proc/{}", self.pid)).exists())
+        // A killed process whose parent has not reaped it yet is a zombie: dead all the same.
+        (self.host == host_name()).then(|| {
+            std::fs::read_to_string(format!("/proc/{}/stat", self.pid))
+                .is_ok_and(|stat| stat.rsplit_once(") ").is_some_and(|(_, rest)| !rest.starts_with('Z')))
+        })
     }
 
     /// Reads `dir`'s heartbeat, if any.
