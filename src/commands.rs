@@ -219,6 +219,48 @@ pub fn bench_env(task: Option<&str>, steps: usize, trials: usize) -> Result<Exit
     Ok(ExitCode::SUCCESS)
 }
 
+pub fn bench_checkpoint(
+    task: Option<&str>,
+    transitions: usize,
+    every: Option<usize>,
+    trials: usize,
+    dir: &Path,
+) -> Result<ExitCode> {
+    anyhow::ensure!(transitions > 0 && trials > 0, "--transitions and --trials must be positive");
+    let every = every.unwrap_or(harness::checkpoint::DEFAULT_EVERY_STEPS);
+    anyhow::ensure!(every > 0, "--every must be positive");
+    let tasks = match task {
+        Some(name) => vec![TaskId::from_str(name)?],
+        None => TaskId::ALL.to_vec(),
+    };
+    let scratch = tempfile::tempdir_in(dir).with_context(|| format!("cannot write in {}", dir.display()))?;
+    println!(
+        "TD3 checkpoint with {transitions} transitions in memory, written to {} ({trials} trials, medians); \
+         cost = write time / training time of {every} steps",
+        dir.display()
+    );
+    println!(
+        "{:<12} {:>9} {:>9} {:>8} {:>8} {:>9} {:>11} {:>11}",
+        "task", "size MB", "B/trans.", "write s", "read s", "write MB/s", "train st/s", "cost full"
+    );
+    for task in tasks {
+        let r = harness::bench::checkpoint::bench_checkpoint(task, transitions, trials, scratch.path())?;
+        println!(
+            "{:<12} {:>9.1} {:>9.0} {:>8.2} {:>8.2} {:>9.0} {:>11.0} {:>10.2}%",
+            task.name(),
+            r.bytes as f64 / 1e6,
+            r.bytes_per_transition(),
+            r.write_seconds,
+            r.read_seconds,
+            r.bytes as f64 / 1e6 / r.write_seconds,
+            r.train_steps_per_sec,
+            100.0 * r.cost_at_full_memory(every)
+        );
+    }
+    println!("(cost full: with the memory full, at the end of a run; over a run from empty, about half)");
+    Ok(ExitCode::SUCCESS)
+}
+
 pub fn bench_learner(
     method: &str,
     preset: Option<&str>,

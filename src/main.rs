@@ -257,6 +257,25 @@ enum BenchCommand {
         #[arg(long, default_value_t = 5)]
         trials: usize,
     },
+    /// A paper-scale checkpoint (TD3, full 1M replay memory) written and read here, against
+    /// the training time between two checkpoints.
+    Checkpoint {
+        /// One task (default: all six).
+        #[arg(long)]
+        task: Option<String>,
+        /// Transitions in the replay memory (the paper's capacity by default).
+        #[arg(long, default_value_t = 1_000_000)]
+        transitions: usize,
+        /// Checkpoint interval whose cost is reported (default: `checkpoint.every_steps`'s).
+        #[arg(long)]
+        every: Option<usize>,
+        /// Write and read trials (medians are reported).
+        #[arg(long, default_value_t = 3)]
+        trials: usize,
+        /// Where to write (the disk the results go to; a temporary folder inside it).
+        #[arg(long, default_value = ".")]
+        dir: PathBuf,
+    },
     /// Gradient updates/s and the GFLOP/s they imply, against this CPU's GEMM rate.
     Learner {
         /// Method: td3 or sac (gradient updates), cerl (one of its four learners), or c2hrl
@@ -304,6 +323,9 @@ fn main() -> ExitCode {
         Command::Env(EnvCommand::Conformance { dir }) => commands::env_conformance(&dir),
         Command::Bench(BenchCommand::Env { task, steps, trials }) => {
             commands::bench_env(task.as_deref(), steps, trials)
+        }
+        Command::Bench(BenchCommand::Checkpoint { task, transitions, every, trials, dir }) => {
+            commands::bench_checkpoint(task.as_deref(), transitions, every, trials, &dir)
         }
         Command::Bench(BenchCommand::Learner { method, preset, task, updates, trials }) => {
             commands::bench_learner(&method, preset.as_deref(), &task, updates, trials)

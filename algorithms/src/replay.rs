@@ -14,12 +14,14 @@
 //! Humanoid (S = 376, A = 17): about 1,585 bytes, against 3,089 with `s'` stored separately;
 //! 1M transitions ≈ 1.6 GB.
 
+mod stored;
+
 use nalgebra::{DMatrix, DMatrixView};
 use rand::{Rng, RngCore};
 use serde::{Deserialize, Serialize};
 
-/// A FIFO replay memory of transitions.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// A FIFO replay memory of transitions. It serialises only what was written ([`stored`]).
+#[derive(Debug, Clone, PartialEq)]
 pub struct ReplayMemory {
     obs_dim: usize,
     action_dim: usize,

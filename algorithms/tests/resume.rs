@@ -10,68 +10,11 @@ use algorithms::env::{Env, Pendulum};
 use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
 use algorithms::methods::c2hrl::{C2hrl, C2hrlConfig, C2hrlResult, PoolAgent, Variant};
 use algorithms::methods::cerl::{Cerl, CerlConfig, CerlResult};
-use algorithms::methods::{
-    Advance, Every, Evolution, MethodError, Never, Observer, Pause, Silent, Standalone,
-};
+use algorithms::methods::{Advance, Every, Evolution, Never, Pause, Resumable, Silent, Standalone};
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
-
-/// A method's state, as the harness drives it.
-trait Resumable: Serialize + DeserializeOwned {
-    /// What the run produced, with wall-clock fields (the only ones allowed to differ) zeroed.
-    type Output: PartialEq + std::fmt::Debug;
-    fn advance(
-        &mut self,
-        env: &mut dyn Env,
-        evaluator: &mut Evaluator,
-        observer: &mut dyn Observer,
-        pause: &mut dyn Pause,
-    ) -> Result<Advance<Self::Output>, MethodError>;
-    /// The final state to compare, as bytes.
-    fn fingerprint(&self) -> Vec<u8> {
-        encode(self)
-    }
-}
-
-macro_rules! resumable {
-    ($state:ty, $output:ty, $map:expr $(, $fingerprint:expr)?) => {
-        impl Resumable for $state {
-            type Output = $output;
-            $(fn fingerprint(&self) -> Vec<u8> {
-                $fingerprint(self)
-            })?
-            fn advance(
-                &mut self,
-                env: &mut dyn Env,
-                evaluator: &mut Evaluator,
-                observer: &mut dyn Observer,
-                pause: &mut dyn Pause,
-            ) -> Result<Advance<Self::Output>, MethodError> {
-                Ok(match <$state>::advance(self, env, evaluator, observer, pause)? {
-                    Advance::Done(result) => Advance::Done($map(result)),
-                    Advance::Paused => Advance::Paused,
-                })
-            }
-        }
-    };
-}
-
-resumable!(Standalone<Td3>, Vec<EvalPoint>, |curve| curve);
-resumable!(Standalone<Sac>, Vec<EvalPoint>, |curve| curve);
-resumable!(Evolution, Vec<EvalPoint>, |curve| curve);
-resumable!(Cerl, (Vec<EvalPoint>, String), |r: CerlResult| (r.curve, format!("{:?}", r.generations)));
-// C2HRL's state holds its log, whose wall-clock seconds differ: compare the agents.
-resumable!(
-    C2hrl,
-    (Vec<EvalPoint>, String),
-    |mut r: C2hrlResult| {
-        r.iterations.iter_mut().for_each(|record| record.wall_seconds = 0.0);
-        (r.curve, format!("{:?}", r.iterations))
-    },
-    |state: &C2hrl| encode(&state.agents())
-);
 
 fn encode<S: Serialize>(state: &S) -> Vec<u8> {
     bincode::serde::encode_to_vec(state, bincode::config::standard()).unwrap()
@@ -87,8 +30,11 @@ fn evaluator(seed: u64) -> Evaluator {
 }
 
 /// Runs `state` to the end; with `every`, pauses at each multiple of it and replaces the state
-/// by its serialised round trip. Returns the output, the final state's bytes and the pauses.
-fn drive<S: Resumable>(mut state: S, every: Option<usize>) -> (S::Output, Vec<u8>, usize) {
+/// by its serialised round trip. Returns the output, the final state and the pauses.
+fn drive<S: Resumable + Serialize + DeserializeOwned>(
+    mut state: S,
+    every: Option<usize>,
+) -> (S::Output, S, usize) {
     let (mut env, mut evaluator) = (Pendulum::new(), evaluator(7));
     let mut pauses = 0;
     let mut pause: Box<dyn Pause> = match every {
@@ -97,7 +43,7 @@ fn drive<S: Resumable>(mut state: S, every: Option<usize>) -> (S::Output, Vec<u8
     };
     loop {
         match state.advance(&mut env, &mut evaluator, &mut Silent, pause.as_mut()).unwrap() {
-            Advance::Done(output) => return (output, state.fingerprint(), pauses),
+            Advance::Done(output) => return (output, state, pauses),
             Advance::Paused => {
                 pauses += 1;
                 state = decode(&encode(&state));
@@ -106,12 +52,31 @@ fn drive<S: Resumable>(mut state: S, every: Option<usize>) -> (S::Output, Vec<u8
     }
 }
 
-fn check<S: Resumable>(make: impl Fn() -> S, every: usize, name: &str) {
+/// Checks that `make()`'s run paused every `every` steps ends as the uninterrupted one:
+/// outputs equal after `compare`, final states equal after `fingerprint`.
+fn check<S, O>(
+    make: impl Fn() -> S,
+    every: usize,
+    name: &str,
+    compare: impl Fn(S::Output) -> O,
+    fingerprint: impl Fn(&S) -> Vec<u8>,
+) where
+    S: Resumable + Serialize + DeserializeOwned,
+    O: PartialEq + std::fmt::Debug,
+{
     let (expected, expected_state, _) = drive(make(), None);
     let (resumed, resumed_state, pauses) = drive(make(), Some(every));
     assert!(pauses >= 3, "{name}: only {pauses} pauses");
-    assert_eq!(resumed, expected, "{name}: the resumed run's results differ");
-    assert!(resumed_state == expected_state, "{name}: the resumed run's final state differs");
+    assert_eq!(compare(resumed), compare(expected), "{name}: the resumed run's results differ");
+    assert!(
+        fingerprint(&resumed_state) == fingerprint(&expected_state),
+        "{name}: the resumed run's final state differs"
+    );
+}
+
+/// The whole state, as bytes.
+fn whole<S: Serialize>(state: &S) -> Vec<u8> {
+    encode(state)
 }
 
 fn bounds() -> algorithms::env::ActionBounds {
@@ -157,14 +122,15 @@ fn memory() -> ReplayMemory {
 #[test]
 fn td3_and_sac_resume_bit_identically() {
     // 137 is prime: pauses land mid-episode, mid-warm-up and between training calls.
-    check(|| Standalone::new(td3("td3"), memory(), stream(1, "env/reset"), 1_500), 137, "td3");
-    check(|| Standalone::new(sac("sac"), memory(), stream(1, "env/reset"), 1_500), 137, "sac");
+    let same = |curve: Vec<EvalPoint>| curve;
+    check(|| Standalone::new(td3("td3"), memory(), stream(1, "env/reset"), 1_500), 137, "td3", same, whole);
+    check(|| Standalone::new(sac("sac"), memory(), stream(1, "env/reset"), 1_500), 137, "sac", same, whole);
 }
 
 #[test]
 fn the_ea_resumes_bit_identically() {
     let make = || Evolution::new(ea(&EaConfig::for_task("pendulum"), "ea"), stream(1, "env/reset"), 3_000);
-    check(make, 311, "ea");
+    check(make, 311, "ea", |curve| curve, whole);
 }
 
 #[test]
@@ -186,7 +152,7 @@ fn cerl_resumes_bit_identically() {
         Cerl::new(&config, learners, population, (3, 1), stream(1, "env/reset"), noise, allocation)
     };
     // Pauses fall inside population and learner-slot episodes of several generations.
-    check(make, 1_733, "cerl");
+    check(make, 1_733, "cerl", |r: CerlResult| (r.curve, format!("{:?}", r.generations)), whole);
 }
 
 #[test]
@@ -207,8 +173,14 @@ fn c2hrl_and_its_ablations_resume_bit_identically() {
             ];
             C2hrl::new(&config, agents, (3, 1), stream(1, "env/reset"), stream(1, "c2hrl/hm-coins"))
         };
-        check(make, 389, &format!("{variant:?}"));
+        // The state holds the log, whose wall-clock seconds differ: compare the agents.
+        let compare = |mut r: C2hrlResult| {
+            r.iterations.iter_mut().for_each(|record| record.wall_seconds = 0.0);
+            (r.curve, format!("{:?}", r.iterations))
+        };
+        let agents = |state: &C2hrl| encode(&state.agents());
+        check(make, 389, &format!("{variant:?}"), compare, agents);
         // Pauses exactly at the iterations' budgets, inside their last episodes.
-        check(make, 500, &format!("{variant:?}, pausing at the budget"));
+        check(make, 500, &format!("{variant:?}, pausing at the budget"), compare, agents);
     }
 }

@@ -11,9 +11,11 @@ use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::Env;
 use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
-use algorithms::methods::c2hrl::{C2hrl, C2hrlConfig, IterationRecord, PoolAgent};
-use algorithms::methods::cerl::{Cerl, CerlConfig};
-use algorithms::methods::{Advance, Evolution, MethodError, MethodName, Never, Observer, Pause, Standalone};
+use algorithms::methods::c2hrl::{C2hrl, C2hrlConfig, C2hrlResult, IterationRecord, PoolAgent};
+use algorithms::methods::cerl::{Cerl, CerlConfig, CerlResult};
+use algorithms::methods::{
+    Advance, Evolution, MethodError, MethodName, Never, Observer, Pause, Resumable, Standalone,
+};
 use algorithms::named::Named as _;
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
@@ -333,27 +335,48 @@ impl MethodState {
         observer: &mut dyn Observer,
         pause: &mut dyn Pause,
     ) -> Result<Advance<TrainResult>, MethodError> {
-        let curve_only = |advance: Advance<Vec<EvalPoint>>| match advance {
-            Advance::Done(curve) => Advance::Done(TrainResult { curve, iterations: Vec::new() }),
-            Advance::Paused => Advance::Paused,
-        };
-        Ok(match self {
-            Self::Td3(run) => curve_only(run.advance(env, evaluator, observer, pause)?),
-            Self::Sac(run) => curve_only(run.advance(env, evaluator, observer, pause)?),
-            Self::Ea(run) => curve_only(run.advance(env, evaluator, observer, pause)?),
-            Self::Cerl(run) => match run.advance(env, evaluator, observer, pause)? {
-                Advance::Done(result) => {
-                    Advance::Done(TrainResult { curve: result.curve, iterations: Vec::new() })
-                }
-                Advance::Paused => Advance::Paused,
-            },
-            Self::C2hrl(run) => match run.advance(env, evaluator, observer, pause)? {
-                Advance::Done(result) => {
-                    Advance::Done(TrainResult { curve: result.curve, iterations: result.iterations })
-                }
-                Advance::Paused => Advance::Paused,
-            },
-        })
+        match self {
+            Self::Td3(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+            Self::Sac(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+            Self::Ea(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+            Self::Cerl(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+            Self::C2hrl(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+        }
+    }
+}
+
+/// Advances `run`, its result as a [`TrainResult`].
+fn advance_into<R: Resumable>(
+    run: &mut R,
+    env: &mut dyn Env,
+    evaluator: &mut Evaluator,
+    observer: &mut dyn Observer,
+    pause: &mut dyn Pause,
+) -> Result<Advance<TrainResult>, MethodError>
+where
+    R::Output: Into<TrainResult>,
+{
+    Ok(match run.advance(env, evaluator, observer, pause)? {
+        Advance::Done(output) => Advance::Done(output.into()),
+        Advance::Paused => Advance::Paused,
+    })
+}
+
+impl From<Vec<EvalPoint>> for TrainResult {
+    fn from(curve: Vec<EvalPoint>) -> Self {
+        Self { curve, iterations: Vec::new() }
+    }
+}
+
+impl From<CerlResult> for TrainResult {
+    fn from(result: CerlResult) -> Self {
+        result.curve.into()
+    }
+}
+
+impl From<C2hrlResult> for TrainResult {
+    fn from(result: C2hrlResult) -> Self {
+        Self { curve: result.curve, iterations: result.iterations }
     }
 }
 

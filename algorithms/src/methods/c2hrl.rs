@@ -17,7 +17,7 @@ use rand::{Rng, RngCore};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{Advance, MethodError, Never, Observer, Pause, Trajectory};
+use super::{Advance, MethodError, Never, Observer, Pause, Resumable, Trajectory};
 use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner, Sac, Td3};
 use crate::env::Env;
@@ -646,22 +646,23 @@ impl C2hrl {
         Self { config: config.clone(), pool, selection: None }
     }
 
-    /// Environment steps taken.
-    #[must_use]
-    pub fn env_steps(&self) -> usize {
-        self.pool.total
-    }
-
     /// The pool's agents.
     #[must_use]
     pub fn agents(&self) -> &[PoolAgent] {
         &self.pool.agents
     }
+}
 
-    /// Runs C2HRL (§7.4–7.5) until T_m steps are spent or `pause` says stop; reports the
-    /// curve (max over the agents' latest fitness, D-24) and one record per iteration to
-    /// `observer`.
-    pub fn advance(
+/// C2HRL (§7.4–7.5) until T_m steps are spent: the curve (max over the agents' latest fitness,
+/// D-24), and one record per iteration, also reported to the observer.
+impl Resumable for C2hrl {
+    type Output = C2hrlResult;
+
+    fn env_steps(&self) -> usize {
+        self.pool.total
+    }
+
+    fn advance(
         &mut self,
         env: &mut dyn Env,
         evaluator: &mut Evaluator,

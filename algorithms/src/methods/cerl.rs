@@ -18,7 +18,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::{Advance, MethodError, Never, Observer, Pause, Trajectory};
+use super::{Advance, MethodError, Never, Observer, Pause, Resumable, Trajectory, evaluate_and_report};
 use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner, Td3};
 use crate::env::Env;
@@ -211,59 +211,6 @@ impl Cerl {
         }
     }
 
-    /// Environment steps taken (frames of the generation in progress included).
-    #[must_use]
-    pub fn env_steps(&self) -> usize {
-        self.total + self.current.as_ref().map_or(0, |g| g.staged.len())
-    }
-
-    /// Runs until `config.total_steps` frames are spent or `pause` says stop. Evaluates the
-    /// latest champion per §8 at the first generation end at or after each multiple of the
-    /// evaluation frequency.
-    pub fn advance(
-        &mut self,
-        env: &mut dyn Env,
-        evaluator: &mut Evaluator,
-        observer: &mut dyn Observer,
-        pause: &mut dyn Pause,
-    ) -> Result<Advance<CerlResult>, MethodError> {
-        let freq = evaluator.config().freq_steps.max(1);
-        let config = self.config.clone();
-        if self.curve.is_empty() {
-            let point = evaluator.evaluate(0, &mut |o, a| self.population.policy_action(o, a))?;
-            observer.evaluation(&point);
-            self.curve.push(point);
-            self.next_eval = freq;
-        }
-        while self.total < config.total_steps || self.current.is_some() {
-            let mut generation = if let Some(generation) = self.current.take() {
-                generation
-            } else {
-                self.generation += 1;
-                Generation {
-                    snapshots: self.learners.iter().map(|l| l.actor().params().to_vec()).collect(),
-                    staged: Trajectory::new(env.observation_dim(), env.action_dim()),
-                    fitness: Vec::new(),
-                    slot_returns: Vec::new(),
-                    episode_return: None,
-                }
-            };
-            if !self.rollouts(env, &mut generation, pause)? {
-                self.current = Some(generation);
-                return Ok(Advance::Paused);
-            }
-            self.finish_generation(&config, generation, observer)?;
-            if self.total >= self.next_eval || self.total >= config.total_steps {
-                let point =
-                    evaluator.evaluate(self.total, &mut |o, a| self.population.policy_action(o, a))?;
-                observer.evaluation(&point);
-                self.curve.push(point);
-                self.next_eval = (self.total / freq + 1) * freq;
-            }
-        }
-        Ok(Advance::Done(CerlResult { curve: self.curve.clone(), generations: self.records.clone() }))
-    }
-
     /// Step 2: the population's episodes, then the learner slots' episodes, staged; `false`
     /// if `pause` stopped them.
     fn rollouts(
@@ -353,6 +300,61 @@ impl Cerl {
         });
         observer.progress(self.total);
         Ok(())
+    }
+}
+
+/// Runs until `config.total_steps` frames are spent. Evaluates the latest champion per §8 at
+/// the first generation end at or after each multiple of the evaluation frequency.
+impl Resumable for Cerl {
+    type Output = CerlResult;
+
+    /// Frames of the generation in progress included.
+    fn env_steps(&self) -> usize {
+        self.total + self.current.as_ref().map_or(0, |g| g.staged.len())
+    }
+
+    fn advance(
+        &mut self,
+        env: &mut dyn Env,
+        evaluator: &mut Evaluator,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<CerlResult>, MethodError> {
+        let freq = evaluator.config().freq_steps.max(1);
+        let config = self.config.clone();
+        if self.curve.is_empty() {
+            let point =
+                evaluate_and_report(evaluator, 0, &mut |o, a| self.population.policy_action(o, a), observer)?;
+            self.curve.push(point);
+            self.next_eval = freq;
+        }
+        while self.total < config.total_steps || self.current.is_some() {
+            let mut generation = if let Some(generation) = self.current.take() {
+                generation
+            } else {
+                self.generation += 1;
+                Generation {
+                    snapshots: self.learners.iter().map(|l| l.actor().params().to_vec()).collect(),
+                    staged: Trajectory::new(env.observation_dim(), env.action_dim()),
+                    fitness: Vec::new(),
+                    slot_returns: Vec::new(),
+                    episode_return: None,
+                }
+            };
+            if !self.rollouts(env, &mut generation, pause)? {
+                self.current = Some(generation);
+                return Ok(Advance::Paused);
+            }
+            self.finish_generation(&config, generation, observer)?;
+            if self.total >= self.next_eval || self.total >= config.total_steps {
+                let point =
+                    evaluator.evaluate(self.total, &mut |o, a| self.population.policy_action(o, a))?;
+                observer.evaluation(&point);
+                self.curve.push(point);
+                self.next_eval = (self.total / freq + 1) * freq;
+            }
+        }
+        Ok(Advance::Done(CerlResult { curve: self.curve.clone(), generations: self.records.clone() }))
     }
 }
 

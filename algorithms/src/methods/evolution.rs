@@ -8,7 +8,7 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{Advance, MethodError, Never, Observer, Pause};
+use super::{Advance, MethodError, Never, Observer, Pause, Resumable, evaluate_and_report};
 use crate::agents::ea::Ea;
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
@@ -50,15 +50,17 @@ impl Evolution {
             started: false,
         }
     }
+}
 
-    /// Environment steps taken.
-    #[must_use]
-    pub fn env_steps(&self) -> usize {
+/// The champion's curve, until `total_steps` are spent.
+impl Resumable for Evolution {
+    type Output = Vec<EvalPoint>;
+
+    fn env_steps(&self) -> usize {
         self.steps
     }
 
-    /// Runs until `total_steps` are spent (returns the curve) or `pause` says stop.
-    pub fn advance(
+    fn advance(
         &mut self,
         env: &mut dyn Env,
         evaluator: &mut Evaluator,
@@ -68,9 +70,7 @@ impl Evolution {
         let freq = evaluator.config().freq_steps.max(1);
         let ea = &mut self.ea;
         let mut evaluate = |steps: usize, ea: &mut Ea, observer: &mut dyn Observer| {
-            let point = evaluator.evaluate(steps, &mut |obs, action| ea.policy_action(obs, action))?;
-            observer.evaluation(&point);
-            Ok::<_, MethodError>(point)
+            evaluate_and_report(evaluator, steps, &mut |obs, action| ea.policy_action(obs, action), observer)
         };
         if !self.started {
             self.curve.push(evaluate(0, ea, observer)?);

@@ -15,8 +15,9 @@ pub use standalone::{Standalone, StandaloneRun, run_standalone};
 pub(crate) use trajectory::Trajectory;
 
 use crate::agents::AgentError;
+use crate::env::Env;
 use crate::env::EnvError;
-use crate::evaluation::{EvalError, EvalPoint};
+use crate::evaluation::{EvalError, EvalPoint, Evaluator, Policy};
 use crate::named::{Named, parse_named};
 
 /// Receives what a running method reports.
@@ -63,6 +64,39 @@ impl Pause for Every {
         }
         due
     }
+}
+
+/// A method's run in progress: everything its future depends on (with the environment's and
+/// the evaluator's state), advanced until its budget is spent or a [`Pause`] says stop. Every
+/// implementation serialises, so that a stopped run can be saved and resumed (issue #8).
+pub trait Resumable {
+    /// What a finished run produced.
+    type Output;
+
+    /// Runs on from where the last call stopped, on `env` (the training environment, in the
+    /// state the last call left it or restored to it) with `evaluator`.
+    fn advance(
+        &mut self,
+        env: &mut dyn Env,
+        evaluator: &mut Evaluator,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<Self::Output>, MethodError>;
+
+    /// Environment steps taken so far.
+    fn env_steps(&self) -> usize;
+}
+
+/// Evaluates `policy` at `env_steps` and reports the point to `observer`.
+pub(crate) fn evaluate_and_report(
+    evaluator: &mut Evaluator,
+    env_steps: usize,
+    policy: &mut Policy<'_>,
+    observer: &mut dyn Observer,
+) -> Result<EvalPoint, MethodError> {
+    let point = evaluator.evaluate(env_steps, policy)?;
+    observer.evaluation(&point);
+    Ok(point)
 }
 
 /// How far a call of a method's `advance` got.

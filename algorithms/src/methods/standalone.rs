@@ -5,7 +5,7 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{Advance, MethodError, Observer, Pause};
+use super::{Advance, MethodError, Observer, Pause, Resumable, evaluate_and_report};
 use crate::agents::Learner;
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
@@ -57,16 +57,18 @@ impl<L: Learner> Standalone<L> {
             started: false,
         }
     }
+}
 
-    /// Environment steps taken.
-    #[must_use]
-    pub fn env_steps(&self) -> usize {
+/// The learning curve: an evaluation before training, one every `eval.freq_steps`, one at
+/// the end.
+impl<L: Learner> Resumable for Standalone<L> {
+    type Output = Vec<EvalPoint>;
+
+    fn env_steps(&self) -> usize {
         self.steps
     }
 
-    /// Runs until the budget is spent (returns the learning curve: an evaluation before
-    /// training, one every `eval.freq_steps`, one at the end) or until `pause` says stop.
-    pub fn advance(
+    fn advance(
         &mut self,
         env: &mut dyn Env,
         evaluator: &mut Evaluator,
@@ -76,9 +78,12 @@ impl<L: Learner> Standalone<L> {
         let freq = evaluator.config().freq_steps.max(1);
         let learner = &mut self.learner;
         let mut evaluate = |steps: usize, learner: &mut L, observer: &mut dyn Observer| {
-            let point = evaluator.evaluate(steps, &mut |obs, action| learner.policy_action(obs, action))?;
-            observer.evaluation(&point);
-            Ok::<_, MethodError>(point)
+            evaluate_and_report(
+                evaluator,
+                steps,
+                &mut |obs, action| learner.policy_action(obs, action),
+                observer,
+            )
         };
         if !self.started {
             self.curve.push(evaluate(0, learner, observer)?);

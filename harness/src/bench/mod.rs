@@ -1,6 +1,7 @@
 //! Throughput benchmarks. Each prints its figure next to a reference measured in the same
 //! run on the same machine, so that the ratio means something on a noisy machine.
 
+pub mod checkpoint;
 pub mod env;
 pub mod learner;
 

@@ -86,16 +86,14 @@ pub fn write<T: Serialize>(path: &Path, value: &T) -> Result<u64, FileError> {
 fn write_to<T: Serialize>(temp: &Path, value: &T) -> Result<u64, FileError> {
     let mut file = File::create(temp).map_err(io(temp))?;
     file.write_all(&[0; HEADER]).map_err(io(temp))?;
+    // Buffered above the checksum, so the CRC runs over 1 MiB blocks, not 4-byte floats.
     let mut out =
-        Summing { inner: BufWriter::with_capacity(1 << 20, file), crc: crc32fast::Hasher::new(), bytes: 0 };
+        BufWriter::with_capacity(1 << 20, Summing { inner: file, crc: crc32fast::Hasher::new(), bytes: 0 });
     bincode::serde::encode_into_std_write(value, &mut out, bincode::config::standard())
         .map_err(|e| invalid(temp, format!("cannot encode the state: {e}")))?;
-    out.flush().map_err(io(temp))?;
-    let (crc, bytes) = (out.crc.finalize(), out.bytes);
-    let mut file = out
-        .inner
-        .into_inner()
-        .map_err(|e| FileError::Io { path: temp.to_owned(), source: e.into_error() })?;
+    let summing =
+        out.into_inner().map_err(|e| FileError::Io { path: temp.to_owned(), source: e.into_error() })?;
+    let (crc, bytes, mut file) = (summing.crc.finalize(), summing.bytes, summing.inner);
     let mut header = Vec::with_capacity(HEADER);
     header.extend_from_slice(MAGIC);
     header.extend_from_slice(&FORMAT_VERSION.to_le_bytes());

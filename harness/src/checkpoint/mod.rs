@@ -24,7 +24,7 @@ pub const DIR: &str = "checkpoints";
 
 /// `checkpoint.every_steps` when an experiment file does not set it (README, "Checkpoints":
 /// the measured cost).
-pub const DEFAULT_EVERY_STEPS: usize = 10_000;
+pub const DEFAULT_EVERY_STEPS: usize = 50_000;
 
 /// Checkpoints kept: the newest, and the one before it as a fallback.
 const KEEP: usize = 2;
