@@ -296,9 +296,10 @@ impl Run<'_> {
                         Err(e) => warn(format!("cannot write a checkpoint at step {steps}: {e}")),
                     }
                     if schedule.stopping() {
-                        // The heartbeat stays: the cell shows as interrupted, with its checkpoint.
+                        // The heartbeat stays: the cell shows as interrupted, with its checkpoint
+                        // (this one, or if it could not be written the newest there is).
                         observer.keep().finish();
-                        return Ok(Driven::Interrupted(steps));
+                        return Ok(Driven::Interrupted(checkpoint::newest_step(self.dir).unwrap_or(0)));
                     }
                     schedule.advance_from(steps);
                 }
