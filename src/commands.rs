@@ -432,7 +432,7 @@ pub fn run(
 
 pub fn submit(args: &crate::SubmitArgs) -> Result<ExitCode> {
     use harness::slurm::{self, ScriptPaths, SlurmOptions};
-    let experiment = harness::config::Experiment::load(&args.file, &args.profile)?;
+    let experiment = harness::config::Experiment::load(&args.experiment.file, &args.experiment.profile)?;
     let (pending, _) = harness::grid::pending_cells(&experiment, &args.out, false)?;
     let indices: Vec<usize> =
         experiment.cells.iter().enumerate().filter(|(_, c)| pending.contains(c)).map(|(k, _)| k).collect();
@@ -447,7 +447,7 @@ pub fn submit(args: &crate::SubmitArgs) -> Result<ExitCode> {
     }
     let paths = ScriptPaths {
         binary: std::env::current_exe().context("cannot locate this c2hrl binary")?,
-        experiment: std::fs::canonicalize(&args.file)?,
+        experiment: std::fs::canonicalize(&args.experiment.file)?,
         slurm_dir: out.join(&experiment.results_name).join("slurm"),
         out,
         assets: std::fs::canonicalize(harness::assets::assets_dir())

@@ -29,17 +29,13 @@ enum Command {
     },
     /// Run every cell of an experiment that is not complete yet, in parallel.
     Run {
-        /// The experiment file (TOML).
-        file: PathBuf,
-        /// Profile: paper (the file as written) or one the file defines.
-        #[arg(long, default_value = "paper")]
-        profile: String,
+        #[command(flatten)]
+        experiment: ExperimentArgs,
         /// Cells run in parallel (each is single-threaded; results do not depend on this).
         #[arg(long)]
         jobs: Option<usize>,
-        /// Results folder.
-        #[arg(long, default_value = "runs")]
-        out: PathBuf,
+        #[command(flatten)]
+        results: ResultsArgs,
         /// Replace complete cells whose configuration changed.
         #[arg(long)]
         force: bool,
@@ -49,31 +45,24 @@ enum Command {
         /// Only these seeds: `0,1`.
         #[arg(long)]
         seeds: Option<String>,
-        /// Environment steps between checkpoints, instead of the file's `checkpoint.every_steps`
-        /// (0 = only when stopped by SIGTERM/SIGINT).
-        #[arg(long)]
-        checkpoint_every: Option<usize>,
+        #[command(flatten)]
+        checkpoints: CheckpointArgs,
     },
     /// Run one cell of an experiment (by its index in the file's task × method × seed order)
     /// into the same results layout as `run`: what each task of a cluster job array executes.
     RunCell {
-        /// The experiment file (TOML).
-        file: PathBuf,
+        #[command(flatten)]
+        experiment: ExperimentArgs,
         /// The cell's index (0-based; `validate --cells` lists them).
         #[arg(long)]
         cell: usize,
-        /// Profile: paper (the file as written) or one the file defines.
-        #[arg(long, default_value = "paper")]
-        profile: String,
-        /// Results folder.
-        #[arg(long, default_value = "runs")]
-        out: PathBuf,
+        #[command(flatten)]
+        results: ResultsArgs,
         /// Replace the cell's result (or checkpoints) if its configuration changed.
         #[arg(long)]
         force: bool,
-        /// Environment steps between checkpoints (as for `run`).
-        #[arg(long)]
-        checkpoint_every: Option<usize>,
+        #[command(flatten)]
+        checkpoints: CheckpointArgs,
     },
     /// Submit the cells of an experiment that are not complete as a SLURM job array, and a
     /// report job that runs after it.
@@ -81,14 +70,10 @@ enum Command {
     /// Cells of an experiment that are done, running, interrupted, failed (with the reason)
     /// or still to do, and the time left estimated from measured throughput.
     Status {
-        /// The experiment file (TOML).
-        file: PathBuf,
-        /// Profile: paper (the file as written) or one the file defines.
-        #[arg(long, default_value = "paper")]
-        profile: String,
-        /// Results folder.
-        #[arg(long, default_value = "runs")]
-        out: PathBuf,
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        #[command(flatten)]
+        results: ResultsArgs,
         /// Cells in parallel assumed by the estimate (default: this machine's cores).
         #[arg(long)]
         jobs: Option<usize>,
@@ -96,14 +81,10 @@ enum Command {
     /// Tables 1–4 beside the paper's numbers, training curves and selection timelines, from
     /// an experiment's results (complete or not: captions say what is missing).
     Report {
-        /// The experiment file (TOML).
-        file: PathBuf,
-        /// Profile: paper (the file as written) or one the file defines.
-        #[arg(long, default_value = "paper")]
-        profile: String,
-        /// Results folder.
-        #[arg(long, default_value = "runs")]
-        out: PathBuf,
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        #[command(flatten)]
+        results: ResultsArgs,
         /// Where the report goes (default: reports/<experiment>[-<profile>]).
         #[arg(long)]
         dir: Option<PathBuf>,
@@ -111,14 +92,11 @@ enum Command {
     /// Run an experiment afresh and compare every evaluation return and C2HRL selection, to the
     /// bit, with a golden file; name the first cell and step that differs.
     Regression {
-        /// The experiment file (TOML).
-        file: PathBuf,
+        #[command(flatten)]
+        experiment: ExperimentArgs,
         /// The golden file (JSON Lines).
         #[arg(long)]
         golden: PathBuf,
-        /// Profile: paper (the file as written) or one the file defines.
-        #[arg(long, default_value = "paper")]
-        profile: String,
         /// Cells run in parallel (results do not depend on this).
         #[arg(long)]
         jobs: Option<usize>,
@@ -131,11 +109,8 @@ enum Command {
     },
     /// Check an experiment file (and a profile) without running anything.
     Validate {
-        /// The experiment file (TOML).
-        file: PathBuf,
-        /// Profile: paper (the file as written) or one the file defines.
-        #[arg(long, default_value = "paper")]
-        profile: String,
+        #[command(flatten)]
+        experiment: ExperimentArgs,
         /// Also list every cell with its index (what `run-cell --cell K` runs).
         #[arg(long)]
         cells: bool,
@@ -153,16 +128,40 @@ enum Command {
     Bench(BenchCommand),
 }
 
+/// An experiment file and the profile to apply to it.
 #[derive(Debug, clap::Args)]
-struct SubmitArgs {
+struct ExperimentArgs {
     /// The experiment file (TOML).
     file: PathBuf,
-    /// Submit to SLURM (the one cluster executor).
-    #[arg(long, required = true)]
-    slurm: bool,
     /// Profile: paper (the file as written) or one the file defines.
     #[arg(long, default_value = "paper")]
     profile: String,
+}
+
+/// Where the cell folders are.
+#[derive(Debug, clap::Args)]
+struct ResultsArgs {
+    /// Results folder.
+    #[arg(long, default_value = "runs")]
+    out: PathBuf,
+}
+
+/// How often cells checkpoint.
+#[derive(Debug, clap::Args)]
+struct CheckpointArgs {
+    /// Environment steps between checkpoints, instead of the file's `checkpoint.every_steps`
+    /// (0 = only when stopped by SIGTERM/SIGINT).
+    #[arg(long)]
+    checkpoint_every: Option<usize>,
+}
+
+#[derive(Debug, clap::Args)]
+struct SubmitArgs {
+    #[command(flatten)]
+    experiment: ExperimentArgs,
+    /// Submit to SLURM (the one cluster executor).
+    #[arg(long, required = true)]
+    slurm: bool,
     /// Results folder; must be on a filesystem every compute node sees.
     #[arg(long, default_value = "runs")]
     out: PathBuf,
@@ -301,21 +300,27 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
-        Command::Validate { file, profile, cells } => commands::validate(&file, &profile, cells),
-        Command::Run { file, profile, jobs, out, force, only, seeds, checkpoint_every } => {
-            let cells = commands::Cells { only: only.as_deref(), seeds: seeds.as_deref(), checkpoint_every };
-            commands::run(&file, &profile, jobs, &out, force, &cells)
+        Command::Validate { experiment: e, cells } => commands::validate(&e.file, &e.profile, cells),
+        Command::Run { experiment: e, jobs, results, force, only, seeds, checkpoints } => {
+            let cells = commands::Cells {
+                only: only.as_deref(),
+                seeds: seeds.as_deref(),
+                checkpoint_every: checkpoints.checkpoint_every,
+            };
+            commands::run(&e.file, &e.profile, jobs, &results.out, force, &cells)
         }
         Command::Submit(args) => commands::submit(&args),
-        Command::RunCell { file, cell, profile, out, force, checkpoint_every } => {
-            commands::run_cell(&file, &profile, cell, &out, force, checkpoint_every)
+        Command::RunCell { experiment: e, cell, results, force, checkpoints } => {
+            commands::run_cell(&e.file, &e.profile, cell, &results.out, force, checkpoints.checkpoint_every)
         }
-        Command::Status { file, profile, out, jobs } => commands::status(&file, &profile, &out, jobs),
-        Command::Report { file, profile, out, dir } => {
-            commands::report(&file, &profile, &out, dir.as_deref())
+        Command::Status { experiment: e, results, jobs } => {
+            commands::status(&e.file, &e.profile, &results.out, jobs)
         }
-        Command::Regression { file, golden, profile, jobs, out, update } => {
-            commands::regression(&file, &golden, &profile, jobs, out.as_deref(), update)
+        Command::Report { experiment: e, results, dir } => {
+            commands::report(&e.file, &e.profile, &results.out, dir.as_deref())
+        }
+        Command::Regression { experiment: e, golden, jobs, out, update } => {
+            commands::regression(&e.file, &golden, &e.profile, jobs, out.as_deref(), update)
         }
         Command::Train(args) => commands::train(&args),
         Command::Curves(CurvesCommand::Summary { files }) => commands::curves_summary(&files),

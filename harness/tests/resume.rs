@@ -87,15 +87,22 @@ fn every_method_resumes_from_its_checkpoint_files_bit_identically() {
 }
 
 #[test]
-fn only_the_two_newest_checkpoints_are_kept() {
+fn only_the_two_newest_checkpoints_are_kept_and_partial_files_are_cleared() {
     let dir = tempfile::tempdir().unwrap();
     let spec = spec(MethodName::Td3);
     let mut session = Session::new(&spec).unwrap();
     let mut pause = Every { every: 100, last: None };
-    for _ in 0..4 {
+    for k in 0..4 {
         assert_eq!(session.advance(&mut Silent, &mut pause).unwrap(), Advance::Paused);
+        if k == 2 {
+            // What a process killed while writing leaves behind.
+            std::fs::write(dir.path().join(checkpoint::DIR).join(".step-000000000250.ckpt.partial"), b"x")
+                .unwrap();
+        }
         checkpoint::save(dir.path(), "hash", &session).unwrap();
     }
     let steps: Vec<usize> = checkpoint::list(dir.path()).unwrap().into_iter().map(|(s, _)| s).collect();
     assert_eq!(steps, vec![400, 300]);
+    let files = std::fs::read_dir(dir.path().join(checkpoint::DIR)).unwrap().count();
+    assert_eq!(files, 2, "no partial file is left");
 }

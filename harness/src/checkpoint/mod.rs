@@ -96,7 +96,7 @@ pub fn save(
     let env_steps = session.env_steps();
     let path = path_for(cell_dir, env_steps);
     let dir = cell_dir.join(DIR);
-    std::fs::create_dir_all(&dir).map_err(|source| CheckpointError::List { dir, source })?;
+    std::fs::create_dir_all(&dir).map_err(|source| CheckpointError::List { dir: dir.clone(), source })?;
     let checkpoint = Checkpoint {
         config_hash: config_hash.to_owned(),
         env_steps,
@@ -107,6 +107,12 @@ pub fn save(
     let size = file::write(&path, &checkpoint)?;
     for (_, old) in list(cell_dir)?.into_iter().skip(KEEP) {
         let _ = std::fs::remove_file(old);
+    }
+    // A process killed mid-write leaves its partial file behind; this one is complete.
+    for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+        if entry.file_name().to_str().is_some_and(|name| name.ends_with(".partial")) {
+            let _ = std::fs::remove_file(entry.path());
+        }
     }
     Ok((path, size))
 }
