@@ -19,7 +19,7 @@ use crate::config::{Cell, Experiment};
 use crate::progress::ProgressObserver;
 use crate::results::heartbeat::Heartbeat;
 use crate::results::{self, CellState};
-use crate::train::{Session, TrainResult, TrainSpec};
+use crate::train::{History, Session, TrainResult, TrainSpec};
 
 /// How to run an experiment.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -204,10 +204,11 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
     // A panic inside one cell must not take the other cells down.
     let outcome = catch_unwind(AssertUnwindSafe(|| run.drive(&label, bars, stop, &mut warn)));
     let failure = match outcome {
-        Ok(Ok(Driven::Finished { result, agents_sha256, resumed_from })) => {
+        Ok(Ok(Driven::Finished { result, agents_sha256, history, seconds })) => {
             let mut meta = results::meta(experiment, cell, None, started);
             meta.final_agents_sha256 = Some(agents_sha256);
-            meta.resumed_from = resumed_from;
+            meta.resumed_from = history.resumed_from;
+            meta.wall_seconds = seconds;
             match off_the_pool(|| results::write_done(&dir, &result, &meta)) {
                 Ok(()) => {
                     checkpoint::remove_all(&dir);
@@ -240,7 +241,7 @@ fn say(bars: &MultiProgress, line: &str) {
 
 /// How [`Run::drive`] ended.
 enum Driven {
-    Finished { result: TrainResult, agents_sha256: String, resumed_from: Vec<usize> },
+    Finished { result: TrainResult, agents_sha256: String, history: History, seconds: f64 },
     Interrupted(usize),
 }
 
@@ -285,7 +286,8 @@ impl Run<'_> {
                     return Ok(Driven::Finished {
                         result,
                         agents_sha256,
-                        resumed_from: session.resumed_from,
+                        seconds: session.seconds(),
+                        history: session.history,
                     });
                 }
                 Ok(Advance::Paused) => {

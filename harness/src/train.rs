@@ -6,6 +6,7 @@
 //! start states, and evaluations never share a start state with training.
 
 use std::str::FromStr;
+use std::time::Instant;
 
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
@@ -401,8 +402,20 @@ pub struct Session {
     env: tasks::LocomotionEnv,
     evaluator: Evaluator,
     state: MethodState,
-    /// The checkpoint steps this run resumed from, in order.
+    /// What came before this process took the run over.
+    pub history: History,
+    /// When this process took it over.
+    started: std::time::Instant,
+}
+
+/// A run's past across processes: where it resumed, and the time its result already embodies.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct History {
+    /// The checkpoint steps it resumed from, in order.
     pub resumed_from: Vec<usize>,
+    /// Seconds spent up to the checkpoint it resumed from (work after that checkpoint was
+    /// lost with the process, and is not counted).
+    pub prior_seconds: f64,
 }
 
 impl Session {
@@ -415,7 +428,14 @@ impl Session {
         }
         let (env, evaluator) = Self::environments(spec)?;
         let state = initial_state(spec, &env)?;
-        Ok(Self { spec: spec.clone(), env, evaluator, state, resumed_from: Vec::new() })
+        Ok(Self {
+            spec: spec.clone(),
+            env,
+            evaluator,
+            state,
+            history: History::default(),
+            started: Instant::now(),
+        })
     }
 
     /// The run of `spec` continued from a saved state.
@@ -423,7 +443,14 @@ impl Session {
         let (mut env, mut evaluator) = Self::environments(spec)?;
         env.restore(&env_state.train).map_err(|e| TrainError::BadSpec(e.to_string()))?;
         evaluator.set_stream(env_state.eval_stream.clone());
-        Ok(Self { spec: spec.clone(), env, evaluator, state, resumed_from: Vec::new() })
+        Ok(Self {
+            spec: spec.clone(),
+            env,
+            evaluator,
+            state,
+            history: History::default(),
+            started: Instant::now(),
+        })
     }
 
     /// The training environment, and the evaluator on its own instance (C2HRL's with its
@@ -462,6 +489,12 @@ impl Session {
     #[must_use]
     pub fn env_steps(&self) -> usize {
         self.state.env_steps()
+    }
+
+    /// Seconds the run has taken so far, across processes ([`History::prior_seconds`]).
+    #[must_use]
+    pub fn seconds(&self) -> f64 {
+        self.history.prior_seconds + self.started.elapsed().as_secs_f64()
     }
 
     /// Runs until the budget is spent or `pause` says stop.

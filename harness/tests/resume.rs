@@ -59,7 +59,8 @@ fn drive(spec: &TrainSpec, every: Option<usize>) -> (TrainResult, String, usize)
                 let mut no_warnings = |w: String| panic!("unexpected warning: {w}");
                 session =
                     checkpoint::resume(dir.path(), "hash", spec, false, &mut no_warnings).unwrap().unwrap();
-                assert_eq!(session.resumed_from.len(), checkpoints);
+                assert_eq!(session.history.resumed_from.len(), checkpoints);
+                assert!(session.seconds() > 0.0, "the time before the checkpoint is carried over");
             }
         }
     }

@@ -21,7 +21,7 @@ use rand::Rng;
 use super::median;
 use crate::checkpoint::{Checkpoint, file};
 use crate::tasks::{self, TaskId, TaskOptions};
-use crate::train::{EnvState, MethodState, TrainError};
+use crate::train::{EnvState, History, MethodState, TrainError};
 
 /// What one checkpoint benchmark measured.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,7 +71,7 @@ pub fn bench_checkpoint(
     let checkpoint = Checkpoint {
         config_hash: "bench".into(),
         env_steps: transitions,
-        resumed_from: Vec::new(),
+        history: History::default(),
         env: EnvState { train: env.snapshot(), eval_stream: stream(100, "eval/reset") },
         state: &state,
     };

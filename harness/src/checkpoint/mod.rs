@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use algorithms::methods::Pause;
 use serde::{Deserialize, Serialize};
 
-use crate::train::{EnvState, MethodState, Session, TrainError, TrainSpec};
+use crate::train::{EnvState, History, MethodState, Session, TrainError, TrainSpec};
 
 /// The folder of a cell's checkpoints.
 pub const DIR: &str = "checkpoints";
@@ -36,8 +36,8 @@ pub struct Checkpoint<S> {
     /// configuration that wrote it.
     pub config_hash: String,
     pub env_steps: usize,
-    /// The steps of the checkpoints this run had resumed from before this one was written.
-    pub resumed_from: Vec<usize>,
+    /// Where the run had resumed before, and the seconds it has taken up to this checkpoint.
+    pub history: History,
     pub env: EnvState,
     pub state: S,
 }
@@ -100,7 +100,10 @@ pub fn save(
     let checkpoint = Checkpoint {
         config_hash: config_hash.to_owned(),
         env_steps,
-        resumed_from: session.resumed_from.clone(),
+        history: History {
+            resumed_from: session.history.resumed_from.clone(),
+            prior_seconds: session.seconds(),
+        },
         env: session.env_state(),
         state: session.state(),
     };
@@ -143,8 +146,8 @@ pub fn resume(
             }
             Ok(checkpoint) => {
                 let mut session = Session::restore(spec, checkpoint.state, &checkpoint.env)?;
-                session.resumed_from = checkpoint.resumed_from;
-                session.resumed_from.push(checkpoint.env_steps);
+                session.history = checkpoint.history;
+                session.history.resumed_from.push(checkpoint.env_steps);
                 return Ok(Some(session));
             }
             Err(error) => warn(format!("skipping checkpoint {error}")),

@@ -51,7 +51,8 @@ pub struct CellMeta {
     pub status: CellStatus,
     /// Why the cell failed, if it did.
     pub failure: Option<String>,
-    /// Seconds this process spent on the cell (since its last resume, if it resumed).
+    /// Seconds the cell took: for a resumed cell, each process's time up to the checkpoint the
+    /// next one resumed from, plus the last process's.
     pub wall_seconds: f64,
     /// sha256 of the final agents (every network, target, optimiser moment and stream
     /// position): two runs with equal curves and equal digests ended in the same state.
