@@ -19,7 +19,8 @@ use crate::config::{Cell, Experiment};
 use crate::progress::ProgressObserver;
 use crate::results::heartbeat::Heartbeat;
 use crate::results::{self, CellState};
-use crate::train::{History, Session, TrainResult, TrainSpec};
+use crate::session::{History, Session};
+use crate::train::{TrainResult, TrainSpec};
 
 /// How to run an experiment.
 #[derive(Debug, Clone, PartialEq, Eq)]

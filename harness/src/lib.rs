@@ -18,6 +18,7 @@ pub mod progress;
 pub mod regression;
 pub mod report;
 pub mod results;
+pub mod session;
 pub mod slurm;
 pub mod status;
 pub mod tasks;

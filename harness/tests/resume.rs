@@ -8,8 +8,9 @@ use algorithms::evaluation::EvalConfig;
 use algorithms::methods::{Advance, Every, MethodName, Never, Pause, Silent};
 use harness::checkpoint;
 use harness::overrides::MethodOverrides;
+use harness::session::Session;
 use harness::tasks::TaskId;
-use harness::train::{Session, StepScale, TrainResult, TrainSpec};
+use harness::train::{StepScale, TrainResult, TrainSpec};
 
 fn table(text: &str) -> toml::Table {
     toml::from_str(text).unwrap()

@@ -20,8 +20,9 @@ use rand::Rng;
 
 use super::median;
 use crate::checkpoint::{Checkpoint, file};
+use crate::session::{EnvState, History, MethodState};
 use crate::tasks::{self, TaskId, TaskOptions};
-use crate::train::{EnvState, History, MethodState, TrainError};
+use crate::train::TrainError;
 
 /// What one checkpoint benchmark measured.
 #[derive(Debug, Clone, PartialEq)]

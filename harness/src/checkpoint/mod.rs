@@ -17,7 +17,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use algorithms::methods::Pause;
 use serde::{Deserialize, Serialize};
 
-use crate::train::{EnvState, History, MethodState, Session, TrainError, TrainSpec};
+use crate::session::{EnvState, History, MethodState, Session};
+use crate::train::{TrainError, TrainSpec};
 
 /// The folder of a cell's checkpoints.
 pub const DIR: &str = "checkpoints";
