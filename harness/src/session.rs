@@ -161,14 +161,7 @@ impl Session {
         }
         let (env, evaluator) = Self::environments(spec)?;
         let state = initial_state(spec, &env)?;
-        Ok(Self {
-            spec: spec.clone(),
-            env,
-            evaluator,
-            state,
-            history: History::default(),
-            started: Instant::now(),
-        })
+        Ok(Self::assemble(spec, env, evaluator, state))
     }
 
     /// The run of `spec` continued from a saved state.
@@ -176,14 +169,24 @@ impl Session {
         let (mut env, mut evaluator) = Self::environments(spec)?;
         env.restore(&env_state.train).map_err(|e| TrainError::BadSpec(e.to_string()))?;
         evaluator.set_stream(env_state.eval_stream.clone());
-        Ok(Self {
+        Ok(Self::assemble(spec, env, evaluator, state))
+    }
+
+    /// A session taken over by this process now (its history is set by whoever resumes it).
+    fn assemble(
+        spec: &TrainSpec,
+        env: tasks::LocomotionEnv,
+        evaluator: Evaluator,
+        state: MethodState,
+    ) -> Self {
+        Self {
             spec: spec.clone(),
             env,
             evaluator,
             state,
             history: History::default(),
             started: Instant::now(),
-        })
+        }
     }
 
     /// The training environment, and the evaluator on its own instance (C2HRL's with its
