@@ -296,7 +296,30 @@ enum BenchCommand {
     },
 }
 
+/// Exit status of a program whose output pipe closed (128 + SIGPIPE, as a shell reports it).
+const BROKEN_PIPE_EXIT: i32 = 141;
+
+/// Output piped into a reader that stops early (`c2hrl validate … | head`) ends the program
+/// quietly, as SIGPIPE ends any Unix tool, instead of a panic from `println!` (Rust ignores
+/// SIGPIPE, so the write fails with EPIPE and `println!` panics). Other panics are reported
+/// as usual.
+fn exit_quietly_on_a_closed_stdout() {
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied());
+        if message.is_some_and(|m| m.starts_with("failed printing to stdout") && m.contains("Broken pipe")) {
+            std::process::exit(BROKEN_PIPE_EXIT);
+        }
+        report(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    exit_quietly_on_a_closed_stdout();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),

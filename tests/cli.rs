@@ -14,6 +14,21 @@ fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
+/// `c2hrl … | head`: a reader that closes the pipe ends the program quietly, as SIGPIPE would.
+#[test]
+fn a_closed_output_pipe_ends_the_program_without_a_panic() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_c2hrl"))
+        .args(["env", "list"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // closed before the first line is written
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(141), "{}", stderr(&output));
+    assert!(!stderr(&output).contains("panicked"), "{}", stderr(&output));
+}
+
 #[test]
 fn env_list_shows_the_six_tasks_with_their_dimensions() {
     let output = c2hrl(&["env", "list"]);
