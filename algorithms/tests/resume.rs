@@ -38,7 +38,7 @@ fn drive<S: Resumable + Serialize + DeserializeOwned>(
     let (mut env, mut evaluator) = (Pendulum::new(), evaluator(7));
     let mut pauses = 0;
     let mut pause: Box<dyn Pause> = match every {
-        Some(every) => Box::new(Every { every, last: None }),
+        Some(every) => Box::new(Every::new(every, 0)),
         None => Box::new(Never),
     };
     loop {

@@ -304,7 +304,6 @@ impl Run<'_> {
                         observer.keep().finish();
                         return Ok(Driven::Interrupted(checkpoint::newest_step(self.dir).unwrap_or(0)));
                     }
-                    schedule.advance_from(steps);
                 }
                 Err(error) => {
                     observer.finish().finish();

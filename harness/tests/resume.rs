@@ -44,7 +44,7 @@ fn drive(spec: &TrainSpec, every: Option<usize>) -> (TrainResult, String, usize)
     let dir = tempfile::tempdir().unwrap();
     let mut session = Session::new(spec).unwrap();
     let mut pause: Box<dyn Pause> = match every {
-        Some(every) => Box::new(Every { every, last: None }),
+        Some(every) => Box::new(Every::new(every, 0)),
         None => Box::new(Never),
     };
     let mut checkpoints = 0;
@@ -93,7 +93,7 @@ fn only_the_two_newest_checkpoints_are_kept_and_partial_files_are_cleared() {
     let dir = tempfile::tempdir().unwrap();
     let spec = spec(MethodName::Td3);
     let mut session = Session::new(&spec).unwrap();
-    let mut pause = Every { every: 100, last: None };
+    let mut pause = Every::new(100, 0);
     for k in 0..4 {
         assert_eq!(session.advance(&mut Silent, &mut pause).unwrap(), Advance::Paused);
         if k == 2 {

@@ -48,19 +48,34 @@ impl Pause for Never {
     }
 }
 
-/// Pauses once at every multiple of `every` steps (tests, and checkpoints every N steps).
+/// Pauses once at (or, if a step count is skipped, just after) every multiple of `every`
+/// steps; `every` = 0 never pauses. The harness's checkpoint schedule is this plus a stop flag.
 #[derive(Debug, Clone, Copy)]
 pub struct Every {
-    pub every: usize,
-    /// The last step count it paused at.
-    pub last: Option<usize>,
+    every: usize,
+    next: usize,
+}
+
+impl Every {
+    /// For a run now at `env_steps`: the first pause is at the next multiple of `every`.
+    #[must_use]
+    pub fn new(every: usize, env_steps: usize) -> Self {
+        let mut pause = Self { every, next: 0 };
+        pause.next_after(env_steps);
+        pause
+    }
+
+    fn next_after(&mut self, env_steps: usize) {
+        self.next = env_steps.checked_div(self.every).map_or(usize::MAX, |k| (k + 1) * self.every);
+    }
 }
 
 impl Pause for Every {
     fn now(&mut self, env_steps: usize) -> bool {
-        let due = env_steps > 0 && env_steps % self.every.max(1) == 0 && self.last != Some(env_steps);
+        let due = env_steps >= self.next;
         if due {
-            self.last = Some(env_steps);
+            // Asked again at this step (the resumed run's first question), it says go on.
+            self.next_after(env_steps);
         }
         due
     }

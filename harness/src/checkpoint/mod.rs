@@ -14,7 +14,7 @@ pub mod signals;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use algorithms::methods::Pause;
+use algorithms::methods::{Every, Pause};
 use serde::{Deserialize, Serialize};
 
 use crate::session::{EnvState, History, MethodState, Session};
@@ -175,23 +175,15 @@ pub fn remove_all(cell_dir: &Path) {
 /// and as soon as `stop` is set.
 #[derive(Debug)]
 pub struct Schedule<'a> {
-    pub every: usize,
-    pub next: usize,
-    pub stop: &'a AtomicBool,
+    every: Every,
+    stop: &'a AtomicBool,
 }
 
 impl<'a> Schedule<'a> {
     /// The schedule of a run now at `env_steps`.
     #[must_use]
     pub fn new(every: usize, env_steps: usize, stop: &'a AtomicBool) -> Self {
-        let mut schedule = Self { every, next: 0, stop };
-        schedule.advance_from(env_steps);
-        schedule
-    }
-
-    /// After a checkpoint at `env_steps`, the next one is at the following multiple of `every`.
-    pub fn advance_from(&mut self, env_steps: usize) {
-        self.next = env_steps.checked_div(self.every).map_or(usize::MAX, |k| (k + 1) * self.every);
+        Self { every: Every::new(every, env_steps), stop }
     }
 
     /// A stop was requested.
@@ -203,7 +195,7 @@ impl<'a> Schedule<'a> {
 
 impl Pause for Schedule<'_> {
     fn now(&mut self, env_steps: usize) -> bool {
-        env_steps >= self.next || self.stopping()
+        self.stopping() || self.every.now(env_steps)
     }
 }
 
@@ -217,7 +209,7 @@ mod tests {
         let mut schedule = Schedule::new(1_000, 2_500, &stop);
         assert!(!schedule.now(2_999));
         assert!(schedule.now(3_000));
-        schedule.advance_from(3_000);
+        assert!(!schedule.now(3_000), "asked again at the step it paused at, it goes on");
         assert!(!schedule.now(3_001));
         stop.store(true, Ordering::Relaxed);
         assert!(schedule.now(3_001));
