@@ -12,7 +12,7 @@ default:
 setup:
     bash scripts/setup.sh
 
-# Profiles: paper (days on a laptop: use a cluster), quick (about 45 min on 2 cores), smoke.
+# Profiles: paper (days on a laptop: use a cluster), quick (about 32 min on 2 idle cores), smoke.
 # Table 2 from scratch: run the cells not yet complete, report into reports/table2[-profile]/.
 [group('reproduce')]
 reproduce-table2 profile="paper" jobs="": (_reproduce "table2" profile jobs)

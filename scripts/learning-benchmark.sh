@@ -15,7 +15,7 @@ cp target/release/c2hrl "$bin"
 mkdir -p "$out"
 
 run() {
-  "$bin" train --task "$task" --method "$1" --seed "$2" --steps "$steps" \
+  "$bin" train --task "$task" --method "$1" --seed "$2" --total-steps "$steps" \
     --out "$out/$task-$1-seed$2.csv" > "$out/$task-$1-seed$2.log" 2>&1
 }
 failed=0

@@ -152,7 +152,7 @@ struct CheckpointArgs {
     /// Environment steps between checkpoints, instead of the file's `checkpoint.every_steps`
     /// (0 = only when stopped by SIGTERM/SIGINT).
     #[arg(long)]
-    checkpoint_every: Option<usize>,
+    checkpoint_every_steps: Option<usize>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -202,12 +202,12 @@ struct TrainArgs {
     /// Run seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Environment-step budget.
+    /// Environment-step budget (an experiment file's `total_steps`).
     #[arg(long, default_value_t = 1_000_000)]
-    steps: usize,
-    /// Evaluate every this many environment steps (and at 0 and at the end).
+    total_steps: usize,
+    /// Evaluate every this many environment steps, and at 0 and at the end (`eval.freq_steps`).
     #[arg(long, default_value_t = 10_000)]
-    eval_every: usize,
+    eval_freq_steps: usize,
     /// Deterministic episodes per evaluation.
     #[arg(long, default_value_t = 5)]
     eval_episodes: usize,
@@ -267,7 +267,7 @@ enum BenchCommand {
         transitions: usize,
         /// Checkpoint interval whose cost is reported (default: `checkpoint.every_steps`'s).
         #[arg(long)]
-        every: Option<usize>,
+        checkpoint_every_steps: Option<usize>,
         /// Write and read trials (medians are reported).
         #[arg(long, default_value_t = 3)]
         trials: usize,
@@ -328,14 +328,19 @@ fn main() -> ExitCode {
             let cells = commands::Cells {
                 only: only.as_deref(),
                 seeds: seeds.as_deref(),
-                checkpoint_every: checkpoints.checkpoint_every,
+                checkpoint_every_steps: checkpoints.checkpoint_every_steps,
             };
             commands::run(&e.file, &e.profile, jobs, &results.out, force, &cells)
         }
         Command::Submit(args) => commands::submit(&args),
-        Command::RunCell { experiment: e, cell, results, force, checkpoints } => {
-            commands::run_cell(&e.file, &e.profile, cell, &results.out, force, checkpoints.checkpoint_every)
-        }
+        Command::RunCell { experiment: e, cell, results, force, checkpoints } => commands::run_cell(
+            &e.file,
+            &e.profile,
+            cell,
+            &results.out,
+            force,
+            checkpoints.checkpoint_every_steps,
+        ),
         Command::Status { experiment: e, results, jobs } => {
             commands::status(&e.file, &e.profile, &results.out, jobs)
         }
@@ -352,9 +357,13 @@ fn main() -> ExitCode {
         Command::Bench(BenchCommand::Env { task, steps, trials }) => {
             commands::bench_env(task.as_deref(), steps, trials)
         }
-        Command::Bench(BenchCommand::Checkpoint { task, transitions, every, trials, dir }) => {
-            commands::bench_checkpoint(task.as_deref(), transitions, every, trials, &dir)
-        }
+        Command::Bench(BenchCommand::Checkpoint {
+            task,
+            transitions,
+            checkpoint_every_steps,
+            trials,
+            dir,
+        }) => commands::bench_checkpoint(task.as_deref(), transitions, checkpoint_every_steps, trials, &dir),
         Command::Bench(BenchCommand::Learner { method, preset, task, updates, trials }) => {
             commands::bench_learner(&method, preset.as_deref(), &task, updates, trials)
         }

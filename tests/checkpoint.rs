@@ -1,4 +1,4 @@
-//! Checkpoints through the binary, with real processes (issue #8): for every method a cell
+//! Checkpoints through the binary, with real processes: for every method a cell
 //! killed with SIGKILL at a random step resumes and ends bit-identical to an uninterrupted run
 //! (curve, C2HRL selection log, final agents); SIGTERM makes every running cell checkpoint and
 //! the run exit 75; a corrupt or truncated newest checkpoint falls back to the previous one
@@ -58,7 +58,7 @@ fn reference() -> &'static (tempfile::TempDir, PathBuf, PathBuf) {
         std::fs::write(&file, EXPERIMENT).unwrap();
         let out = dir.path().join("reference");
         let output =
-            c2hrl(&["run", path(&file), "--out", path(&out), "--jobs", "2", "--checkpoint-every", "0"]);
+            c2hrl(&["run", path(&file), "--out", path(&out), "--jobs", "2", "--checkpoint-every-steps", "0"]);
         assert!(output.status.success(), "{}", text(&output));
         (dir, file, out)
     })
@@ -89,7 +89,7 @@ fn spawn(args: &[&str]) -> Child {
 fn wait_for_checkpoint(dir: &Path, steps: usize, child: &mut Child) -> bool {
     let deadline = Instant::now() + Duration::from_secs(300);
     while Instant::now() < deadline {
-        if harness::checkpoint::newest_step(dir).is_some_and(|s| s >= steps) {
+        if harness::run::checkpoint::newest_step(dir).is_some_and(|s| s >= steps) {
             return true;
         }
         if child.try_wait().unwrap().is_some() {
@@ -146,7 +146,7 @@ fn stop_every_method_and_resume(stop: Stop, seed: u64, out: &Path) {
                     &cell,
                     "--out",
                     path(out),
-                    "--checkpoint-every",
+                    "--checkpoint-every-steps",
                     "100",
                 ];
                 (i, spawn(&args))
@@ -170,14 +170,15 @@ fn stop_every_method_and_resume(stop: Stop, seed: u64, out: &Path) {
                     text(&output)
                 );
             }
-            resume_at[i] = harness::checkpoint::newest_step(&dir).unwrap();
+            resume_at[i] = harness::run::checkpoint::newest_step(&dir).unwrap();
         }
     }
     let status = text(&c2hrl(&["status", path(file), "--out", path(out)]));
     assert!(status.contains("7 cells: 0 done, 0 running, 7 interrupted"), "{status}");
     assert!(status.contains("checkpoint at step"), "{status}");
 
-    let output = c2hrl(&["run", path(file), "--out", path(out), "--jobs", "2", "--checkpoint-every", "100"]);
+    let output =
+        c2hrl(&["run", path(file), "--out", path(out), "--jobs", "2", "--checkpoint-every-steps", "100"]);
     assert!(output.status.success(), "{}", text(&output));
     assert!(text(&output).contains("resuming from its checkpoint at step"), "{}", text(&output));
     for (i, method) in METHODS.iter().enumerate() {
@@ -210,7 +211,7 @@ fn sigterm_stops_a_grid_run_which_the_rerun_completes() {
     let (dir, file, _) = reference();
     let out = dir.path().join("terminated");
     // No periodic checkpoints: whatever resumes was written on SIGTERM.
-    let args = ["run", path(file), "--out", path(&out), "--jobs", "2", "--checkpoint-every", "0"];
+    let args = ["run", path(file), "--out", path(&out), "--jobs", "2", "--checkpoint-every-steps", "0"];
     let child = spawn(&args);
     let progress = cell_dir(&out, "td3").join("progress.json");
     let deadline = Instant::now() + Duration::from_secs(120);
@@ -224,13 +225,16 @@ fn sigterm_stops_a_grid_run_which_the_rerun_completes() {
     let output = child.wait_with_output().unwrap();
     assert_eq!(output.status.code(), Some(75), "{}", text(&output));
     assert!(text(&output).contains("stopped by a signal"), "{}", text(&output));
-    let checkpointed =
-        METHODS.iter().filter(|m| harness::checkpoint::newest_step(&cell_dir(&out, m)).is_some()).count();
+    let checkpointed = METHODS
+        .iter()
+        .filter(|m| harness::run::checkpoint::newest_step(&cell_dir(&out, m)).is_some())
+        .count();
     assert!(checkpointed >= 1, "no cell wrote a checkpoint on SIGTERM:\n{}", text(&output));
     let status = text(&c2hrl(&["status", path(file), "--out", path(&out)]));
     assert!(status.contains("interrupted") && status.contains("checkpoint at step"), "{status}");
 
-    let output = c2hrl(&["run", path(file), "--out", path(&out), "--jobs", "2", "--checkpoint-every", "0"]);
+    let output =
+        c2hrl(&["run", path(file), "--out", path(&out), "--jobs", "2", "--checkpoint-every-steps", "0"]);
     assert!(output.status.success(), "{}", text(&output));
     assert_same_as_reference(&out, &METHODS);
 }
@@ -239,12 +243,20 @@ fn sigterm_stops_a_grid_run_which_the_rerun_completes() {
 fn killed_with_two_checkpoints(out: &Path, method: &str) -> Vec<(usize, PathBuf)> {
     let (_, file, _) = reference();
     let cell = METHODS.iter().position(|m| *m == method).unwrap().to_string();
-    let mut child =
-        spawn(&["run-cell", path(file), "--cell", &cell, "--out", path(out), "--checkpoint-every", "200"]);
+    let mut child = spawn(&[
+        "run-cell",
+        path(file),
+        "--cell",
+        &cell,
+        "--out",
+        path(out),
+        "--checkpoint-every-steps",
+        "200",
+    ]);
     assert!(wait_for_checkpoint(&cell_dir(out, method), 800, &mut child), "{method} finished too soon");
     child.kill().unwrap();
     child.wait().unwrap();
-    let checkpoints = harness::checkpoint::list(&cell_dir(out, method)).unwrap();
+    let checkpoints = harness::run::checkpoint::list(&cell_dir(out, method)).unwrap();
     // Two are kept; a third exists between a new one's rename and the pruning.
     assert!((2..=3).contains(&checkpoints.len()), "{checkpoints:?}");
     checkpoints
@@ -294,6 +306,9 @@ fn a_checkpoint_of_another_configuration_is_refused() {
     assert!(!output.status.success());
     let said = text(&output);
     assert!(said.contains("written by another configuration") && said.contains("--force"), "{said}");
-    assert!(harness::checkpoint::newest_step(&cell_dir(&out, "sac")).is_some(), "a refused checkpoint stays");
+    assert!(
+        harness::run::checkpoint::newest_step(&cell_dir(&out, "sac")).is_some(),
+        "a refused checkpoint stays"
+    );
     let _ = file;
 }

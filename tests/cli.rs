@@ -139,9 +139,9 @@ fn train_runs_both_methods_on_every_task_and_writes_the_curve() {
                 task,
                 "--method",
                 method,
-                "--steps",
+                "--total-steps",
                 "150",
-                "--eval-every",
+                "--eval-freq-steps",
                 "100",
                 "--eval-episodes",
                 "1",
@@ -158,7 +158,7 @@ fn train_runs_both_methods_on_every_task_and_writes_the_curve() {
 
 #[test]
 fn train_names_the_known_methods_and_presets() {
-    let output = c2hrl(&["train", "--task", "hopper", "--method", "ddpg", "--steps", "10"]);
+    let output = c2hrl(&["train", "--task", "hopper", "--method", "ddpg", "--total-steps", "10"]);
     assert!(!output.status.success());
     assert!(
         stderr(&output)
@@ -166,7 +166,8 @@ fn train_names_the_known_methods_and_presets() {
         "{}",
         stderr(&output)
     );
-    let output = c2hrl(&["train", "--task", "hopper", "--method", "td3", "--preset", "v2", "--steps", "10"]);
+    let output =
+        c2hrl(&["train", "--task", "hopper", "--method", "td3", "--preset", "v2", "--total-steps", "10"]);
     assert!(!output.status.success());
     assert!(stderr(&output).contains("paper2018 (default), repo2019, repo2023"), "{}", stderr(&output));
 }
@@ -175,7 +176,7 @@ fn train_names_the_known_methods_and_presets() {
 fn training_is_reproducible_from_the_command_line() {
     let run = || {
         // Hopper's short episodes make paper2018 train from the first one, so the curve moves.
-        let args = "train --task hopper --method td3 --seed 5 --steps 300 --eval-every 100 --eval-episodes 2";
+        let args = "train --task hopper --method td3 --seed 5 --total-steps 300 --eval-freq-steps 100 --eval-episodes 2";
         let output = c2hrl(&args.split(' ').collect::<Vec<_>>());
         assert!(output.status.success(), "{}", stderr(&output));
         // The curve rows: two numeric columns (the timing line differs between runs).
@@ -207,7 +208,7 @@ fn the_population_methods_run_on_every_task_and_c2hrl_prints_its_selections() {
         for &method in methods {
             let out = dir.path().join(format!("{task}-{method}.csv"));
             let args = format!(
-                "train --task {task} --method {method} --steps 120 --iteration-steps 40 --eval-every 60 --eval-episodes 1 --out {}",
+                "train --task {task} --method {method} --total-steps 120 --iteration-steps 40 --eval-freq-steps 60 --eval-episodes 1 --out {}",
                 out.display()
             );
             let output = c2hrl(&args.split(' ').collect::<Vec<_>>());

@@ -33,7 +33,7 @@ fn complete_cells(out: &Path) -> usize {
             let path = entry.unwrap().path();
             if path.is_dir() {
                 stack.push(path);
-            } else if path.ends_with(harness::results::DONE_MARKER) {
+            } else if path.ends_with(harness::run::results::DONE_MARKER) {
                 count += 1;
             }
         }

@@ -185,4 +185,18 @@ fn submitting_without_sbatch_names_the_local_alternative() {
         .output()
         .unwrap();
     assert!(dry.status.success() && text(&dry).contains("#SBATCH --array=0-5"), "{}", text(&dry));
+    // The dry run shows exactly what would be submitted: both sbatch commands, the report's
+    // dependency on the array included.
+    let dry_text = text(&dry);
+    let commands: Vec<&str> = dry_text.lines().filter(|l| l.starts_with("sbatch ")).collect();
+    assert_eq!(commands.len(), 2, "{dry_text}");
+    assert!(
+        commands[0].starts_with("sbatch --parsable ") && commands[0].ends_with("cells.sbatch"),
+        "{dry_text}"
+    );
+    assert!(
+        commands[1].contains("--dependency=afterany:<array job id>")
+            && commands[1].ends_with("report.sbatch"),
+        "{dry_text}"
+    );
 }

@@ -53,10 +53,14 @@ pub type Policy<'a> = dyn FnMut(&[f64], &mut [f64]) -> Result<(), AgentError> + 
 /// The offset of the evaluation seed from the run seed (TD3's `seed + 100`).
 pub const EVAL_SEED_OFFSET: u64 = 100;
 
-/// Runs evaluations of a policy on its own environment.
+/// Runs evaluations of a policy on its own environment: `episodes` deterministic episodes
+/// each, from start states of its own stream. *When* to evaluate is the method's business
+/// (its `Every` schedule of `eval.freq_steps`).
 pub struct Evaluator {
     env: Box<dyn Env + Send>,
-    config: EvalConfig,
+    episodes: usize,
+    /// Restart the start-state stream at every evaluation (`eval.reseed_each_eval`).
+    reseed_each_eval: bool,
     seed: u64,
     rng: ChaCha8Rng,
     action: Vec<f64>,
@@ -66,23 +70,20 @@ impl std::fmt::Debug for Evaluator {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Evaluator")
             .field("env", &self.env.name())
-            .field("config", &self.config)
+            .field("episodes", &self.episodes)
+            .field("reseed_each_eval", &self.reseed_each_eval)
             .finish_non_exhaustive()
     }
 }
 
 impl Evaluator {
-    /// An evaluator for the run with seed `run_seed`, on `env` (a separate instance from the
-    /// training environment).
+    /// An evaluator of `episodes` episodes for the run with seed `run_seed`, on `env` (a
+    /// separate instance from the training environment).
     #[must_use]
-    pub fn new(env: Box<dyn Env + Send>, config: EvalConfig, run_seed: u64) -> Self {
+    pub fn new(env: Box<dyn Env + Send>, episodes: usize, reseed_each_eval: bool, run_seed: u64) -> Self {
         let seed = run_seed + EVAL_SEED_OFFSET;
-        Self { action: vec![0.0; env.action_dim()], rng: stream(seed, "eval/reset"), env, config, seed }
-    }
-
-    #[must_use]
-    pub fn config(&self) -> &EvalConfig {
-        &self.config
+        let rng = stream(seed, "eval/reset");
+        Self { action: vec![0.0; env.action_dim()], rng, env, episodes, reseed_each_eval, seed }
     }
 
     /// The start-state stream at its current position (a checkpoint keeps it; evaluations
@@ -97,19 +98,13 @@ impl Evaluator {
         self.rng = rng;
     }
 
-    /// The evaluation environment back (to build another evaluator on it).
-    #[must_use]
-    pub fn into_env(self) -> Box<dyn Env + Send> {
-        self.env
-    }
-
     /// Runs `episodes` deterministic episodes of `policy` and returns the curve point.
     pub fn evaluate(&mut self, env_steps: usize, policy: &mut Policy<'_>) -> Result<EvalPoint, EvalError> {
-        if self.config.reseed_each_eval {
+        if self.reseed_each_eval {
             self.rng = stream(self.seed, "eval/reset");
         }
-        let mut returns = Vec::with_capacity(self.config.episodes);
-        for _ in 0..self.config.episodes {
+        let mut returns = Vec::with_capacity(self.episodes);
+        for _ in 0..self.episodes {
             self.env.reset(&mut self.rng)?;
             let mut total = 0.0;
             loop {

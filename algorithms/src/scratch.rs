@@ -1,7 +1,7 @@
 //! Serde for scratch buffers: matrices and vectors an agent reuses within one call (tapes,
 //! minibatches, gradients) whose contents are always overwritten before they are read.
 //!
-//! A checkpoint (spec: issue #8) must hold everything that determines a run's future and
+//! A checkpoint must hold everything that determines a run's future and
 //! nothing else, so a scratch buffer is written as its shape alone and read back as zeros of
 //! that shape. The kill-and-resume tests are what check that a buffer marked scratch really
 //! is one: a buffer whose old contents mattered would make the resumed run differ.

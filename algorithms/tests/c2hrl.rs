@@ -5,11 +5,11 @@
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
+use algorithms::evaluation::{EvalPoint, Evaluator};
 use algorithms::methods::c2hrl::{
-    C2hrlConfig, C2hrlResult, C2hrlRun, Competitors, IterationOutcome, PoolAgent, Variant, compete, run_c2hrl,
+    C2hrl, C2hrlConfig, C2hrlResult, Competitors, IterationOutcome, PoolAgent, Selection, Variant,
 };
-use algorithms::methods::{MethodError, Pause, Silent};
+use algorithms::methods::{Evolution, MethodError, Never, Pause, Silent, run_to_end};
 use algorithms::seeding::stream;
 use algorithms::select::AgentStatus;
 
@@ -62,7 +62,11 @@ fn scripted_run(config: &C2hrlConfig, fitness: Vec<Vec<f64>>) -> C2hrlResult {
 fn scripted_run_from(config: &C2hrlConfig, initial: &[f64], fitness: Vec<Vec<f64>>) -> C2hrlResult {
     let n = fitness.len();
     let mut pool = Scripted { fitness, runs: vec![0; n], total: 0 };
-    compete(config, &mut pool, initial.iter().map(|&f| point(0, f)).collect(), &mut Silent).unwrap()
+    let initial = initial.iter().map(|&f| point(0, f)).collect();
+    Selection::new(config, initial, &mut Silent)
+        .advance(config, &mut pool, &mut Silent, &mut Never)
+        .unwrap()
+        .done()
 }
 
 fn round3(x: f64) -> f64 {
@@ -166,17 +170,11 @@ fn pendulum_pool(seed: u64, td3_steps: usize) -> Vec<PoolAgent> {
 
 fn pendulum_run(config: &C2hrlConfig, seed: u64) -> C2hrlResult {
     let mut env = Pendulum::new();
-    let mut reset_rng = stream(seed, "env/reset");
-    let eval = EvalConfig { episodes: 3, freq_steps: 1_000, reseed_each_eval: true };
-    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), eval, seed);
-    let run = C2hrlRun {
-        agents: pendulum_pool(seed, 1_000),
-        env: &mut env,
-        reset_rng: &mut reset_rng,
-        evaluator: &mut evaluator,
-        hm_coins: stream(seed, "c2hrl/hm-coins"),
-    };
-    run_c2hrl(config, run, &mut Silent).unwrap()
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, seed);
+    let agents = pendulum_pool(seed, 1_000);
+    let mut run =
+        C2hrl::new(config, agents, (3, 1), stream(seed, "env/reset"), stream(seed, "c2hrl/hm-coins"));
+    run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap()
 }
 
 fn small(variant: Variant) -> C2hrlConfig {
@@ -226,17 +224,10 @@ fn c2hrl_does_at_least_as_well_as_its_worst_member() {
     let result = pendulum_run(&small(Variant::Full), 3);
     let best = result.curve.iter().skip(1).map(|p| p.mean_return).fold(f64::NEG_INFINITY, f64::max);
     let mut env = Pendulum::new();
-    let mut reset_rng = stream(3, "env/reset");
-    let eval = EvalConfig { episodes: 3, freq_steps: 1_000, reseed_each_eval: true };
-    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), eval, 3);
-    let PoolAgent::Ea(mut ea) = pendulum_pool(3, 1_000).pop().unwrap() else { unreachable!() };
-    let run = algorithms::methods::EvolutionRun {
-        env: &mut env,
-        reset_rng: &mut reset_rng,
-        evaluator: &mut evaluator,
-        total_steps: 6_000,
-    };
-    let ea_curve = algorithms::methods::run_evolution(&mut ea, run, &mut Silent).unwrap();
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, 3);
+    let PoolAgent::Ea(ea) = pendulum_pool(3, 1_000).pop().unwrap() else { unreachable!() };
+    let mut run = Evolution::new(*ea, stream(3, "env/reset"), 6_000, 1_000);
+    let ea_curve = run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap();
     let ea_best = ea_curve.iter().skip(1).map(|p| p.mean_return).fold(f64::NEG_INFINITY, f64::max);
     assert!(best >= ea_best, "c2hrl best {best:.0} < ea alone {ea_best:.0}");
 }

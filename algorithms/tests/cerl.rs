@@ -3,9 +3,9 @@
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Td3, Td3Config};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::{EvalConfig, Evaluator};
-use algorithms::methods::Silent;
-use algorithms::methods::cerl::{CerlConfig, CerlResult, CerlRun, run_cerl};
+use algorithms::evaluation::Evaluator;
+use algorithms::methods::cerl::{Cerl, CerlConfig, CerlResult, CerlStreams};
+use algorithms::methods::{Silent, run_to_end};
 use algorithms::seeding::stream;
 
 /// 3 generations of 20 pendulum episodes (200 steps each): 12,000 frames.
@@ -32,19 +32,14 @@ fn run(config: &CerlConfig, seed: u64) -> CerlResult {
         &mut stream(seed, "cerl/population/init"),
         stream(seed, "cerl/population/operators"),
     );
-    let mut reset_rng = stream(seed, "env/reset");
-    let eval = EvalConfig { episodes: 2, freq_steps: 5_000, reseed_each_eval: true };
-    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), eval, seed);
-    let run = CerlRun {
-        learners,
-        population,
-        env: &mut env,
-        reset_rng: &mut reset_rng,
-        evaluator: &mut evaluator,
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 2, true, seed);
+    let streams = CerlStreams {
+        reset: stream(seed, "env/reset"),
         noise: stream(seed, "cerl/noise"),
         allocation: stream(seed, "cerl/allocation"),
     };
-    run_cerl(config, run, &mut Silent).unwrap()
+    let mut run = Cerl::new(config, learners, population, (3, 1), streams, 5_000);
+    run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap()
 }
 
 #[test]

@@ -3,8 +3,8 @@
 
 use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
-use algorithms::methods::{Silent, StandaloneRun, run_standalone};
+use algorithms::evaluation::{EvalPoint, Evaluator};
+use algorithms::methods::{Silent, Standalone, run_to_end};
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 
@@ -33,18 +33,10 @@ fn run(learner: &mut dyn Learner, seed: u64) -> Vec<EvalPoint> {
 
 fn run_for(learner: &mut dyn Learner, seed: u64, total_steps: usize) -> Vec<EvalPoint> {
     let mut env = Pendulum::new();
-    let mut memory = ReplayMemory::new(env.observation_dim(), env.action_dim(), 100_000);
-    let eval = EvalConfig { episodes: 5, freq_steps: 2_000, reseed_each_eval: true };
-    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), eval, seed);
-    let mut reset_rng = stream(seed, "env/reset");
-    let run = StandaloneRun {
-        env: &mut env,
-        reset_rng: &mut reset_rng,
-        memory: &mut memory,
-        evaluator: &mut evaluator,
-        total_steps,
-    };
-    run_standalone(learner, run, &mut Silent).expect("the run completes")
+    let memory = ReplayMemory::new(env.observation_dim(), env.action_dim(), 100_000);
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 5, true, seed);
+    let mut run = Standalone::new(learner, memory, stream(seed, "env/reset"), total_steps, 2_000);
+    run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).expect("the run completes")
 }
 
 fn td3(preset: Td3Preset, seed: u64) -> Td3 {

@@ -1,4 +1,4 @@
-//! Issue #8's contract at the level of the methods: a run paused at arbitrary steps, its
+//! The checkpoint contract at the level of the methods: a run paused at arbitrary steps, its
 //! state serialised and read back each time, ends exactly like the uninterrupted run — same
 //! curve, same C2HRL and CERL logs, same final state (every weight, moment, memory and stream
 //! position), for all seven methods. (The harness's tests add the environment's MuJoCo state
@@ -7,9 +7,9 @@
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::{EvalConfig, EvalPoint, Evaluator};
+use algorithms::evaluation::{EvalPoint, Evaluator};
 use algorithms::methods::c2hrl::{C2hrl, C2hrlConfig, C2hrlResult, PoolAgent, Variant};
-use algorithms::methods::cerl::{Cerl, CerlConfig, CerlResult};
+use algorithms::methods::cerl::{Cerl, CerlConfig, CerlResult, CerlStreams};
 use algorithms::methods::{Advance, Every, Evolution, Never, Pause, Resumable, Silent, Standalone};
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
@@ -25,8 +25,7 @@ fn decode<S: DeserializeOwned>(bytes: &[u8]) -> S {
 }
 
 fn evaluator(seed: u64) -> Evaluator {
-    let eval = EvalConfig { episodes: 2, freq_steps: 500, reseed_each_eval: false };
-    Evaluator::new(Box::new(Pendulum::new()), eval, seed)
+    Evaluator::new(Box::new(Pendulum::new()), 2, false, seed)
 }
 
 /// Runs `state` to the end; with `every`, pauses at each multiple of it and replaces the state
@@ -123,13 +122,26 @@ fn memory() -> ReplayMemory {
 fn td3_and_sac_resume_bit_identically() {
     // 137 is prime: pauses land mid-episode, mid-warm-up and between training calls.
     let same = |curve: Vec<EvalPoint>| curve;
-    check(|| Standalone::new(td3("td3"), memory(), stream(1, "env/reset"), 1_500), 137, "td3", same, whole);
-    check(|| Standalone::new(sac("sac"), memory(), stream(1, "env/reset"), 1_500), 137, "sac", same, whole);
+    check(
+        || Standalone::new(td3("td3"), memory(), stream(1, "env/reset"), 1_500, 500),
+        137,
+        "td3",
+        same,
+        whole,
+    );
+    check(
+        || Standalone::new(sac("sac"), memory(), stream(1, "env/reset"), 1_500, 500),
+        137,
+        "sac",
+        same,
+        whole,
+    );
 }
 
 #[test]
 fn the_ea_resumes_bit_identically() {
-    let make = || Evolution::new(ea(&EaConfig::for_task("pendulum"), "ea"), stream(1, "env/reset"), 3_000);
+    let make =
+        || Evolution::new(ea(&EaConfig::for_task("pendulum"), "ea"), stream(1, "env/reset"), 3_000, 500);
     check(make, 311, "ea", |curve| curve, whole);
 }
 
@@ -148,8 +160,12 @@ fn cerl_resumes_bit_identically() {
             })
             .collect();
         let population = ea(&EaConfig::cerl(), "cerl/population");
-        let (noise, allocation) = (stream(1, "cerl/noise"), stream(1, "cerl/allocation"));
-        Cerl::new(&config, learners, population, (3, 1), stream(1, "env/reset"), noise, allocation)
+        let streams = CerlStreams {
+            reset: stream(1, "env/reset"),
+            noise: stream(1, "cerl/noise"),
+            allocation: stream(1, "cerl/allocation"),
+        };
+        Cerl::new(&config, learners, population, (3, 1), streams, 500)
     };
     // Pauses fall inside population and learner-slot episodes of several generations.
     check(make, 1_733, "cerl", |r: CerlResult| (r.curve, format!("{:?}", r.generations)), whole);

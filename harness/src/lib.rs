@@ -1,25 +1,24 @@
-//! Everything in c2hrl that touches the world: MuJoCo through FFI, the six Gymnasium v4
-//! locomotion tasks, their conformance check against Gymnasium's own rollouts, and the
-//! throughput benchmarks, experiment grids, their results and their reports.
+//! Everything in c2hrl that touches the world, in four rooms whose imports run one way,
+//! `world ← experiment ← run ← output` (a room imports only the rooms to its left, and
+//! [`files`], which imports nothing):
+//!
+//! - [`world`]: MuJoCo through FFI (the only `unsafe` code), the six Gymnasium v4 tasks,
+//!   the model files and the conformance check against Gymnasium's own rollouts.
+//! - [`experiment`]: what to run. The experiment file's schema, overrides, profiles, the
+//!   cells, and resolution: [`experiment::Experiment::resolve`] turns a cell into a
+//!   [`experiment::ResolvedCell`], every hyper-parameter after preset → override → scale,
+//!   the one value a run is built from, stored in `meta.json` and hashed.
+//! - [`run`]: running it. A cell's session (its agents built from the resolved cell), the
+//!   grid over cells, checkpoints, cell folders as a run writes them, SLURM arrays, progress
+//!   bars, and the throughput benchmarks.
+//! - [`output`]: what comes out. Gathering cell folders into polars frames, status, tables
+//!   and figures, the regression golden file, CSV curves.
 
 /// The frame library of the results, for code that reads them (tests, notebooks).
 pub use polars;
 
-pub mod assets;
-pub mod bench;
-pub mod checkpoint;
-pub mod config;
-pub mod conformance;
-pub mod curve_file;
-pub mod grid;
-pub mod mujoco;
-pub mod overrides;
-pub mod progress;
-pub mod regression;
-pub mod report;
-pub mod results;
-pub mod session;
-pub mod slurm;
-pub mod status;
-pub mod tasks;
-pub mod train;
+pub mod experiment;
+pub mod files;
+pub mod output;
+pub mod run;
+pub mod world;

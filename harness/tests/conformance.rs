@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use harness::assets::assets_dir;
-use harness::conformance::{ColumnGroup, VariantReport, check_folder};
+use harness::world::assets::assets_dir;
+use harness::world::conformance::{ColumnGroup, VariantReport, check_folder};
 
 fn shipped_vectors() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/conformance")

@@ -5,9 +5,9 @@
 use std::path::Path;
 
 use algorithms::evaluation::EvalPoint;
-use harness::report::runs::{Iteration, Runs};
-use harness::report::tables::{Scope, comparison_table, table1, table3};
-use harness::report::{figures, paper};
+use harness::output::report::runs::{Iteration, RunKey, Runs};
+use harness::output::report::tables::{Scope, comparison_table, table1, table3};
+use harness::output::report::{figures, paper};
 
 /// Two tasks × two methods × three seeds of made-up but fixed curves, one seed of one cell
 /// missing, and a C2HRL selection log per seed.
@@ -17,7 +17,7 @@ fn fixture() -> Runs {
         for (method, gain) in [("c2hrl", 3.0), ("td3", 2.0)] {
             for seed in 0..3u64 {
                 if task == "walker2d" && method == "td3" && seed == 2 {
-                    runs.incomplete.push(((task.into(), method.into(), seed), "failed".into()));
+                    runs.incomplete.push((RunKey::new(task, method, seed), "failed".into()));
                     continue;
                 }
                 let curve = (0..=4)
@@ -31,7 +31,7 @@ fn fixture() -> Runs {
                         }
                     })
                     .collect();
-                runs.curves.insert((task.into(), method.into(), seed), curve);
+                runs.curves.insert(RunKey::new(task, method, seed), curve);
             }
             if method == "c2hrl" {
                 for seed in 0..3u64 {
@@ -46,7 +46,7 @@ fn fixture() -> Runs {
                             total_steps: (0..=i as u64).map(|j| 500 + 100 * j).sum(),
                         })
                         .collect();
-                    runs.selections.insert((task.into(), method.into(), seed), log);
+                    runs.selections.insert(RunKey::new(task, method, seed), log);
                 }
             }
         }
@@ -102,7 +102,7 @@ fn table2_renders_as_its_snapshot_and_says_what_is_missing() {
 #[test]
 fn table2_numbers_are_the_hand_computed_statistics() {
     let runs = fixture();
-    let c = harness::report::tables::comparison(&runs, "hopper", "c2hrl", (4_000, 1_000)).unwrap();
+    let c = harness::output::report::tables::comparison(&runs, "hopper", "c2hrl", (4_000, 1_000)).unwrap();
     // Seed s: evaluations 3(100k + 10s) for k = 1..4, the last one 5 lower: the maximum is
     // max(3(300 + 10s), 3(400 + 10s) − 5) = 1195 + 30s, i.e. 1195, 1225, 1255.
     assert_eq!(c.max_average.0, 1225.0);

@@ -4,43 +4,53 @@
 //! session: same curve, same C2HRL log (wall-clock seconds aside), same final agents. The
 //! process-level tests (SIGKILL, SIGTERM, corrupt files) are in the c2hrl crate's tests.
 
-use algorithms::evaluation::EvalConfig;
 use algorithms::methods::{Advance, Every, MethodName, Never, Pause, Silent};
-use harness::checkpoint;
-use harness::overrides::MethodOverrides;
-use harness::session::Session;
-use harness::tasks::TaskId;
-use harness::train::{StepScale, TrainResult, TrainSpec};
-
-fn table(text: &str) -> toml::Table {
-    toml::from_str(text).unwrap()
-}
+use algorithms::named::Named as _;
+use harness::experiment::{Experiment, ResolvedCell};
+use harness::run::checkpoint;
+use harness::run::session::{Session, TrainResult};
 
 /// 1,500 steps of Hopper with small networks: past every warm-up, through C2HRL's forced
 /// phase into UCB selection, and through several CERL generations.
-fn spec(method: MethodName) -> TrainSpec {
-    TrainSpec {
-        task: TaskId::Hopper,
-        method,
-        preset: None,
-        seed: 3,
-        total_steps: 1_500,
-        eval: EvalConfig { episodes: 2, freq_steps: 250, reseed_each_eval: false },
-        iteration_steps: Some(100),
-        step_scale: StepScale::FULL,
-        overrides: MethodOverrides {
-            td3: table("start_steps = 200\nhidden = [32, 32]\nbatch_size = 32"),
-            sac: table("start_steps = 200\nupdate_after = 200\nhidden = [32, 32]\nbatch_size = 32"),
-            ea: table("hidden = [16, 16]"),
-            cerl: table("burn_in = 256\ngrad_per_step = 0.25"),
-            c2hrl: table("hm = { capacity = 400, min_size = 100 }"),
-        },
-    }
+fn spec(method: MethodName) -> ResolvedCell {
+    let text = format!(
+        r#"
+name = "resume"
+tasks = ["hopper"]
+methods = ["{method}"]
+seeds = [3]
+total_steps = 1_500
+[eval]
+episodes = 2
+freq_steps = 250
+reseed_each_eval = false
+[td3]
+start_steps = 200
+hidden = [32, 32]
+batch_size = 32
+[sac]
+start_steps = 200
+update_after = 200
+hidden = [32, 32]
+batch_size = 32
+[ea]
+hidden = [16, 16]
+[cerl]
+burn_in = 256
+grad_per_step = 0.25
+[c2hrl]
+iteration_steps = 100
+hm = {{ capacity = 400, min_size = 100 }}
+"#,
+        method = method.name()
+    );
+    let experiment = Experiment::parse(&text, std::path::Path::new("resume.toml"), "paper").unwrap();
+    experiment.resolved(&experiment.cells[0]).clone()
 }
 
 /// Runs `spec` to its end; with `every`, checkpoints at each multiple of it and continues from
 /// the file. Returns the result (wall-clock zeroed), the agents' digest and the checkpoints.
-fn drive(spec: &TrainSpec, every: Option<usize>) -> (TrainResult, String, usize) {
+fn drive(spec: &ResolvedCell, every: Option<usize>) -> (TrainResult, String, usize) {
     let dir = tempfile::tempdir().unwrap();
     let mut session = Session::new(spec).unwrap();
     let mut pause: Box<dyn Pause> = match every {
@@ -55,11 +65,10 @@ fn drive(spec: &TrainSpec, every: Option<usize>) -> (TrainResult, String, usize)
                 return (result, session.state().agents_sha256(), checkpoints);
             }
             Advance::Paused => {
-                checkpoint::save(dir.path(), "hash", &session).unwrap();
+                checkpoint::save(dir.path(), &session).unwrap();
                 checkpoints += 1;
                 let mut no_warnings = |w: String| panic!("unexpected warning: {w}");
-                session =
-                    checkpoint::resume(dir.path(), "hash", spec, false, &mut no_warnings).unwrap().unwrap();
+                session = checkpoint::resume(dir.path(), spec, false, &mut no_warnings).unwrap().unwrap();
                 assert_eq!(session.history.resumed_from.len(), checkpoints);
                 assert!(session.seconds() > 0.0, "the time before the checkpoint is carried over");
             }
@@ -98,10 +107,10 @@ fn only_the_two_newest_checkpoints_are_kept_and_partial_files_are_cleared() {
         assert_eq!(session.advance(&mut Silent, &mut pause).unwrap(), Advance::Paused);
         if k == 2 {
             // What a process killed while writing leaves behind.
-            std::fs::write(dir.path().join(checkpoint::DIR).join(".step-000000000250.ckpt.partial"), b"x")
+            std::fs::write(dir.path().join(checkpoint::DIR).join(".partial-step-000000000250"), b"x")
                 .unwrap();
         }
-        checkpoint::save(dir.path(), "hash", &session).unwrap();
+        checkpoint::save(dir.path(), &session).unwrap();
     }
     let steps: Vec<usize> = checkpoint::list(dir.path()).unwrap().into_iter().map(|(s, _)| s).collect();
     assert_eq!(steps, vec![400, 300]);

@@ -5,8 +5,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use algorithms::env::{Env, EnvError};
-use harness::mujoco::{Data, Model, MujocoError, WarningKind};
-use harness::tasks::{self, LocomotionEnv, TaskError, TaskId, TaskOptions};
+use harness::world::mujoco::{Data, Model, MujocoError, WarningKind};
+use harness::world::tasks::{self, LocomotionEnv, TaskError, TaskId, TaskOptions};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

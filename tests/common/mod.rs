@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use harness::config::Experiment;
+use harness::experiment::Experiment;
 use harness::polars::prelude::DataFrame;
 
 /// Runs the `c2hrl` binary under test.
@@ -21,6 +21,6 @@ pub fn text(output: &Output) -> String {
 /// frames: curves, and selection logs without their informational wall-clock column.
 pub fn results(file: &Path, out: &Path) -> (DataFrame, DataFrame) {
     let experiment = Experiment::load(file, "paper").unwrap();
-    let gathered = harness::results::gather(&experiment, out).unwrap();
+    let gathered = harness::output::gather::gather(&experiment, out).unwrap();
     (gathered.curves, gathered.selections.drop("wall_seconds").unwrap())
 }

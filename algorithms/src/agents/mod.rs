@@ -4,7 +4,6 @@
 pub mod ea;
 pub mod sac;
 mod squashed_gaussian;
-pub mod ssne;
 pub mod td3;
 
 use rand::RngCore;

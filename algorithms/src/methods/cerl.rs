@@ -18,7 +18,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::{Advance, MethodError, Never, Observer, Pause, Resumable, Trajectory, evaluate_and_report};
+use super::{
+    Advance, Every, MethodError, Observer, Pause, Record, Resumable, Trajectory, evaluate_and_report,
+};
 use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner, Td3};
 use crate::env::Env;
@@ -98,18 +100,14 @@ pub struct CerlResult {
     pub generations: Vec<GenerationRecord>,
 }
 
-/// Everything a CERL run needs besides its configuration.
-#[allow(missing_debug_implementations)] // holds a `dyn Env`
-pub struct CerlRun<'a> {
-    /// The portfolio: TD3 learners of `Td3Style::Cerl`, one per γ.
-    pub learners: Vec<Td3>,
-    /// The population: an EA of `SsneVariant::Cerl`.
-    pub population: Ea,
-    pub env: &'a mut dyn Env,
-    pub reset_rng: &'a mut ChaCha8Rng,
-    pub evaluator: &'a mut Evaluator,
-    /// Rollout noise, and the roulette's draws.
+/// CERL's random streams besides its agents' own.
+#[derive(Debug, Clone)]
+pub struct CerlStreams {
+    /// Start states of training episodes (the run's `env/reset`).
+    pub reset: ChaCha8Rng,
+    /// Rollout noise of the learners' episodes.
     pub noise: ChaCha8Rng,
+    /// The roulette's draws of rollout slots.
     pub allocation: ChaCha8Rng,
 }
 
@@ -154,7 +152,7 @@ struct Generation {
     episode_return: Option<f64>,
 }
 
-/// A CERL run's whole state between two environment steps (issue #8).
+/// A CERL run's whole state between two environment steps (what a checkpoint holds).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Cerl {
     config: CerlConfig,
@@ -172,25 +170,28 @@ pub struct Cerl {
     slots: Vec<usize>,
     total: usize,
     frames_since_update: usize,
-    next_eval: usize,
+    /// When to evaluate: at the first generation end at or after each multiple of
+    /// `eval.freq_steps`.
+    eval_at: Every,
     records: Vec<GenerationRecord>,
     generation: usize,
     current: Option<Generation>,
 }
 
 impl Cerl {
-    /// A run of `learners` and `population` (see [`CerlRun`] for the streams); the
-    /// environment and evaluator are passed to [`Cerl::advance`].
+    /// A run of `learners` (TD3 learners of `Td3Style::Cerl`, one per γ) and `population`
+    /// (an EA of `SsneVariant::Cerl`) on an environment of `dims`, evaluating after each
+    /// `eval_freq_steps` frames; the environment and evaluator are passed to [`Cerl::advance`].
     #[must_use]
     pub fn new(
         config: &CerlConfig,
         learners: Vec<Td3>,
         population: Ea,
         dims: (usize, usize),
-        reset_rng: ChaCha8Rng,
-        noise: ChaCha8Rng,
-        allocation: ChaCha8Rng,
+        streams: CerlStreams,
+        eval_freq_steps: usize,
     ) -> Self {
+        let CerlStreams { reset: reset_rng, noise, allocation } = streams;
         Self {
             stats: vec![LearnerStats::default(); learners.len()],
             slots: (0..config.rollout_slots).map(|i| i % learners.len()).collect(),
@@ -204,7 +205,7 @@ impl Cerl {
             curve: Vec::new(),
             total: 0,
             frames_since_update: 0,
-            next_eval: 0,
+            eval_at: Every::new(eval_freq_steps, 0),
             records: Vec::new(),
             generation: 0,
             current: None,
@@ -298,6 +299,9 @@ impl Cerl {
             scores,
             probabilities,
         });
+        if let Some(record) = self.records.last() {
+            observer.record(Record::CerlGeneration(record));
+        }
         observer.progress(self.total);
         Ok(())
     }
@@ -320,13 +324,11 @@ impl Resumable for Cerl {
         observer: &mut dyn Observer,
         pause: &mut dyn Pause,
     ) -> Result<Advance<CerlResult>, MethodError> {
-        let freq = evaluator.config().freq_steps.max(1);
         let config = self.config.clone();
         if self.curve.is_empty() {
             let point =
                 evaluate_and_report(evaluator, 0, &mut |o, a| self.population.policy_action(o, a), observer)?;
             self.curve.push(point);
-            self.next_eval = freq;
         }
         while self.total < config.total_steps || self.current.is_some() {
             let mut generation = if let Some(generation) = self.current.take() {
@@ -346,12 +348,12 @@ impl Resumable for Cerl {
                 return Ok(Advance::Paused);
             }
             self.finish_generation(&config, generation, observer)?;
-            if self.total >= self.next_eval || self.total >= config.total_steps {
+            // The schedule is asked first, so that it moves on even at the budget's end.
+            if self.eval_at.now(self.total) || self.total >= config.total_steps {
                 let point =
                     evaluator.evaluate(self.total, &mut |o, a| self.population.policy_action(o, a))?;
                 observer.evaluation(&point);
                 self.curve.push(point);
-                self.next_eval = (self.total / freq + 1) * freq;
             }
         }
         Ok(Advance::Done(CerlResult { curve: self.curve.clone(), generations: self.records.clone() }))
@@ -414,18 +416,6 @@ impl Rollout<'_> {
             }
         }
     }
-}
-
-/// Runs CERL until `config.total_steps` frames are spent, uninterrupted.
-pub fn run_cerl(
-    config: &CerlConfig,
-    run: CerlRun<'_>,
-    observer: &mut dyn Observer,
-) -> Result<CerlResult, MethodError> {
-    let CerlRun { learners, population, env, reset_rng, evaluator, noise, allocation } = run;
-    let dims = (env.observation_dim(), env.action_dim());
-    let mut state = Cerl::new(config, learners, population, dims, reset_rng.clone(), noise, allocation);
-    Ok(state.advance(env, evaluator, observer, &mut Never)?.done())
 }
 
 /// One index drawn with the given probabilities.

@@ -8,19 +8,10 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{Advance, MethodError, Never, Observer, Pause, Resumable, evaluate_and_report};
+use super::{Advance, Every, MethodError, Observer, Pause, Record, Resumable, evaluate_and_report};
 use crate::agents::ea::Ea;
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
-
-/// Everything a standalone EA run needs besides the agent.
-#[allow(missing_debug_implementations)] // holds a `dyn Env`
-pub struct EvolutionRun<'a> {
-    pub env: &'a mut dyn Env,
-    pub reset_rng: &'a mut ChaCha8Rng,
-    pub evaluator: &'a mut Evaluator,
-    pub total_steps: usize,
-}
 
 /// A standalone EA run's whole state between two environment steps.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -30,22 +21,25 @@ pub struct Evolution {
     total_steps: usize,
     curve: Vec<EvalPoint>,
     steps: usize,
-    next_eval: usize,
+    /// When to evaluate: at the first episode end at or after each multiple of `eval.freq_steps`.
+    eval_at: Every,
     /// The return so far of the episode in progress (`None` between episodes).
     episode_return: Option<f64>,
     started: bool,
 }
 
 impl Evolution {
+    /// A run of `ea` for `total_steps` steps, evaluating its champion after each
+    /// `eval_freq_steps` steps (and at 0 and at the end).
     #[must_use]
-    pub fn new(ea: Ea, reset_rng: ChaCha8Rng, total_steps: usize) -> Self {
+    pub fn new(ea: Ea, reset_rng: ChaCha8Rng, total_steps: usize, eval_freq_steps: usize) -> Self {
         Self {
             ea,
             reset_rng,
             total_steps,
             curve: Vec::new(),
             steps: 0,
-            next_eval: 0,
+            eval_at: Every::new(eval_freq_steps, 0),
             episode_return: None,
             started: false,
         }
@@ -67,14 +61,12 @@ impl Resumable for Evolution {
         observer: &mut dyn Observer,
         pause: &mut dyn Pause,
     ) -> Result<Advance<Vec<EvalPoint>>, MethodError> {
-        let freq = evaluator.config().freq_steps.max(1);
         let ea = &mut self.ea;
         let mut evaluate = |steps: usize, ea: &mut Ea, observer: &mut dyn Observer| {
             evaluate_and_report(evaluator, steps, &mut |obs, action| ea.policy_action(obs, action), observer)
         };
         if !self.started {
             self.curve.push(evaluate(0, ea, observer)?);
-            self.next_eval = freq;
             self.started = true;
         }
         let mut action = vec![0.0; env.action_dim()];
@@ -95,12 +87,13 @@ impl Resumable for Evolution {
                     break;
                 }
             }
-            ea.finish_episode(*episode_return);
+            if let Some(summary) = ea.finish_episode(*episode_return) {
+                observer.record(Record::EaGeneration(&summary));
+            }
             self.episode_return = None;
             observer.progress(self.steps);
-            if self.steps >= self.next_eval {
+            if self.eval_at.now(self.steps) {
                 self.curve.push(evaluate(self.steps, ea, observer)?);
-                self.next_eval = (self.steps / freq + 1) * freq;
             }
         }
         if self.curve.last().is_some_and(|p| p.env_steps != self.steps) {
@@ -108,19 +101,4 @@ impl Resumable for Evolution {
         }
         Ok(Advance::Done(self.curve.clone()))
     }
-}
-
-/// Runs `ea` until `run.total_steps` environment steps are spent, uninterrupted; returns its
-/// curve.
-pub fn run_evolution(
-    ea: &mut Ea,
-    run: EvolutionRun<'_>,
-    observer: &mut dyn Observer,
-) -> Result<Vec<EvalPoint>, MethodError> {
-    let EvolutionRun { env, reset_rng, evaluator, total_steps } = run;
-    let mut state = Evolution::new(ea.clone(), reset_rng.clone(), total_steps);
-    let curve = state.advance(env, evaluator, observer, &mut Never)?.done();
-    *ea = state.ea;
-    *reset_rng = state.reset_rng;
-    Ok(curve)
 }

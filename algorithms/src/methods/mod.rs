@@ -9,8 +9,8 @@ mod trajectory;
 
 use serde::{Deserialize, Serialize};
 
-pub use evolution::{Evolution, EvolutionRun, run_evolution};
-pub use standalone::{Standalone, StandaloneRun, run_standalone};
+pub use evolution::Evolution;
+pub use standalone::Standalone;
 
 pub(crate) use trajectory::Trajectory;
 
@@ -26,14 +26,26 @@ pub trait Observer {
     fn evaluation(&mut self, _point: &EvalPoint) {}
     /// Environment steps taken so far (called about every 1,000 steps, for progress bars).
     fn progress(&mut self, _env_steps: usize) {}
-    /// A C2HRL iteration finished (with the selection that followed its generation).
-    fn iteration(&mut self, _record: &c2hrl::IterationRecord) {}
+    /// A unit of the method's own structure finished (an iteration, a generation).
+    fn record(&mut self, _record: Record<'_>) {}
+}
+
+/// A method's own record of its run, reported as each unit finishes: what its log files and
+/// Table 3 are made of. One enum for every method, so that an observer sees them all.
+#[derive(Debug, Clone, Copy)]
+pub enum Record<'a> {
+    /// A C2HRL iteration, with the selection that followed its generation (§7.13).
+    C2hrlIteration(&'a c2hrl::IterationRecord),
+    /// A CERL generation: its rollout allocation, fitness, training and UCB scores (§6.6).
+    CerlGeneration(&'a cerl::GenerationRecord),
+    /// A generation of the standalone EA (§5.4): every individual's fitness.
+    EaGeneration(&'a crate::agents::ea::GenerationSummary),
 }
 
 /// Where a run may stop so that its state can be saved: asked before every training
 /// environment step (with the steps taken so far). Stopping there and going on later, in this
 /// process or after a checkpoint round trip, gives the same run bit for bit: a pause changes
-/// no state (issue #8's contract, tested for every method).
+/// no state (the checkpoint contract, tested for every method).
 pub trait Pause {
     /// Stop before the next step?
     fn now(&mut self, env_steps: usize) -> bool;
@@ -48,9 +60,11 @@ impl Pause for Never {
     }
 }
 
-/// Pauses once at (or, if a step count is skipped, just after) every multiple of `every`
-/// steps; `every` = 0 never pauses. The harness's checkpoint schedule is this plus a stop flag.
-#[derive(Debug, Clone, Copy)]
+/// Due once at (or, if a step count is skipped, just after) every multiple of `every` steps;
+/// `every` = 0 is never due. It is the one schedule of the code base: a method's evaluations
+/// (a method state owns one, built from `eval.freq_steps`) and, with a stop flag, the
+/// harness's checkpoints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Every {
     every: usize,
     next: usize,
@@ -83,7 +97,7 @@ impl Pause for Every {
 
 /// A method's run in progress: everything its future depends on (with the environment's and
 /// the evaluator's state), advanced until its budget is spent or a [`Pause`] says stop. Every
-/// implementation serialises, so that a stopped run can be saved and resumed (issue #8).
+/// implementation serialises, so that a stopped run can be saved and resumed.
 pub trait Resumable {
     /// What a finished run produced.
     type Output;
@@ -100,6 +114,17 @@ pub trait Resumable {
 
     /// Environment steps taken so far.
     fn env_steps(&self) -> usize;
+}
+
+/// Runs `run` from where it stands to the end of its budget, never pausing: the one way to run
+/// a method uninterrupted (a paused run is advanced with [`Resumable::advance`] itself).
+pub fn run_to_end<R: Resumable + ?Sized>(
+    run: &mut R,
+    env: &mut dyn Env,
+    evaluator: &mut Evaluator,
+    observer: &mut dyn Observer,
+) -> Result<R::Output, MethodError> {
+    Ok(run.advance(env, evaluator, observer, &mut Never)?.done())
 }
 
 /// Evaluates `policy` at `env_steps` and reports the point to `observer`.

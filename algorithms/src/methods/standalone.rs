@@ -5,7 +5,7 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{Advance, MethodError, Observer, Pause, Resumable, evaluate_and_report};
+use super::{Advance, Every, MethodError, Observer, Pause, Resumable, evaluate_and_report};
 use crate::agents::Learner;
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
@@ -14,26 +14,16 @@ use crate::replay::ReplayMemory;
 /// Progress is reported every this many steps.
 const PROGRESS_EVERY: usize = 1_000;
 
-/// Everything a standalone run needs besides the learner.
-#[allow(missing_debug_implementations)] // holds a `dyn Env`
-pub struct StandaloneRun<'a> {
-    pub env: &'a mut dyn Env,
-    /// Start states of training episodes (the run's `env/reset` stream).
-    pub reset_rng: &'a mut ChaCha8Rng,
-    pub memory: &'a mut ReplayMemory,
-    pub evaluator: &'a mut Evaluator,
-    /// Environment-step budget.
-    pub total_steps: usize,
-}
-
 /// A standalone run's whole state between two environment steps: with the environment's
-/// and the evaluator's, everything its future depends on (a checkpoint, issue #8).
+/// and the evaluator's, everything its future depends on (what a checkpoint holds).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Standalone<L> {
     pub learner: L,
     pub memory: ReplayMemory,
     reset_rng: ChaCha8Rng,
     total_steps: usize,
+    /// When to evaluate: every `eval.freq_steps` steps.
+    eval_at: Every,
     curve: Vec<EvalPoint>,
     /// Steps taken, and steps of the episode in progress.
     steps: usize,
@@ -43,14 +33,22 @@ pub struct Standalone<L> {
 }
 
 impl<L: Learner> Standalone<L> {
-    /// A run of `learner` for `total_steps` steps, storing into `memory`.
+    /// A run of `learner` for `total_steps` steps, storing into `memory`, evaluating every
+    /// `eval_freq_steps` steps (and at 0 and at the end).
     #[must_use]
-    pub fn new(learner: L, memory: ReplayMemory, reset_rng: ChaCha8Rng, total_steps: usize) -> Self {
+    pub fn new(
+        learner: L,
+        memory: ReplayMemory,
+        reset_rng: ChaCha8Rng,
+        total_steps: usize,
+        eval_freq_steps: usize,
+    ) -> Self {
         Self {
             learner,
             memory,
             reset_rng,
             total_steps,
+            eval_at: Every::new(eval_freq_steps, 0),
             curve: Vec::new(),
             steps: 0,
             episode_len: 0,
@@ -75,7 +73,6 @@ impl<L: Learner> Resumable for Standalone<L> {
         observer: &mut dyn Observer,
         pause: &mut dyn Pause,
     ) -> Result<Advance<Vec<EvalPoint>>, MethodError> {
-        let freq = evaluator.config().freq_steps.max(1);
         let learner = &mut self.learner;
         let mut evaluate = |steps: usize, learner: &mut L, observer: &mut dyn Observer| {
             evaluate_and_report(
@@ -113,7 +110,7 @@ impl<L: Learner> Resumable for Standalone<L> {
                 self.episode_len = 0;
             }
             self.steps = step + 1;
-            if self.steps % freq == 0 {
+            if self.eval_at.now(self.steps) {
                 self.curve.push(evaluate(self.steps, learner, observer)?);
             }
             if self.steps % PROGRESS_EVERY == 0 {
@@ -125,21 +122,4 @@ impl<L: Learner> Resumable for Standalone<L> {
         }
         Ok(Advance::Done(self.curve.clone()))
     }
-}
-
-/// Runs `learner` for `run.total_steps` environment steps, uninterrupted, and returns its
-/// learning curve.
-pub fn run_standalone(
-    learner: &mut dyn Learner,
-    run: StandaloneRun<'_>,
-    observer: &mut dyn Observer,
-) -> Result<Vec<EvalPoint>, MethodError> {
-    let StandaloneRun { env, reset_rng, memory, evaluator, total_steps } = run;
-    let empty = ReplayMemory::new(memory.obs_dim(), memory.action_dim(), 1);
-    let mut state =
-        Standalone::new(learner, std::mem::replace(memory, empty), reset_rng.clone(), total_steps);
-    let curve = state.advance(env, evaluator, observer, &mut super::Never)?.done();
-    *memory = state.memory;
-    *reset_rng = state.reset_rng;
-    Ok(curve)
 }

@@ -1,4 +1,4 @@
-//! How a replay memory is serialised (checkpoints, issue #8): only what was ever written.
+//! How a replay memory is serialised (checkpoints): only what was ever written.
 //!
 //! The memory allocates its transition arrays for its whole capacity up front, but until the
 //! ring first wraps only the first `pushed` slots hold anything, so a checkpoint early in a

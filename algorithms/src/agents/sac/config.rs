@@ -1,0 +1,102 @@
+//! SAC's presets and hyper-parameters (`sac.*` keys, spec/ALGORITHMS.md §4 and §12), each
+//! default with its source.
+
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::agents::TrainSchedule;
+use crate::named::{Named, parse_named};
+
+/// The SpinningUp versions (`sac.preset`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SacPreset {
+    Spinup2018,
+    Spinup2020,
+}
+
+impl Named for SacPreset {
+    const ALL: &'static [Self] = &[Self::Spinup2018, Self::Spinup2020];
+    const KIND: &'static str = "SAC preset";
+    const FIRST_IS_DEFAULT: bool = true;
+    fn name(self) -> &'static str {
+        match self {
+            Self::Spinup2018 => "spinup2018",
+            Self::Spinup2020 => "spinup2020",
+        }
+    }
+}
+
+impl FromStr for SacPreset {
+    type Err = String;
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        parse_named(name)
+    }
+}
+
+/// SAC's hyper-parameters (`sac.*` keys of spec/ALGORITHMS.md §12).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SacConfig {
+    /// Which SpinningUp version; fixes the critics, the policy loss and the schedule.
+    pub preset: SacPreset,
+    /// Hidden sizes of the policy trunk and every critic. spinup2018: 400, 300; spinup2020: 256, 256.
+    pub hidden: Vec<usize>,
+    /// Adam learning rate of policy and critics. 1e-3 (both versions).
+    pub lr: f64,
+    /// Entropy coefficient, fixed. 0.2.
+    pub alpha: f64,
+    /// Minibatch size. 100.
+    pub batch_size: usize,
+    /// Uniform random actions while the step index t ≤ `start_steps`. 10,000.
+    pub start_steps: usize,
+    /// spinup2020 only: first update at step index `update_after`, then `update_every`
+    /// updates every `update_every` steps. 1,000 and 50.
+    pub update_after: usize,
+    pub update_every: usize,
+    /// Polyak τ = 1 − SpinningUp's ρ (0.995). 0.005.
+    pub tau: f64,
+    /// Discount γ. 0.99.
+    pub gamma: f64,
+    /// Replay capacity of the standalone method. 1e6.
+    pub buffer: usize,
+    /// Bounds of log σ. −20, 2.
+    pub log_std_min: f64,
+    pub log_std_max: f64,
+}
+
+impl SacConfig {
+    #[must_use]
+    pub fn preset(preset: SacPreset) -> Self {
+        let hidden = match preset {
+            SacPreset::Spinup2018 => vec![400, 300],
+            SacPreset::Spinup2020 => vec![256, 256],
+        };
+        Self {
+            preset,
+            hidden,
+            lr: 1e-3,
+            alpha: 0.2,
+            batch_size: 100,
+            start_steps: 10_000,
+            update_after: 1_000,
+            update_every: 50,
+            tau: 0.005,
+            gamma: 0.99,
+            buffer: 1_000_000,
+            log_std_min: -20.0,
+            log_std_max: 2.0,
+        }
+    }
+
+    #[must_use]
+    pub fn schedule(&self) -> TrainSchedule {
+        match self.preset {
+            SacPreset::Spinup2018 => TrainSchedule::EndOfEpisode,
+            SacPreset::Spinup2020 => {
+                TrainSchedule::Blocks { after: self.update_after, every: self.update_every.max(1) }
+            }
+        }
+    }
+}

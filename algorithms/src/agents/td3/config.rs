@@ -1,0 +1,170 @@
+//! TD3's presets and hyper-parameters (`td3.*` keys, spec/ALGORITHMS.md §3 and §12), each
+//! default with its source.
+
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::agents::TrainSchedule;
+use crate::named::{Named, parse_named};
+
+/// The published TD3 hyper-parameter sets (`td3.preset`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Td3Preset {
+    Paper2018,
+    Repo2019,
+    Repo2023,
+}
+
+impl Named for Td3Preset {
+    const ALL: &'static [Self] = &[Self::Paper2018, Self::Repo2019, Self::Repo2023];
+    const KIND: &'static str = "TD3 preset";
+    const FIRST_IS_DEFAULT: bool = true;
+    fn name(self) -> &'static str {
+        match self {
+            Self::Paper2018 => "paper2018",
+            Self::Repo2019 => "repo2019",
+            Self::Repo2023 => "repo2023",
+        }
+    }
+}
+
+impl FromStr for Td3Preset {
+    type Err = String;
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        parse_named(name)
+    }
+}
+
+/// Which TD3: Fujimoto's (§3), or the one inside CERL's portfolio (§6.1–6.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Td3Style {
+    /// ReLU networks with PyTorch's init; a = m·tanh(u) in environment units.
+    Fujimoto,
+    /// CERL's learners: `linear → ELU → LN-STD` networks with INIT-KAIMING-CERL, a = sigmoid(u)
+    /// in [0, 1] (sent to the env as low + a·(high − low); memories hold [0, 1] actions),
+    /// critic targets soft-updated after every critic step, the actor every second.
+    Cerl,
+}
+
+/// TD3's hyper-parameters. Build one with [`Td3Config::preset`]; every field can then be
+/// overridden (`td3.*` keys of spec/ALGORITHMS.md §12).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Td3Config {
+    /// Which published version this is; fixes the training schedule and delay counter.
+    pub preset: Td3Preset,
+    /// Fujimoto's TD3 or CERL's (networks, action units, target updates).
+    pub style: Td3Style,
+    /// Hidden sizes of the actor and of each critic head. paper2018: 400, 300; repo: 256, 256.
+    pub hidden: Vec<usize>,
+    /// Actor Adam learning rate. paper2018: 1e-3 (Adam's default); repo: 3e-4.
+    pub actor_lr: f64,
+    /// Critic Adam learning rate (both heads). paper2018: 1e-3; repo: 3e-4.
+    pub critic_lr: f64,
+    /// Minibatch size. paper2018: 100; repo: 256.
+    pub batch_size: usize,
+    /// Uniform random actions for the agent's first `start_steps` steps. paper2018: 1,000
+    /// (Hopper, Walker2d) or 10,000 (§2 table); repo2019: 10,000; repo2023: 25,000.
+    pub start_steps: usize,
+    /// Exploration noise σ (N(0, σ²) added to μ(s)). 0.1.
+    pub expl_noise: f64,
+    /// Target policy smoothing σ and its clip c. 0.2, 0.5.
+    pub policy_noise: f64,
+    pub noise_clip: f64,
+    /// Noises in units of max_action (repo presets) instead of absolute (paper2018). Only
+    /// Humanoid (m = 0.4) tells them apart.
+    pub noise_scaled_by_max_action: bool,
+    /// Actor and target update every `policy_delay` iterations. 2.
+    pub policy_delay: usize,
+    /// Polyak τ. 0.005.
+    pub tau: f64,
+    /// Discount γ. 0.99.
+    pub gamma: f64,
+    /// Replay capacity of the standalone method. 1e6.
+    pub buffer: usize,
+}
+
+impl Td3Config {
+    /// The preset's values for `task` (our task names; the warm-up of paper2018 depends on it).
+    #[must_use]
+    pub fn preset(preset: Td3Preset, task: &str) -> Self {
+        let paper = Self {
+            preset,
+            style: Td3Style::Fujimoto,
+            hidden: vec![400, 300],
+            actor_lr: 1e-3,
+            critic_lr: 1e-3,
+            batch_size: 100,
+            start_steps: paper2018_start_steps(task),
+            expl_noise: 0.1,
+            policy_noise: 0.2,
+            noise_clip: 0.5,
+            noise_scaled_by_max_action: false,
+            policy_delay: 2,
+            tau: 0.005,
+            gamma: 0.99,
+            buffer: 1_000_000,
+        };
+        let repo = |start_steps| Self {
+            hidden: vec![256, 256],
+            actor_lr: 3e-4,
+            critic_lr: 3e-4,
+            batch_size: 256,
+            start_steps,
+            noise_scaled_by_max_action: true,
+            ..paper.clone()
+        };
+        match preset {
+            Td3Preset::Paper2018 => paper,
+            Td3Preset::Repo2019 => repo(10_000),
+            Td3Preset::Repo2023 => repo(25_000),
+        }
+    }
+
+    /// A learner of CERL's portfolio with discount `gamma` (§6.1–6.2, intel/cerl @ 3f6909f):
+    /// 400-300, lr 1e-3, batch 256, τ = 5e-3, target noise 0.2 clipped to 0.5 in [0, 1] units,
+    /// delay 2 with a global counter (the repo presets' counter, hence `preset = repo2019`).
+    /// Its training calls come from the CERL method, not from a schedule of its own.
+    #[must_use]
+    pub fn cerl(gamma: f64) -> Self {
+        Self {
+            preset: Td3Preset::Repo2019,
+            style: Td3Style::Cerl,
+            hidden: vec![400, 300],
+            actor_lr: 1e-3,
+            critic_lr: 1e-3,
+            batch_size: 256,
+            start_steps: 0,
+            expl_noise: 0.1,
+            policy_noise: 0.2,
+            noise_clip: 0.5,
+            noise_scaled_by_max_action: false,
+            policy_delay: 2,
+            tau: 5e-3,
+            gamma,
+            buffer: 1_000_000,
+        }
+    }
+
+    /// The preset's training schedule (§3.1).
+    #[must_use]
+    pub fn schedule(&self) -> TrainSchedule {
+        match self.preset {
+            Td3Preset::Paper2018 => TrainSchedule::EndOfEpisode,
+            Td3Preset::Repo2019 | Td3Preset::Repo2023 => TrainSchedule::EveryStep { after: self.start_steps },
+        }
+    }
+}
+
+/// paper2018's warm-up per task: 1,000 for Hopper and Walker2d, 10,000 otherwise (the TD3
+/// paper's run_experiments.sh; its argument default for tasks it did not run, D-31).
+#[must_use]
+pub fn paper2018_start_steps(task: &str) -> usize {
+    match task {
+        "hopper" | "walker2d" => 1_000,
+        _ => 10_000,
+    }
+}

@@ -1,0 +1,95 @@
+//! C2HRL's configuration (`c2hrl.*` keys, spec/ALGORITHMS.md §7.2 and §12) and its two
+//! ablations as switches on it (§7.12).
+
+use serde::{Deserialize, Serialize};
+
+use crate::select::{SelectionParams, UcbValue};
+
+/// The high-value memory's parameters (`hm.*`, §7.2, D-16 – D-19).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HmConfig {
+    /// false = C2HRL-HM: no HM at all.
+    pub enabled: bool,
+    /// Capacity in transitions (FIFO). 20,000.
+    pub capacity: usize,
+    /// HM is sampled only while it holds more than this many transitions (h_t). 10,000.
+    pub min_size: usize,
+    /// Probability that a TD3 / SAC minibatch comes from HM. 0.4 / 0.3.
+    pub sample_prob_td3: f64,
+    pub sample_prob_sac: f64,
+    /// An EA episode enters HM only if it also beats f′ by more than this (F_t). 10.
+    pub ea_margin: f64,
+}
+
+impl Default for HmConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            capacity: 20_000,
+            min_size: 10_000,
+            sample_prob_td3: 0.4,
+            sample_prob_sac: 0.3,
+            ea_margin: 10.0,
+        }
+    }
+}
+
+/// C2HRL's hyper-parameters (`c2hrl.*`, `ucb.*`, `hm.*`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct C2hrlConfig {
+    /// Iteration length T in environment steps. 10,000.
+    pub iteration_steps: usize,
+    /// Total budget T_m (also the t_i/T_m denominator, D-9). 1,000,000.
+    pub total_steps: usize,
+    /// G: generations while g < G are forced. 2.
+    pub fair_generations: usize,
+    /// Where g starts (D-14: 1, so G = 2 means one forced generation).
+    pub generation_counter_start: usize,
+    /// Capacity of the shared memory M. 1e6.
+    pub shared_capacity: usize,
+    /// Episodes of each FITNESS evaluation (D-5). 5.
+    pub fitness_eval_episodes: usize,
+    pub selection: SelectionParams,
+    pub hm: HmConfig,
+}
+
+impl Default for C2hrlConfig {
+    fn default() -> Self {
+        Self {
+            iteration_steps: 10_000,
+            total_steps: 1_000_000,
+            fair_generations: 2,
+            generation_counter_start: 1,
+            shared_capacity: 1_000_000,
+            fitness_eval_episodes: 5,
+            selection: SelectionParams::default(),
+            hm: HmConfig::default(),
+        }
+    }
+}
+
+impl C2hrlConfig {
+    /// The configuration a method name stands for: `c2hrl`, `c2hrl-hm` or `c2hrl-gc`.
+    #[must_use]
+    pub fn for_variant(variant: Variant) -> Self {
+        let mut config = Self::default();
+        match variant {
+            Variant::Full => {}
+            Variant::NoHighValueMemory => config.hm.enabled = false,
+            Variant::ClassicUcb => config.selection.value = UcbValue::Classic,
+        }
+        config
+    }
+}
+
+/// C2HRL and its two ablations (§7.12).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variant {
+    Full,
+    /// C2HRL-HM.
+    NoHighValueMemory,
+    /// C2HRL-GC.
+    ClassicUcb,
+}

@@ -1,0 +1,96 @@
+//! C2HRL (Zheng et al., AAMAS 2020), spec/ALGORITHMS.md §7, and its ablations.
+//!
+//! A pool of heterogeneous agents (default [TD3, SAC, EA]) shares one environment-step
+//! budget T_m, cut into iterations of T steps. In the forced generation every agent runs one
+//! iteration; afterwards each generation runs one iteration of the agent with the largest UCB
+//! score (growth capacity, Eq. 7–9; or the classic value, Eq. 6, for C2HRL-GC). Everything any
+//! agent collects goes to the shared memory M; episodes that beat the pool's weakest fitness
+//! are also copied into the high-value memory HM, from which the RL agents draw a share of their
+//! minibatches (none at all for C2HRL-HM).
+//!
+//! The ablations are this code with a switch: `c2hrl-hm` sets `hm.enabled = false`, `c2hrl-gc`
+//! sets `selection.value = classic`.
+
+mod config;
+mod pool;
+mod selection;
+
+pub use config::{C2hrlConfig, HmConfig, Variant};
+pub use pool::{PoolAgent, RlAgent, admits};
+pub use selection::{Competitors, IterationOutcome, IterationRecord, Selection};
+
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::env::Env;
+use crate::evaluation::{EvalPoint, Evaluator};
+use crate::methods::{Advance, MethodError, Observer, Pause, Resumable};
+use pool::{Pool, PoolState};
+
+/// What a C2HRL run produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct C2hrlResult {
+    pub curve: Vec<EvalPoint>,
+    pub iterations: Vec<IterationRecord>,
+}
+
+/// A C2HRL run's whole state between two environment steps (what a checkpoint holds).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct C2hrl {
+    config: C2hrlConfig,
+    pool: PoolState,
+    /// `None` until the untrained agents are evaluated (§7.4).
+    selection: Option<Selection>,
+}
+
+impl C2hrl {
+    /// A run of `agents` with `config` on an environment of these dimensions.
+    #[must_use]
+    pub fn new(
+        config: &C2hrlConfig,
+        agents: Vec<PoolAgent>,
+        dims: (usize, usize),
+        reset_rng: ChaCha8Rng,
+        hm_coins: ChaCha8Rng,
+    ) -> Self {
+        let pool = PoolState::new(config, agents, dims, reset_rng, hm_coins);
+        Self { config: config.clone(), pool, selection: None }
+    }
+
+    /// The pool's agents.
+    #[must_use]
+    pub fn agents(&self) -> &[PoolAgent] {
+        &self.pool.agents
+    }
+}
+
+/// C2HRL (§7.4–7.5) until T_m steps are spent: the curve (max over the agents' latest fitness,
+/// D-24), and one record per iteration, also reported to the observer.
+impl Resumable for C2hrl {
+    type Output = C2hrlResult;
+
+    fn env_steps(&self) -> usize {
+        self.pool.total
+    }
+
+    fn advance(
+        &mut self,
+        env: &mut dyn Env,
+        evaluator: &mut Evaluator,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<C2hrlResult>, MethodError> {
+        let selection = if let Some(selection) = &mut self.selection {
+            selection
+        } else {
+            // §7.4: every agent's untrained representative is evaluated once (D-6); not counted.
+            let mut initial = Vec::new();
+            for agent in &mut self.pool.agents {
+                initial.push(evaluator.evaluate(0, &mut |obs, action| agent.policy_action(obs, action))?);
+            }
+            self.selection.insert(Selection::new(&self.config, initial, observer))
+        };
+        let mut pool = Pool { config: &self.config, state: &mut self.pool, env, evaluator };
+        selection.advance(&self.config, &mut pool, observer, pause)
+    }
+}

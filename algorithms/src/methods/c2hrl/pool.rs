@@ -1,0 +1,395 @@
+//! C2HRL's pool (§7.3, §7.11): the agents, the shared memory M and the high-value memory HM,
+//! and one iteration of one agent: its episodes, what they store, its training on minibatches
+//! drawn from HM or M, and its FITNESS evaluation.
+
+use rand::{Rng, RngCore};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::C2hrlConfig;
+use super::selection::{Competitors, IterationOutcome};
+use crate::agents::ea::Ea;
+use crate::agents::{BatchSource, Learner, Sac, Td3};
+use crate::env::Env;
+use crate::evaluation::Evaluator;
+use crate::methods::{MethodError, Pause, Trajectory};
+use crate::replay::{Batch, ReplayMemory};
+use crate::select::AgentStatus;
+
+/// A gradient learner of the pool: concrete types, so that the pool serialises (checkpoints).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum RlAgent {
+    Td3(Box<Td3>),
+    Sac(Box<Sac>),
+}
+
+impl From<Td3> for RlAgent {
+    fn from(agent: Td3) -> Self {
+        Self::Td3(Box::new(agent))
+    }
+}
+
+impl From<Sac> for RlAgent {
+    fn from(agent: Sac) -> Self {
+        Self::Sac(Box::new(agent))
+    }
+}
+
+impl RlAgent {
+    fn learner(&self) -> &dyn Learner {
+        match self {
+            Self::Td3(agent) => agent.as_ref(),
+            Self::Sac(agent) => agent.as_ref(),
+        }
+    }
+
+    fn learner_mut(&mut self) -> &mut dyn Learner {
+        match self {
+            Self::Td3(agent) => agent.as_mut(),
+            Self::Sac(agent) => agent.as_mut(),
+        }
+    }
+}
+
+/// A pool member.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum PoolAgent {
+    /// TD3 or SAC, with its HM sampling probability.
+    Learner {
+        learner: RlAgent,
+        hm_prob: f64,
+    },
+    Ea(Box<Ea>),
+}
+
+impl PoolAgent {
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Learner { learner, .. } => learner.learner().name(),
+            Self::Ea(_) => "ea",
+        }
+    }
+
+    pub(super) fn policy_action(
+        &mut self,
+        obs: &[f64],
+        action: &mut [f64],
+    ) -> Result<(), crate::agents::AgentError> {
+        match self {
+            Self::Learner { learner, .. } => learner.learner_mut().policy_action(obs, action),
+            Self::Ea(ea) => ea.policy_action(obs, action),
+        }
+    }
+}
+
+/// Minibatches for one RL agent: from HM with probability q while HM holds more than h_t
+/// transitions, otherwise from M; the whole batch from one memory (D-19).
+struct PoolBatches<'a> {
+    shared: &'a ReplayMemory,
+    high_value: Option<&'a ReplayMemory>,
+    min_size: usize,
+    prob: f64,
+    coins: &'a mut ChaCha8Rng,
+    from_high_value: usize,
+    drawn: usize,
+}
+
+impl BatchSource for PoolBatches<'_> {
+    fn fill(&mut self, rng: &mut dyn RngCore, batch: &mut Batch) {
+        let u: f64 = self.coins.random();
+        self.drawn += 1;
+        match self.high_value {
+            Some(hm) if hm.len() > self.min_size && u < self.prob => {
+                self.from_high_value += 1;
+                hm.sample(rng, true, batch);
+            }
+            _ => self.shared.sample(rng, true, batch),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.shared.len()
+    }
+}
+
+/// The episode in progress, kept until the HM decision (§7.11).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Episode {
+    transitions: Trajectory,
+    total: f64,
+}
+
+/// What the iteration in progress has done so far.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+struct IterationCounters {
+    steps: usize,
+    episodes: usize,
+    admitted: usize,
+    batches: usize,
+    batches_from_high_value: usize,
+}
+
+/// The pool's state: agents, memories, the training environment's stream, and the iteration
+/// and episode in progress.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(super) struct PoolState {
+    pub(super) agents: Vec<PoolAgent>,
+    /// θ = min_j F_j as of the current iteration's start (D-16).
+    hm_threshold: f64,
+    shared: ReplayMemory,
+    high_value: Option<ReplayMemory>,
+    pub(super) total: usize,
+    reset_rng: ChaCha8Rng,
+    coins: ChaCha8Rng,
+    iteration: Option<IterationCounters>,
+    episode: Option<Episode>,
+}
+
+impl PoolState {
+    /// A fresh pool of `agents` with empty memories, on an environment of `dims`.
+    pub(super) fn new(
+        config: &C2hrlConfig,
+        agents: Vec<PoolAgent>,
+        dims: (usize, usize),
+        reset_rng: ChaCha8Rng,
+        hm_coins: ChaCha8Rng,
+    ) -> Self {
+        let (obs_dim, action_dim) = dims;
+        let shared_capacity = config.shared_capacity.min(config.total_steps + 1_000).max(1);
+        Self {
+            agents,
+            hm_threshold: f64::NEG_INFINITY,
+            shared: ReplayMemory::new(obs_dim, action_dim, shared_capacity),
+            high_value: config
+                .hm
+                .enabled
+                .then(|| ReplayMemory::new(obs_dim, action_dim, config.hm.capacity.max(1))),
+            total: 0,
+            reset_rng,
+            coins: hm_coins,
+            iteration: None,
+            episode: None,
+        }
+    }
+}
+
+/// The pool at work: its state with the environment and the FITNESS evaluator.
+pub(super) struct Pool<'a> {
+    pub(super) config: &'a C2hrlConfig,
+    pub(super) state: &'a mut PoolState,
+    pub(super) env: &'a mut dyn Env,
+    pub(super) evaluator: &'a mut Evaluator,
+}
+
+impl Pool<'_> {
+    /// STORE_EPISODE (§7.11): every transition is already in M; maybe copy the episode to HM.
+    fn store(&mut self, episode: &Episode, ea_previous_max: Option<f64>) -> usize {
+        let Some(hm) = self.state.high_value.as_mut() else { return 0 };
+        if !admits(episode.total, self.state.hm_threshold, ea_previous_max, self.config.hm.ea_margin) {
+            return 0;
+        }
+        episode.transitions.push_into(hm);
+        episode.transitions.len()
+    }
+
+    /// Runs (or continues) one episode of agent `index`; every step goes to M, and (for RL
+    /// agents) training happens on the agent's native schedule, minibatches routed by
+    /// [`PoolBatches`]. `false` if `pause` stopped it.
+    fn run_episode(
+        &mut self,
+        index: usize,
+        counters: &mut IterationCounters,
+        pause: &mut dyn Pause,
+    ) -> Result<bool, MethodError> {
+        let mut episode = if let Some(episode) = self.state.episode.take() {
+            episode
+        } else {
+            self.env.reset(&mut self.state.reset_rng)?;
+            let (obs_dim, action_dim) = (self.env.observation_dim(), self.env.action_dim());
+            Episode { transitions: Trajectory::new(obs_dim, action_dim), total: 0.0 }
+        };
+        let mut action = vec![0.0; self.env.action_dim()];
+        loop {
+            if pause.now(self.state.total) {
+                self.state.episode = Some(episode);
+                return Ok(false);
+            }
+            let obs = self.env.observation().to_vec();
+            match &mut self.state.agents[index] {
+                PoolAgent::Learner { learner, .. } => {
+                    learner.learner_mut().behaviour_action(&obs, &mut action)?;
+                }
+                PoolAgent::Ea(ea) => ea.act(&obs, &mut action)?,
+            }
+            let outcome = self.env.step(&action)?;
+            let next = self.env.observation();
+            self.state.shared.push(&obs, &action, outcome.reward, next, outcome.terminated);
+            episode.total += outcome.reward;
+            episode.transitions.push(&obs, &action, outcome.reward, next, outcome.terminated);
+            self.state.total += 1;
+            counters.steps += 1;
+            let due = match &self.state.agents[index] {
+                PoolAgent::Learner { learner, .. } => {
+                    let learner = learner.learner();
+                    learner.schedule().iterations_due(
+                        learner.env_steps() - 1,
+                        outcome.done(),
+                        episode.transitions.len(),
+                    )
+                }
+                PoolAgent::Ea(_) => 0,
+            };
+            if outcome.done() {
+                // The HM decision comes first, then the episode-end learning (§7.6).
+                let previous_max = match &self.state.agents[index] {
+                    PoolAgent::Ea(ea) => Some(ea.previous_max()),
+                    PoolAgent::Learner { .. } => None,
+                };
+                counters.admitted += self.store(&episode, previous_max);
+                if let PoolAgent::Ea(ea) = &mut self.state.agents[index] {
+                    ea.finish_episode(episode.total);
+                }
+                counters.episodes += 1;
+            }
+            if due > 0 {
+                self.learn(index, due, counters)?;
+            }
+            if outcome.done() {
+                return Ok(true);
+            }
+        }
+    }
+
+    /// `iterations` LEARN_STEPs of RL agent `index` (§7.6).
+    fn learn(
+        &mut self,
+        index: usize,
+        iterations: usize,
+        counters: &mut IterationCounters,
+    ) -> Result<(), MethodError> {
+        let state = &mut *self.state;
+        let PoolAgent::Learner { learner, hm_prob } = &mut state.agents[index] else { return Ok(()) };
+        let mut source = PoolBatches {
+            shared: &state.shared,
+            high_value: state.high_value.as_ref(),
+            min_size: self.config.hm.min_size,
+            prob: *hm_prob,
+            coins: &mut state.coins,
+            from_high_value: 0,
+            drawn: 0,
+        };
+        learner.learner_mut().train(iterations, &mut source)?;
+        counters.batches += source.drawn;
+        counters.batches_from_high_value += source.from_high_value;
+        Ok(())
+    }
+}
+
+/// The HM admission rule (§7.11, D-16, D-17): an episode of return R enters HM if
+/// R ≥ θ = min_j F_j; an EA episode must also beat the EA's previous generation's best f′
+/// by more than the margin F_t (always true while f′ = −∞).
+#[must_use]
+pub fn admits(episode_return: f64, threshold: f64, ea_previous_max: Option<f64>, ea_margin: f64) -> bool {
+    episode_return >= threshold && ea_previous_max.is_none_or(|f_prev| episode_return - f_prev > ea_margin)
+}
+
+impl Competitors for Pool<'_> {
+    fn agents(&self) -> usize {
+        self.state.agents.len()
+    }
+
+    fn name(&self, index: usize) -> &str {
+        self.state.agents[index].name()
+    }
+
+    fn iteration(
+        &mut self,
+        index: usize,
+        budget: usize,
+        status: &[AgentStatus],
+        pause: &mut dyn Pause,
+    ) -> Result<Option<IterationOutcome>, MethodError> {
+        let mut counters = if let Some(counters) = self.state.iteration.take() {
+            counters
+        } else {
+            self.state.hm_threshold = status.iter().map(|s| s.fitness).fold(f64::INFINITY, f64::min);
+            IterationCounters::default()
+        };
+        // An episode paused at the budget still runs to its end (D-3: complete episodes).
+        while counters.steps < budget || self.state.episode.is_some() {
+            if !self.run_episode(index, &mut counters, pause)? {
+                self.state.iteration = Some(counters);
+                return Ok(None);
+            }
+        }
+        let steps = self.state.total;
+        let agent = &mut self.state.agents[index];
+        let fitness = self.evaluator.evaluate(steps, &mut |obs, action| agent.policy_action(obs, action))?;
+        Ok(Some(IterationOutcome {
+            steps: counters.steps,
+            episodes: counters.episodes,
+            fitness,
+            shared_len: self.state.shared.len(),
+            high_value_len: self.state.high_value.as_ref().map_or(0, ReplayMemory::len),
+            admitted_to_high_value: counters.admitted,
+            high_value_batch_fraction: if counters.batches == 0 {
+                0.0
+            } else {
+                counters.batches_from_high_value as f64 / counters.batches as f64
+            },
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::seeding::stream;
+
+    #[test]
+    fn rl_episodes_need_only_beat_the_weakest_fitness() {
+        assert!(admits(50.0, 50.0, None, 10.0));
+        assert!(!admits(49.9, 50.0, None, 10.0));
+    }
+
+    /// Appendix A: an EA episode enters HM only when it beats both thresholds.
+    #[test]
+    fn ea_episodes_must_also_beat_the_previous_generation_by_the_margin() {
+        assert!(admits(100.0, 0.0, Some(f64::NEG_INFINITY), 10.0));
+        assert!(admits(100.0, 0.0, Some(89.9), 10.0));
+        assert!(!admits(100.0, 0.0, Some(90.0), 10.0));
+        assert!(!admits(100.0, 150.0, Some(0.0), 10.0));
+    }
+
+    /// Appendix A: no minibatch comes from HM while it holds h_t transitions or fewer.
+    #[test]
+    fn batches_come_from_the_high_value_memory_only_once_it_is_large_enough() {
+        let (mut shared, mut hm) = (ReplayMemory::new(1, 1, 100), ReplayMemory::new(1, 1, 100));
+        for i in 0..10 {
+            shared.push(&[0.0], &[0.0], 0.0, &[0.0], false);
+            hm.push(&[f64::from(i) + 1.0], &[0.0], 1.0, &[0.0], false);
+        }
+        let mut coins = stream(0, "coins");
+        let mut rng = stream(0, "sample");
+        let mut batch = Batch::new(1, 1, 4);
+        let mut draw = |min_size: usize, prob: f64, rng: &mut ChaCha8Rng, coins: &mut ChaCha8Rng| {
+            let mut source = PoolBatches {
+                shared: &shared,
+                high_value: Some(&hm),
+                min_size,
+                prob,
+                coins,
+                from_high_value: 0,
+                drawn: 0,
+            };
+            for _ in 0..200 {
+                source.fill(rng, &mut batch);
+            }
+            source.from_high_value
+        };
+        assert_eq!(draw(10, 1.0, &mut rng, &mut coins), 0, "|HM| = h_t: never sampled");
+        let from_hm = draw(9, 0.4, &mut rng, &mut coins);
+        assert!((50..110).contains(&from_hm), "about 40% of 200 batches, got {from_hm}");
+    }
+}

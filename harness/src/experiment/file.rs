@@ -1,0 +1,79 @@
+//! The experiment file as written: its keys and their types (TOML, every table with
+//! `deny_unknown_fields`, so a misspelt key is an error naming the allowed ones). Checking
+//! values and expanding the file into cells is [`super::Experiment::parse`]'s job.
+
+use std::collections::BTreeMap;
+
+use algorithms::evaluation::EvalConfig;
+use serde::Deserialize;
+
+/// An experiment file as written.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentFile {
+    pub name: String,
+    pub tasks: Vec<String>,
+    pub methods: Vec<String>,
+    pub seeds: Vec<u64>,
+    pub total_steps: usize,
+    #[serde(default)]
+    pub eval: EvalConfig,
+    /// Per-method hyper-parameters (crate::experiment::overrides): `[td3]`, `[sac]`, `[ea]`, `[cerl]`,
+    /// `[c2hrl]` (whose `iteration_steps` is T, scaled by profiles like the budget).
+    #[serde(default)]
+    pub td3: toml::Table,
+    #[serde(default)]
+    pub sac: toml::Table,
+    #[serde(default)]
+    pub ea: toml::Table,
+    #[serde(default)]
+    pub cerl: toml::Table,
+    #[serde(default)]
+    pub c2hrl: toml::Table,
+    #[serde(default)]
+    pub profiles: BTreeMap<String, Profile>,
+    #[serde(default)]
+    pub report: ReportSection,
+    #[serde(default)]
+    pub checkpoint: CheckpointSection,
+}
+
+/// The default of `checkpoint.every_steps`: at paper scale a Humanoid checkpoint with a full
+/// memory is 1.6 GB and takes about 6 s to write, 1.4% of the time of 50,000 training steps.
+pub const DEFAULT_CHECKPOINT_EVERY_STEPS: usize = 50_000;
+
+/// When cells write checkpoints (`checkpoint.*` keys). Not part of a cell's configuration:
+/// checkpoints never change results.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CheckpointSection {
+    /// Environment steps between checkpoints; 0 = only when stopped by a signal.
+    pub every_steps: usize,
+}
+
+impl Default for CheckpointSection {
+    fn default() -> Self {
+        Self { every_steps: DEFAULT_CHECKPOINT_EVERY_STEPS }
+    }
+}
+
+/// What `c2hrl report` renders (`report.*` keys).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReportSection {
+    /// The paper's tables to compute (`table1` … `table4`); default: each one whose methods
+    /// the experiment runs.
+    pub tables: Option<Vec<String>>,
+}
+
+/// A named reduction of the experiment.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// Factor on every step-based parameter, in (0, 1].
+    pub scale: f64,
+    /// Seeds to run instead of the experiment's.
+    pub seeds: Option<Vec<u64>>,
+    /// Evaluation episodes instead of the experiment's (a smoke test's shortcut).
+    pub eval_episodes: Option<usize>,
+}

@@ -1,0 +1,398 @@
+//! Experiment files (TOML): what to run, validated completely before anything runs.
+//!
+//! ```toml
+//! name = "table2"
+//! tasks = ["hopper", "walker2d"]
+//! methods = ["c2hrl", "td3"]
+//! seeds = [0, 1, 2, 3, 4]
+//! total_steps = 1_000_000
+//!
+//! [eval]                     # spec/ALGORITHMS.md §8 (these are the defaults)
+//! episodes = 5
+//! freq_steps = 10_000
+//!
+//! [c2hrl]
+//! iteration_steps = 10_000   # T
+//!
+//! [profiles.quick]           # `--profile quick`: every step-based parameter × scale
+//! scale = 0.05
+//! seeds = [0, 1]             # optional: fewer seeds
+//! eval_episodes = 2          # optional: fewer evaluation episodes
+//!
+//! [report]
+//! tables = ["table2"]        # optional: default, every table whose methods are run
+//! ```
+//!
+//! Results of a profile other than `paper` go to `<out>/<name>-<profile>/`, so a reduced
+//! run never mixes with the full one.
+//!
+//! **Profiles** scale every step-based parameter by one factor, so that a reduced run keeps
+//! the paper's proportions (a quick C2HRL run still has T_m/T iterations): here the budget,
+//! the evaluation frequency and C2HRL's iteration length T; inside the methods
+//! ([`resolve::StepScale`]) TD3's and SAC's warm-ups, SAC's first update, C2HRL's HM
+//! capacity and threshold, and CERL's burn-in. The built-in profile `paper` has scale 1.
+//! Scaled values are rounded, and never below 1. T may come out shorter than an episode; an
+//! iteration then finishes its one episode (D-3). Unknown keys are errors that name the file,
+//! the key and what is allowed.
+pub mod command_line;
+pub mod file;
+pub mod overrides;
+pub mod resolve;
+mod select;
+pub mod tables;
+#[cfg(test)]
+mod tests;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use algorithms::evaluation::EvalConfig;
+use algorithms::methods::MethodName;
+use algorithms::methods::c2hrl::C2hrlConfig;
+use algorithms::named::Named as _;
+
+pub use file::{ExperimentFile, Profile};
+use overrides::MethodOverrides;
+pub use resolve::{MethodConfig, ResolveError, ResolvedCell, StepScale};
+pub use tables::TableId;
+
+use crate::world::tasks::TaskId;
+
+/// One run of the grid: a task, a method and a seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Cell {
+    pub task: TaskId,
+    pub method: MethodName,
+    pub seed: u64,
+}
+
+impl std::fmt::Display for Cell {
+    /// `hopper td3 seed 0`, as progress bars, logs and errors name a cell.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {} seed {}", self.task, self.method, self.seed)
+    }
+}
+
+/// An experiment with a profile applied: everything a run needs, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    pub name: String,
+    /// The results folder's name: the experiment's name, with `-<profile>` for a profile
+    /// other than `paper`, so that a quick run never mixes with (or blocks) the full one.
+    pub results_name: String,
+    pub path: PathBuf,
+    pub profile: String,
+    pub scale: f64,
+    /// Task-major, then method, then seed (the order of the file's lists).
+    pub cells: Vec<Cell>,
+    pub total_steps: usize,
+    pub eval: EvalConfig,
+    pub iteration_steps: usize,
+    /// Per-method hyper-parameters (T excluded: it is `iteration_steps`).
+    pub overrides: MethodOverrides,
+    /// The tables `report` renders.
+    pub tables: Vec<TableId>,
+    /// Environment steps between a cell's checkpoints (0 = only on a stop request).
+    pub checkpoint_every: usize,
+    /// Every cell with all its hyper-parameters ([`Self::resolved`]).
+    resolved: BTreeMap<Cell, ResolvedCell>,
+}
+
+/// A file that cannot be run, and why.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("cannot read experiment file {}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{}: {message}", path.display())]
+    Syntax { path: PathBuf, message: String },
+    #[error("{}: `{key}`: {message}", path.display())]
+    Invalid { path: PathBuf, key: String, message: String },
+}
+
+/// The built-in full-scale profile.
+pub const PAPER_PROFILE: &str = "paper";
+
+impl Experiment {
+    /// Reads, parses and validates `path` with profile `profile` (`paper` = as written).
+    pub fn load(path: &Path, profile: &str) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ConfigError::Io { path: path.to_owned(), source })?;
+        Self::parse(&text, path, profile)
+    }
+
+    /// Parses and validates the text of an experiment file (`path` is for messages).
+    pub fn parse(text: &str, path: &Path, profile: &str) -> Result<Self, ConfigError> {
+        let file: ExperimentFile = toml::from_str(text)
+            .map_err(|e| ConfigError::Syntax { path: path.to_owned(), message: e.to_string() })?;
+        let invalid = |key: &str, message: String| ConfigError::Invalid {
+            path: path.to_owned(),
+            key: key.to_owned(),
+            message,
+        };
+        if file.name.trim().is_empty() || file.name.contains(['/', '\\']) {
+            return Err(invalid(
+                "name",
+                "must be a non-empty name without slashes (it names the results folder)".into(),
+            ));
+        }
+        let tasks =
+            parse_list(&file.tasks, "tasks", |t| TaskId::from_str(t).map_err(|e| e.to_string()), &invalid)?;
+        let methods = parse_list(&file.methods, "methods", MethodName::from_str, &invalid)?;
+        if file.total_steps == 0 {
+            return Err(invalid("total_steps", "must be a positive number of environment steps".into()));
+        }
+        if file.eval.episodes == 0 || file.eval.freq_steps == 0 {
+            return Err(invalid("eval", "episodes and freq_steps must be positive".into()));
+        }
+        let (iteration_steps, overrides) = parse_overrides(&file, &invalid)?;
+        check_overrides(&overrides, tasks[0], &invalid)?;
+        check_profiles(&file.profiles, &invalid)?;
+        let (scale, seeds) = if profile == PAPER_PROFILE {
+            (1.0, file.seeds.clone())
+        } else {
+            let p = file.profiles.get(profile).ok_or_else(|| {
+                let mut known: Vec<&str> = vec![PAPER_PROFILE];
+                known.extend(file.profiles.keys().map(String::as_str));
+                invalid("profiles", format!("has no profile {profile:?}; known: {}", known.join(", ")))
+            })?;
+            (p.scale, p.seeds.clone().unwrap_or_else(|| file.seeds.clone()))
+        };
+        let eval_episodes =
+            file.profiles.get(profile).and_then(|p| p.eval_episodes).unwrap_or(file.eval.episodes);
+        if eval_episodes == 0 {
+            return Err(invalid(&format!("profiles.{profile}.eval_episodes"), "must be positive".into()));
+        }
+        let key =
+            if profile == PAPER_PROFILE { "seeds".to_owned() } else { format!("profiles.{profile}.seeds") };
+        check_unique(&seeds, &key, &invalid)?;
+        let scaled = |steps: usize| ((steps as f64 * scale).round() as usize).max(1);
+        let mut cells = Vec::with_capacity(tasks.len() * methods.len() * seeds.len());
+        for &task in &tasks {
+            for &method in &methods {
+                cells.extend(seeds.iter().map(|&seed| Cell { task, method, seed }));
+            }
+        }
+        let (total_steps, iteration_steps) = (scaled(file.total_steps), scaled(iteration_steps));
+        let eval =
+            EvalConfig { freq_steps: scaled(file.eval.freq_steps), episodes: eval_episodes, ..file.eval };
+        let settings = resolve::Settings {
+            total_steps,
+            eval: &eval,
+            iteration_steps,
+            scale: StepScale(scale),
+            overrides: &overrides,
+        };
+        let resolved = resolve_cells(&cells, &settings, &invalid)?;
+        let tables = match &file.report.tables {
+            Some(names) => parse_list(names, "report.tables", TableId::from_str, &invalid)?,
+            None => TableId::ALL.into_iter().filter(|t| t.applies_to(&methods, &tasks)).collect(),
+        };
+        Ok(Self {
+            results_name: if profile == PAPER_PROFILE {
+                file.name.clone()
+            } else {
+                format!("{}-{profile}", file.name)
+            },
+            name: file.name,
+            path: path.to_owned(),
+            profile: profile.to_owned(),
+            scale,
+            cells,
+            total_steps,
+            eval,
+            iteration_steps,
+            overrides,
+            tables,
+            checkpoint_every: file.checkpoint.every_steps,
+            resolved,
+        })
+    }
+
+    /// `cell` with every hyper-parameter it runs with (preset → override → scale), as
+    /// resolved once when the file was loaded.
+    ///
+    /// # Panics
+    /// If `cell` is not a cell of this experiment (cells come from [`Self::cells`]).
+    #[must_use]
+    pub fn resolved(&self, cell: &Cell) -> &ResolvedCell {
+        self.resolved.get(cell).unwrap_or_else(|| panic!("{cell} is not a cell of experiment {}", self.name))
+    }
+
+    /// The distinct tasks of the cells, in the file's order.
+    #[must_use]
+    pub fn tasks(&self) -> Vec<TaskId> {
+        distinct(self.cells.iter().map(|c| c.task))
+    }
+
+    /// The distinct methods of the cells, in the file's order.
+    #[must_use]
+    pub fn methods(&self) -> Vec<MethodName> {
+        distinct(self.cells.iter().map(|c| c.method))
+    }
+
+    /// The distinct seeds of the cells, in the file's (or profile's) order.
+    #[must_use]
+    pub fn seeds(&self) -> Vec<u64> {
+        distinct(self.cells.iter().map(|c| c.seed))
+    }
+
+    /// The scaling rule as applied, for printing with every run.
+    #[must_use]
+    pub fn scaling_summary(&self) -> String {
+        format!(
+            "profile {} (scale {}): {} env steps per cell, evaluation every {} steps ({} episodes), C2HRL iterations of {} steps",
+            self.profile,
+            self.scale,
+            self.total_steps,
+            self.eval.freq_steps,
+            self.eval.episodes,
+            self.iteration_steps
+        )
+    }
+}
+
+/// T (`c2hrl.iteration_steps`, unscaled) and the per-method override tables of `file`.
+fn parse_overrides<E: Fn(&str, String) -> ConfigError>(
+    file: &ExperimentFile,
+    invalid: &E,
+) -> Result<(usize, MethodOverrides), ConfigError> {
+    let mut c2hrl = file.c2hrl.clone();
+    let iteration_steps = match c2hrl.remove("iteration_steps") {
+        None => C2hrlConfig::default().iteration_steps,
+        Some(toml::Value::Integer(t)) if t > 0 => t as usize,
+        Some(other) => {
+            return Err(invalid(
+                "c2hrl.iteration_steps",
+                format!("is {other}; T must be a positive number of steps"),
+            ));
+        }
+    };
+    if c2hrl.contains_key("total_steps") {
+        return Err(invalid(
+            "c2hrl.total_steps",
+            "is the experiment's `total_steps`; set that instead".into(),
+        ));
+    }
+    let overrides = MethodOverrides {
+        td3: file.td3.clone(),
+        sac: file.sac.clone(),
+        ea: file.ea.clone(),
+        cerl: file.cerl.clone(),
+        c2hrl,
+    };
+    Ok((iteration_steps, overrides))
+}
+
+/// Resolves every method on `task` with `overrides`, so that a bad key or value is an error
+/// before anything runs, also for a section whose method this experiment does not run (the
+/// key is in the message: `td3.hiden`, `c2hrl.hm.capacity`).
+fn check_overrides<E: Fn(&str, String) -> ConfigError>(
+    overrides: &MethodOverrides,
+    task: TaskId,
+    invalid: &E,
+) -> Result<(), ConfigError> {
+    let eval = EvalConfig::default();
+    let settings = resolve::Settings {
+        total_steps: 1,
+        eval: &eval,
+        iteration_steps: 1,
+        scale: StepScale::FULL,
+        overrides,
+    };
+    // In the order td3, sac, ea, cerl, c2hrl: an agent's section is blamed before the pool
+    // that contains it.
+    for &method in MethodName::ALL.iter().filter(|m| !matches!(m, MethodName::C2hrlHm | MethodName::C2hrlGc))
+    {
+        let section = if method.c2hrl_variant().is_some() { "c2hrl" } else { method.name() };
+        resolve::resolve(task, method, 0, &settings).map_err(|e| invalid(section, e.0))?;
+    }
+    Ok(())
+}
+
+/// Profiles other than the built-in `paper`, with scales in (0, 1].
+fn check_profiles<E: Fn(&str, String) -> ConfigError>(
+    profiles: &BTreeMap<String, Profile>,
+    invalid: &E,
+) -> Result<(), ConfigError> {
+    for (name, p) in profiles {
+        if name == PAPER_PROFILE {
+            return Err(invalid(
+                "profiles.paper",
+                "is built in (the file as written) and cannot be redefined".into(),
+            ));
+        }
+        if !(p.scale > 0.0 && p.scale <= 1.0) {
+            return Err(invalid(
+                &format!("profiles.{name}.scale"),
+                format!("is {}; a scale must lie in (0, 1]", p.scale),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every cell resolved under `settings`; an error names the method's section.
+fn resolve_cells<E: Fn(&str, String) -> ConfigError>(
+    cells: &[Cell],
+    settings: &resolve::Settings<'_>,
+    invalid: &E,
+) -> Result<BTreeMap<Cell, ResolvedCell>, ConfigError> {
+    cells
+        .iter()
+        .map(|c| {
+            let section = if c.method.c2hrl_variant().is_some() { "c2hrl" } else { c.method.name() };
+            let config =
+                resolve::resolve(c.task, c.method, c.seed, settings).map_err(|e| invalid(section, e.0))?;
+            Ok((*c, config))
+        })
+        .collect()
+}
+
+/// Parses every name of a list key, refusing empty lists and duplicates.
+fn parse_list<T: PartialEq, E: Fn(&str, String) -> ConfigError>(
+    names: &[String],
+    key: &str,
+    parse: impl Fn(&str) -> Result<T, String>,
+    invalid: &E,
+) -> Result<Vec<T>, ConfigError> {
+    if names.is_empty() {
+        return Err(invalid(key, "must list at least one".into()));
+    }
+    let values =
+        names.iter().map(|n| parse(n).map_err(|m| invalid(key, m))).collect::<Result<Vec<T>, _>>()?;
+    match first_repeat(&values) {
+        Some(i) => Err(invalid(key, format!("lists {:?} twice", names[i]))),
+        None => Ok(values),
+    }
+}
+
+/// The values in their first-seen order, each once.
+fn distinct<T: PartialEq>(values: impl Iterator<Item = T>) -> Vec<T> {
+    let mut seen = Vec::new();
+    for v in values {
+        if !seen.contains(&v) {
+            seen.push(v);
+        }
+    }
+    seen
+}
+
+/// The index of the first value that already appeared earlier in `values`.
+fn first_repeat<T: PartialEq>(values: &[T]) -> Option<usize> {
+    (0..values.len()).find(|&i| values[..i].contains(&values[i]))
+}
+
+fn check_unique<E: Fn(&str, String) -> ConfigError>(
+    seeds: &[u64],
+    key: &str,
+    invalid: &E,
+) -> Result<(), ConfigError> {
+    if seeds.is_empty() {
+        return Err(invalid(key, "must list at least one seed".into()));
+    }
+    match first_repeat(seeds) {
+        Some(i) => Err(invalid(key, format!("lists seed {} twice", seeds[i]))),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,269 @@
+//! Resolution: a cell of an experiment becomes a [`ResolvedCell`], every hyper-parameter of
+//! every agent it runs after preset → the experiment's overrides → the profile's scale. It is
+//! the one value a run is built from, and the one that is stored in `meta.json` and hashed:
+//! two cells with equal resolved configurations compute the same numbers.
+//!
+//! Seeding (spec/ALGORITHMS.md §1.7) is not part of it: every stream derives from the seed
+//! by name, when the run room builds the agents.
+
+use std::str::FromStr;
+
+use algorithms::agents::ea::EaConfig;
+use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset};
+use algorithms::evaluation::EvalConfig;
+use algorithms::methods::MethodName;
+use algorithms::methods::c2hrl::{C2hrlConfig, Variant};
+use algorithms::methods::cerl::CerlConfig;
+use serde::{Deserialize, Serialize};
+
+use super::overrides::{MethodOverrides, overlay};
+use crate::world::tasks::TaskId;
+
+/// One cell with every hyper-parameter it runs with: what a run is built from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResolvedCell {
+    pub task: TaskId,
+    pub method: MethodName,
+    pub seed: u64,
+    /// Environment-step budget.
+    pub total_steps: usize,
+    /// The evaluation protocol of the learning curve (spec §8).
+    pub eval: EvalConfig,
+    /// The agents' and the method's configurations.
+    pub config: MethodConfig,
+}
+
+/// Every configuration a method runs with, by method.
+// One value per cell, built once and never in a hot loop: boxing the large variants would
+// only add noise to every match.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum MethodConfig {
+    Td3(Td3Config),
+    Sac(SacConfig),
+    Ea(EaConfig),
+    /// CERL (§10): its own configuration, one TD3 learner per discount, and its population.
+    Cerl {
+        cerl: CerlConfig,
+        learners: Vec<Td3Config>,
+        population: EaConfig,
+    },
+    /// C2HRL or an ablation (§7): its own configuration and its pool's three agents (D-35).
+    C2hrl {
+        c2hrl: C2hrlConfig,
+        td3: Td3Config,
+        sac: SacConfig,
+        ea: EaConfig,
+    },
+}
+
+impl ResolvedCell {
+    /// The cell this resolves: task, method and seed.
+    #[must_use]
+    pub fn cell(&self) -> super::Cell {
+        super::Cell { task: self.task, method: self.method, seed: self.seed }
+    }
+
+    /// Episodes per evaluation: the curve's, except that C2HRL's curve is its FITNESS
+    /// evaluations (§7.8, D-24), with `c2hrl.fitness_eval_episodes` episodes.
+    #[must_use]
+    pub fn eval_episodes(&self) -> usize {
+        match &self.config {
+            MethodConfig::C2hrl { c2hrl, .. } => c2hrl.fitness_eval_episodes,
+            _ => self.eval.episodes,
+        }
+    }
+
+    /// The configuration as canonical JSON (fields in declaration order, floats in their
+    /// shortest round-trip form): what `meta.json` stores and [`Self::hash`] digests.
+    ///
+    /// # Panics
+    /// Never: every field is plain data (numbers, strings, lists, structs; no map keys that
+    /// JSON cannot hold).
+    #[must_use]
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("a resolved configuration is plain data")
+    }
+
+    /// The sha256 of [`Self::to_json`]: a complete result is reused only where it matches.
+    #[must_use]
+    pub fn hash(&self) -> String {
+        crate::files::sha256_hex(self.to_json().to_string().as_bytes())
+    }
+}
+
+/// A configuration that cannot be built, with the key at fault in the message.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ResolveError(pub String);
+
+/// What a cell is resolved from: the experiment's cell-independent settings.
+#[derive(Debug, Clone, Copy)]
+pub struct Settings<'a> {
+    pub total_steps: usize,
+    pub eval: &'a EvalConfig,
+    /// C2HRL's iteration length T, already scaled.
+    pub iteration_steps: usize,
+    pub scale: StepScale,
+    pub overrides: &'a MethodOverrides,
+}
+
+/// Resolves `method` on `task` with `seed` under `settings`.
+pub fn resolve(
+    task: TaskId,
+    method: MethodName,
+    seed: u64,
+    settings: &Settings<'_>,
+) -> Result<ResolvedCell, ResolveError> {
+    let Settings { total_steps, eval, iteration_steps, scale, overrides } = *settings;
+    let c2hrl = |variant| -> Result<MethodConfig, ResolveError> {
+        Ok(MethodConfig::C2hrl {
+            c2hrl: c2hrl_config(variant, total_steps, iteration_steps, overrides, scale)?,
+            // The pool's agents take the `td3.*`, `sac.*` and `ea.*` keys too (preset
+            // included), as they do standalone.
+            td3: td3_config(task, overrides, scale)?,
+            sac: sac_config(overrides, scale)?,
+            ea: ea_config(task, overrides)?,
+        })
+    };
+    let config = match method {
+        MethodName::Td3 => MethodConfig::Td3(td3_config(task, overrides, scale)?),
+        MethodName::Sac => MethodConfig::Sac(sac_config(overrides, scale)?),
+        MethodName::Ea => MethodConfig::Ea(ea_config(task, overrides)?),
+        MethodName::Cerl => {
+            let cerl = cerl_config(total_steps, overrides, scale)?;
+            let learners = cerl.gammas.iter().map(|&gamma| Td3Config::cerl(gamma)).collect();
+            MethodConfig::Cerl { cerl, learners, population: EaConfig::cerl() }
+        }
+        MethodName::C2hrl => c2hrl(Variant::Full)?,
+        MethodName::C2hrlHm => c2hrl(Variant::NoHighValueMemory)?,
+        MethodName::C2hrlGc => c2hrl(Variant::ClassicUcb)?,
+    };
+    Ok(ResolvedCell { task, method, seed, total_steps, eval: eval.clone(), config })
+}
+
+/// A profile's factor on step-based hyper-parameters that live inside the methods'
+/// configurations: TD3's and SAC's warm-ups (and SAC's first update), C2HRL's HM capacity and
+/// threshold, CERL's burn-in. (The budget, the evaluation frequency and T are scaled by the
+/// experiment itself.) So a reduced run keeps the published proportions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepScale(pub f64);
+
+impl StepScale {
+    /// As published.
+    pub const FULL: Self = Self(1.0);
+
+    fn steps(self, n: usize) -> usize {
+        (n as f64 * self.0).round() as usize
+    }
+
+    #[must_use]
+    pub fn td3(self, config: Td3Config) -> Td3Config {
+        Td3Config { start_steps: self.steps(config.start_steps), ..config }
+    }
+
+    #[must_use]
+    pub fn sac(self, config: SacConfig) -> SacConfig {
+        SacConfig {
+            start_steps: self.steps(config.start_steps),
+            update_after: self.steps(config.update_after),
+            ..config
+        }
+    }
+
+    #[must_use]
+    pub fn c2hrl(self, mut config: C2hrlConfig) -> C2hrlConfig {
+        config.hm.capacity = self.steps(config.hm.capacity).max(1);
+        config.hm.min_size = self.steps(config.hm.min_size);
+        config
+    }
+
+    /// CERL's burn-in, never below one batch (its minibatches are drawn without replacement).
+    #[must_use]
+    pub fn cerl(self, config: CerlConfig, batch: usize) -> CerlConfig {
+        CerlConfig { burn_in: self.steps(config.burn_in).max(batch), ..config }
+    }
+}
+
+/// `table` without its `preset` key (the preset chooses the base the other keys override).
+fn without_preset(table: &toml::Table) -> toml::Table {
+    table.iter().filter(|(k, _)| *k != "preset").map(|(k, v)| (k.clone(), v.clone())).collect()
+}
+
+/// TD3's configuration: the preset (`td3.preset`, else paper2018), the
+/// experiment's `td3.*` overrides, then the profile's scale.
+fn td3_config(
+    task: TaskId,
+    overrides: &MethodOverrides,
+    scale: StepScale,
+) -> Result<Td3Config, ResolveError> {
+    let preset = MethodOverrides::preset(&overrides.td3)
+        .map_or(Ok(Td3Preset::Paper2018), Td3Preset::from_str)
+        .map_err(ResolveError)?;
+    let base = Td3Config::preset(preset, task.name());
+    Ok(scale.td3(overlay(&base, &without_preset(&overrides.td3), "td3").map_err(ResolveError)?))
+}
+
+/// SAC's configuration, as [`td3_config`] (default preset spinup2018).
+fn sac_config(overrides: &MethodOverrides, scale: StepScale) -> Result<SacConfig, ResolveError> {
+    let preset = MethodOverrides::preset(&overrides.sac)
+        .map_or(Ok(SacPreset::Spinup2018), SacPreset::from_str)
+        .map_err(ResolveError)?;
+    let base = SacConfig::preset(preset);
+    Ok(scale.sac(overlay(&base, &without_preset(&overrides.sac), "sac").map_err(ResolveError)?))
+}
+
+/// The EA's configuration for `task` with the `ea.*` overrides.
+fn ea_config(task: TaskId, overrides: &MethodOverrides) -> Result<EaConfig, ResolveError> {
+    overlay(&EaConfig::for_task(task.name()), &overrides.ea, "ea").map_err(ResolveError)
+}
+
+/// CERL's configuration with the `cerl.*` overrides, then the profile's scale.
+fn cerl_config(
+    total_steps: usize,
+    overrides: &MethodOverrides,
+    scale: StepScale,
+) -> Result<CerlConfig, ResolveError> {
+    let base = CerlConfig { total_steps, ..CerlConfig::default() };
+    let config = overlay(&base, &overrides.cerl, "cerl").map_err(ResolveError)?;
+    Ok(scale.cerl(config, Td3Config::cerl(0.99).batch_size))
+}
+
+/// C2HRL's (or an ablation's) configuration with the `c2hrl.*` overrides, then the profile's
+/// scale; the budget and T are the experiment's.
+fn c2hrl_config(
+    variant: Variant,
+    total_steps: usize,
+    iteration_steps: usize,
+    overrides: &MethodOverrides,
+    scale: StepScale,
+) -> Result<C2hrlConfig, ResolveError> {
+    let base = C2hrlConfig::for_variant(variant);
+    let mut config = scale.c2hrl(overlay(&base, &overrides.c2hrl, "c2hrl").map_err(ResolveError)?);
+    config.total_steps = total_steps;
+    config.iteration_steps = iteration_steps;
+    if config.iteration_steps == 0 {
+        return Err(ResolveError("the C2HRL iteration length must be positive".into()));
+    }
+    Ok(config)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A quick profile (× 0.05) keeps the published proportions inside the methods too.
+    #[test]
+    fn a_step_scale_shrinks_warm_ups_memories_and_burn_in_together() {
+        let scale = StepScale(0.05);
+        assert_eq!(scale.td3(Td3Config::preset(Td3Preset::Paper2018, "hopper")).start_steps, 50);
+        let sac = scale.sac(SacConfig::preset(SacPreset::Spinup2020));
+        assert_eq!((sac.start_steps, sac.update_after), (500, 50));
+        let c2hrl = scale.c2hrl(C2hrlConfig::default());
+        assert_eq!((c2hrl.hm.capacity, c2hrl.hm.min_size), (1_000, 500));
+        assert_eq!(scale.cerl(CerlConfig::default(), 256).burn_in, 256, "never below one batch");
+        assert_eq!(StepScale::FULL.td3(Td3Config::preset(Td3Preset::Repo2023, "ant")).start_steps, 25_000);
+    }
+}

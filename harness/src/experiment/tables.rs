@@ -1,0 +1,64 @@
+//! The paper's tables as an experiment's `report.tables` names them, and which of them an
+//! experiment has the methods and tasks for (spec/ALGORITHMS.md §9: Table 1 is the agents
+//! alone, Table 2 the main comparison, Table 3 C2HRL's resource distribution, Table 4 the
+//! ablations on Walker2d and Hopper).
+
+use std::str::FromStr;
+
+use algorithms::methods::MethodName;
+
+use crate::world::tasks::TaskId;
+
+/// A table of the paper (spec/ALGORITHMS.md §9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum TableId {
+    Table1,
+    Table2,
+    Table3,
+    Table4,
+}
+
+impl TableId {
+    pub const ALL: [Self; 4] = [Self::Table1, Self::Table2, Self::Table3, Self::Table4];
+
+    /// Whether an experiment running `methods` on `tasks` has what this table needs (§9).
+    pub(super) fn applies_to(self, methods: &[MethodName], tasks: &[TaskId]) -> bool {
+        use MethodName::{C2hrl, C2hrlGc, C2hrlHm, Cerl, Ea, Sac, Td3};
+        use TaskId::{Hopper, Humanoid, Swimmer, Walker2d};
+        match self {
+            Self::Table1 => {
+                methods.contains(&Ea) && tasks.iter().any(|t| [Swimmer, Humanoid, Walker2d].contains(t))
+            }
+            Self::Table2 => methods.iter().any(|m| [C2hrl, Cerl, Sac, Td3].contains(m)),
+            Self::Table3 => methods.contains(&C2hrl),
+            Self::Table4 => {
+                methods.iter().any(|m| [C2hrlHm, C2hrlGc].contains(m))
+                    && tasks.iter().any(|t| [Walker2d, Hopper].contains(t))
+            }
+        }
+    }
+}
+
+impl TableId {
+    /// "Table 2", as headings say it.
+    #[must_use]
+    pub fn title(self) -> String {
+        format!("Table {}", self as usize + 1)
+    }
+}
+
+impl std::fmt::Display for TableId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "table{}", *self as usize + 1)
+    }
+}
+
+impl FromStr for TableId {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|t| t.to_string() == s.trim().to_ascii_lowercase())
+            .ok_or_else(|| format!("unknown table {s:?}; known: table1, table2, table3, table4"))
+    }
+}

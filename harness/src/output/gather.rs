@@ -1,0 +1,208 @@
+//! Everything an experiment's cell folders hold, as polars frames in tidy long format: what
+//! `status` and the reports read. Every cell of the experiment has a row in `cells`, complete
+//! or not, so nothing built from these frames can be silently incomplete.
+
+use std::path::Path;
+
+use polars::prelude::*;
+
+use crate::experiment::{Cell, Experiment};
+use crate::run::results::parquet::{CURVE_FILE, ITERATIONS_FILE, read_parquet};
+use crate::run::results::{CellMeta, CellState, cell_dir, cell_state};
+
+/// A cell's state as `cells.status` spells it.
+pub mod status {
+    pub const DONE: &str = "done";
+    pub const FAILED: &str = "failed";
+    pub const RUNNING: &str = "running";
+    /// Started, not finished, and its process is gone (a kill, a closed lid, a time limit).
+    pub const INTERRUPTED: &str = "interrupted";
+    /// Complete, but from another configuration of the cell (refused by `run` unless forced).
+    pub const STALE: &str = "stale";
+    pub const TO_DO: &str = "to do";
+}
+
+/// An experiment's results.
+#[derive(Debug, Clone)]
+pub struct Gathered {
+    /// One row per cell: task, method, seed, status, failure, env_steps_done, total_steps,
+    /// checkpoint_steps (the newest checkpoint of an unfinished cell: where it resumes),
+    /// elapsed_seconds, started_unix, updated_unix (heartbeat or end), git_commit.
+    pub cells: DataFrame,
+    /// One row per evaluation of a complete cell: task, method, seed, env_steps, mean_return,
+    /// episode_returns (list).
+    pub curves: DataFrame,
+    /// One row per C2HRL iteration of a complete C2HRL-family cell: task, method, seed and
+    /// the fields of §7.13.
+    pub selections: DataFrame,
+}
+
+/// One cell's row of `cells`.
+struct CellRow {
+    status: &'static str,
+    failure: Option<String>,
+    env_steps_done: u64,
+    checkpoint_steps: Option<u64>,
+    elapsed_seconds: f64,
+    started_unix: u64,
+    updated_unix: u64,
+    git_commit: Option<String>,
+}
+
+fn read_meta(dir: &Path) -> Option<CellMeta> {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("meta.json")).ok()?).ok()
+}
+
+fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
+    let meta = read_meta(dir);
+    let checkpoint_steps = crate::run::checkpoint::newest_step(dir).map(|s| s as u64);
+    let finished = |status, failure| {
+        let meta = meta.as_ref();
+        CellRow {
+            status,
+            failure,
+            env_steps_done: if status == status::DONE { experiment.total_steps as u64 } else { 0 },
+            checkpoint_steps: None,
+            elapsed_seconds: meta.map_or(0.0, |m| m.wall_seconds),
+            started_unix: meta.map_or(0, |m| m.started_unix),
+            updated_unix: meta.map_or(0, |m| m.finished_unix),
+            git_commit: meta.map(|m| m.git_commit.clone()),
+        }
+    };
+    match cell_state(dir) {
+        CellState::Done { config_hash: hash } if hash == experiment.resolved(cell).hash() => {
+            finished(status::DONE, None)
+        }
+        CellState::Done { .. } => finished(status::STALE, None),
+        CellState::Failed { reason } => {
+            CellRow { checkpoint_steps, ..finished(status::FAILED, Some(reason)) }
+        }
+        CellState::InProgress(p) => CellRow {
+            status: if p.writer_alive() == Some(false) { status::INTERRUPTED } else { status::RUNNING },
+            failure: None,
+            env_steps_done: p.env_steps as u64,
+            checkpoint_steps,
+            elapsed_seconds: p.updated_unix.saturating_sub(p.started_unix) as f64,
+            started_unix: p.started_unix,
+            updated_unix: p.updated_unix,
+            git_commit: None,
+        },
+        // Checkpoints without a heartbeat: a run killed before its first heartbeat write.
+        CellState::ToDo if checkpoint_steps.is_some() => CellRow {
+            status: status::INTERRUPTED,
+            failure: None,
+            env_steps_done: checkpoint_steps.unwrap_or(0),
+            checkpoint_steps,
+            elapsed_seconds: 0.0,
+            started_unix: 0,
+            updated_unix: 0,
+            git_commit: None,
+        },
+        CellState::ToDo => CellRow {
+            status: status::TO_DO,
+            failure: None,
+            env_steps_done: 0,
+            checkpoint_steps: None,
+            elapsed_seconds: 0.0,
+            started_unix: 0,
+            updated_unix: 0,
+            git_commit: None,
+        },
+    }
+}
+
+/// Prepends the cell's identity (task, method, seed) to each row of `frame`.
+fn with_cell_columns(mut frame: DataFrame, cell: &Cell) -> PolarsResult<DataFrame> {
+    let n = frame.height();
+    frame.insert_column(0, Column::new("task".into(), vec![cell.task.name(); n]))?;
+    frame.insert_column(1, Column::new("method".into(), vec![cell.method.to_string(); n]))?;
+    frame.insert_column(2, Column::new("seed".into(), vec![cell.seed; n]))?;
+    Ok(frame)
+}
+
+/// Stacks frames of one schema (`None` if there are none).
+fn stack(frames: Vec<DataFrame>) -> PolarsResult<Option<DataFrame>> {
+    let mut frames = frames.into_iter();
+    let Some(mut all) = frames.next() else { return Ok(None) };
+    for frame in frames {
+        all.vstack_mut(&frame)?;
+    }
+    all.rechunk_mut();
+    Ok(Some(all))
+}
+
+/// An empty frame with the identity columns and the given (name, type) columns.
+fn empty_frame(columns: &[(&str, DataType)]) -> PolarsResult<DataFrame> {
+    let identity = [("task", DataType::String), ("method", DataType::String), ("seed", DataType::UInt64)];
+    let columns = identity
+        .iter()
+        .chain(columns)
+        .map(|(name, dtype)| Column::new_empty((*name).into(), dtype))
+        .collect();
+    DataFrame::new(0, columns)
+}
+
+/// The curves frame of an experiment without complete cells.
+fn empty_curves() -> PolarsResult<DataFrame> {
+    let list = DataType::List(Box::new(DataType::Float64));
+    empty_frame(&[
+        ("env_steps", DataType::UInt64),
+        ("mean_return", DataType::Float64),
+        ("episode_returns", list),
+    ])
+}
+
+/// The selections frame of an experiment without complete C2HRL cells.
+fn empty_selections() -> PolarsResult<DataFrame> {
+    let log = crate::run::results::parquet::iterations_frame(&[])?;
+    let columns: Vec<(&str, DataType)> =
+        log.columns().iter().map(|c| (c.name().as_str(), c.dtype().clone())).collect();
+    empty_frame(&columns)
+}
+
+/// Gathers every cell of `experiment` from `out`. A complete cell whose files cannot be read
+/// is an error naming the file (its folder was tampered with or damaged).
+pub fn gather(experiment: &Experiment, out: &Path) -> Result<Gathered, String> {
+    let mut rows = Vec::with_capacity(experiment.cells.len());
+    let mut curves = Vec::new();
+    let mut selections = Vec::new();
+    for cell in &experiment.cells {
+        let dir = cell_dir(out, &experiment.results_name, cell);
+        let row = cell_row(experiment, cell, &dir);
+        if row.status == status::DONE {
+            let frame = read_parquet(&dir.join(CURVE_FILE))?;
+            curves.push(with_cell_columns(frame, cell).map_err(|e| e.to_string())?);
+            if cell.method.c2hrl_variant().is_some() {
+                let frame = read_parquet(&dir.join(ITERATIONS_FILE))?;
+                selections.push(with_cell_columns(frame, cell).map_err(|e| e.to_string())?);
+            }
+        }
+        rows.push((cell, row));
+    }
+    let text = |f: &dyn Fn(&CellRow) -> Option<String>| rows.iter().map(|(_, r)| f(r)).collect::<Vec<_>>();
+    let cells = DataFrame::new_infer_height(vec![
+        Column::new("task".into(), rows.iter().map(|(c, _)| c.task.name()).collect::<Vec<_>>()),
+        Column::new("method".into(), rows.iter().map(|(c, _)| c.method.to_string()).collect::<Vec<_>>()),
+        Column::new("seed".into(), rows.iter().map(|(c, _)| c.seed).collect::<Vec<_>>()),
+        Column::new("status".into(), rows.iter().map(|(_, r)| r.status).collect::<Vec<_>>()),
+        Column::new("failure".into(), text(&|r| r.failure.clone())),
+        Column::new("env_steps_done".into(), rows.iter().map(|(_, r)| r.env_steps_done).collect::<Vec<_>>()),
+        Column::new("total_steps".into(), vec![experiment.total_steps as u64; rows.len()]),
+        Column::new(
+            "checkpoint_steps".into(),
+            rows.iter().map(|(_, r)| r.checkpoint_steps).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "elapsed_seconds".into(),
+            rows.iter().map(|(_, r)| r.elapsed_seconds).collect::<Vec<_>>(),
+        ),
+        Column::new("started_unix".into(), rows.iter().map(|(_, r)| r.started_unix).collect::<Vec<_>>()),
+        Column::new("updated_unix".into(), rows.iter().map(|(_, r)| r.updated_unix).collect::<Vec<_>>()),
+        Column::new("git_commit".into(), text(&|r| r.git_commit.clone())),
+    ])
+    .map_err(|e| e.to_string())?;
+    let curves = stack(curves).and_then(|f| f.map_or_else(empty_curves, Ok)).map_err(|e| e.to_string())?;
+    let selections =
+        stack(selections).and_then(|f| f.map_or_else(empty_selections, Ok)).map_err(|e| e.to_string())?;
+    Ok(Gathered { cells, curves, selections })
+}

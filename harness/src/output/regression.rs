@@ -1,0 +1,237 @@
+//! Regression checks on fixed-seed returns: an experiment's every evaluation return and
+//! C2HRL selection, to the bit, against a committed golden file.
+//!
+//! The golden file is JSON Lines, one record per evaluation or C2HRL iteration, in cell order
+//! then time order, so that a change shows up in a diff where it happens. Floats are written
+//! as the shortest decimal that parses back to the same double, so the file is exact.
+//!
+//! **Updating it** (`just regression-update`) is deliberate: do it only when a change is
+//! meant to move the numbers (a bug fix, a spec decision, a new default), and say in the
+//! commit message which change moved them and why; a numbers change nobody explained is
+//! exactly what this check exists to catch.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::experiment::{Cell, Experiment};
+use crate::output::report::runs::Runs;
+use crate::run::grid::{GridError, RunOptions, run_experiment};
+
+/// What a regression check found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Every record equals the golden file's, to the bit (this many records).
+    Passed(usize),
+    /// The first difference, naming its cell and step.
+    Differs(String),
+    /// The golden file was rewritten with this many records.
+    Updated(usize),
+}
+
+/// Why the check could not compare.
+#[derive(Debug, thiserror::Error)]
+pub enum RegressionError {
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    #[error("{} cells failed, nothing to compare: {}", .0.len(), .0.iter().map(|(c, r)| format!("{c}: {r}")).collect::<Vec<_>>().join("; "))]
+    CellsFailed(Vec<(Cell, String)>),
+    #[error("cannot read the results: {0}")]
+    Results(String),
+    #[error("cannot read the golden file {} (create it with --update): {source}", path.display())]
+    ReadGolden { path: PathBuf, source: std::io::Error },
+    #[error("cannot write {}: {source}", path.display())]
+    WriteGolden { path: PathBuf, source: std::io::Error },
+    #[error("{}: {message}", path.display())]
+    BadGolden { path: PathBuf, message: String },
+}
+
+/// Runs `experiment` afresh on `jobs` workers into `out` (a temporary folder, removed after,
+/// if `None`) and compares it with the golden file at `golden`; with `update`, rewrites the
+/// golden file instead.
+pub fn check(
+    experiment: &Experiment,
+    golden: &Path,
+    jobs: usize,
+    out: Option<&Path>,
+    update: bool,
+) -> Result<Outcome, RegressionError> {
+    let scratch =
+        tempfile::tempdir().map_err(|e| RegressionError::Results(format!("no temporary folder: {e}")))?;
+    let options = RunOptions { jobs, out: out.unwrap_or(scratch.path()).to_owned(), force: false };
+    let summary = run_experiment(experiment, &options)?;
+    if !summary.failed.is_empty() {
+        return Err(RegressionError::CellsFailed(summary.failed));
+    }
+    let gathered =
+        crate::output::gather::gather(experiment, &options.out).map_err(RegressionError::Results)?;
+    let runs = Runs::from_gathered(&gathered).map_err(|e| RegressionError::Results(e.to_string()))?;
+    let now = records(&runs);
+    let path = golden.to_owned();
+    if update {
+        let text = golden_text(&now).map_err(|e| RegressionError::Results(e.to_string()))?;
+        std::fs::write(golden, text).map_err(|source| RegressionError::WriteGolden { path, source })?;
+        return Ok(Outcome::Updated(now.len()));
+    }
+    let text = std::fs::read_to_string(golden)
+        .map_err(|source| RegressionError::ReadGolden { path: path.clone(), source })?;
+    let expected = parse_golden(&text).map_err(|message| RegressionError::BadGolden { path, message })?;
+    Ok(match compare(&expected, &now) {
+        Ok(()) => Outcome::Passed(now.len()),
+        Err(difference) => Outcome::Differs(difference),
+    })
+}
+
+/// One line of the golden file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Record {
+    Evaluation { cell: String, env_steps: usize, mean_return: f64, episode_returns: Vec<f64> },
+    Iteration { cell: String, agent: String, forced: bool, steps: u64, total_steps: u64 },
+}
+
+impl Record {
+    fn cell(&self) -> &str {
+        match self {
+            Self::Evaluation { cell, .. } | Self::Iteration { cell, .. } => cell,
+        }
+    }
+
+    fn describe(&self) -> String {
+        match self {
+            Self::Evaluation { env_steps, mean_return, episode_returns, .. } => {
+                format!("evaluation at step {env_steps}: mean {mean_return:?}, episodes {episode_returns:?}")
+            }
+            Self::Iteration { agent, forced, steps, total_steps, .. } => format!(
+                "iteration ending at step {total_steps}: {agent}{} for {steps} steps",
+                if *forced { " (forced)" } else { "" }
+            ),
+        }
+    }
+}
+
+/// The records of every complete run, in cell order then time order.
+#[must_use]
+pub fn records(runs: &Runs) -> Vec<Record> {
+    let mut all = Vec::new();
+    for (key, curve) in &runs.curves {
+        let cell = format!("{}/{}/seed{}", key.task, key.method, key.seed);
+        all.extend(curve.iter().map(|p| Record::Evaluation {
+            cell: cell.clone(),
+            env_steps: p.env_steps,
+            mean_return: p.mean_return,
+            episode_returns: p.episode_returns.clone(),
+        }));
+        all.extend(runs.selections.get(key).into_iter().flatten().map(|it| Record::Iteration {
+            cell: cell.clone(),
+            agent: it.agent_name.clone(),
+            forced: it.forced,
+            steps: it.steps,
+            total_steps: it.total_steps,
+        }));
+    }
+    all
+}
+
+/// The golden file's text for `records`.
+pub fn golden_text(records: &[Record]) -> Result<String, serde_json::Error> {
+    let mut text = String::new();
+    for r in records {
+        let _ = writeln!(text, "{}", serde_json::to_string(r)?);
+    }
+    Ok(text)
+}
+
+/// Parses a golden file.
+pub fn parse_golden(text: &str) -> Result<Vec<Record>, String> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(n, l)| serde_json::from_str(l).map_err(|e| format!("line {}: {e}", n + 1)))
+        .collect()
+}
+
+/// `Ok` if `now` equals `golden` exactly; else the first difference, naming its cell and step.
+pub fn compare(golden: &[Record], now: &[Record]) -> Result<(), String> {
+    for (i, (g, n)) in golden.iter().zip(now).enumerate() {
+        if g != n {
+            return Err(if g.cell() == n.cell() {
+                format!(
+                    "{}: the golden file has {}\n  but this run has {}",
+                    g.cell(),
+                    g.describe(),
+                    n.describe()
+                )
+            } else {
+                format!(
+                    "record {}: the golden file has cell {} where this run has cell {}",
+                    i + 1,
+                    g.cell(),
+                    n.cell()
+                )
+            });
+        }
+    }
+    match golden.len().cmp(&now.len()) {
+        std::cmp::Ordering::Equal => Ok(()),
+        std::cmp::Ordering::Greater => Err(format!(
+            "{}: the golden file goes on with {} (this run has {} records, the golden file {})",
+            golden[now.len()].cell(),
+            golden[now.len()].describe(),
+            now.len(),
+            golden.len()
+        )),
+        std::cmp::Ordering::Less => Err(format!(
+            "{}: this run goes on with {} (this run has {} records, the golden file {})",
+            now[golden.len()].cell(),
+            now[golden.len()].describe(),
+            now.len(),
+            golden.len()
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn eval(cell: &str, env_steps: usize, mean_return: f64) -> Record {
+        Record::Evaluation { cell: cell.into(), env_steps, mean_return, episode_returns: vec![mean_return] }
+    }
+
+    #[test]
+    fn the_golden_file_round_trips_to_the_bit() {
+        let records = vec![
+            eval("hopper/td3/seed0", 0, 0.1 + 0.2),
+            // serde_json's default parser reads this one back as 102.39051420859003; the golden
+            // file needs its `float_roundtrip` feature.
+            eval("hopper/c2hrl/seed0", 0, 102.390_514_208_590_05),
+            Record::Iteration {
+                cell: "hopper/c2hrl/seed0".into(),
+                agent: "sac".into(),
+                forced: true,
+                steps: 40,
+                total_steps: 80,
+            },
+        ];
+        assert_eq!(parse_golden(&golden_text(&records).unwrap()).unwrap(), records);
+        assert!(parse_golden("{\"kind\":\"evaluation\"}").unwrap_err().starts_with("line 1"));
+    }
+
+    #[test]
+    fn a_difference_is_named_by_its_cell_and_step() {
+        let golden = vec![eval("hopper/td3/seed0", 0, 1.0), eval("hopper/td3/seed0", 100, 2.0)];
+        let mut now = golden.clone();
+        assert_eq!(compare(&golden, &now), Ok(()));
+        now[1] = eval("hopper/td3/seed0", 100, 2.000_000_000_000_000_4);
+        let err = compare(&golden, &now).unwrap_err();
+        assert!(
+            err.starts_with("hopper/td3/seed0: the golden file has evaluation at step 100: mean 2.0"),
+            "{err}"
+        );
+        assert!(err.contains("2.0000000000000004"), "{err}");
+        let err = compare(&golden, &golden[..1]).unwrap_err();
+        assert!(err.contains("goes on with evaluation at step 100"), "{err}");
+    }
+}

@@ -1,0 +1,221 @@
+//! `c2hrl report`: Tables 1–4 beside the paper's numbers, training curves and C2HRL's
+//! selection timelines, rendered from an experiment's gathered results into a folder:
+//! `README.md` (what was run, how complete it is, every table, every figure), and each table
+//! as `tableN.md`, `tableN.csv` and `tableN.tex`, each figure as PNG.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::experiment::{Experiment, TableId};
+use crate::files::write_atomically;
+use crate::output::gather::gather;
+
+pub mod figures;
+pub mod paper;
+pub mod runs;
+pub mod stats;
+pub mod table;
+pub mod tables;
+
+use runs::Runs;
+use table::Table;
+use tables::Scope;
+
+/// What a report holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportSummary {
+    pub dir: PathBuf,
+    pub tables: Vec<TableId>,
+    pub figures: Vec<PathBuf>,
+    pub complete_cells: usize,
+    pub cells: usize,
+}
+
+/// The methods, tasks and seeds of the experiment that a table covers, in the paper's order.
+fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
+    let (tasks, methods): (&[&str], &[&str]) = match id {
+        TableId::Table1 => (&["swimmer", "humanoid", "walker2d"], &["td3", "sac", "ea"]),
+        TableId::Table2 => (
+            &["humanoid", "ant", "walker2d", "hopper", "halfcheetah", "swimmer"],
+            &["c2hrl", "cerl", "sac", "td3"],
+        ),
+        TableId::Table3 => (&["humanoid", "ant", "walker2d", "hopper", "halfcheetah", "swimmer"], &["c2hrl"]),
+        TableId::Table4 => (&["walker2d", "hopper"], &["c2hrl", "c2hrl-hm", "c2hrl-gc"]),
+    };
+    let (run_tasks, run_methods) = (experiment.tasks(), experiment.methods());
+    let has_task = |t: &&str| run_tasks.iter().any(|r| r.name() == *t);
+    let has_method = |m: &&str| run_methods.iter().any(|r| r.to_string() == *m);
+    let mut seeds = experiment.seeds();
+    seeds.sort_unstable();
+    if id == TableId::Table1 {
+        seeds.retain(|&s| s == 0);
+    }
+    Scope {
+        tasks: tasks.iter().copied().filter(has_task).collect(),
+        methods: methods.iter().copied().filter(has_method).collect(),
+        seeds,
+        profile: &experiment.profile,
+        total_steps: experiment.total_steps,
+        freq_steps: experiment.eval.freq_steps,
+        eval_episodes: experiment.eval.episodes,
+    }
+}
+
+fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, String> {
+    let scope = scope(experiment, id);
+    if scope.tasks.is_empty() || scope.methods.is_empty() || scope.seeds.is_empty() {
+        return Err(format!(
+            "{}: {id} needs cells of its tasks and methods (see spec/ALGORITHMS.md §9), and this experiment has none; \
+             remove it from `report.tables`",
+            experiment.path.display()
+        ));
+    }
+    Ok(match id {
+        TableId::Table1 => tables::table1(runs, &scope),
+        TableId::Table2 => tables::comparison_table(runs, &scope, "Table 2", paper::TABLE2),
+        TableId::Table3 => tables::table3(runs, &scope),
+        TableId::Table4 => tables::comparison_table(runs, &scope, "Table 4 (ablations)", paper::TABLE4),
+    })
+}
+
+/// `2026-12-13 14:42 UTC` for a Unix time (the proleptic Gregorian calendar, from Howard
+/// Hinnant's days-to-civil algorithm).
+#[must_use]
+pub fn utc(unix: u64) -> String {
+    let days = (unix / 86_400) as i64 + 719_468;
+    let era = days.div_euclid(146_097);
+    let doe = days - era * 146_097;
+    let yoe = (doe - doe / 1_460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    let seconds = unix % 86_400;
+    format!("{year:04}-{month:02}-{day:02} {:02}:{:02} UTC", seconds / 3_600, (seconds % 3_600) / 60)
+}
+
+/// When the cells ran and how long they took, from the cells frame.
+fn provenance(cells: &polars::prelude::DataFrame) -> String {
+    let column = |name: &str| -> Vec<u64> {
+        cells
+            .column(name)
+            .and_then(|c| Ok(c.u64()?.iter().flatten().filter(|&t| t > 0).collect()))
+            .unwrap_or_default()
+    };
+    let (starts, ends) = (column("started_unix"), column("updated_unix"));
+    let busy: f64 =
+        cells.column("elapsed_seconds").and_then(|c| Ok(c.f64()?.iter().flatten().sum())).unwrap_or(0.0);
+    match (starts.iter().min(), ends.iter().max()) {
+        (Some(&first), Some(&last)) => format!(
+            "Cells ran from {} to {} ({} of wall time; {} of cell time in all).",
+            utc(first),
+            utc(last),
+            crate::output::status::human_duration(last.saturating_sub(first) as f64),
+            crate::output::status::human_duration(busy)
+        ),
+        _ => "No cell has run yet.".into(),
+    }
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    write_atomically(path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Renders the report of `experiment` (results under `out`) into `dir`.
+pub fn render(experiment: &Experiment, out: &Path, dir: &Path) -> Result<ReportSummary, String> {
+    let gathered = gather(experiment, out)?;
+    let runs =
+        Runs::from_gathered(&gathered).map_err(|e| format!("cannot read the gathered results: {e}"))?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let complete = runs.cells - runs.incomplete.len();
+    let mut readme = format!("# {}: report\n\n", experiment.name);
+    let _ = writeln!(
+        readme,
+        "Experiment `{}`, {}.\n\n**{complete} of {} cells complete.**{}\n",
+        experiment.path.display(),
+        experiment.scaling_summary(),
+        runs.cells,
+        if complete < runs.cells {
+            " Tables built from incomplete cells say so in their captions; missing cells are listed there."
+        } else {
+            ""
+        }
+    );
+    if experiment.scale < 1.0 {
+        let _ = writeln!(
+            readme,
+            "**A reduced run.** Profile `{}` gives every method {}× the paper's budget (every step-based \
+             parameter scaled alike), so its returns are far below the paper's at 1M steps; the `Δ vs paper` \
+             columns show that gap, they do not test a reproduction. Only the `paper` profile does.\n",
+            experiment.profile, experiment.scale
+        );
+    }
+    let (path, profile) = (experiment.path.display(), &experiment.profile);
+    let _ = writeln!(
+        readme,
+        "Made by `c2hrl run {path} --profile {profile}` and `c2hrl report {path} --profile {profile}`. {}\n",
+        provenance(&gathered.cells)
+    );
+    let mut commits: Vec<String> = gathered
+        .cells
+        .column("git_commit")
+        .and_then(|c| Ok(c.str()?.iter().flatten().map(str::to_owned).collect()))
+        .unwrap_or_default();
+    commits.sort();
+    commits.dedup();
+    if !commits.is_empty() {
+        let _ = writeln!(readme, "Computed by c2hrl at commit(s) {}.\n", commits.join(", "));
+    }
+    for &id in &experiment.tables {
+        let table = build(&runs, experiment, id)?;
+        let stem = dir.join(id.to_string());
+        write(&stem.with_extension("md"), &table.markdown())?;
+        write(&stem.with_extension("csv"), &table.csv().map_err(|e| e.to_string())?)?;
+        write(&stem.with_extension("tex"), &table.latex())?;
+        let _ = writeln!(readme, "## {}\n\n{}", id.title(), table.markdown());
+    }
+    let mut figures = Vec::new();
+    let methods: Vec<String> = experiment.methods().iter().map(ToString::to_string).collect();
+    let methods: Vec<&str> = methods.iter().map(String::as_str).collect();
+    let tasks: Vec<&str> = experiment.tasks().iter().map(|t| t.name()).collect();
+    let _ = writeln!(readme, "## Training curves\n");
+    let subtitle =
+        format!("profile {}, {} seeds", experiment.profile, scope(experiment, TableId::Table2).seeds.len());
+    for task in &tasks {
+        let path = dir.join(format!("curves-{task}.png"));
+        let budget = (experiment.total_steps, experiment.eval.freq_steps);
+        if figures::training_curves(&path, &runs, task, &methods, budget, &subtitle)? {
+            let _ = writeln!(readme, "![{task}](curves-{task}.png)\n");
+            figures.push(path);
+        }
+    }
+    if experiment.tables.contains(&TableId::Table3) {
+        let _ = writeln!(readme, "## C2HRL's selections\n");
+        for task in &tasks {
+            let path = dir.join(format!("selection-{task}.png"));
+            if figures::selection_timeline(&path, &runs, task, experiment.total_steps)? {
+                let _ = writeln!(readme, "![{task}](selection-{task}.png)\n");
+                figures.push(path);
+            }
+        }
+    }
+    write(&dir.join("README.md"), &readme)?;
+    Ok(ReportSummary {
+        dir: dir.to_owned(),
+        tables: experiment.tables.clone(),
+        figures,
+        complete_cells: complete,
+        cells: runs.cells,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn unix_times_print_as_utc_dates() {
+        assert_eq!(super::utc(0), "1970-01-01 00:00 UTC");
+        assert_eq!(super::utc(951_782_400), "2000-02-29 00:00 UTC");
+        assert_eq!(super::utc(1_797_172_566), "2026-12-13 14:36 UTC");
+    }
+}

@@ -1,0 +1,323 @@
+//! Running an experiment: its cells on a rayon pool, one single-threaded cell per worker, so
+//! results are bit-identical whatever the number of workers. Complete cells are skipped on a
+//! rerun; a complete cell whose configuration changed is refused unless forced; a cell that
+//! fails (an error or a panic) is recorded with its reason and the others go on. A cell writes
+//! checkpoints as it runs and resumes from its newest one ([`crate::run::checkpoint`]); on SIGTERM
+//! or SIGINT every running cell checkpoints and the run stops, starting no new cell.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget};
+use rayon::prelude::*;
+
+use algorithms::methods::Advance;
+
+use crate::experiment::ResolvedCell;
+use crate::experiment::{Cell, Experiment};
+use crate::run::checkpoint::{self, Schedule, signals};
+use crate::run::progress::ProgressObserver;
+use crate::run::results::heartbeat::Heartbeat;
+use crate::run::results::{self, CellState};
+use crate::run::session::{History, Session, TrainResult};
+
+/// How to run an experiment.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Worker threads (cells in parallel).
+    pub jobs: usize,
+    /// Where cell folders go.
+    pub out: PathBuf,
+    /// Rerun complete cells even if their configuration differs.
+    pub force: bool,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RunSummary {
+    pub ran: usize,
+    pub skipped: usize,
+    pub failed: Vec<(Cell, String)>,
+    /// Cells stopped by a signal, with the step of the checkpoint they will resume from.
+    pub interrupted: Vec<(Cell, usize)>,
+    /// Cells not started because a stop was requested.
+    pub not_started: usize,
+}
+
+/// Why a run did not start.
+#[derive(Debug, thiserror::Error)]
+pub enum GridError {
+    #[error(
+        "{} already holds a complete result of {cell:?} from another configuration; use a new experiment name, \
+         another --out, or --force to replace it", dir.display()
+    )]
+    ConfigChanged { dir: PathBuf, cell: Cell },
+    #[error("cannot start {jobs} workers: {message}")]
+    Pool { jobs: usize, message: String },
+    #[error("{file}: there is no cell {index}; this experiment (with this profile) has cells 0 to {last}")]
+    NoSuchCell { file: PathBuf, index: usize, last: usize },
+}
+
+/// How one cell's turn ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CellEnd {
+    /// It was complete already, with this configuration.
+    AlreadyComplete,
+    /// It ran to its end and its results are written.
+    Ran,
+    Failed(String),
+    /// Stopped by a signal; it resumes from its checkpoint at this step (0: none yet).
+    Interrupted(usize),
+    /// A stop was requested before it started.
+    NotStarted,
+}
+
+/// Runs cell `index` of `experiment` (its position in `experiment.cells`, the order of the
+/// file's lists) into the same folder layout as [`run_experiment`], unless it is complete:
+/// what one task of a cluster job array executes. A cell is a pure function of the resolved
+/// configuration and its index, so any executor gives the same results.
+pub fn run_one(experiment: &Experiment, index: usize, out: &Path, force: bool) -> Result<CellEnd, GridError> {
+    let cell = experiment.cells.get(index).ok_or_else(|| GridError::NoSuchCell {
+        file: experiment.path.clone(),
+        index,
+        last: experiment.cells.len().saturating_sub(1),
+    })?;
+    let mut single = experiment.clone();
+    single.cells = vec![*cell];
+    let (pending, _) = pending_cells(&single, out, force)?;
+    if pending.is_empty() {
+        return Ok(CellEnd::AlreadyComplete);
+    }
+    let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
+    Ok(match run_cell(experiment, cell, out, &bars, force) {
+        CellEnd::NotStarted => CellEnd::Interrupted(
+            checkpoint::newest_step(&results::cell_dir(out, &experiment.results_name, cell)).unwrap_or(0),
+        ),
+        end => end,
+    })
+}
+
+/// The cells that still need to run, or an error if a complete one would be silently mixed
+/// with a changed configuration.
+pub fn pending_cells(
+    experiment: &Experiment,
+    out: &Path,
+    force: bool,
+) -> Result<(Vec<Cell>, usize), GridError> {
+    let mut pending = Vec::new();
+    let mut skipped = 0;
+    for cell in &experiment.cells {
+        let dir = results::cell_dir(out, &experiment.results_name, cell);
+        match results::cell_state(&dir) {
+            CellState::Done { config_hash } => {
+                if config_hash == experiment.resolved(cell).hash() {
+                    skipped += 1;
+                } else if force {
+                    pending.push(*cell);
+                } else {
+                    return Err(GridError::ConfigChanged { dir, cell: *cell });
+                }
+            }
+            CellState::ToDo | CellState::Failed { .. } | CellState::InProgress(_) => pending.push(*cell),
+        }
+    }
+    Ok((pending, skipped))
+}
+
+/// Runs every pending cell of `experiment` on `options.jobs` workers.
+pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<RunSummary, GridError> {
+    let (pending, skipped) = pending_cells(experiment, &options.out, options.force)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.max(1))
+        .build()
+        .map_err(|e| GridError::Pool { jobs: options.jobs, message: e.to_string() })?;
+    let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
+    let overall = bars.add(ProgressBar::new(pending.len() as u64));
+    overall.set_message("cells");
+    let outcomes: Vec<(Cell, CellEnd)> = pool.install(|| {
+        pending
+            .par_iter()
+            .map(|cell| {
+                let end = run_cell(experiment, cell, &options.out, &bars, options.force);
+                overall.inc(1);
+                (*cell, end)
+            })
+            .collect()
+    });
+    overall.finish_and_clear();
+    let mut summary = RunSummary { skipped, ..RunSummary::default() };
+    for (cell, end) in outcomes {
+        match end {
+            CellEnd::Ran => summary.ran += 1,
+            CellEnd::AlreadyComplete => summary.skipped += 1,
+            CellEnd::Failed(reason) => summary.failed.push((cell, reason)),
+            CellEnd::Interrupted(steps) => summary.interrupted.push((cell, steps)),
+            CellEnd::NotStarted => summary.not_started += 1,
+        }
+    }
+    Ok(summary)
+}
+
+/// Runs `f` on a plain thread and waits for it. Writing results calls polars, which runs on
+/// its own rayon pool; a worker of *our* pool that waits for another pool keeps executing our
+/// pool's jobs meanwhile (rayon's cross-pool `install`), so without this a finished cell's
+/// files would reach the disk only after some other whole cell, started in the wait, ended.
+fn off_the_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    std::thread::scope(|scope| scope.spawn(f).join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+}
+
+/// Runs one cell into its folder, resuming from its newest checkpoint if it has one.
+fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgress, force: bool) -> CellEnd {
+    let stop = signals::stop_flag();
+    if stop.load(std::sync::atomic::Ordering::Relaxed) {
+        return CellEnd::NotStarted;
+    }
+    let resolved = experiment.resolved(cell);
+    let label = cell.to_string();
+    let dir = results::cell_dir(out, &experiment.results_name, cell);
+    let started = SystemTime::now();
+    let mut warn = |message: String| say(bars, &format!("warning: {label}: {message}"));
+    let training = CellTraining { cell: resolved, dir: &dir, every: experiment.checkpoint_every, force };
+    // A panic inside one cell must not take the other cells down.
+    let outcome = catch_unwind(AssertUnwindSafe(|| training.drive(&label, bars, stop, &mut warn)));
+    let failure = match outcome {
+        Ok(Ok(Some(Finished { result, agents_sha256, history, seconds }))) => {
+            let mut meta = results::meta(experiment, cell, None, started);
+            meta.final_agents_sha256 = Some(agents_sha256);
+            meta.resumed_from = history.resumed_from;
+            meta.wall_seconds = seconds;
+            match off_the_pool(|| results::write_done(&dir, &result, &meta)) {
+                Ok(()) => {
+                    checkpoint::remove_all(&dir);
+                    return CellEnd::Ran;
+                }
+                Err(e) => format!("cannot write results: {e}"),
+            }
+        }
+        Ok(Ok(None)) => return CellEnd::Interrupted(checkpoint::newest_step(&dir).unwrap_or(0)),
+        Ok(Err(error)) => error,
+        Err(panic) => {
+            let message = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| (*s).to_owned()));
+            format!("panicked: {}", message.unwrap_or_else(|| "(no message)".into()))
+        }
+    };
+    let meta = results::meta(experiment, cell, Some(failure.clone()), started);
+    if let Err(e) = results::write_failed(&dir, &meta) {
+        return CellEnd::Failed(format!("{failure} (and its failure could not be recorded: {e})"));
+    }
+    CellEnd::Failed(failure)
+}
+
+/// Prints a line to stderr above the progress bars (which a hidden draw target would drop).
+fn say(bars: &MultiProgress, line: &str) {
+    bars.suspend(|| eprintln!("{line}"));
+}
+
+/// A cell that ran to its end.
+struct Finished {
+    result: TrainResult,
+    agents_sha256: String,
+    history: History,
+    seconds: f64,
+}
+
+/// One cell's training with its checkpoints.
+struct CellTraining<'a> {
+    cell: &'a ResolvedCell,
+    dir: &'a Path,
+    every: usize,
+    force: bool,
+}
+
+impl CellTraining<'_> {
+    /// Resumes or starts the cell, then advances it to its end or to a stop request, writing
+    /// a checkpoint at every pause; `None` if a stop request ended it (the checkpoint is on disk).
+    fn drive(
+        &self,
+        label: &str,
+        bars: &MultiProgress,
+        stop: &std::sync::atomic::AtomicBool,
+        warn: &mut dyn FnMut(String),
+    ) -> Result<Option<Finished>, String> {
+        let resumed = checkpoint::resume(self.dir, self.cell, self.force, warn).map_err(|e| e.to_string())?;
+        let mut session = match resumed {
+            Some(session) => {
+                say(bars, &format!("{label}: resuming from its checkpoint at step {}", session.env_steps()));
+                session
+            }
+            None => Session::new(self.cell).map_err(|e| e.to_string())?,
+        };
+        let mut bar = ProgressObserver::new(label, self.cell.total_steps);
+        bar.attach(bars);
+        let mut observer = Heartbeat::new(self.dir, self.cell.total_steps, bar);
+        observer.resumed_at(session.env_steps(), checkpoint::newest_step(self.dir));
+        let mut schedule = Schedule::new(self.every, session.env_steps(), stop);
+        loop {
+            match session.advance(&mut observer, &mut schedule) {
+                Ok(Advance::Done(result)) => {
+                    observer.finish().finish();
+                    let agents_sha256 = session.state().agents_sha256();
+                    return Ok(Some(Finished {
+                        result,
+                        agents_sha256,
+                        seconds: session.seconds(),
+                        history: session.history,
+                    }));
+                }
+                Ok(Advance::Paused) => {
+                    let steps = session.env_steps();
+                    match checkpoint::save(self.dir, &session) {
+                        Ok(_) => observer.checkpointed(steps),
+                        // A run that cannot checkpoint can still finish: say so, go on.
+                        Err(e) => warn(format!("cannot write a checkpoint at step {steps}: {e}")),
+                    }
+                    if schedule.stopping() {
+                        // The heartbeat stays: the cell shows as interrupted, with its checkpoint
+                        // (this one, or if it could not be written the newest there is).
+                        observer.keep().finish();
+                        return Ok(None);
+                    }
+                }
+                Err(error) => {
+                    observer.finish().finish();
+                    return Err(error.to_string());
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Mutex;
+
+    use algorithms::evaluation::EvalPoint;
+
+    use super::*;
+
+    /// With one worker, a cell's results are on disk before the next cell starts.
+    #[test]
+    fn a_cell_finishes_writing_before_the_worker_takes_the_next_cell() {
+        let dir = tempfile::tempdir().unwrap();
+        let events = Mutex::new(Vec::new());
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        pool.install(|| {
+            (0..2).into_par_iter().for_each(|cell| {
+                events.lock().unwrap().push(format!("start {cell}"));
+                let path = dir.path().join(format!("{cell}.parquet"));
+                let curve: Vec<_> = (0..200)
+                    .map(|k| EvalPoint { env_steps: k, mean_return: 1.0, episode_returns: vec![1.0; 5] })
+                    .collect();
+                let mut frame = results::parquet::curve_frame(&curve).unwrap();
+                off_the_pool(|| results::parquet::write_parquet(&path, &mut frame)).unwrap();
+                events.lock().unwrap().push(format!("written {cell}"));
+            });
+        });
+        let events = events.into_inner().unwrap();
+        assert_eq!(events, ["start 0", "written 0", "start 1", "written 1"]);
+    }
+}

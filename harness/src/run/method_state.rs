@@ -1,0 +1,246 @@
+//! A method's whole run state ([`MethodState`]), and the one place where a fresh one is built
+//! from a resolved cell: every agent of every method, with its random streams.
+//!
+//! Seeding (spec/ALGORITHMS.md §1.7): the training env's start states come from stream
+//! `env/reset` of the run seed and the agents' streams from names under the method's
+//! (`td3/…`, `cerl/learner<k>/…`, `c2hrl/<pool position>/…`), so the same seed gives every
+//! method the same training start states. The evaluation env's stream is `eval/reset` of
+//! seed + 100 ([`algorithms::evaluation::Evaluator`]), never shared with training.
+
+use algorithms::agents::ea::{Ea, EaConfig};
+use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, Td3, Td3Config};
+use algorithms::env::{ActionBounds, Env};
+use algorithms::evaluation::{EvalPoint, Evaluator};
+use algorithms::methods::c2hrl::{C2hrl, C2hrlResult, IterationRecord, PoolAgent};
+use algorithms::methods::cerl::{Cerl, CerlResult, CerlStreams, GenerationRecord};
+use algorithms::methods::{Advance, Evolution, MethodError, Observer, Pause, Resumable, Standalone};
+use algorithms::named::Named as _;
+use algorithms::replay::ReplayMemory;
+use algorithms::seeding::stream;
+
+use crate::experiment::{MethodConfig, ResolvedCell};
+
+/// What a training run produced: the learning curve, and the method's own log (C2HRL's
+/// iterations, CERL's generations; empty for the others).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainResult {
+    pub curve: Vec<EvalPoint>,
+    pub iterations: Vec<IterationRecord>,
+    pub generations: Vec<GenerationRecord>,
+}
+
+impl From<Vec<EvalPoint>> for TrainResult {
+    fn from(curve: Vec<EvalPoint>) -> Self {
+        Self { curve, iterations: Vec::new(), generations: Vec::new() }
+    }
+}
+
+impl From<CerlResult> for TrainResult {
+    fn from(result: CerlResult) -> Self {
+        Self { curve: result.curve, iterations: Vec::new(), generations: result.generations }
+    }
+}
+
+impl From<C2hrlResult> for TrainResult {
+    fn from(result: C2hrlResult) -> Self {
+        Self { curve: result.curve, iterations: result.iterations, generations: Vec::new() }
+    }
+}
+
+/// A method's whole run state, by method: what a checkpoint holds besides the environment.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub enum MethodState {
+    Td3(Box<Standalone<Td3>>),
+    Sac(Box<Standalone<Sac>>),
+    Ea(Box<Evolution>),
+    Cerl(Box<Cerl>),
+    C2hrl(Box<C2hrl>),
+}
+
+/// The dimensions of a task as agents are built for it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dims {
+    pub obs: usize,
+    pub bounds: ActionBounds,
+}
+
+impl Dims {
+    /// `env`'s observation size and action bounds.
+    #[must_use]
+    pub fn of(env: &dyn Env) -> Self {
+        Self { obs: env.observation_dim(), bounds: env.action_bounds().clone() }
+    }
+
+    fn act(&self) -> usize {
+        self.bounds.low.len()
+    }
+}
+
+/// TD3 with `config`, its streams named `name/…`.
+fn td3(config: &Td3Config, dims: &Dims, seed: u64, name: &str) -> Td3 {
+    Td3::new(config.clone(), dims.obs, dims.bounds.clone(), AgentStreams::new(seed, name))
+}
+
+/// SAC with `config`, its streams named `name/…`.
+fn sac(config: &SacConfig, dims: &Dims, seed: u64, name: &str) -> Sac {
+    Sac::new(config.clone(), dims.obs, dims.bounds.clone(), AgentStreams::new(seed, name))
+}
+
+/// The EA with `config`, its streams `name/init` and `name/operators`.
+fn ea(config: &EaConfig, dims: &Dims, seed: u64, name: &str) -> Ea {
+    let mut init = stream(seed, &format!("{name}/init"));
+    Ea::new(
+        config.clone(),
+        dims.obs,
+        dims.bounds.clone(),
+        &mut init,
+        stream(seed, &format!("{name}/operators")),
+    )
+}
+
+impl MethodState {
+    /// The state of a fresh run of `cell` on a task of `dims`.
+    #[must_use]
+    pub fn initial(cell: &ResolvedCell, dims: &Dims) -> Self {
+        let seed = cell.seed;
+        let reset_rng = stream(seed, "env/reset");
+        let memory =
+            |buffer: usize| ReplayMemory::new(dims.obs, dims.act(), buffer.min(cell.total_steps.max(1)));
+        match &cell.config {
+            MethodConfig::Td3(config) => Self::Td3(Box::new(Standalone::new(
+                td3(config, dims, seed, "td3"),
+                memory(config.buffer),
+                reset_rng,
+                cell.total_steps,
+                cell.eval.freq_steps,
+            ))),
+            MethodConfig::Sac(config) => Self::Sac(Box::new(Standalone::new(
+                sac(config, dims, seed, "sac"),
+                memory(config.buffer),
+                reset_rng,
+                cell.total_steps,
+                cell.eval.freq_steps,
+            ))),
+            MethodConfig::Ea(config) => {
+                let ea = ea(config, dims, seed, "ea");
+                Self::Ea(Box::new(Evolution::new(ea, reset_rng, cell.total_steps, cell.eval.freq_steps)))
+            }
+            MethodConfig::Cerl { cerl, learners, population } => {
+                let learners = learners
+                    .iter()
+                    .enumerate()
+                    .map(|(k, config)| td3(config, dims, seed, &format!("cerl/learner{k}")))
+                    .collect();
+                let population = ea(population, dims, seed, "cerl/population");
+                let streams = CerlStreams {
+                    reset: reset_rng,
+                    noise: stream(seed, "cerl/noise"),
+                    allocation: stream(seed, "cerl/allocation"),
+                };
+                let dims = (dims.obs, dims.act());
+                let run = Cerl::new(cerl, learners, population, dims, streams, cell.eval.freq_steps);
+                Self::Cerl(Box::new(run))
+            }
+            MethodConfig::C2hrl { c2hrl, td3: td3_config, sac: sac_config, ea: ea_config } => {
+                // The pool (D-35), streams named after each agent's position in it.
+                let agents = vec![
+                    PoolAgent::Learner {
+                        learner: td3(td3_config, dims, seed, "c2hrl/0/td3").into(),
+                        hm_prob: c2hrl.hm.sample_prob_td3,
+                    },
+                    PoolAgent::Learner {
+                        learner: sac(sac_config, dims, seed, "c2hrl/1/sac").into(),
+                        hm_prob: c2hrl.hm.sample_prob_sac,
+                    },
+                    PoolAgent::Ea(Box::new(ea(ea_config, dims, seed, "c2hrl/2/ea"))),
+                ];
+                let coins = stream(seed, "c2hrl/hm-coins");
+                Self::C2hrl(Box::new(C2hrl::new(c2hrl, agents, (dims.obs, dims.act()), reset_rng, coins)))
+            }
+        }
+    }
+
+    /// Environment steps taken.
+    #[must_use]
+    pub fn env_steps(&self) -> usize {
+        match self {
+            Self::Td3(run) => run.env_steps(),
+            Self::Sac(run) => run.env_steps(),
+            Self::Ea(run) => run.env_steps(),
+            Self::Cerl(run) => run.env_steps(),
+            Self::C2hrl(run) => run.env_steps(),
+        }
+    }
+
+    /// sha256 of the agents' state: every network, target, optimiser moment and stream
+    /// position (not the memories nor the logs).
+    #[must_use]
+    pub fn agents_sha256(&self) -> String {
+        let bytes = match self {
+            Self::Td3(run) => encode(&run.learner),
+            Self::Sac(run) => encode(&run.learner),
+            Self::Ea(run) => encode(&run.ea),
+            Self::Cerl(run) => encode(&(&run.learners, &run.population)),
+            Self::C2hrl(run) => encode(&run.agents()),
+        };
+        crate::files::sha256_hex(&bytes)
+    }
+
+    /// Runs on until the budget is spent or `pause` says stop.
+    pub fn advance(
+        &mut self,
+        env: &mut dyn Env,
+        evaluator: &mut Evaluator,
+        observer: &mut dyn Observer,
+        pause: &mut dyn Pause,
+    ) -> Result<Advance<TrainResult>, MethodError> {
+        match self {
+            Self::Td3(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+            Self::Sac(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+            Self::Ea(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+            Self::Cerl(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+            Self::C2hrl(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+        }
+    }
+}
+
+/// The learner a throughput benchmark times for `cell`: TD3 or SAC as configured, CERL's
+/// first learner; `None` for the EA and C2HRL, which are not one gradient learner.
+#[must_use]
+pub fn benchmark_learner(cell: &ResolvedCell, dims: &Dims) -> Option<(Box<dyn Learner + Send>, String)> {
+    match &cell.config {
+        MethodConfig::Td3(config) => {
+            Some((Box::new(td3(config, dims, cell.seed, "td3")), config.preset.name().to_owned()))
+        }
+        MethodConfig::Sac(config) => {
+            Some((Box::new(sac(config, dims, cell.seed, "sac")), config.preset.name().to_owned()))
+        }
+        MethodConfig::Cerl { learners, .. } => learners.first().map(|config| {
+            let learner: Box<dyn Learner + Send> = Box::new(td3(config, dims, cell.seed, "cerl/learner0"));
+            (learner, format!("cerl learner (γ {})", config.gamma))
+        }),
+        MethodConfig::Ea(_) | MethodConfig::C2hrl { .. } => None,
+    }
+}
+
+/// Advances `run`, its result as a [`TrainResult`].
+fn advance_into<R: Resumable>(
+    run: &mut R,
+    env: &mut dyn Env,
+    evaluator: &mut Evaluator,
+    observer: &mut dyn Observer,
+    pause: &mut dyn Pause,
+) -> Result<Advance<TrainResult>, MethodError>
+where
+    R::Output: Into<TrainResult>,
+{
+    Ok(match run.advance(env, evaluator, observer, pause)? {
+        Advance::Done(output) => Advance::Done(output.into()),
+        Advance::Paused => Advance::Paused,
+    })
+}
+
+/// bincode of a value whose types are plain data (agents, states).
+fn encode<T: serde::Serialize + ?Sized>(value: &T) -> Vec<u8> {
+    bincode::serde::encode_to_vec(value, bincode::config::standard()).expect("plain data always encodes")
+}

@@ -1,0 +1,188 @@
+//! One folder per cell: `<out>/<experiment>/<task>/<method>/seed<k>/` with the learning
+//! curve (`curve.parquet`), C2HRL's iteration log (`iterations.parquet`) or CERL's generation
+//! log (`generations.parquet`), `meta.json` (the
+//! resolved cell configuration and its hash, versions, timing, status), the heartbeat of a
+//! running cell (`progress.json`), and the completion marker `DONE`, written last. Every file
+//! is written atomically ([`crate::files`]), so a killed run leaves each cell either complete or visibly incomplete, never half-written.
+
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+use serde::{Deserialize, Serialize};
+
+use crate::experiment::{Cell, Experiment};
+use crate::files::{sha256_hex, write_atomically};
+use crate::run::session::TrainResult;
+
+pub mod heartbeat;
+pub mod parquet;
+
+use heartbeat::{Progress, unix_seconds};
+
+/// The completion marker of a cell folder.
+pub const DONE_MARKER: &str = "DONE";
+
+/// What `meta.json` records about a cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellMeta {
+    pub experiment: String,
+    pub task: String,
+    pub method: String,
+    pub seed: u64,
+    pub profile: String,
+    /// The resolved configuration this cell ran with (every hyper-parameter of every agent),
+    /// and the sha256 of its canonical JSON text.
+    pub config: serde_json::Value,
+    pub config_hash: String,
+    pub mujoco_version: String,
+    pub c2hrl_version: String,
+    /// The build's git commit and whether its tree had uncommitted changes ("unknown" without git).
+    pub git_commit: String,
+    pub git_dirty: String,
+    /// sha256 of the Cargo.lock the binary was built with, and the compiler.
+    pub cargo_lock_sha256: String,
+    pub rustc: String,
+    /// The machine's CPU model (from /proc/cpuinfo).
+    pub cpu: String,
+    /// Start and end, seconds since the Unix epoch.
+    pub started_unix: u64,
+    pub finished_unix: u64,
+    pub status: CellStatus,
+    /// Why the cell failed, if it did.
+    pub failure: Option<String>,
+    /// Seconds the cell took: for a resumed cell, each process's time up to the checkpoint the
+    /// next one resumed from, plus the last process's.
+    pub wall_seconds: f64,
+    /// sha256 of the final agents (every network, target, optimiser moment and stream
+    /// position): two runs with equal curves and equal digests ended in the same state.
+    #[serde(default)]
+    pub final_agents_sha256: Option<String>,
+    /// The checkpoint steps this cell resumed from, in order (empty: it ran uninterrupted).
+    #[serde(default)]
+    pub resumed_from: Vec<usize>,
+}
+
+/// How a cell ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CellStatus {
+    Done,
+    Failed,
+}
+
+/// The folder of `cell` under `out`.
+#[must_use]
+pub fn cell_dir(out: &Path, experiment: &str, cell: &Cell) -> PathBuf {
+    out.join(experiment)
+        .join(cell.task.name())
+        .join(cell.method.to_string())
+        .join(format!("seed{}", cell.seed))
+}
+
+/// The state of a cell folder on disk.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CellState {
+    /// No result yet (or an incomplete one, e.g. from a killed run).
+    ToDo,
+    /// Complete, with the given configuration hash.
+    Done { config_hash: String },
+    /// Failed before, with its reason.
+    Failed { reason: String },
+    /// Started and not finished: running now, or interrupted (see [`Progress::writer_alive`]).
+    InProgress(Progress),
+}
+
+/// Reads the state of `dir`.
+#[must_use]
+pub fn cell_state(dir: &Path) -> CellState {
+    let meta = std::fs::read_to_string(dir.join("meta.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<CellMeta>(&t).ok());
+    match meta {
+        Some(meta) if meta.status == CellStatus::Done && dir.join(DONE_MARKER).exists() => {
+            CellState::Done { config_hash: meta.config_hash }
+        }
+        Some(meta) if meta.status == CellStatus::Failed => {
+            CellState::Failed { reason: meta.failure.unwrap_or_default() }
+        }
+        _ => Progress::read(dir).map_or(CellState::ToDo, CellState::InProgress),
+    }
+}
+
+/// The Cargo.lock this binary was built with.
+const CARGO_LOCK: &[u8] = include_bytes!("../../../../Cargo.lock");
+
+/// The first "model name" of /proc/cpuinfo.
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|text| {
+            text.lines().find_map(|l| {
+                l.strip_prefix("model name").map(|rest| rest.trim_start_matches([' ', '\t', ':']).to_owned())
+            })
+        })
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// The metadata of a cell that ran (or tried to) from `started` until now.
+#[must_use]
+pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, started: SystemTime) -> CellMeta {
+    let resolved = experiment.resolved(cell);
+    let finished = SystemTime::now();
+    CellMeta {
+        experiment: experiment.name.clone(),
+        task: cell.task.to_string(),
+        method: cell.method.to_string(),
+        seed: cell.seed,
+        profile: experiment.profile.clone(),
+        config_hash: resolved.hash(),
+        config: resolved.to_json(),
+        mujoco_version: crate::world::mujoco::version_string(crate::world::mujoco::library_version()),
+        c2hrl_version: env!("CARGO_PKG_VERSION").to_owned(),
+        git_commit: env!("C2HRL_GIT_COMMIT").to_owned(),
+        git_dirty: env!("C2HRL_GIT_DIRTY").to_owned(),
+        cargo_lock_sha256: sha256_hex(CARGO_LOCK),
+        rustc: env!("C2HRL_RUSTC").to_owned(),
+        cpu: cpu_model(),
+        started_unix: unix_seconds(started),
+        finished_unix: unix_seconds(finished),
+        status: if failure.is_some() { CellStatus::Failed } else { CellStatus::Done },
+        failure,
+        wall_seconds: finished.duration_since(started).map_or(0.0, |d| d.as_secs_f64()),
+        final_agents_sha256: None,
+        resumed_from: Vec::new(),
+    }
+}
+
+/// Writes a finished cell: curve, iteration log, metadata, then the completion marker.
+pub fn write_done(dir: &Path, result: &TrainResult, meta: &CellMeta) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let _ = std::fs::remove_file(dir.join(DONE_MARKER));
+    let frame_error = std::io::Error::other;
+    parquet::write_parquet(
+        &dir.join(parquet::CURVE_FILE),
+        &mut parquet::curve_frame(&result.curve).map_err(frame_error)?,
+    )?;
+    if !result.iterations.is_empty() {
+        let mut frame = parquet::iterations_frame(&result.iterations).map_err(frame_error)?;
+        parquet::write_parquet(&dir.join(parquet::ITERATIONS_FILE), &mut frame)?;
+    }
+    if !result.generations.is_empty() {
+        let mut frame = parquet::generations_frame(&result.generations).map_err(frame_error)?;
+        parquet::write_parquet(&dir.join(parquet::GENERATIONS_FILE), &mut frame)?;
+    }
+    write_meta(dir, meta)?;
+    write_atomically(&dir.join(DONE_MARKER), meta.config_hash.as_bytes())
+}
+
+/// Records a failed cell (no completion marker, so a rerun tries it again).
+pub fn write_failed(dir: &Path, meta: &CellMeta) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let _ = std::fs::remove_file(dir.join(DONE_MARKER));
+    write_meta(dir, meta)
+}
+
+fn write_meta(dir: &Path, meta: &CellMeta) -> std::io::Result<()> {
+    let text = serde_json::to_string_pretty(meta).map_err(std::io::Error::other)?;
+    write_atomically(&dir.join("meta.json"), text.as_bytes())
+}

@@ -1,0 +1,250 @@
+//! The subcommands that work on an experiment file: validate, run, run-cell, submit, status,
+//! report and regression. Each calls the harness and prints what comes back.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use harness::experiment::Experiment;
+use harness::run::grid::{CellEnd, RunOptions};
+
+/// The exit status of a run stopped by SIGTERM/SIGINT after checkpointing: EX_TEMPFAIL
+/// (sysexits.h), "try again later" — rerunning the same command resumes.
+const INTERRUPTED: u8 = 75;
+
+/// Cells in parallel unless told otherwise: one per core.
+pub fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+}
+
+pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode> {
+    let e = Experiment::load(file, profile)?;
+    let tasks: Vec<String> = e.tasks().iter().map(ToString::to_string).collect();
+    let methods: Vec<String> = e.methods().iter().map(ToString::to_string).collect();
+    let seeds: Vec<String> = e.seeds().iter().map(ToString::to_string).collect();
+    println!("{}: experiment {:?} is valid", file.display(), e.name);
+    println!("  {}", e.scaling_summary());
+    println!(
+        "  {} cells = {} tasks ({}) × {} methods ({}) × {} seeds ({})",
+        e.cells.len(),
+        tasks.len(),
+        tasks.join(", "),
+        methods.len(),
+        methods.join(", "),
+        seeds.len(),
+        seeds.join(", ")
+    );
+    println!("  {} environment steps in all", e.cells.len() * e.total_steps);
+    if list_cells {
+        for (k, c) in e.cells.iter().enumerate() {
+            println!("  cell {k:>4}: {c}");
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Which cells `run` runs, and how often they checkpoint.
+#[derive(Debug, Default)]
+pub struct Cells<'a> {
+    pub only: Option<&'a str>,
+    pub seeds: Option<&'a str>,
+    pub checkpoint_every_steps: Option<usize>,
+}
+
+pub fn run(
+    file: &Path,
+    profile: &str,
+    jobs: Option<usize>,
+    out: &Path,
+    force: bool,
+    cells: &Cells<'_>,
+) -> Result<ExitCode> {
+    let mut experiment = Experiment::load(file, profile)?;
+    experiment.select(cells.only, cells.seeds)?;
+    if let Some(every) = cells.checkpoint_every_steps {
+        experiment.checkpoint_every = every;
+    }
+    harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
+    let jobs = jobs.unwrap_or_else(default_jobs);
+    println!(
+        "{}: {} cells, {} workers, results in {}",
+        experiment.name,
+        experiment.cells.len(),
+        jobs,
+        out.display()
+    );
+    println!("  {}", experiment.scaling_summary());
+    let options = RunOptions { jobs, out: out.to_owned(), force };
+    let summary = harness::run::grid::run_experiment(&experiment, &options)?;
+    println!(
+        "{} cells ran, {} were already complete, {} failed",
+        summary.ran,
+        summary.skipped,
+        summary.failed.len()
+    );
+    for (cell, reason) in &summary.failed {
+        println!("  FAILED {cell}: {reason}");
+    }
+    if !summary.interrupted.is_empty() || summary.not_started > 0 {
+        println!(
+            "stopped by a signal: {} cells checkpointed, {} not started; rerun the same command to resume",
+            summary.interrupted.len(),
+            summary.not_started
+        );
+        for (cell, steps) in &summary.interrupted {
+            println!("  interrupted {cell} at step {steps}");
+        }
+        return Ok(ExitCode::from(INTERRUPTED));
+    }
+    Ok(if summary.failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
+
+pub fn submit(args: &crate::SubmitArgs) -> Result<ExitCode> {
+    use harness::run::slurm::SlurmOptions;
+    use harness::run::slurm::submit::{self, Submission};
+    let experiment = Experiment::load(&args.experiment.file, &args.experiment.profile)?;
+    let options = SlurmOptions {
+        partition: args.partition.clone(),
+        time: args.time.clone(),
+        mem: args.mem.clone(),
+        cpus_per_task: args.cpus_per_task,
+        max_parallel: args.max_parallel,
+        sbatch_args: args.sbatch_arg.clone(),
+    };
+    let binary = std::env::current_exe().context("cannot locate this c2hrl binary")?;
+    let mut warn = |warning: String| eprintln!("{warning}");
+    match submit::submit(&experiment, &args.out, &binary, &options, args.dry_run, &mut warn)? {
+        Submission::NothingToDo => {
+            println!("{}: every cell is complete; nothing to submit", experiment.results_name);
+        }
+        Submission::DryRun { scripts, commands } => {
+            for (path, text) in scripts {
+                println!("# {}\n{text}", path.display());
+            }
+            println!("# would run, in this order ({} is what the first prints):", submit::ARRAY_ID);
+            for command in commands {
+                println!("{command}");
+            }
+        }
+        Submission::Submitted { cells, array_job, report_job, slurm_dir } => println!(
+            "{}: submitted {cells} cells as job array {array_job} and the report as job {report_job}; logs in {}",
+            experiment.results_name,
+            slurm_dir.display()
+        ),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn run_cell(
+    file: &Path,
+    profile: &str,
+    index: usize,
+    out: &Path,
+    force: bool,
+    checkpoint_every_steps: Option<usize>,
+) -> Result<ExitCode> {
+    let mut experiment = Experiment::load(file, profile)?;
+    if let Some(every) = checkpoint_every_steps {
+        experiment.checkpoint_every = every;
+    }
+    harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
+    let outcome = harness::run::grid::run_one(&experiment, index, out, force)?;
+    let cell = experiment.cells[index];
+    let label = format!("{} cell {index} ({cell})", experiment.results_name);
+    Ok(match outcome {
+        CellEnd::AlreadyComplete => {
+            println!("{label}: already complete");
+            ExitCode::SUCCESS
+        }
+        CellEnd::Ran => {
+            println!("{label}: done");
+            ExitCode::SUCCESS
+        }
+        CellEnd::Failed(reason) => {
+            println!("{label}: FAILED: {reason}");
+            ExitCode::FAILURE
+        }
+        CellEnd::Interrupted(steps) => {
+            println!("{label}: stopped by a signal; checkpoint at step {steps}, rerun to resume");
+            ExitCode::from(INTERRUPTED)
+        }
+        CellEnd::NotStarted => {
+            println!("{label}: not started, a stop was requested; rerun to start it");
+            ExitCode::from(INTERRUPTED)
+        }
+    })
+}
+
+pub fn status(file: &Path, profile: &str, out: &Path, jobs: Option<usize>) -> Result<ExitCode> {
+    let experiment = Experiment::load(file, profile)?;
+    let gathered = harness::output::gather::gather(&experiment, out).map_err(anyhow::Error::msg)?;
+    let report = harness::output::status::StatusReport::from_cells(&gathered.cells)?;
+    println!("{} ({} profile) in {}", experiment.name, experiment.profile, out.display());
+    print!("{}", report.render(jobs.unwrap_or_else(default_jobs)));
+    if let Some(queued) = harness::run::slurm::queued_cells(&format!("c2hrl-{}", experiment.results_name)) {
+        for (index, state) in queued {
+            if let Some(c) = experiment.cells.get(index) {
+                println!("  SLURM {state:<9} cell {index}: {c}");
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn report(file: &Path, profile: &str, out: &Path, dir: Option<&Path>) -> Result<ExitCode> {
+    let experiment = Experiment::load(file, profile)?;
+    let dir = dir.map_or_else(|| Path::new("reports").join(&experiment.results_name), Path::to_owned);
+    let summary = harness::output::report::render(&experiment, out, &dir).map_err(anyhow::Error::msg)?;
+    let tables: Vec<String> = summary.tables.iter().map(ToString::to_string).collect();
+    println!(
+        "report of {} in {}: {} ({} figures), from {} of {} cells",
+        experiment.results_name,
+        summary.dir.display(),
+        tables.join(", "),
+        summary.figures.len(),
+        summary.complete_cells,
+        summary.cells
+    );
+    if summary.complete_cells < summary.cells {
+        println!(
+            "  INCOMPLETE: {} cells have no result yet; the tables' captions list them",
+            summary.cells - summary.complete_cells
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn regression(
+    file: &Path,
+    golden: &Path,
+    profile: &str,
+    jobs: Option<usize>,
+    out: Option<&Path>,
+    update: bool,
+) -> Result<ExitCode> {
+    use harness::output::regression::{self, Outcome};
+    let experiment = Experiment::load(file, profile)?;
+    println!(
+        "{}: {} cells; {}",
+        experiment.results_name,
+        experiment.cells.len(),
+        experiment.scaling_summary()
+    );
+    Ok(match regression::check(&experiment, golden, jobs.unwrap_or_else(default_jobs), out, update)? {
+        Outcome::Updated(records) => {
+            println!(
+                "wrote {records} records to {}; say in the commit why the numbers moved",
+                golden.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Outcome::Passed(records) => {
+            println!("regression check passed: {records} records equal {} to the bit", golden.display());
+            ExitCode::SUCCESS
+        }
+        Outcome::Differs(difference) => {
+            println!("REGRESSION: results differ from {}\n  {difference}", golden.display());
+            ExitCode::FAILURE
+        }
+    })
+}

@@ -1,0 +1,269 @@
+//! The subcommands that need no experiment file: demo, train, curves summary, env and bench.
+//! Each calls the harness and prints what comes back.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::str::FromStr;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use harness::experiment::command_line::OneCell;
+use harness::experiment::{Experiment, MethodConfig};
+use harness::run::bench;
+use harness::run::progress::ProgressObserver;
+use harness::run::session::Session;
+use harness::world::tasks::{self, TaskId, TaskOptions};
+use harness::world::{assets, conformance, mujoco};
+
+pub fn demo(episodes: usize, seed: u64) -> Result<ExitCode> {
+    println!(
+        "MuJoCo {} · models from {}",
+        mujoco::version_string(mujoco::library_version()),
+        assets::assets_dir().display()
+    );
+    println!(
+        "{:<12} {:>4} {:>4} {:>7} {:>7} {:>10}  warnings",
+        "task", "obs", "act", "episode", "steps", "return"
+    );
+    for e in harness::world::demo::random_episodes(episodes, seed)? {
+        let warnings = if e.warnings.is_empty() { "none".to_owned() } else { e.warnings.join("; ") };
+        println!(
+            "{:<12} {:>4} {:>4} {:>7} {:>7} {:>10.2}  {warnings}",
+            e.task.name(),
+            e.obs_dim,
+            e.action_dim,
+            e.episode,
+            e.steps,
+            e.total_return
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
+    let cell = Experiment::resolve_one(&OneCell {
+        task: &args.task,
+        method: &args.method,
+        preset: args.preset.as_deref(),
+        seed: args.seed,
+        total_steps: args.total_steps,
+        eval_episodes: args.eval_episodes,
+        eval_freq_steps: args.eval_freq_steps,
+        iteration_steps: args.iteration_steps,
+    })?;
+    let label = cell.cell().to_string();
+    println!(
+        "{label}: {} environment steps, {} evaluation episodes every {} steps",
+        cell.total_steps,
+        cell.eval_episodes(),
+        cell.eval.freq_steps
+    );
+    let mut observer = ProgressObserver::new(&label, cell.total_steps);
+    let start = Instant::now();
+    let result = Session::run_to_end(&cell, &mut observer);
+    observer.finish();
+    let result = result?;
+    let seconds = start.elapsed().as_secs_f64();
+    println!("{:>10} {:>12}", "env steps", "eval return");
+    for point in &result.curve {
+        println!("{:>10} {:>12.2}", point.env_steps, point.mean_return);
+    }
+    if !result.iterations.is_empty() {
+        let shares: Vec<String> = harness::output::report::tables::step_shares(&result.iterations)
+            .iter()
+            .map(|s| format!("{} {:.2} ({} iterations)", s.agent_name, s.share, s.iterations))
+            .collect();
+        println!("step share: {}", shares.join(", "));
+    }
+    println!(
+        "{seconds:.1} s, {:.0} env steps/s (training and evaluation)",
+        cell.total_steps as f64 / seconds
+    );
+    if let Some(path) = &args.out {
+        use harness::output::curve_file::{write_curve_csv, write_iterations_csv};
+        write_curve_csv(path, &result.curve).with_context(|| format!("writing {}", path.display()))?;
+        println!("curve written to {}", path.display());
+        if !result.iterations.is_empty() {
+            let log = path.with_extension("iterations.csv");
+            write_iterations_csv(&log, &result.iterations)
+                .with_context(|| format!("writing {}", log.display()))?;
+            println!("iteration log written to {}", log.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn curves_summary(files: &[PathBuf]) -> Result<ExitCode> {
+    let summary = harness::output::curve_file::summarise(files).map_err(anyhow::Error::msg)?;
+    let (lines, (final_mean, final_std), (best_mean, best_std)) =
+        (summary.lines, summary.final_mean_std, summary.best_mean_std);
+    println!("{:<50} {:>10} {:>12} {:>12}", "curve", "env steps", "final eval", "best eval");
+    for l in &lines {
+        println!(
+            "{:<50} {:>10} {:>12.1} {:>12.1}",
+            l.path.display(),
+            l.last_env_steps,
+            l.final_eval,
+            l.best_eval
+        );
+    }
+    println!(
+        "{} runs: final {final_mean:.1} ± {final_std:.1}, best {best_mean:.1} ± {best_std:.1} (mean ± std, ddof 0)",
+        lines.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn env_list() -> Result<ExitCode> {
+    println!(
+        "{:<12} {:<15} {:>4} {:>4} {:>4} {:>4} {:>6} {:>10}  action bounds",
+        "task", "gymnasium id", "obs", "act", "nq", "nv", "skip", "dt"
+    );
+    for t in harness::world::demo::task_facts()? {
+        println!(
+            "{:<12} {:<15} {:>4} {:>4} {:>4} {:>4} {:>6} {:>10}  {}",
+            t.name, t.gym_id, t.obs_dim, t.action_dim, t.nq, t.nv, t.frame_skip, t.dt, t.action_bounds
+        );
+    }
+    println!("ant with use_contact_forces: obs {}", harness::world::demo::ant_contact_obs_dim()?);
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn env_conformance(dir: &Path) -> Result<ExitCode> {
+    let reports = conformance::check_folder(dir, &assets::assets_dir())
+        .with_context(|| format!("conformance check of {}", dir.display()))?;
+    println!(
+        "max relative error per column group (tolerance: state {:e}, rewards {:e}, flags exact)",
+        conformance::STATE_TOLERANCE,
+        conformance::REWARD_TOLERANCE
+    );
+    println!("{}", conformance::VariantReport::header());
+    for report in &reports {
+        println!("{report}");
+    }
+    let failed = reports.iter().filter(|r| !r.passed()).count();
+    println!(
+        "{} variants, {} steps: {} passed, {} failed",
+        reports.len(),
+        reports.iter().map(|r| r.steps_checked).sum::<usize>(),
+        reports.len() - failed,
+        failed
+    );
+    Ok(if failed == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
+
+pub fn bench_env(task: Option<&str>, steps: usize, trials: usize) -> Result<ExitCode> {
+    anyhow::ensure!(steps > 0 && trials > 0, "--steps and --trials must be positive");
+    let tasks = match task {
+        Some(name) => vec![TaskId::from_str(name)?],
+        None => TaskId::ALL.to_vec(),
+    };
+    println!("{steps} random-action steps per trial, {trials} interleaved trials, medians");
+    println!("{:<12} {:>14} {:>14} {:>7} {:>9}", "task", "task steps/s", "bare steps/s", "ratio", "episodes");
+    for task in tasks {
+        let mut env = tasks::make(task, TaskOptions::default())?;
+        let result = bench::env::bench_env(&mut env, steps, trials, 0)?;
+        println!(
+            "{:<12} {:>14.0} {:>14.0} {:>7.3} {:>9}",
+            result.task,
+            result.task_steps_per_sec,
+            result.bare_steps_per_sec,
+            result.ratio(),
+            result.episodes
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn bench_checkpoint(
+    task: Option<&str>,
+    transitions: usize,
+    checkpoint_every_steps: Option<usize>,
+    trials: usize,
+    dir: &Path,
+) -> Result<ExitCode> {
+    anyhow::ensure!(transitions > 0 && trials > 0, "--transitions and --trials must be positive");
+    let every = checkpoint_every_steps.unwrap_or(harness::run::checkpoint::DEFAULT_EVERY_STEPS);
+    anyhow::ensure!(every > 0, "--checkpoint-every-steps must be positive");
+    let tasks = match task {
+        Some(name) => vec![TaskId::from_str(name)?],
+        None => TaskId::ALL.to_vec(),
+    };
+    println!(
+        "TD3 checkpoint with {transitions} transitions in memory, written to {} ({trials} trials, medians); \
+         cost = write time / training time of {every} steps",
+        dir.display()
+    );
+    println!(
+        "{:<12} {:>9} {:>9} {:>8} {:>8} {:>9} {:>11} {:>11}",
+        "task", "size MB", "B/trans.", "write s", "read s", "write MB/s", "train st/s", "cost full"
+    );
+    for task in tasks {
+        let r = harness::run::bench::checkpoint::bench_checkpoint(task, transitions, trials, dir)?;
+        println!(
+            "{:<12} {:>9.1} {:>9.0} {:>8.2} {:>8.2} {:>9.0} {:>11.0} {:>10.2}%",
+            task.name(),
+            r.bytes as f64 / 1e6,
+            r.bytes_per_transition(),
+            r.write_seconds,
+            r.read_seconds,
+            r.bytes as f64 / 1e6 / r.write_seconds,
+            r.train_steps_per_sec,
+            100.0 * r.cost_at_full_memory(every)
+        );
+    }
+    println!("(cost full: with the memory full, at the end of a run; over a run from empty, about half)");
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn bench_learner(
+    method: &str,
+    preset: Option<&str>,
+    task: &str,
+    updates: usize,
+    trials: usize,
+) -> Result<ExitCode> {
+    anyhow::ensure!(updates > 0 && trials > 0, "--updates and --trials must be positive");
+    let cell = Experiment::resolve_one(&OneCell::with_defaults(task, method, preset))?;
+    let (method, task) = (cell.method, cell.task);
+    if let MethodConfig::C2hrl { .. } = cell.config {
+        let r = bench::learner::bench_pool_overhead(task, updates, trials)?;
+        println!(
+            "{method} on {task}: {updates} steps per trial with its TD3 member running, {trials} interleaved trials, medians"
+        );
+        println!("  standalone td3:          {:>7.1} env steps/s", r.standalone_steps_per_sec);
+        println!(
+            "  {method} (td3 running): {:>7.1} env steps/s, overhead {:+.1}%",
+            r.pool_steps_per_sec,
+            100.0 * r.overhead()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let r = bench::learner::bench_learner(&cell, updates, trials)?;
+    println!(
+        "{} {} on {task} ({updates} updates per trial, {trials} interleaved trials, medians)",
+        r.method, r.preset
+    );
+    println!("  GEMM 256x256x256 f32, one thread: {:>7.1} GFLOP/s", r.gemm_gflops);
+    println!(
+        "  gradient updates:                 {:>7.1} updates/s x {:.3} GFLOP = {:.1} GFLOP/s, ratio to GEMM {:.2}",
+        r.updates_per_sec,
+        r.gflop_per_update,
+        r.update_gflops(),
+        r.ratio()
+    );
+    println!(
+        "  training loop (act, step, store, train on its schedule): {:.1} env steps/s",
+        r.env_steps_per_sec
+    );
+    if let MethodConfig::Cerl { learners, .. } = &cell.config {
+        // CERL's learners each take one gradient iteration per env step (§10.4).
+        let n = learners.len() as f64;
+        println!(
+            "  CERL runs {n} such learners, one update each per env step: {:.1} ms of updates per env step ({:.1} env steps/s at most)",
+            1e3 * n / r.updates_per_sec,
+            r.updates_per_sec / n
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
