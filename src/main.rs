@@ -88,6 +88,9 @@ enum Command {
         /// Where the report goes (default: reports/<experiment>[-<profile>]).
         #[arg(long)]
         dir: Option<PathBuf>,
+        /// Also use cells that ran with another configuration (stale); every caption names them.
+        #[arg(long)]
+        allow_stale: bool,
     },
     /// Run an experiment afresh and compare every evaluation return and C2HRL selection, to the
     /// bit, with a golden file; name the first cell and step that differs.
@@ -344,8 +347,8 @@ fn main() -> ExitCode {
         Command::Status { experiment: e, results, jobs } => {
             commands::status(&e.file, &e.profile, &results.out, jobs)
         }
-        Command::Report { experiment: e, results, dir } => {
-            commands::report(&e.file, &e.profile, &results.out, dir.as_deref())
+        Command::Report { experiment: e, results, dir, allow_stale } => {
+            commands::report(&e.file, &e.profile, &results.out, dir.as_deref(), allow_stale)
         }
         Command::Regression { experiment: e, golden, jobs, out, update } => {
             commands::regression(&e.file, &golden, &e.profile, jobs, out.as_deref(), update)

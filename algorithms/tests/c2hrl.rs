@@ -9,7 +9,7 @@ use algorithms::evaluation::{EvalPoint, Evaluator};
 use algorithms::methods::c2hrl::{
     C2hrl, C2hrlConfig, C2hrlResult, Competitors, IterationOutcome, PoolAgent, Selection, Variant,
 };
-use algorithms::methods::{Evolution, MethodError, Never, Pause, Silent, run_to_end};
+use algorithms::methods::{Evolution, MethodError, Never, Pause, Resumable, Silent, run_to_end};
 use algorithms::seeding::stream;
 use algorithms::select::AgentStatus;
 
@@ -106,7 +106,10 @@ fn forced_generation_then_one_iteration_per_generation_and_losers_keep_their_for
     }
     let total: usize = result.iterations.iter().map(|r| r.steps).sum();
     assert_eq!(total, 20_000);
-    assert_eq!(result.iterations.last().unwrap().total_steps, total);
+    // Σ t_i from the selection's per-agent counters (each agent's last record) is T_total.
+    let t_i =
+        |agent: usize| result.iterations.iter().rfind(|r| r.agent == agent).map_or(0, |r| r.agent_steps);
+    assert_eq!(t_i(0) + t_i(1) + t_i(2), result.iterations.last().unwrap().total_steps);
     let share =
         |agent: usize| result.iterations.iter().filter(|r| r.agent == agent).map(|r| r.steps).sum::<usize>();
     assert_eq!((share(0), share(2)), (1_000, 1_000), "the steadily improving agent b wins every generation");
@@ -208,6 +211,30 @@ fn a_pendulum_run_is_deterministic_and_keeps_hm_within_its_limits() {
     );
     let total: usize = a.iterations.iter().map(|r| r.steps).sum();
     assert_eq!(a.iterations.last().unwrap().total_steps, total);
+}
+
+/// Appendix A: Σ t_i = T_total, counted independently: by each agent (the steps it acted,
+/// its own counter), by the run, and by the selection log's t_i.
+#[test]
+fn every_step_is_counted_once_by_the_agent_that_took_it() {
+    let config = small(Variant::Full);
+    let mut env = Pendulum::new();
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, 4);
+    let mut run = C2hrl::new(
+        &config,
+        pendulum_pool(4, 1_000),
+        (3, 1),
+        stream(4, "env/reset"),
+        stream(4, "c2hrl/hm-coins"),
+    );
+    let result = run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap();
+    let by_agents: Vec<usize> = run.agents().iter().map(PoolAgent::env_steps).collect();
+    assert_eq!(by_agents.iter().sum::<usize>(), run.env_steps());
+    assert_eq!(run.env_steps(), result.iterations.last().unwrap().total_steps);
+    for (agent, &steps) in by_agents.iter().enumerate() {
+        let logged = result.iterations.iter().rfind(|r| r.agent == agent).map_or(0, |r| r.agent_steps);
+        assert_eq!(steps, logged, "agent {agent}: its own count against the log's t_i");
+    }
 }
 
 /// Appendix A: C2HRL-HM never touches HM.

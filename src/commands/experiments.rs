@@ -12,6 +12,10 @@ use harness::run::grid::{CellEnd, RunOptions};
 /// (sysexits.h), "try again later" — rerunning the same command resumes.
 const INTERRUPTED: u8 = 75;
 
+/// The exit status of `run-cell` on a cell another process is running: EX_UNAVAILABLE
+/// (sysexits.h); that process finishes it, or a rerun takes it over if it dies.
+const CLAIMED_ELSEWHERE: u8 = 69;
+
 /// Cells in parallel unless told otherwise: one per core.
 pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
@@ -172,6 +176,12 @@ pub fn run_cell(
             println!("{label}: not started, a stop was requested; rerun to start it");
             ExitCode::from(INTERRUPTED)
         }
+        CellEnd::RunningElsewhere(holder) => {
+            println!(
+                "{label}: running elsewhere ({holder}); not run twice. Rerun after it ends to take it over if it did not finish"
+            );
+            ExitCode::from(CLAIMED_ELSEWHERE)
+        }
     })
 }
 
@@ -191,10 +201,17 @@ pub fn status(file: &Path, profile: &str, out: &Path, jobs: Option<usize>) -> Re
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn report(file: &Path, profile: &str, out: &Path, dir: Option<&Path>) -> Result<ExitCode> {
+pub fn report(
+    file: &Path,
+    profile: &str,
+    out: &Path,
+    dir: Option<&Path>,
+    allow_stale: bool,
+) -> Result<ExitCode> {
     let experiment = Experiment::load(file, profile)?;
     let dir = dir.map_or_else(|| Path::new("reports").join(&experiment.results_name), Path::to_owned);
-    let summary = harness::output::report::render(&experiment, out, &dir).map_err(anyhow::Error::msg)?;
+    let summary =
+        harness::output::report::render(&experiment, out, &dir, allow_stale).map_err(anyhow::Error::msg)?;
     let tables: Vec<String> = summary.tables.iter().map(ToString::to_string).collect();
     println!(
         "report of {} in {}: {} ({} figures), from {} of {} cells",

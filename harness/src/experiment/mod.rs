@@ -37,6 +37,7 @@
 pub mod command_line;
 pub mod file;
 pub mod overrides;
+mod ranges;
 pub mod resolve;
 mod select;
 pub mod tables;
@@ -305,7 +306,8 @@ fn check_overrides<E: Fn(&str, String) -> ConfigError>(
     for &method in MethodName::ALL.iter().filter(|m| !matches!(m, MethodName::C2hrlHm | MethodName::C2hrlGc))
     {
         let section = if method.c2hrl_variant().is_some() { "c2hrl" } else { method.name() };
-        resolve::resolve(task, method, 0, &settings).map_err(|e| invalid(section, e.0))?;
+        let cell = resolve::resolve(task, method, 0, &settings).map_err(|e| invalid(section, e.0))?;
+        ranges::check(&cell).map_err(|(key, message)| invalid(&key, message))?;
     }
     Ok(())
 }
@@ -344,6 +346,7 @@ fn resolve_cells<E: Fn(&str, String) -> ConfigError>(
             let section = if c.method.c2hrl_variant().is_some() { "c2hrl" } else { c.method.name() };
             let config =
                 resolve::resolve(c.task, c.method, c.seed, settings).map_err(|e| invalid(section, e.0))?;
+            ranges::check(&config).map_err(|(key, message)| invalid(&key, message))?;
             Ok((*c, config))
         })
         .collect()

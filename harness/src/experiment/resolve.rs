@@ -19,10 +19,20 @@ use serde::{Deserialize, Serialize};
 use super::overrides::{MethodOverrides, overlay};
 use crate::world::tasks::TaskId;
 
+/// The version of what a configuration computes. Bump it with every change meant to move the
+/// numbers (a bug fix, a spec decision, a new default), together with the regression golden
+/// file, which records it: the regression check refuses a golden file of another version,
+/// and rewriting the golden file with moved numbers under the version it already has is
+/// refused, so neither can move without the other. It is part of every cell's configuration
+/// (and so of its hash), so results of another version are stale.
+pub const RESULTS_VERSION: u32 = 1;
+
 /// One cell with every hyper-parameter it runs with: what a run is built from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ResolvedCell {
+    /// [`RESULTS_VERSION`] when it was resolved.
+    pub results_version: u32,
     pub task: TaskId,
     pub method: MethodName,
     pub seed: u64,
@@ -94,6 +104,35 @@ impl ResolvedCell {
     }
 }
 
+/// Where `stored` (the `config` of a cell's `meta.json`) first differs from `now`, as
+/// `key: stored → now` with the dotted key (`config.td3.tau: 0.005 → 0.01`); `None` if they
+/// are equal. A configuration stored as text (an older c2hrl) differs as a whole.
+#[must_use]
+pub fn first_difference(stored: &serde_json::Value, now: &serde_json::Value) -> Option<String> {
+    use serde_json::Value;
+    fn walk(path: &str, stored: Option<&Value>, now: Option<&Value>) -> Option<String> {
+        let key = |k: &str| if path.is_empty() { k.to_owned() } else { format!("{path}.{k}") };
+        match (stored, now) {
+            (Some(Value::Object(a)), Some(Value::Object(b))) => b
+                .keys()
+                .chain(a.keys().filter(|k| !b.contains_key(*k)))
+                .find_map(|k| walk(&key(k), a.get(k), b.get(k))),
+            (Some(Value::Array(a)), Some(Value::Array(b))) if a.len() == b.len() => a
+                .iter()
+                .zip(b)
+                .enumerate()
+                .find_map(|(i, (x, y))| walk(&key(&i.to_string()), Some(x), Some(y))),
+            (a, b) if a == b => None,
+            (a, b) => {
+                let show = |v: Option<&Value>| v.map_or_else(|| "(absent)".to_owned(), Value::to_string);
+                let path = if path.is_empty() { "(the whole configuration)" } else { path };
+                Some(format!("{path}: {} → {}", show(a), show(b)))
+            }
+        }
+    }
+    walk("", Some(stored), Some(now))
+}
+
 /// A configuration that cannot be built, with the key at fault in the message.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
@@ -141,7 +180,15 @@ pub fn resolve(
         MethodName::C2hrlHm => c2hrl(Variant::NoHighValueMemory)?,
         MethodName::C2hrlGc => c2hrl(Variant::ClassicUcb)?,
     };
-    Ok(ResolvedCell { task, method, seed, total_steps, eval: eval.clone(), config })
+    Ok(ResolvedCell {
+        results_version: RESULTS_VERSION,
+        task,
+        method,
+        seed,
+        total_steps,
+        eval: eval.clone(),
+        config,
+    })
 }
 
 /// A profile's factor on step-based hyper-parameters that live inside the methods'
@@ -175,7 +222,8 @@ impl StepScale {
 
     #[must_use]
     pub fn c2hrl(self, mut config: C2hrlConfig) -> C2hrlConfig {
-        config.hm.capacity = self.steps(config.hm.capacity).max(1);
+        // Never scaled down to 0; a 0 the file asked for stays 0, for the range check to refuse.
+        config.hm.capacity = self.steps(config.hm.capacity).max(config.hm.capacity.min(1));
         config.hm.min_size = self.steps(config.hm.min_size);
         config
     }

@@ -123,3 +123,172 @@ fn every_shipped_experiment_file_validates_under_every_profile() {
     }
     assert!(checked >= 6, "only {checked} files × profiles found in {}", dir.display());
 }
+
+/// Every numeric key of spec/ALGORITHMS.md §12 (and the experiment's own), with a value out
+/// of its range: refused at load time with the key, the value and the allowed range.
+#[test]
+fn an_out_of_range_value_is_refused_with_its_key_and_range() {
+    let cases: &[(&str, &str, &str, &str)] = &[
+        ("td3", "tau", "5.0", "(0, 1]"),
+        ("td3", "tau", "0.0", "(0, 1]"),
+        ("td3", "actor_lr", "1e300", "(0, 1]"),
+        ("td3", "critic_lr", "-0.001", "(0, 1]"),
+        ("td3", "gamma", "1.5", "[0, 1]"),
+        ("td3", "hidden", "[0, 0]", "[1, 65536]"),
+        ("td3", "hidden", "[]", "at least one"),
+        ("td3", "batch_size", "0", "[1, 100000000]"),
+        ("td3", "batch_size", "2_000_000", "larger than its replay memory"),
+        ("td3", "expl_noise", "-0.1", "[0, ∞)"),
+        ("td3", "policy_noise", "nan", "a finite number"),
+        ("td3", "noise_clip", "inf", "a finite number"),
+        ("td3", "policy_delay", "0", "[1, 10000]"),
+        ("sac", "lr", "0.0", "(0, 1]"),
+        ("sac", "alpha", "-1.0", "[0, ∞)"),
+        ("sac", "tau", "2.0", "(0, 1]"),
+        ("sac", "gamma", "-0.5", "[0, 1]"),
+        ("sac", "batch_size", "0", "[1, 100000000]"),
+        ("sac", "update_every", "0", "[1, 10000]"),
+        ("sac", "log_std_min", "3.0", "not below log_std_max"),
+        ("ea", "pop_size", "1", "[2, 10000]"),
+        ("ea", "elite_fraction", "1.5", "[0, 1]"),
+        ("ea", "num_evals", "0", "[1, 10000]"),
+        ("ea", "tournament_size", "0", "[1, 10000]"),
+        ("ea", "crossover_prob", "2.0", "[0, 1]"),
+        ("ea", "mutation_prob", "-0.1", "[0, 1]"),
+        ("ea", "mut_frac", "1.1", "[0, 1]"),
+        ("ea", "mut_strength", "-1.0", "[0, ∞)"),
+        ("ea", "super_mut_prob", "7.0", "[0, 1]"),
+        ("ea", "super_mut_strength", "-10.0", "[0, ∞)"),
+        ("ea", "reset_prob", "1.01", "[0, 1]"),
+        ("ea", "weight_limit", "-1.0", "[0, ∞)"),
+        ("ea", "hidden", "[128, 0]", "[1, 65536]"),
+        ("cerl", "gammas", "[0.9, 1.5]", "[0, 1]"),
+        ("cerl", "rollout_slots", "0", "[1, 10000]"),
+        ("cerl", "expl_noise", "-0.1", "[0, ∞)"),
+        ("cerl", "ucb_c", "-1.0", "[0, ∞)"),
+        ("cerl", "value_alpha", "1.2", "[0, 1]"),
+        ("cerl", "grad_per_step", "-1.0", "[0, ∞)"),
+        ("cerl", "migration_period", "0", "[1, 10000]"),
+        ("cerl", "buffer", "0", "[1, 100000000]"),
+        ("c2hrl", "fair_generations", "0", "[1, 10000]"),
+        ("c2hrl", "fitness_eval_episodes", "0", "[1, 10000]"),
+        ("c2hrl", "shared_capacity", "0", "[1, 100000000]"),
+        ("c2hrl.hm", "capacity", "0", "[1, 100000000]"),
+        ("c2hrl.hm", "sample_prob_td3", "1.5", "[0, 1]"),
+        ("c2hrl.hm", "sample_prob_sac", "-0.2", "[0, 1]"),
+        ("c2hrl.selection", "alpha", "2.0", "[0, 1]"),
+        ("c2hrl.selection", "c", "-0.9", "[0, ∞)"),
+        ("c2hrl.selection", "mu", "-0.01", "[0, ∞)"),
+    ];
+    for (section, key, value, range) in cases {
+        let text = format!("{GOOD}\n[{section}]\n{key} = {value}\n");
+        let error = match std::panic::catch_unwind(|| parse(&text, PAPER_PROFILE)) {
+            Ok(Err(error)) => error.to_string(),
+            Ok(Ok(_)) => panic!("{section}.{key} = {value} was accepted"),
+            Err(panic) => std::panic::resume_unwind(panic),
+        };
+        assert!(
+            error.contains("exp.toml")
+                && error.contains(&format!("`{section}.{key}`"))
+                && error.contains(range),
+            "{section}.{key} = {value}: {error}"
+        );
+    }
+    let steps = error(&GOOD.replace("total_steps = 1_000_000", "total_steps = 100_000_000_000"));
+    assert!(steps.contains("`total_steps`") && steps.contains("[1, 10000000000]"), "{steps}");
+    let eval = error(&format!("{GOOD}\n[eval]\nepisodes = 20000\n"));
+    assert!(eval.contains("`eval.episodes`") && eval.contains("[1, 10000]"), "{eval}");
+}
+
+/// 10,000 mutations of every shipped experiment file (keys deleted, types swapped, extreme
+/// numbers, unicode, huge arrays) through `Experiment::parse` under every profile: each is
+/// accepted or refused with an error naming the file; none panics.
+#[test]
+fn mutated_experiment_files_never_panic() {
+    use rand::{Rng, SeedableRng};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+    let mut files: Vec<(std::path::PathBuf, toml::Table)> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| {
+            let table = toml::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+            (p, table)
+        })
+        .collect();
+    files.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+    let extremes = [
+        toml::Value::Integer(0),
+        toml::Value::Integer(-1),
+        toml::Value::Integer(i64::MAX),
+        toml::Value::Integer(i64::MIN),
+        toml::Value::Float(f64::NAN),
+        toml::Value::Float(f64::INFINITY),
+        toml::Value::Float(-1e308),
+        toml::Value::Float(1e-320),
+        toml::Value::String("ünïcødé ☃ \u{202e}".into()),
+        toml::Value::String(String::new()),
+        toml::Value::Boolean(true),
+        toml::Value::Array(vec![toml::Value::Integer(7); 2_000]),
+        toml::Value::Table(toml::Table::new()),
+    ];
+    let (mut accepted, mut refused) = (0, 0);
+    for round in 0..10_000 {
+        let (path, original) = &files[round % files.len()];
+        let mut table = original.clone();
+        for _ in 0..rng.random_range(1..4) {
+            mutate(&mut table, &mut rng, &extremes);
+        }
+        let text = toml::to_string(&table).unwrap_or_default();
+        let mut profiles = vec![PAPER_PROFILE.to_owned()];
+        if let Some(toml::Value::Table(p)) = table.get("profiles") {
+            profiles.extend(p.keys().cloned());
+        }
+        for profile in profiles {
+            match std::panic::catch_unwind(|| Experiment::parse(&text, path, &profile)) {
+                Ok(Ok(_)) => accepted += 1,
+                Ok(Err(error)) => {
+                    let message = error.to_string();
+                    assert!(message.contains(path.to_str().unwrap()), "an error without its file: {message}");
+                    refused += 1;
+                }
+                Err(panic) => {
+                    eprintln!("round {round}: parsing panicked on\n{text}");
+                    std::panic::resume_unwind(panic)
+                }
+            }
+        }
+    }
+    assert!(accepted > 0 && refused > 1_000, "accepted {accepted}, refused {refused}");
+}
+
+/// One random change somewhere in `table`: a key deleted, a value replaced by an extreme
+/// one or by another type, a key renamed to unicode.
+fn mutate(table: &mut toml::Table, rng: &mut impl rand::Rng, extremes: &[toml::Value]) {
+    let keys: Vec<String> = table.keys().cloned().collect();
+    if keys.is_empty() {
+        table.insert("ключ".into(), extremes[rng.random_range(0..extremes.len())].clone());
+        return;
+    }
+    let key = keys[rng.random_range(0..keys.len())].clone();
+    let extreme = extremes[rng.random_range(0..extremes.len())].clone();
+    match rng.random_range(0..5) {
+        0 => {
+            table.remove(&key);
+        }
+        3 => {
+            let value = table.remove(&key).unwrap_or(toml::Value::Boolean(false));
+            table.insert(format!("{key}\u{301}"), value);
+        }
+        choice => match table.get_mut(&key) {
+            Some(toml::Value::Table(inner)) if choice == 1 => mutate(inner, rng, extremes),
+            Some(toml::Value::Array(items)) if choice == 2 && !items.is_empty() => {
+                let i = rng.random_range(0..items.len());
+                items[i] = extreme;
+            }
+            Some(value) => *value = extreme,
+            None => {}
+        },
+    }
+}

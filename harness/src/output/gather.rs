@@ -8,7 +8,7 @@ use polars::prelude::*;
 
 use crate::experiment::{Cell, Experiment};
 use crate::run::results::parquet::{CURVE_FILE, ITERATIONS_FILE, read_parquet};
-use crate::run::results::{CellMeta, CellState, cell_dir, cell_state};
+use crate::run::results::{CellMeta, CellState, cell_dir, cell_state, stale_difference};
 
 /// A cell's state as `cells.status` spells it.
 pub mod status {
@@ -19,6 +19,9 @@ pub mod status {
     pub const INTERRUPTED: &str = "interrupted";
     /// Complete, but from another configuration of the cell (refused by `run` unless forced).
     pub const STALE: &str = "stale";
+    /// Marked complete, but a result file is missing, changed or unreadable (`run` moves the
+    /// folder aside and reruns the cell).
+    pub const DAMAGED: &str = "damaged";
     pub const TO_DO: &str = "to do";
 }
 
@@ -69,11 +72,11 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             git_commit: meta.map(|m| m.git_commit.clone()),
         }
     };
+    let resolved = experiment.resolved(cell);
     match cell_state(dir) {
-        CellState::Done { config_hash: hash } if hash == experiment.resolved(cell).hash() => {
-            finished(status::DONE, None)
-        }
-        CellState::Done { .. } => finished(status::STALE, None),
+        CellState::Done { config_hash: hash } if hash == resolved.hash() => finished(status::DONE, None),
+        CellState::Done { .. } => finished(status::STALE, Some(stale_difference(dir, resolved))),
+        CellState::Damaged { file, reason } => finished(status::DAMAGED, Some(format!("{file} {reason}"))),
         CellState::Failed { reason } => {
             CellRow { checkpoint_steps, ..finished(status::FAILED, Some(reason)) }
         }
@@ -109,6 +112,19 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             git_commit: None,
         },
     }
+}
+
+/// A verified cell's curve and (C2HRL) iteration log, with its identity columns.
+fn read_results(dir: &Path, cell: &Cell) -> Result<(DataFrame, Option<DataFrame>), String> {
+    let frame = read_parquet(&dir.join(CURVE_FILE))?;
+    let curve = with_cell_columns(frame, cell).map_err(|e| format!("{CURVE_FILE}: {e}"))?;
+    let log = if cell.method.c2hrl_variant().is_some() {
+        let frame = read_parquet(&dir.join(ITERATIONS_FILE))?;
+        Some(with_cell_columns(frame, cell).map_err(|e| format!("{ITERATIONS_FILE}: {e}"))?)
+    } else {
+        None
+    };
+    Ok((curve, log))
 }
 
 /// Prepends the cell's identity (task, method, seed) to each row of `frame`.
@@ -160,21 +176,32 @@ fn empty_selections() -> PolarsResult<DataFrame> {
     empty_frame(&columns)
 }
 
-/// Gathers every cell of `experiment` from `out`. A complete cell whose files cannot be read
-/// is an error naming the file (its folder was tampered with or damaged).
+/// Gathers every cell of `experiment` from `out`: complete cells' curves and logs, every
+/// cell's state. A cell whose files do not verify or do not parse is `damaged` (with the
+/// file and the reason), never an error: no single cell can stop a status or a report.
 pub fn gather(experiment: &Experiment, out: &Path) -> Result<Gathered, String> {
+    gather_with(experiment, out, false)
+}
+
+/// [`gather`], with `stale` cells' results read as well (`report --allow-stale`); they keep
+/// their status, so every use can say they are there.
+pub fn gather_with(experiment: &Experiment, out: &Path, allow_stale: bool) -> Result<Gathered, String> {
     let mut rows = Vec::with_capacity(experiment.cells.len());
     let mut curves = Vec::new();
     let mut selections = Vec::new();
     for cell in &experiment.cells {
         let dir = cell_dir(out, &experiment.results_name, cell);
-        let row = cell_row(experiment, cell, &dir);
-        if row.status == status::DONE {
-            let frame = read_parquet(&dir.join(CURVE_FILE))?;
-            curves.push(with_cell_columns(frame, cell).map_err(|e| e.to_string())?);
-            if cell.method.c2hrl_variant().is_some() {
-                let frame = read_parquet(&dir.join(ITERATIONS_FILE))?;
-                selections.push(with_cell_columns(frame, cell).map_err(|e| e.to_string())?);
+        let mut row = cell_row(experiment, cell, &dir);
+        if row.status == status::DONE || (allow_stale && row.status == status::STALE) {
+            match read_results(&dir, cell) {
+                Ok((curve, log)) => {
+                    curves.push(curve);
+                    selections.extend(log);
+                }
+                Err(reason) => {
+                    row.status = status::DAMAGED;
+                    row.failure = Some(reason);
+                }
             }
         }
         rows.push((cell, row));

@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::experiment::resolve::RESULTS_VERSION;
 use crate::experiment::{Cell, Experiment};
 use crate::output::report::runs::Runs;
 use crate::run::grid::{GridError, RunOptions, run_experiment};
@@ -45,6 +46,12 @@ pub enum RegressionError {
     WriteGolden { path: PathBuf, source: std::io::Error },
     #[error("{}: {message}", path.display())]
     BadGolden { path: PathBuf, message: String },
+    #[error(
+        "the numbers moved, but RESULTS_VERSION is still {version} (the golden file's): a change meant to move \
+         them bumps RESULTS_VERSION in harness/src/experiment/resolve.rs (its results are then stale, not mixed \
+         with older ones) and says why in the commit; first difference: {difference}"
+    )]
+    MovedWithoutVersionBump { version: u32, difference: String },
 }
 
 /// Runs `experiment` afresh on `jobs` workers into `out` (a temporary folder, removed after,
@@ -68,18 +75,56 @@ pub fn check(
         crate::output::gather::gather(experiment, &options.out).map_err(RegressionError::Results)?;
     let runs = Runs::from_gathered(&gathered).map_err(|e| RegressionError::Results(e.to_string()))?;
     let now = records(&runs);
+    let existing = std::fs::read_to_string(golden).ok().map(|text| parse_golden(&text));
     let path = golden.to_owned();
-    if update {
-        let text = golden_text(&now).map_err(|e| RegressionError::Results(e.to_string()))?;
-        std::fs::write(golden, text).map_err(|source| RegressionError::WriteGolden { path, source })?;
-        return Ok(Outcome::Updated(now.len()));
+    match (update, existing) {
+        (true, existing) => {
+            if let Some(Ok(existing)) = existing {
+                check_version_bump(&existing, &now)?;
+            }
+            let text = golden_text(&now).map_err(|e| RegressionError::Results(e.to_string()))?;
+            std::fs::write(golden, text).map_err(|source| RegressionError::WriteGolden { path, source })?;
+            Ok(Outcome::Updated(now.len()))
+        }
+        (false, None) => {
+            Err(RegressionError::ReadGolden { path, source: std::io::ErrorKind::NotFound.into() })
+        }
+        (false, Some(Err(message))) => Err(RegressionError::BadGolden { path, message }),
+        (false, Some(Ok(expected))) => Ok(compare_versioned(&expected, &now)),
     }
-    let text = std::fs::read_to_string(golden)
-        .map_err(|source| RegressionError::ReadGolden { path: path.clone(), source })?;
-    let expected = parse_golden(&text).map_err(|message| RegressionError::BadGolden { path, message })?;
-    Ok(match compare(&expected, &now) {
-        Ok(()) => Outcome::Passed(now.len()),
-        Err(difference) => Outcome::Differs(difference),
+}
+
+/// The golden file's version line, if it has one.
+fn version_of(records: &[Record]) -> Option<u32> {
+    match records.first() {
+        Some(Record::Version { results_version }) => Some(*results_version),
+        _ => None,
+    }
+}
+
+/// The check: the golden file must be of this [`RESULTS_VERSION`], then equal to the bit.
+fn compare_versioned(golden: &[Record], now: &[Record]) -> Outcome {
+    match version_of(golden) {
+        Some(v) if v == RESULTS_VERSION => match compare(golden, now) {
+            Ok(()) => Outcome::Passed(now.len()),
+            Err(difference) => Outcome::Differs(difference),
+        },
+        other => Outcome::Differs(format!(
+            "the golden file holds results version {}, this build computes version {RESULTS_VERSION}: after a \
+             change meant to move the numbers, rewrite it with `just regression-update`",
+            other.map_or_else(|| "(none)".into(), |v| v.to_string())
+        )),
+    }
+}
+
+/// An update may rewrite the numbers only under a new [`RESULTS_VERSION`].
+fn check_version_bump(existing: &[Record], now: &[Record]) -> Result<(), RegressionError> {
+    if version_of(existing) != Some(RESULTS_VERSION) {
+        return Ok(());
+    }
+    compare(existing, now).map_err(|difference| RegressionError::MovedWithoutVersionBump {
+        version: RESULTS_VERSION,
+        difference,
     })
 }
 
@@ -87,14 +132,30 @@ pub fn check(
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Record {
-    Evaluation { cell: String, env_steps: usize, mean_return: f64, episode_returns: Vec<f64> },
-    Iteration { cell: String, agent: String, forced: bool, steps: u64, total_steps: u64 },
+    /// The first line: the [`RESULTS_VERSION`] the numbers belong to.
+    Version {
+        results_version: u32,
+    },
+    Evaluation {
+        cell: String,
+        env_steps: usize,
+        mean_return: f64,
+        episode_returns: Vec<f64>,
+    },
+    Iteration {
+        cell: String,
+        agent: String,
+        forced: bool,
+        steps: u64,
+        total_steps: u64,
+    },
 }
 
 impl Record {
     fn cell(&self) -> &str {
         match self {
             Self::Evaluation { cell, .. } | Self::Iteration { cell, .. } => cell,
+            Self::Version { .. } => "(version)",
         }
     }
 
@@ -103,6 +164,7 @@ impl Record {
             Self::Evaluation { env_steps, mean_return, episode_returns, .. } => {
                 format!("evaluation at step {env_steps}: mean {mean_return:?}, episodes {episode_returns:?}")
             }
+            Self::Version { results_version } => format!("results version {results_version}"),
             Self::Iteration { agent, forced, steps, total_steps, .. } => format!(
                 "iteration ending at step {total_steps}: {agent}{} for {steps} steps",
                 if *forced { " (forced)" } else { "" }
@@ -114,7 +176,7 @@ impl Record {
 /// The records of every complete run, in cell order then time order.
 #[must_use]
 pub fn records(runs: &Runs) -> Vec<Record> {
-    let mut all = Vec::new();
+    let mut all = vec![Record::Version { results_version: RESULTS_VERSION }];
     for (key, curve) in &runs.curves {
         let cell = format!("{}/{}/seed{}", key.task, key.method, key.seed);
         all.extend(curve.iter().map(|p| Record::Evaluation {
@@ -233,5 +295,39 @@ mod tests {
         assert!(err.contains("2.0000000000000004"), "{err}");
         let err = compare(&golden, &golden[..1]).unwrap_err();
         assert!(err.contains("goes on with evaluation at step 100"), "{err}");
+    }
+
+    fn versioned(version: u32, records: &[Record]) -> Vec<Record> {
+        std::iter::once(Record::Version { results_version: version }).chain(records.iter().cloned()).collect()
+    }
+
+    #[test]
+    fn the_check_refuses_a_golden_file_of_another_results_version() {
+        let now = versioned(RESULTS_VERSION, &[eval("hopper/td3/seed0", 0, 1.0)]);
+        assert_eq!(compare_versioned(&now, &now), Outcome::Passed(2));
+        let Outcome::Differs(why) = compare_versioned(&versioned(RESULTS_VERSION + 1, &now[1..]), &now)
+        else {
+            panic!("another version passed");
+        };
+        assert!(
+            why.contains("regression-update") && why.contains(&format!("version {}", RESULTS_VERSION + 1)),
+            "{why}"
+        );
+        let Outcome::Differs(why) = compare_versioned(&now[1..], &now) else { panic!("no version passed") };
+        assert!(why.contains("(none)"), "{why}");
+    }
+
+    #[test]
+    fn numbers_move_only_with_a_new_results_version() {
+        let old = versioned(RESULTS_VERSION, &[eval("hopper/td3/seed0", 0, 1.0)]);
+        let moved = versioned(RESULTS_VERSION, &[eval("hopper/td3/seed0", 0, 1.5)]);
+        assert!(check_version_bump(&old, &old).is_ok(), "rewriting the same numbers is fine");
+        let refused = check_version_bump(&old, &moved).unwrap_err().to_string();
+        assert!(
+            refused.contains("bumps RESULTS_VERSION") && refused.contains("hopper/td3/seed0"),
+            "{refused}"
+        );
+        let older = versioned(RESULTS_VERSION - 1, &old[1..]);
+        assert!(check_version_bump(&older, &moved).is_ok(), "a bumped version may move them");
     }
 }

@@ -117,6 +117,7 @@ impl StatusReport {
             status::INTERRUPTED,
             status::FAILED,
             status::STALE,
+            status::DAMAGED,
             status::TO_DO,
         ];
         let counts: Vec<String> = states.iter().map(|s| format!("{} {s}", self.count(s))).collect();
@@ -142,15 +143,12 @@ impl StatusReport {
                         c.env_steps_done, c.total_steps, c.elapsed_seconds
                     );
                 }
-                s if s == status::FAILED => {
+                s if s == status::FAILED || s == status::STALE || s == status::DAMAGED => {
                     let _ = writeln!(
                         text,
                         "  {s:<11} {label}: {}",
                         c.failure.as_deref().unwrap_or("(no reason)")
                     );
-                }
-                s if s == status::STALE => {
-                    let _ = writeln!(text, "  {s:<11} {label}: complete, but from another configuration");
                 }
                 _ => {}
             }

@@ -17,6 +17,7 @@ use algorithms::methods::Advance;
 use crate::experiment::ResolvedCell;
 use crate::experiment::{Cell, Experiment};
 use crate::run::checkpoint::{self, Schedule, signals};
+use crate::run::claim::{self, ClaimError};
 use crate::run::progress::ProgressObserver;
 use crate::run::results::heartbeat::Heartbeat;
 use crate::run::results::{self, CellState};
@@ -49,10 +50,10 @@ pub struct RunSummary {
 #[derive(Debug, thiserror::Error)]
 pub enum GridError {
     #[error(
-        "{} already holds a complete result of {cell:?} from another configuration; use a new experiment name, \
-         another --out, or --force to replace it", dir.display()
+        "{} already holds a complete result of {cell} from another configuration ({difference}); it is stale: \
+         use a new experiment name, another --out, or --force to rerun it", dir.display()
     )]
-    ConfigChanged { dir: PathBuf, cell: Cell },
+    ConfigChanged { dir: PathBuf, cell: Cell, difference: String },
     #[error("cannot start {jobs} workers: {message}")]
     Pool { jobs: usize, message: String },
     #[error("{file}: there is no cell {index}; this experiment (with this profile) has cells 0 to {last}")]
@@ -71,6 +72,8 @@ pub enum CellEnd {
     Interrupted(usize),
     /// A stop was requested before it started.
     NotStarted,
+    /// Another process has claimed it (its host and pid).
+    RunningElsewhere(String),
 }
 
 /// Runs cell `index` of `experiment` (its position in `experiment.cells`, the order of the
@@ -90,7 +93,7 @@ pub fn run_one(experiment: &Experiment, index: usize, out: &Path, force: bool) -
         return Ok(CellEnd::AlreadyComplete);
     }
     let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
-    Ok(match run_cell(experiment, cell, out, &bars, force) {
+    Ok(match run_cell(experiment, cell, out, &bars, force, Claiming::Now) {
         CellEnd::NotStarted => CellEnd::Interrupted(
             checkpoint::newest_step(&results::cell_dir(out, &experiment.results_name, cell)).unwrap_or(0),
         ),
@@ -116,10 +119,16 @@ pub fn pending_cells(
                 } else if force {
                     pending.push(*cell);
                 } else {
-                    return Err(GridError::ConfigChanged { dir, cell: *cell });
+                    let difference = results::stale_difference(&dir, experiment.resolved(cell));
+                    return Err(GridError::ConfigChanged { dir, cell: *cell, difference });
                 }
             }
-            CellState::ToDo | CellState::Failed { .. } | CellState::InProgress(_) => pending.push(*cell),
+            CellState::ToDo
+            | CellState::Failed { .. }
+            | CellState::InProgress(_)
+            | CellState::Damaged { .. } => {
+                pending.push(*cell);
+            }
         }
     }
     Ok((pending, skipped))
@@ -135,16 +144,36 @@ pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<R
     let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
     let overall = bars.add(ProgressBar::new(pending.len() as u64));
     overall.set_message("cells");
-    let outcomes: Vec<(Cell, CellEnd)> = pool.install(|| {
+    let mut outcomes: Vec<(Cell, CellEnd)> = pool.install(|| {
         pending
             .par_iter()
             .map(|cell| {
-                let end = run_cell(experiment, cell, &options.out, &bars, options.force);
+                let end = run_cell(experiment, cell, &options.out, &bars, options.force, Claiming::Now);
                 overall.inc(1);
                 (*cell, end)
             })
             .collect()
     });
+    // Cells another runner claimed: wait for each claim, then run the cell if that runner
+    // did not finish it (it died or was stopped); a finished one counts as complete.
+    let elsewhere: Vec<Cell> = outcomes
+        .iter()
+        .filter(|(_, end)| matches!(end, CellEnd::RunningElsewhere(_)))
+        .map(|(c, _)| *c)
+        .collect();
+    if !elsewhere.is_empty() {
+        say(&bars, &format!("waiting for {} cells that another runner is working on", elsewhere.len()));
+        let waited: Vec<(Cell, CellEnd)> = pool.install(|| {
+            elsewhere
+                .par_iter()
+                .map(|cell| {
+                    (*cell, run_cell(experiment, cell, &options.out, &bars, options.force, Claiming::Wait))
+                })
+                .collect()
+        });
+        outcomes.retain(|(_, end)| !matches!(end, CellEnd::RunningElsewhere(_)));
+        outcomes.extend(waited);
+    }
     overall.finish_and_clear();
     let mut summary = RunSummary { skipped, ..RunSummary::default() };
     for (cell, end) in outcomes {
@@ -154,6 +183,10 @@ pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<R
             CellEnd::Failed(reason) => summary.failed.push((cell, reason)),
             CellEnd::Interrupted(steps) => summary.interrupted.push((cell, steps)),
             CellEnd::NotStarted => summary.not_started += 1,
+            // The second pass waits for every claim, so this is only a lock that could not wait.
+            CellEnd::RunningElsewhere(holder) => {
+                summary.failed.push((cell, format!("still running elsewhere ({holder})")));
+            }
         }
     }
     Ok(summary)
@@ -167,8 +200,23 @@ fn off_the_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     std::thread::scope(|scope| scope.spawn(f).join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
 }
 
-/// Runs one cell into its folder, resuming from its newest checkpoint if it has one.
-fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgress, force: bool) -> CellEnd {
+/// Whether a cell another process has claimed is skipped or waited for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Claiming {
+    Now,
+    Wait,
+}
+
+/// Claims one cell and runs it into its folder, resuming from its newest checkpoint if it
+/// has one; a cell found complete once claimed (another runner finished it) is left as is.
+fn run_cell(
+    experiment: &Experiment,
+    cell: &Cell,
+    out: &Path,
+    bars: &MultiProgress,
+    force: bool,
+    claiming: Claiming,
+) -> CellEnd {
     let stop = signals::stop_flag();
     if stop.load(std::sync::atomic::Ordering::Relaxed) {
         return CellEnd::NotStarted;
@@ -176,8 +224,35 @@ fn run_cell(experiment: &Experiment, cell: &Cell, out: &Path, bars: &MultiProgre
     let resolved = experiment.resolved(cell);
     let label = cell.to_string();
     let dir = results::cell_dir(out, &experiment.results_name, cell);
+    let claimed = match claiming {
+        Claiming::Now => claim::try_claim(&dir),
+        Claiming::Wait => claim::wait_for(&dir),
+    };
+    let _claim = match claimed {
+        Ok(claim) => claim,
+        Err(ClaimError::Elsewhere { holder }) => return CellEnd::RunningElsewhere(holder),
+        Err(error) => return CellEnd::Failed(error.to_string()),
+    };
+    if matches!(results::cell_state(&dir), CellState::Done { config_hash } if config_hash == resolved.hash())
+    {
+        return CellEnd::AlreadyComplete;
+    }
     let started = SystemTime::now();
     let mut warn = |message: String| say(bars, &format!("warning: {label}: {message}"));
+    if let CellState::Damaged { file, reason } = results::cell_state(&dir) {
+        // Nothing is deleted: the damaged folder is kept beside the fresh one.
+        match results::move_aside(&dir) {
+            Ok(kept) => warn(format!(
+                "{file} {reason}; moved the folder to {} and running the cell afresh",
+                kept.display()
+            )),
+            Err(e) => {
+                return CellEnd::Failed(format!(
+                    "{file} {reason}, and the folder cannot be moved aside: {e}"
+                ));
+            }
+        }
+    }
     let training = CellTraining { cell: resolved, dir: &dir, every: experiment.checkpoint_every, force };
     // A panic inside one cell must not take the other cells down.
     let outcome = catch_unwind(AssertUnwindSafe(|| training.drive(&label, bars, stop, &mut warn)));

@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod checkpoint;
+pub mod claim;
 pub mod grid;
 pub mod method_state;
 pub mod progress;

@@ -28,6 +28,14 @@ use crate::nn::{Activation, Init, Mlp, Norm};
 pub use config::EaConfig;
 use ssne::SsneVariant;
 
+/// What the last SSNE epoch's step 7 did (§5.5): the selected pairs, and how many of them
+/// were crossed. Diagnostics only; nothing reads it back.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EpochCounts {
+    pub selected_pairs: usize,
+    pub selected_pairs_crossed: usize,
+}
+
 /// What a completed generation produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GenerationSummary {
@@ -61,6 +69,9 @@ pub struct Ea {
     obs32: Vec<f32>,
     #[serde(skip)]
     scratch: Vec<Vec<f32>>,
+    /// Step 7 of the last epoch (diagnostics; a resumed run starts it afresh).
+    #[serde(skip)]
+    last_epoch: EpochCounts,
 }
 
 impl Ea {
@@ -106,6 +117,7 @@ impl Ea {
             operators,
             obs32: vec![0.0; obs_dim],
             scratch: Vec::new(),
+            last_epoch: EpochCounts::default(),
         }
     }
 
@@ -135,6 +147,12 @@ impl Ea {
     #[must_use]
     pub fn previous_max(&self) -> f64 {
         self.previous_max
+    }
+
+    /// What the last epoch's selected-pair crossover did.
+    #[must_use]
+    pub fn last_epoch(&self) -> EpochCounts {
+        self.last_epoch
     }
 
     /// The slot of the representative policy (champion of the last completed generation).
@@ -278,9 +296,11 @@ impl Ea {
             self.crossover(pair[0], pair[1]);
         }
         // 7. Selected pairs are crossed with probability crossover_prob (0 by default).
+        self.last_epoch = EpochCounts { selected_pairs: selected.len() / 2, selected_pairs_crossed: 0 };
         for pair in selected.chunks_exact(2) {
             if self.operators.random::<f64>() < self.config.crossover_prob {
                 self.crossover(pair[0], pair[1]);
+                self.last_epoch.selected_pairs_crossed += 1;
             }
         }
         // 8. Every slot but the new elites is mutated with probability mutation_prob.

@@ -33,8 +33,8 @@ fn elites_per_task_follow_erl() {
     assert_eq!(elites, vec![3, 3, 2, 1, 1, 1]);
 }
 
-/// Appendix A: the best individual survives unchanged in the champion slot; the
-/// population keeps its size; f′ is the generation's best fitness.
+/// Appendix A: the best individual survives unchanged in the champion slot; f′ is the
+/// generation's best fitness.
 #[test]
 fn the_best_individual_survives_unchanged_as_champion() {
     let mut ea = ea("hopper");
@@ -43,9 +43,32 @@ fn the_best_individual_survives_unchanged_as_champion() {
     let summary = complete_generation(&mut ea, &scores);
     assert_eq!(summary.max_fitness, 9.0);
     assert_eq!(ea.previous_max(), 9.0);
-    assert_eq!(ea.population.len(), 10);
     assert_eq!(ea.population[ea.champion()].params(), best_before.as_slice());
     assert_eq!(ea.generations(), 1);
+}
+
+/// Appendix A: the population stays N across epochs, as the generations see it: every
+/// generation after an epoch takes exactly N × num_evals fitness episodes, one fitness per
+/// individual, and acts through N networks of the original shape.
+#[test]
+fn every_generation_after_an_epoch_evaluates_all_n_individuals() {
+    let mut ea = ea("walker2d"); // 3 fitness episodes per individual
+    let n = ea.config.pop_size;
+    let shape = ea.population[0].params().len();
+    for generation in 0..3 {
+        let mut episodes = 0;
+        let summary = loop {
+            episodes += 1;
+            if let Some(summary) = ea.finish_episode((generation * 100 + episodes) as f64) {
+                break summary;
+            }
+            assert!(episodes <= n * ea.config.num_evals, "the generation does not end after N individuals");
+        };
+        assert_eq!(episodes, n * ea.config.num_evals, "generation {generation}");
+        assert_eq!(summary.fitness.len(), n);
+        assert!(summary.fitness.iter().all(|f| f.is_finite()), "every individual was evaluated");
+        assert!(ea.population.iter().all(|p| p.params().len() == shape));
+    }
 }
 
 #[test]
@@ -169,15 +192,23 @@ fn cerl_mutation_also_reaches_vectors_erl_never_does() {
 #[test]
 fn cerl_crosses_selected_pairs_and_erl_with_probability_zero_does_not() {
     // With crossover_prob 1 every selected pair is crossed; ERL's default 0 never crosses
-    // one (Appendix A) — checked through the operator count on a fixed generation.
+    // one (Appendix A), however many pairs the tournaments select.
     let fitness: Vec<f64> = (0..10).map(f64::from).collect();
-    let run = |crossover_prob: f64| {
-        let mut ea = cerl_ea();
-        ea.config.crossover_prob = crossover_prob;
-        ea.config.mutation_prob = 0.0;
-        let before: Vec<Vec<f32>> = ea.population.iter().map(|p| p.params().to_vec()).collect();
-        ea.evolve(&fitness, &[]);
-        ea.population.iter().zip(&before).filter(|(p, b)| p.params() != b.as_slice()).count()
-    };
-    assert!(run(1.0) > run(0.0));
+    let mut erl = ea("hopper");
+    assert_eq!(erl.config.crossover_prob, 0.0, "ERL's default");
+    let mut pairs = 0;
+    for _ in 0..20 {
+        erl.evolve(&fitness, &[]);
+        pairs += erl.last_epoch().selected_pairs;
+        assert_eq!(erl.last_epoch().selected_pairs_crossed, 0, "ERL crossed a selected pair");
+    }
+    assert!(pairs > 0, "the tournaments selected no pair to test with");
+    let mut cerl = cerl_ea();
+    cerl.config.crossover_prob = 1.0;
+    cerl.evolve(&fitness, &[]);
+    let counts = cerl.last_epoch();
+    assert!(
+        counts.selected_pairs > 0 && counts.selected_pairs_crossed == counts.selected_pairs,
+        "{counts:?}"
+    );
 }

@@ -63,6 +63,15 @@ pub enum PoolAgent {
 }
 
 impl PoolAgent {
+    /// Environment steps this agent acted, as it counts them itself (warm-up included).
+    #[must_use]
+    pub fn env_steps(&self) -> usize {
+        match self {
+            Self::Learner { learner, .. } => learner.learner().env_steps(),
+            Self::Ea(ea) => ea.env_steps(),
+        }
+    }
+
     #[must_use]
     pub fn name(&self) -> &'static str {
         match self {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::experiment::{Experiment, TableId};
 use crate::files::write_atomically;
-use crate::output::gather::gather;
+use crate::output::gather::gather_with;
 
 pub mod figures;
 pub mod paper;
@@ -122,14 +122,31 @@ fn write(path: &Path, text: &str) -> Result<(), String> {
     write_atomically(path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
-/// Renders the report of `experiment` (results under `out`) into `dir`.
-pub fn render(experiment: &Experiment, out: &Path, dir: &Path) -> Result<ReportSummary, String> {
-    let gathered = gather(experiment, out)?;
+/// Renders the report of `experiment` (results under `out`) into `dir`, from its complete
+/// cells, and with `allow_stale` also from cells that ran with another configuration (every
+/// caption then names them).
+pub fn render(
+    experiment: &Experiment,
+    out: &Path,
+    dir: &Path,
+    allow_stale: bool,
+) -> Result<ReportSummary, String> {
+    let gathered = gather_with(experiment, out, allow_stale)?;
     let runs =
         Runs::from_gathered(&gathered).map_err(|e| format!("cannot read the gathered results: {e}"))?;
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let complete = runs.cells - runs.incomplete.len();
+    let complete = runs.cells - runs.incomplete.len() - runs.stale.len();
     let mut readme = format!("# {}: report\n\n", experiment.name);
+    if !runs.stale.is_empty() {
+        let stale: Vec<String> = runs.stale.iter().map(ToString::to_string).collect();
+        let _ = writeln!(
+            readme,
+            "**Includes {} stale cells** (`--allow-stale`): they ran with another configuration than the \
+             experiment's current one (`c2hrl status` shows the first difference): {}.\n",
+            stale.len(),
+            stale.join(", ")
+        );
+    }
     let _ = writeln!(
         readme,
         "Experiment `{}`, {}.\n\n**{complete} of {} cells complete.**{}\n",

@@ -66,6 +66,8 @@ pub struct Runs {
     pub selections: BTreeMap<RunKey, Vec<Iteration>>,
     /// Cells without a complete result, with their status.
     pub incomplete: Vec<(RunKey, String)>,
+    /// Stale cells whose results are used anyway (`report --allow-stale`).
+    pub stale: Vec<RunKey>,
     pub cells: usize,
 }
 
@@ -119,9 +121,15 @@ impl Runs {
             selections.insert(key, log);
         }
         let statuses = strings(&gathered.cells, "status")?;
-        let incomplete =
-            keys(&gathered.cells)?.into_iter().zip(statuses).filter(|(_, s)| s != status::DONE).collect();
-        Ok(Self { curves, selections, incomplete, cells: gathered.cells.height() })
+        let (mut incomplete, mut stale) = (Vec::new(), Vec::new());
+        for (key, state) in keys(&gathered.cells)?.into_iter().zip(statuses) {
+            if state == status::STALE && curves.contains_key(&key) {
+                stale.push(key);
+            } else if state != status::DONE {
+                incomplete.push((key, state));
+            }
+        }
+        Ok(Self { curves, selections, incomplete, stale, cells: gathered.cells.height() })
     }
 
     /// The complete runs of `method` on `task`, in seed order.

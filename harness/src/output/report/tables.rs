@@ -2,6 +2,7 @@
 //! (spec/ALGORITHMS.md §9). Every caption says which cells are missing, if any.
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 
 use algorithms::seeding::stream;
 
@@ -65,18 +66,28 @@ pub fn comparison(runs: &Runs, task: &str, method: &str, grid: (usize, usize)) -
     })
 }
 
-/// "(built from 3 of 4 cells; missing: …)" when cells are missing, else "".
+/// "INCOMPLETE: built from 3 of 4 cells; missing: …" when cells are missing, and "STALE: …"
+/// for stale cells used anyway, else "".
 fn completeness(runs: &Runs, keep: impl Fn(&RunKey) -> bool, expected: usize) -> String {
-    let missing = runs.incomplete_where(keep);
-    if missing.is_empty() {
-        String::new()
-    } else {
-        format!(
+    let missing = runs.incomplete_where(&keep);
+    let stale: Vec<String> = runs.stale.iter().filter(|k| keep(k)).map(ToString::to_string).collect();
+    let mut text = String::new();
+    if !missing.is_empty() {
+        text = format!(
             " INCOMPLETE: built from {} of {expected} cells; missing: {}.",
             expected.saturating_sub(missing.len()),
             missing.join(", ")
-        )
+        );
     }
+    if !stale.is_empty() {
+        let _ = write!(
+            text,
+            " STALE: includes {} cells that ran with another configuration (--allow-stale): {}.",
+            stale.len(),
+            stale.join(", ")
+        );
+    }
+    text
 }
 
 /// What a table was computed from, for its caption.

@@ -15,12 +15,13 @@ use crate::files::{sha256_hex, write_atomically};
 use crate::run::session::TrainResult;
 
 pub mod heartbeat;
+pub mod manifest;
 pub mod parquet;
 
 use heartbeat::{Progress, unix_seconds};
 
-/// The completion marker of a cell folder.
-pub const DONE_MARKER: &str = "DONE";
+pub use manifest::DONE_MARKER;
+use manifest::Damage;
 
 /// What `meta.json` records about a cell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -84,30 +85,82 @@ pub fn cell_dir(out: &Path, experiment: &str, cell: &Cell) -> PathBuf {
 pub enum CellState {
     /// No result yet (or an incomplete one, e.g. from a killed run).
     ToDo,
-    /// Complete, with the given configuration hash.
+    /// Complete, with the given configuration hash, every result file as written.
     Done { config_hash: String },
+    /// Marked complete, but a result file is missing, changed or unreadable (`file`), or the
+    /// folder was written by an older c2hrl whose marker lists no files (`file` = `DONE`).
+    Damaged { file: String, reason: String },
     /// Failed before, with its reason.
     Failed { reason: String },
     /// Started and not finished: running now, or interrupted (see [`Progress::writer_alive`]).
     InProgress(Progress),
 }
 
-/// Reads the state of `dir`.
+/// Reads the state of `dir`, checking a complete cell's files against its manifest.
 #[must_use]
 pub fn cell_state(dir: &Path) -> CellState {
-    let meta = std::fs::read_to_string(dir.join("meta.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<CellMeta>(&t).ok());
-    match meta {
-        Some(meta) if meta.status == CellStatus::Done && dir.join(DONE_MARKER).exists() => {
-            CellState::Done { config_hash: meta.config_hash }
-        }
-        Some(meta) if meta.status == CellStatus::Failed => {
-            CellState::Failed { reason: meta.failure.unwrap_or_default() }
-        }
-        _ => Progress::read(dir).map_or(CellState::ToDo, CellState::InProgress),
+    let meta = || {
+        std::fs::read_to_string(dir.join(META_FILE))
+            .ok()
+            .and_then(|t| serde_json::from_str::<CellMeta>(&t).ok())
+    };
+    match manifest::verify(dir) {
+        Some(Ok(manifest)) => match meta() {
+            Some(meta) if meta.status == CellStatus::Done => {
+                CellState::Done { config_hash: manifest.config_hash }
+            }
+            _ => CellState::Damaged {
+                file: META_FILE.into(),
+                reason: "does not parse as a complete cell's metadata".into(),
+            },
+        },
+        Some(Err(Damage::File { file, reason })) => CellState::Damaged { file, reason },
+        Some(Err(Damage::OldFormat)) => CellState::Damaged {
+            file: DONE_MARKER.into(),
+            reason: "was written by an older c2hrl and lists no result files to verify".into(),
+        },
+        None => match meta() {
+            Some(meta) if meta.status == CellStatus::Failed => {
+                CellState::Failed { reason: meta.failure.unwrap_or_default() }
+            }
+            _ => Progress::read(dir).map_or(CellState::ToDo, CellState::InProgress),
+        },
     }
 }
+
+/// Moves a damaged cell folder aside to `<cell>.damaged-<unix seconds>`, so that the cell
+/// can run afresh and nothing it held is lost; returns where it went.
+pub fn move_aside(dir: &Path) -> std::io::Result<PathBuf> {
+    let name = dir.file_name().map_or_else(|| "cell".into(), |n| n.to_string_lossy().into_owned());
+    let now = unix_seconds(SystemTime::now());
+    let mut target = dir.with_file_name(format!("{name}.damaged-{now}"));
+    let mut k = 1;
+    while target.exists() {
+        target = dir.with_file_name(format!("{name}.damaged-{now}-{k}"));
+        k += 1;
+    }
+    std::fs::rename(dir, &target)?;
+    Ok(target)
+}
+
+/// Where the configuration a complete cell in `dir` ran with first differs from `now`
+/// (`key: stored → now`), for messages about a stale cell.
+#[must_use]
+pub fn stale_difference(dir: &Path, now: &crate::experiment::ResolvedCell) -> String {
+    let stored = std::fs::read_to_string(dir.join(META_FILE))
+        .ok()
+        .and_then(|t| serde_json::from_str::<CellMeta>(&t).ok())
+        .map(|meta| meta.config);
+    stored
+        .and_then(|stored| crate::experiment::resolve::first_difference(&stored, &now.to_json()))
+        .map_or_else(
+            || "its configuration hash differs".into(),
+            |d| format!("first difference, stored → now: {d}"),
+        )
+}
+
+/// A cell's metadata file.
+pub const META_FILE: &str = "meta.json";
 
 /// The Cargo.lock this binary was built with.
 const CARGO_LOCK: &[u8] = include_bytes!("../../../../Cargo.lock");
@@ -172,7 +225,13 @@ pub fn write_done(dir: &Path, result: &TrainResult, meta: &CellMeta) -> std::io:
         parquet::write_parquet(&dir.join(parquet::GENERATIONS_FILE), &mut frame)?;
     }
     write_meta(dir, meta)?;
-    write_atomically(&dir.join(DONE_MARKER), meta.config_hash.as_bytes())
+    let logs = [
+        (!result.iterations.is_empty()).then_some(parquet::ITERATIONS_FILE),
+        (!result.generations.is_empty()).then_some(parquet::GENERATIONS_FILE),
+    ];
+    let files: Vec<&str> =
+        [parquet::CURVE_FILE, META_FILE].into_iter().chain(logs.into_iter().flatten()).collect();
+    manifest::write(dir, &meta.config_hash, &files)
 }
 
 /// Records a failed cell (no completion marker, so a rerun tries it again).
@@ -184,5 +243,5 @@ pub fn write_failed(dir: &Path, meta: &CellMeta) -> std::io::Result<()> {
 
 fn write_meta(dir: &Path, meta: &CellMeta) -> std::io::Result<()> {
     let text = serde_json::to_string_pretty(meta).map_err(std::io::Error::other)?;
-    write_atomically(&dir.join("meta.json"), text.as_bytes())
+    write_atomically(&dir.join(META_FILE), text.as_bytes())
 }
