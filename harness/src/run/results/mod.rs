@@ -117,12 +117,17 @@ pub fn cell_state(dir: &Path) -> CellState {
         Some(Err(Damage::File { file, reason })) => CellState::Damaged { file, reason },
         Some(Err(Damage::OldFormat)) => CellState::Damaged {
             file: DONE_MARKER.into(),
-            reason: "was written by an older c2hrl and lists no result files to verify".into(),
+            reason: "is not a manifest of the result files (damaged, or written by an older c2hrl)".into(),
         },
         None => match meta() {
             Some(meta) if meta.status == CellStatus::Failed => {
                 CellState::Failed { reason: meta.failure.unwrap_or_default() }
             }
+            // DONE is written after meta.json: without it, a complete cell lost its marker.
+            Some(meta) if meta.status == CellStatus::Done => CellState::Damaged {
+                file: DONE_MARKER.into(),
+                reason: format!("is missing, though {META_FILE} records a complete cell"),
+            },
             _ => Progress::read(dir).map_or(CellState::ToDo, CellState::InProgress),
         },
     }
