@@ -5,14 +5,14 @@
 //! with a warning naming it; a checkpoint of another configuration is refused.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use rand::{Rng, SeedableRng};
 
 mod common;
-use common::{c2hrl, results, text};
+use common::{c2hrl, results, spawn, text};
 
 const METHODS: [&str; 7] = ["td3", "sac", "ea", "cerl", "c2hrl", "c2hrl-hm", "c2hrl-gc"];
 
@@ -74,15 +74,6 @@ fn cell_dir(out: &Path, method: &str) -> PathBuf {
 
 fn meta(out: &Path, method: &str) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(cell_dir(out, method).join("meta.json")).unwrap()).unwrap()
-}
-
-fn spawn(args: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_c2hrl"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary starts")
 }
 
 /// Waits until `dir` has a checkpoint at `steps` or later; false if `child` ended first.

@@ -69,7 +69,7 @@ fn results_do_not_depend_on_the_number_of_workers_and_reruns_skip_complete_cells
     let status = c2hrl(&["status", &file, "--out", two.to_str().unwrap()]);
     let status = String::from_utf8_lossy(&status.stdout).into_owned();
     assert!(
-        status.contains("12 cells: 12 done, 0 running, 0 interrupted, 0 failed, 0 stale, 0 to do"),
+        status.contains("12 cells: 12 done, 0 running, 0 interrupted, 0 failed, 0 stale, 0 damaged, 0 to do"),
         "{status}"
     );
 }

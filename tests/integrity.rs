@@ -4,11 +4,11 @@
 //! folder run each cell once, and one killed mid-cell is taken over from its checkpoint.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::Child;
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{c2hrl, text};
+use common::{c2hrl, spawn, text};
 
 /// A TD3 cell and a C2HRL cell (which also writes an iteration log), a few seconds each.
 const TWO_CELLS: &str = r#"
@@ -158,15 +158,15 @@ fn a_cell_from_another_configuration_is_stale_with_its_first_difference() {
     assert!(!refused.status.success() && text(&refused).contains("stale"), "{}", text(&refused));
     assert!(run(&file, &out, &["--force"]).contains("1 cells ran, 1 were already complete"));
     assert!(status(&file, &out).contains("0 stale"));
-}
-
-fn spawn(args: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_c2hrl"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
+    // A folder of an older c2hrl: its DONE held only the hash, its meta.json the
+    // configuration as text. Stale, with that reason, not an error.
+    let mut meta: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(td3.join("meta.json")).unwrap()).unwrap();
+    meta["config"] = serde_json::json!("task=hopper method=td3 seed=0 total_steps=400");
+    std::fs::write(td3.join("meta.json"), serde_json::to_string_pretty(&meta).unwrap()).unwrap();
+    std::fs::write(td3.join("DONE"), "ab".repeat(32)).unwrap();
+    let shown = status(&file, &out);
+    assert!(shown.contains("1 stale") && shown.contains("written by an older c2hrl"), "{shown}");
 }
 
 fn finish(child: Child) -> String {

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
 
 use harness::experiment::Experiment;
 use harness::polars::prelude::DataFrame;
@@ -10,6 +10,16 @@ use harness::polars::prelude::DataFrame;
 /// Runs the `c2hrl` binary under test.
 pub fn c2hrl(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_c2hrl")).args(args).output().expect("the binary runs")
+}
+
+/// Starts the `c2hrl` binary under test with its output captured.
+pub fn spawn(args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_c2hrl"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts")
 }
 
 /// stdout then stderr, for assertions and failure messages.

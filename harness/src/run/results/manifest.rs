@@ -34,8 +34,9 @@ pub struct FileDigest {
 /// Why a complete cell's files cannot be trusted.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Damage {
-    /// `DONE` is not a manifest of this format: a folder written by an older c2hrl.
-    OldFormat,
+    /// `DONE` holds only a configuration hash, as c2hrl wrote it before manifests: a folder of
+    /// an older c2hrl, with that hash.
+    OldFormat { config_hash: String },
     /// `file` is missing, has another size or another digest, or does not parse.
     File { file: String, reason: String },
 }
@@ -58,7 +59,12 @@ pub fn write(dir: &Path, config_hash: &str, files: &[&str]) -> std::io::Result<(
 pub fn verify(dir: &Path) -> Option<Result<Manifest, Damage>> {
     let text = std::fs::read_to_string(dir.join(DONE_MARKER)).ok()?;
     let Ok(manifest) = serde_json::from_str::<Manifest>(&text) else {
-        return Some(Err(Damage::OldFormat));
+        let hash = text.trim();
+        if hash.len() == 64 && hash.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return Some(Err(Damage::OldFormat { config_hash: hash.to_owned() }));
+        }
+        let reason = "is not a readable manifest of the result files".to_owned();
+        return Some(Err(Damage::File { file: DONE_MARKER.into(), reason }));
     };
     for (name, expected) in &manifest.files {
         let damaged = |reason: String| Some(Err(Damage::File { file: name.clone(), reason }));
@@ -109,10 +115,13 @@ mod tests {
     }
 
     #[test]
-    fn an_old_marker_is_an_old_format_and_no_marker_is_no_result() {
+    fn an_old_marker_is_an_old_format_garbage_is_damage_and_no_marker_is_no_result() {
         let dir = written();
-        std::fs::write(dir.path().join(DONE_MARKER), b"3f2a...").unwrap();
-        assert_eq!(damage(dir.path()), Damage::OldFormat);
+        let old = "ab".repeat(32);
+        std::fs::write(dir.path().join(DONE_MARKER), &old).unwrap();
+        assert_eq!(damage(dir.path()), Damage::OldFormat { config_hash: old });
+        std::fs::write(dir.path().join(DONE_MARKER), b"{\"config_hash\": 3").unwrap();
+        assert!(matches!(damage(dir.path()), Damage::File { file, .. } if file == DONE_MARKER));
         std::fs::remove_file(dir.path().join(DONE_MARKER)).unwrap();
         assert!(verify(dir.path()).is_none());
     }

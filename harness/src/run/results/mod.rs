@@ -115,10 +115,9 @@ pub fn cell_state(dir: &Path) -> CellState {
             },
         },
         Some(Err(Damage::File { file, reason })) => CellState::Damaged { file, reason },
-        Some(Err(Damage::OldFormat)) => CellState::Damaged {
-            file: DONE_MARKER.into(),
-            reason: "is not a manifest of the result files (damaged, or written by an older c2hrl)".into(),
-        },
+        // Complete by an older c2hrl: its hash never matches a resolved configuration's, so
+        // it shows as stale (with that reason), and is rerun only when forced.
+        Some(Err(Damage::OldFormat { config_hash })) => CellState::Done { config_hash },
         None => match meta() {
             Some(meta) if meta.status == CellStatus::Failed => {
                 CellState::Failed { reason: meta.failure.unwrap_or_default() }
@@ -156,12 +155,17 @@ pub fn stale_difference(dir: &Path, now: &crate::experiment::ResolvedCell) -> St
         .ok()
         .and_then(|t| serde_json::from_str::<CellMeta>(&t).ok())
         .map(|meta| meta.config);
-    stored
-        .and_then(|stored| crate::experiment::resolve::first_difference(&stored, &now.to_json()))
-        .map_or_else(
-            || "its configuration hash differs".into(),
-            |d| format!("first difference, stored → now: {d}"),
-        )
+    match stored {
+        Some(serde_json::Value::String(_)) => {
+            "written by an older c2hrl, before cells stored their resolved configuration; rerun it with --force".into()
+        }
+        stored => stored
+            .and_then(|stored| crate::experiment::resolve::first_difference(&stored, &now.to_json()))
+            .map_or_else(
+                || "its configuration hash differs".into(),
+                |d| format!("first difference, stored → now: {d}"),
+            ),
+    }
 }
 
 /// A cell's metadata file.
