@@ -45,7 +45,7 @@ fn the_table2_smoke_run_renders_every_table_and_figure() {
     );
 
     // Remove one cell: the report says so instead of silently averaging fewer runs.
-    std::fs::remove_file(Path::new(out).join("table2-smoke/ant/td3/seed0/DONE")).unwrap();
+    std::fs::remove_dir_all(Path::new(out).join("table2-smoke/ant/td3/seed0")).unwrap();
     let partial = c2hrl(&["report", file, "--profile", "smoke", "--out", out, "--dir", reports]);
     assert!(text(&partial).contains("from 23 of 24 cells") && text(&partial).contains("INCOMPLETE"));
     let table2 = std::fs::read_to_string(dir.join("table2.md")).unwrap();

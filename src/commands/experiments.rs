@@ -27,6 +27,9 @@ pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode
     let methods: Vec<String> = e.methods().iter().map(ToString::to_string).collect();
     let seeds: Vec<String> = e.seeds().iter().map(ToString::to_string).collect();
     println!("{}: experiment {:?} is valid", file.display(), e.name);
+    for warning in &e.warnings {
+        println!("  warning: {warning}");
+    }
     println!("  {}", e.scaling_summary());
     println!(
         "  {} cells = {} tasks ({}) × {} methods ({}) × {} seeds ({})",
@@ -67,6 +70,9 @@ pub fn run(
     experiment.select(cells.only, cells.seeds)?;
     if let Some(every) = cells.checkpoint_every_steps {
         experiment.checkpoint_every = every;
+    }
+    for warning in &experiment.warnings {
+        eprintln!("warning: {warning}");
     }
     harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
     let jobs = jobs.unwrap_or_else(default_jobs);

@@ -98,6 +98,8 @@ pub struct Experiment {
     pub checkpoint_every: usize,
     /// Every cell with all its hyper-parameters ([`Self::resolved`]).
     resolved: BTreeMap<Cell, ResolvedCell>,
+    /// Values that are allowed but probably not meant (`validate` and `run` print them).
+    pub warnings: Vec<String>,
 }
 
 /// A file that cannot be run, and why.
@@ -185,6 +187,7 @@ impl Experiment {
             overrides: &overrides,
         };
         let resolved = resolve_cells(&cells, &settings, &invalid)?;
+        let warnings = ranges::warnings(resolved.values());
         let tables = match &file.report.tables {
             Some(names) => parse_list(names, "report.tables", TableId::from_str, &invalid)?,
             None => TableId::ALL.into_iter().filter(|t| t.applies_to(&methods, &tasks)).collect(),
@@ -207,6 +210,7 @@ impl Experiment {
             tables,
             checkpoint_every: file.checkpoint.every_steps,
             resolved,
+            warnings,
         })
     }
 

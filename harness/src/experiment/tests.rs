@@ -292,3 +292,13 @@ fn mutate(table: &mut toml::Table, rng: &mut impl rand::Rng, extremes: &[toml::V
         },
     }
 }
+
+#[test]
+fn values_a_run_cannot_use_as_meant_are_warnings() {
+    let e = parse(&GOOD.replace("total_steps = 1_000_000", "total_steps = 900"), PAPER_PROFILE).unwrap();
+    let all = e.warnings.join("\n");
+    assert!(all.contains("`eval.freq_steps` is 10000 and the budget 900"), "{all}");
+    assert!(all.contains("`td3.start_steps` is 1000, as long as the budget (900 steps)"), "{all}");
+    assert_eq!(e.warnings.len(), 2, "once per key: {all}");
+    assert!(parse(GOOD, PAPER_PROFILE).unwrap().warnings.is_empty());
+}
