@@ -223,32 +223,24 @@ fn a_runner_killed_mid_cell_is_taken_over_from_its_checkpoint() {
     let (_dir, file, out) =
         setup(&one.replace("methods = [\"td3\", \"sac\", \"ea\"]", "methods = [\"td3\"]"));
     let target = cell(&out, "td3");
-    let first = spawn(&[
+    let runner = [
         "run",
-        &file,
+        file.as_str(),
         "--jobs",
         "1",
         "--out",
         out.to_str().unwrap(),
         "--checkpoint-every-steps",
         "500",
-    ]);
+    ];
+    let first = spawn(&runner);
     let deadline = Instant::now() + Duration::from_secs(120);
     while harness::run::checkpoint::newest_step(&target).is_none_or(|s| s < 2_000) {
         assert!(Instant::now() < deadline, "no checkpoint within two minutes");
         std::thread::sleep(Duration::from_millis(50));
     }
     // A second runner meanwhile: it finds the cell claimed and waits for it.
-    let second = spawn(&[
-        "run",
-        &file,
-        "--jobs",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-        "--checkpoint-every-steps",
-        "500",
-    ]);
+    let second = spawn(&runner);
     std::thread::sleep(Duration::from_millis(500));
     let claimed = c2hrl(&["run-cell", &file, "--cell", "0", "--out", out.to_str().unwrap()]);
     assert_eq!(claimed.status.code(), Some(69), "run-cell on a claimed cell: {}", text(&claimed));
