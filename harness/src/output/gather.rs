@@ -8,7 +8,7 @@ use polars::prelude::*;
 
 use crate::experiment::{Cell, Experiment};
 use crate::run::results::parquet::{CURVE_FILE, ITERATIONS_FILE, read_parquet};
-use crate::run::results::{CellMeta, CellState, cell_dir, cell_state, stale_difference};
+use crate::run::results::{CellState, cell_dir, cell_state, read_meta, stale_difference};
 
 /// A cell's state as `cells.status` spells it.
 pub mod status {
@@ -52,10 +52,6 @@ struct CellRow {
     git_commit: Option<String>,
 }
 
-fn read_meta(dir: &Path) -> Option<CellMeta> {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("meta.json")).ok()?).ok()
-}
-
 fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
     let meta = read_meta(dir);
     let checkpoint_steps = crate::run::checkpoint::newest_step(dir).map(|s| s as u64);
@@ -74,8 +70,8 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
     };
     let resolved = experiment.resolved(cell);
     match cell_state(dir) {
-        CellState::Done { config_hash: hash } if hash == resolved.hash() => finished(status::DONE, None),
-        CellState::Done { .. } => finished(status::STALE, Some(stale_difference(dir, resolved))),
+        state if state.complete_for(resolved) => finished(status::DONE, None),
+        CellState::Done { .. } => finished(status::STALE, Some(stale_difference(meta.as_ref(), resolved))),
         CellState::Damaged { file, reason } => finished(status::DAMAGED, Some(format!("{file} {reason}"))),
         CellState::Failed { reason } => {
             CellRow { checkpoint_steps, ..finished(status::FAILED, Some(reason)) }

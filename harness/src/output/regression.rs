@@ -75,8 +75,12 @@ pub fn check(
         crate::output::gather::gather(experiment, &options.out).map_err(RegressionError::Results)?;
     let runs = Runs::from_gathered(&gathered).map_err(|e| RegressionError::Results(e.to_string()))?;
     let now = records(&runs);
-    let existing = std::fs::read_to_string(golden).ok().map(|text| parse_golden(&text));
     let path = golden.to_owned();
+    let existing = match std::fs::read_to_string(golden) {
+        Ok(text) => Some(parse_golden(&text)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(source) => return Err(RegressionError::ReadGolden { path, source }),
+    };
     match (update, existing) {
         (true, existing) => {
             if let Some(Ok(existing)) = existing {

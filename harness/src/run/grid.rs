@@ -112,14 +112,14 @@ pub fn pending_cells(
     let mut skipped = 0;
     for cell in &experiment.cells {
         let dir = results::cell_dir(out, &experiment.results_name, cell);
+        let resolved = experiment.resolved(cell);
         match results::cell_state(&dir) {
-            CellState::Done { config_hash } => {
-                if config_hash == experiment.resolved(cell).hash() {
-                    skipped += 1;
-                } else if force {
+            state if state.complete_for(resolved) => skipped += 1,
+            CellState::Done { .. } => {
+                if force {
                     pending.push(*cell);
                 } else {
-                    let difference = results::stale_difference(&dir, experiment.resolved(cell));
+                    let difference = results::stale_difference(results::read_meta(&dir).as_ref(), resolved);
                     return Err(GridError::ConfigChanged { dir, cell: *cell, difference });
                 }
             }
@@ -233,8 +233,7 @@ fn run_cell(
         Err(ClaimError::Elsewhere { holder }) => return CellEnd::RunningElsewhere(holder),
         Err(error) => return CellEnd::Failed(error.to_string()),
     };
-    if matches!(results::cell_state(&dir), CellState::Done { config_hash } if config_hash == resolved.hash())
-    {
+    if results::cell_state(&dir).complete_for(resolved) {
         return CellEnd::AlreadyComplete;
     }
     let started = SystemTime::now();

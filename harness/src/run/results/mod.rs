@@ -96,14 +96,18 @@ pub enum CellState {
     InProgress(Progress),
 }
 
+impl CellState {
+    /// Whether this is a complete result of `cell` as it is resolved now (not stale).
+    #[must_use]
+    pub fn complete_for(&self, cell: &crate::experiment::ResolvedCell) -> bool {
+        matches!(self, Self::Done { config_hash } if *config_hash == cell.hash())
+    }
+}
+
 /// Reads the state of `dir`, checking a complete cell's files against its manifest.
 #[must_use]
 pub fn cell_state(dir: &Path) -> CellState {
-    let meta = || {
-        std::fs::read_to_string(dir.join(META_FILE))
-            .ok()
-            .and_then(|t| serde_json::from_str::<CellMeta>(&t).ok())
-    };
+    let meta = || read_meta(dir);
     match manifest::verify(dir) {
         Some(Ok(manifest)) => match meta() {
             Some(meta) if meta.status == CellStatus::Done => {
@@ -147,20 +151,22 @@ pub fn move_aside(dir: &Path) -> std::io::Result<PathBuf> {
     Ok(target)
 }
 
-/// Where the configuration a complete cell in `dir` ran with first differs from `now`
-/// (`key: stored → now`), for messages about a stale cell.
+/// A cell folder's metadata, if it has a readable one.
 #[must_use]
-pub fn stale_difference(dir: &Path, now: &crate::experiment::ResolvedCell) -> String {
-    let stored = std::fs::read_to_string(dir.join(META_FILE))
-        .ok()
-        .and_then(|t| serde_json::from_str::<CellMeta>(&t).ok())
-        .map(|meta| meta.config);
-    match stored {
+pub fn read_meta(dir: &Path) -> Option<CellMeta> {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(META_FILE)).ok()?).ok()
+}
+
+/// Where the configuration a complete cell ran with (its `meta`, if readable) first
+/// differs from `now` (`key: stored → now`), for messages about a stale cell.
+#[must_use]
+pub fn stale_difference(meta: Option<&CellMeta>, now: &crate::experiment::ResolvedCell) -> String {
+    match meta.map(|m| &m.config) {
         Some(serde_json::Value::String(_)) => {
             "written by an older c2hrl, before cells stored their resolved configuration; rerun it with --force".into()
         }
         stored => stored
-            .and_then(|stored| crate::experiment::resolve::first_difference(&stored, &now.to_json()))
+            .and_then(|stored| crate::experiment::resolve::first_difference(stored, &now.to_json()))
             .map_or_else(
                 || "its configuration hash differs".into(),
                 |d| format!("first difference, stored → now: {d}"),
