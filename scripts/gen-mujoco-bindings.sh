@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates harness/src/mujoco/bindings.rs from Debian's MuJoCo 2.2.2 headers.
+# Regenerates harness/src/world/mujoco/bindings.rs from Debian's MuJoCo 2.2.2 headers.
 #
 # The generated file is committed, so a normal build needs neither bindgen nor libclang
 # (a clean build of the FFI layer takes under a second). Run this only when moving to
@@ -10,19 +10,22 @@ cd "$(dirname "$0")/.."
 
 include_dir=${MUJOCO_INCLUDE_DIR:-/usr/include}
 header="$include_dir/mujoco/mujoco.h"
-out=harness/src/mujoco/bindings.rs
+out=harness/src/world/mujoco/bindings.rs
 [ -f "$header" ] || { echo "error: $header not found; install libmujoco-dev (just setup)" >&2; exit 1; }
 command -v bindgen >/dev/null || { echo "error: bindgen not found; apt-get install bindgen libclang-dev" >&2; exit 1; }
 
 # Only what the harness uses: model/data life cycle, the simulation pipeline, names,
-# version, the error/warning hooks, and the types they mention.
+# version, the error/warning hooks, offscreen rendering (`c2hrl render`: the abstract
+# scene and the OpenGL context), and the types they mention.
 bindgen "$header" \
   --no-doc-comments \
   --no-layout-tests \
   --allowlist-function 'mj_(loadXML|deleteModel|makeData|deleteData|resetData|step|forward|rnePostConstraint|version|name2id|copyData)' \
+  --allowlist-function 'mjv_(defaultOption|defaultCamera|defaultScene|makeScene|freeScene|updateScene)' \
+  --allowlist-function 'mjr_(defaultContext|makeContext|freeContext|setBuffer|render|readPixels)' \
   --allowlist-var 'mju_user_(error|warning)' \
   --allowlist-var 'mjVERSION_HEADER' \
-  --allowlist-type 'mjModel|mjData|mjtWarning|mjtObj|mjtNum' \
+  --allowlist-type 'mjModel|mjData|mjtWarning|mjtObj|mjtNum|mjtCatBit|mjtCamera|mjtFramebuffer|mjtFontScale' \
   -- -I"$include_dir" > "$out.tmp"
 
 # MuJoCo reports fatal errors through mju_user_error; our handler panics so that the error

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # One idempotent setup for a fresh Debian 12 machine (and a no-op when all is in place):
-#   1. Debian packages: libmujoco-dev (MuJoCo 2.2.2, linked through FFI), python3-venv;
+#   1. Debian packages: libmujoco-dev (MuJoCo 2.2.2, linked through FFI), python3-venv, and
+#      Mesa's EGL with its software rasteriser for `c2hrl render` (libegl1, libegl-mesa0,
+#      libgl1-mesa-dri: MuJoCo's renderer draws offscreen, without a display or a GPU);
 #   2. the six MJCF models, extracted from the gymnasium 1.4.0 wheel on PyPI into
 #      assets/mujoco/ (git-ignored), each checked against scripts/mujoco-assets.sha256;
 #   3. `just`, from PyPI's rust-just wheel (about 1 s; `cargo install just` takes minutes),
@@ -43,7 +45,7 @@ apt_install() {
 command -v cargo >/dev/null || die "cargo not found: install a Rust toolchain with rustup (https://rustup.rs), then rerun"
 
 # --- 1. Debian packages ----------------------------------------------------------------
-apt_install libmujoco-dev ca-certificates
+apt_install libmujoco-dev ca-certificates libegl1 libegl-mesa0 libgl1-mesa-dri
 [ -e /usr/lib/x86_64-linux-gnu/libmujoco.so ] || [ -n "${MUJOCO_LIB_DIR:-}" ] || \
   die "libmujoco.so still missing after installing libmujoco-dev"
 

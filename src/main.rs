@@ -110,6 +110,34 @@ enum Command {
         #[arg(long)]
         update: bool,
     },
+    /// Write an experiment's results as tidy frames (cells, curves, selections, scores), one
+    /// file each, for polars, pandas, R or DuckDB; SCHEMA.md documents every column.
+    Export {
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        #[command(flatten)]
+        results: ResultsArgs,
+        /// File format.
+        #[arg(long, value_enum, default_value_t = ExportFormat::Parquet)]
+        format: ExportFormat,
+        /// Where the files go (default: exports/<experiment>[-<profile>]).
+        #[arg(long)]
+        to: Option<PathBuf>,
+        /// Also export cells that ran with another configuration (stale); `cells.status` says so.
+        #[arg(long)]
+        allow_stale: bool,
+    },
+    /// A compact look inside complete cells, per agent: training episodes, the last window
+    /// of updates (losses, Q, entropy), the last EA generation, throughput.
+    Diagnostics {
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        #[command(flatten)]
+        results: ResultsArgs,
+        /// Only these cells: `task=hopper,method=td3,seed=0` (keys task, method, seed).
+        #[arg(long)]
+        cell: Option<String>,
+    },
     /// Check an experiment file (and a profile) without running anything.
     Validate {
         #[command(flatten)]
@@ -118,9 +146,45 @@ enum Command {
         #[arg(long)]
         cells: bool,
     },
+    /// Evaluate a saved policy (a cell's policy.safetensors) with deterministic episodes; at
+    /// the cell's settings it reproduces the cell's last evaluation to the bit.
+    Eval {
+        /// The policy file.
+        policy: PathBuf,
+        /// Task to act in (default: the policy's own).
+        #[arg(long)]
+        task: Option<String>,
+        /// Episodes (default: the cell's evaluation episodes).
+        #[arg(long)]
+        episodes: Option<usize>,
+        /// Run seed; start states come from seed + 100 (default: the cell's seed).
+        #[arg(long)]
+        seed: Option<u64>,
+    },
+    /// Render one episode of a saved policy offscreen with MuJoCo's renderer, as a GIF: the
+    /// cell's first evaluation episode (start state from seed + 100).
+    Render {
+        /// The policy file.
+        policy: PathBuf,
+        /// The GIF to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Task to act in (default: the policy's own).
+        #[arg(long)]
+        task: Option<String>,
+        /// Run seed; the start state comes from seed + 100 (default: the cell's seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Simulated seconds at most (the episode may end sooner).
+        #[arg(long, default_value_t = 10.0)]
+        seconds: f64,
+        /// Frame size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "480x360")]
+        size: String,
+    },
     /// Train one method on one task and print its learning curve.
     Train(TrainArgs),
-    /// Summarise learning-curve CSV files (as written by `train --out`).
+    /// Summarise learning curves (cell folders, or their curve.parquet files).
     #[command(subcommand)]
     Curves(CurvesCommand),
     /// The MuJoCo tasks.
@@ -129,6 +193,13 @@ enum Command {
     /// Throughput benchmarks.
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+/// The file format of `export`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ExportFormat {
+    Parquet,
+    Csv,
 }
 
 /// An experiment file and the profile to apply to it.
@@ -217,8 +288,8 @@ struct TrainArgs {
     /// C2HRL only: iteration length T in environment steps (default 10,000).
     #[arg(long)]
     iteration_steps: Option<usize>,
-    /// Write the learning curve to this CSV file (C2HRL also writes its iteration log beside
-    /// it, as FILE with the extension `.iterations.csv`).
+    /// Write the run's results into this folder, as `run` writes a cell: curve.parquet, the
+    /// method's log (C2HRL: iterations.parquet), meta.json and DONE.
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -227,7 +298,7 @@ struct TrainArgs {
 enum CurvesCommand {
     /// Final and best evaluation of each curve, and their mean ± std (ddof 0) over the files.
     Summary {
-        /// Curve files (one run each).
+        /// Cell folders or curve.parquet files (one run each), as `run` and `train --out` write them.
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
@@ -352,6 +423,22 @@ fn main() -> ExitCode {
         }
         Command::Regression { experiment: e, golden, jobs, out, update } => {
             commands::regression(&e.file, &golden, &e.profile, jobs, out.as_deref(), update)
+        }
+        Command::Export { experiment: e, results, format, to, allow_stale } => {
+            let format = match format {
+                ExportFormat::Parquet => harness::output::export::Format::Parquet,
+                ExportFormat::Csv => harness::output::export::Format::Csv,
+            };
+            commands::export(&e.file, &e.profile, &results.out, format, to.as_deref(), allow_stale)
+        }
+        Command::Diagnostics { experiment: e, results, cell } => {
+            commands::diagnostics(&e.file, &e.profile, &results.out, cell.as_deref())
+        }
+        Command::Eval { policy, task, episodes, seed } => {
+            commands::eval(&policy, &harness::run::saved_policy::EvalRequest { task, episodes, seed })
+        }
+        Command::Render { policy, out, task, seed, seconds, size } => {
+            commands::render(&policy, &out, task, seed, seconds, &size)
         }
         Command::Train(args) => commands::train(&args),
         Command::Curves(CurvesCommand::Summary { files }) => commands::curves_summary(&files),

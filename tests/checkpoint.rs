@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use rand::{Rng, SeedableRng};
 
 mod common;
-use common::{c2hrl, results, spawn, text};
+use common::{c2hrl, names, result_files, spawn, text};
 
 const METHODS: [&str; 7] = ["td3", "sac", "ea", "cerl", "c2hrl", "c2hrl-hm", "c2hrl-gc"];
 
@@ -91,14 +91,13 @@ fn wait_for_checkpoint(dir: &Path, steps: usize, child: &mut Child) -> bool {
     panic!("no checkpoint at step {steps} in {} after 300 s", dir.display());
 }
 
-/// The results under `out` equal the reference's: curves, selection logs (wall clock aside)
-/// and, cell by cell, the final agents.
+/// The results under `out` equal the reference's: every result file byte for byte and, cell
+/// by cell, the final agents.
 fn assert_same_as_reference(out: &Path, methods: &[&str]) {
-    let (_, file, reference) = reference();
-    let (curves, selections) = results(file, out);
-    let (expected_curves, expected_selections) = results(file, reference);
-    assert!(curves.equals_missing(&expected_curves), "curves differ:\n{curves}\n{expected_curves}");
-    assert!(selections.equals_missing(&expected_selections), "selection logs differ");
+    let (_, _, reference) = reference();
+    let (files, expected) = (result_files(out), result_files(reference));
+    assert_eq!(names(&files), names(&expected));
+    assert!(files == expected, "result files differ from the uninterrupted run's");
     for method in methods {
         assert_eq!(
             meta(out, method)["final_agents_sha256"],

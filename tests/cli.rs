@@ -132,7 +132,7 @@ fn train_runs_both_methods_on_every_task_and_writes_the_curve() {
     let dir = tempfile::tempdir().unwrap();
     for task in ["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"] {
         for method in ["td3", "sac"] {
-            let out = dir.path().join(format!("{task}-{method}.csv"));
+            let out = dir.path().join(format!("{task}-{method}"));
             let output = c2hrl(&[
                 "train",
                 "--task",
@@ -149,9 +149,11 @@ fn train_runs_both_methods_on_every_task_and_writes_the_curve() {
                 out.to_str().unwrap(),
             ]);
             assert!(output.status.success(), "{task} {method}: {}", stderr(&output));
-            let csv = std::fs::read_to_string(&out).unwrap();
-            let steps: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
-            assert_eq!(steps, ["0", "100", "150"], "{task} {method}:\n{csv}");
+            // The folder a grid cell would be, curve first.
+            let curve = harness::output::curves_summary::read_curve(&out).unwrap();
+            let steps: Vec<usize> = curve.iter().map(|p| p.env_steps).collect();
+            assert_eq!(steps, [0, 100, 150], "{task} {method}");
+            assert!(out.join(harness::run::results::DONE_MARKER).exists());
         }
     }
 }
@@ -206,7 +208,7 @@ fn the_population_methods_run_on_every_task_and_c2hrl_prints_its_selections() {
             &["ea", "cerl", "c2hrl"]
         };
         for &method in methods {
-            let out = dir.path().join(format!("{task}-{method}.csv"));
+            let out = dir.path().join(format!("{task}-{method}"));
             let args = format!(
                 "train --task {task} --method {method} --total-steps 120 --iteration-steps 40 --eval-freq-steps 60 --eval-episodes 1 --out {}",
                 out.display()
@@ -214,7 +216,7 @@ fn the_population_methods_run_on_every_task_and_c2hrl_prints_its_selections() {
             let output = c2hrl(&args.split(' ').collect::<Vec<_>>());
             assert!(output.status.success(), "{task} {method}: {}", stderr(&output));
             let text = stdout(&output);
-            assert!(std::fs::read_to_string(&out).unwrap().starts_with("env_steps,mean_return"));
+            assert!(!harness::output::curves_summary::read_curve(&out).unwrap().is_empty());
             if method.starts_with("c2hrl") {
                 // The forced generation, each iteration printed. Where random episodes last
                 // 1000 steps (halfcheetah, swimmer, often ant), TD3's first iteration finishes
@@ -232,8 +234,11 @@ fn the_population_methods_run_on_every_task_and_c2hrl_prints_its_selections() {
                     );
                 }
                 assert!(text.contains("step share: td3"), "{text}");
-                let log = std::fs::read_to_string(out.with_extension("iterations.csv")).unwrap();
-                assert!(log.lines().count() > agents.len(), "{log}");
+                let log = harness::run::results::parquet::read_parquet(
+                    &out.join(harness::run::results::parquet::ITERATIONS_FILE),
+                )
+                .unwrap();
+                assert!(log.height() >= agents.len(), "{log}");
             }
         }
     }

@@ -7,7 +7,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{c2hrl, results};
+use common::{c2hrl, names, result_files};
 
 const TINY: &str = r#"
 name = "tiny"
@@ -60,10 +60,14 @@ fn results_do_not_depend_on_the_number_of_workers_and_reruns_skip_complete_cells
                 .contains("12 cells ran, 0 were already complete, 0 failed")
         );
     }
-    let (a, b) = (results(Path::new(&file), &one), results(Path::new(&file), &two));
-    assert!(a.0.height() >= 12 * 3, "at step 0, at least once during and at the end, per cell");
-    assert!(a.1.height() >= 4, "every C2HRL cell logged its iterations");
-    assert_eq!(a, b);
+    // Byte for byte, as `sha256sum` compares them: every file of every cell (curve, policy,
+    // diagnostics; C2HRL's iteration log and pool policies).
+    let (a, b) = (result_files(&one), result_files(&two));
+    let count = |suffix: &str| names(&a).iter().filter(|n| n.ends_with(suffix)).count();
+    assert_eq!((count("/curve.parquet"), count("/policy.safetensors")), (12, 12), "{:?}", names(&a));
+    assert_eq!((count("/iterations.parquet"), count("-sac.safetensors")), (4, 4), "{:?}", names(&a));
+    assert_eq!(names(&a), names(&b));
+    assert!(a == b, "result files differ between --jobs 1 and --jobs 2");
     let again = c2hrl(&["run", &file, "--jobs", "2", "--out", two.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&again.stdout).contains("0 cells ran, 12 were already complete"));
     let status = c2hrl(&["status", &file, "--out", two.to_str().unwrap()]);
@@ -119,7 +123,9 @@ fn a_killed_run_resumes_to_the_same_results() {
 
     let resumed = c2hrl(&["run", &file, "--jobs", "1", "--out", killed.to_str().unwrap()]);
     assert!(resumed.status.success());
-    assert_eq!(results(Path::new(&file), &killed), results(Path::new(&file), &whole));
+    let (resumed, whole) = (result_files(&killed), result_files(&whole));
+    assert_eq!(names(&resumed), names(&whole));
+    assert!(resumed == whole, "a resumed grid's result files differ from an uninterrupted one's");
 }
 
 /// A cell that fails (here: its results cannot be written, because a directory stands where

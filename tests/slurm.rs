@@ -9,7 +9,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{results, text};
+use common::{result_files, text};
 
 const TINY: &str = r#"
 name = "tiny"
@@ -130,7 +130,7 @@ fn a_slurm_job_array_gives_the_local_results_and_resubmission_runs_only_the_miss
     assert!(text(&submit).contains("submitted 6 cells as job array"), "{}", text(&submit));
     slurm.wait_until_idle(Duration::from_secs(300));
     assert!(cluster.join("tiny/report/README.md").exists(), "the report job ran after the array");
-    assert_eq!(results(&file, &cluster), results(&file, &local), "SLURM and local results differ");
+    assert!(result_files(&cluster) == result_files(&local), "SLURM and local results differ");
     let again = c2hrl(&slurm, &["submit", f, "--slurm", "--out", cluster.to_str().unwrap()]);
     assert!(text(&again).contains("every cell is complete; nothing to submit"), "{}", text(&again));
 
@@ -150,7 +150,7 @@ fn a_slurm_job_array_gives_the_local_results_and_resubmission_runs_only_the_miss
     let resubmit = c2hrl(&slurm, &["submit", f, "--slurm", "--out", partial.to_str().unwrap()]);
     assert!(text(&resubmit).contains("submitted 1 cells"), "{}", text(&resubmit));
     slurm.wait_until_idle(Duration::from_secs(300));
-    assert_eq!(results(&file, &partial), results(&file, &local));
+    assert!(result_files(&partial) == result_files(&local));
 }
 
 #[test]

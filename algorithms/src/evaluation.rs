@@ -35,7 +35,11 @@ pub struct EvalPoint {
     pub env_steps: usize,
     /// Mean undiscounted return over the evaluation episodes (the curve's value).
     pub mean_return: f64,
+    /// Each episode's undiscounted return, in the order the episodes ran.
     pub episode_returns: Vec<f64>,
+    /// Each episode's length in environment steps (1,000 unless it terminated early: a
+    /// Hopper that falls, say).
+    pub episode_lengths: Vec<usize>,
 }
 
 /// Why an evaluation failed.
@@ -104,20 +108,23 @@ impl Evaluator {
             self.rng = stream(self.seed, "eval/reset");
         }
         let mut returns = Vec::with_capacity(self.episodes);
+        let mut lengths = Vec::with_capacity(self.episodes);
         for _ in 0..self.episodes {
             self.env.reset(&mut self.rng)?;
-            let mut total = 0.0;
+            let (mut total, mut length) = (0.0, 0);
             loop {
                 policy(self.env.observation(), &mut self.action)?;
                 let outcome = self.env.step(&self.action)?;
                 total += outcome.reward;
+                length += 1;
                 if outcome.done() {
                     break;
                 }
             }
             returns.push(total);
+            lengths.push(length);
         }
         let mean_return = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
-        Ok(EvalPoint { env_steps, mean_return, episode_returns: returns })
+        Ok(EvalPoint { env_steps, mean_return, episode_returns: returns, episode_lengths: lengths })
     }
 }

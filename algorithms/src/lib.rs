@@ -10,6 +10,7 @@ pub mod evaluation;
 pub mod methods;
 pub mod named;
 pub mod nn;
+pub mod policy;
 pub mod replay;
 pub mod scratch;
 pub mod seeding;

@@ -14,7 +14,7 @@ use algorithms::seeding::stream;
 use algorithms::select::AgentStatus;
 
 fn point(env_steps: usize, mean_return: f64) -> EvalPoint {
-    EvalPoint { env_steps, mean_return, episode_returns: vec![mean_return] }
+    EvalPoint { env_steps, mean_return, episode_returns: vec![mean_return], episode_lengths: vec![1000] }
 }
 
 /// Agents whose k-th iteration takes exactly its budget in 10 episodes and scores

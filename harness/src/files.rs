@@ -47,6 +47,16 @@ pub fn is_partial(file_name: &str) -> bool {
 
 const PARTIAL_PREFIX: &str = ".partial-";
 
+/// Deletes what atomic writes killed mid-way left in `dir` (best effort). Only for a folder
+/// no other process writes to: the caller holds its claim.
+pub fn remove_partials(dir: &Path) {
+    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        if entry.file_name().to_str().is_some_and(is_partial) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
 /// Lower-case hex sha256 of `bytes`.
 #[must_use]
 pub fn sha256_hex(bytes: &[u8]) -> String {

@@ -28,6 +28,7 @@ fn fixture() -> Runs {
                             env_steps: k * 1_000,
                             mean_return: r,
                             episode_returns: vec![r - 1.0, r + 1.0],
+                            episode_lengths: vec![1000, 1000],
                         }
                     })
                     .collect();

@@ -237,6 +237,49 @@ pub fn report(
     Ok(ExitCode::SUCCESS)
 }
 
+pub fn export(
+    file: &Path,
+    profile: &str,
+    out: &Path,
+    format: harness::output::export::Format,
+    to: Option<&Path>,
+    allow_stale: bool,
+) -> Result<ExitCode> {
+    let experiment = Experiment::load(file, profile)?;
+    let to = to.map_or_else(|| Path::new("exports").join(&experiment.results_name), Path::to_owned);
+    let written = harness::output::export::export(&experiment, out, &to, format, allow_stale)
+        .map_err(anyhow::Error::msg)?;
+    println!(
+        "{} ({} profile) from {} into {}:",
+        experiment.name,
+        experiment.profile,
+        out.display(),
+        to.display()
+    );
+    for frame in &written {
+        println!("  {:<11} {:>8} rows  {}", frame.frame, frame.rows, frame.path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn diagnostics(file: &Path, profile: &str, out: &Path, only: Option<&str>) -> Result<ExitCode> {
+    let mut experiment = Experiment::load(file, profile)?;
+    experiment.select(only, None)?;
+    let cells =
+        harness::output::diagnostics_summary::summarise(&experiment, out).map_err(anyhow::Error::msg)?;
+    if cells.is_empty() {
+        println!(
+            "no complete cell of {} in {} yet (`c2hrl status` shows where they stand)",
+            experiment.results_name,
+            out.display()
+        );
+    }
+    for cell in &cells {
+        print!("{}", cell.render());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 pub fn regression(
     file: &Path,
     golden: &Path,

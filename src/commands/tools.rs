@@ -41,7 +41,7 @@ pub fn demo(episodes: usize, seed: u64) -> Result<ExitCode> {
 }
 
 pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
-    let cell = Experiment::resolve_one(&OneCell {
+    let experiment = Experiment::one_cell(&OneCell {
         task: &args.task,
         method: &args.method,
         preset: args.preset.as_deref(),
@@ -51,16 +51,18 @@ pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
         eval_freq_steps: args.eval_freq_steps,
         iteration_steps: args.iteration_steps,
     })?;
-    let label = cell.cell().to_string();
+    let cell = &experiment.cells[0];
+    let resolved = experiment.resolved(cell);
+    let label = cell.to_string();
     println!(
         "{label}: {} environment steps, {} evaluation episodes every {} steps",
-        cell.total_steps,
-        cell.eval_episodes(),
-        cell.eval.freq_steps
+        resolved.total_steps,
+        resolved.eval_episodes(),
+        resolved.eval.freq_steps
     );
-    let mut observer = ProgressObserver::new(&label, cell.total_steps);
-    let start = Instant::now();
-    let result = Session::run_to_end(&cell, &mut observer);
+    let mut observer = ProgressObserver::new(&label, resolved.total_steps);
+    let (start, started) = (Instant::now(), std::time::SystemTime::now());
+    let result = Session::run_to_end(resolved, &mut observer);
     observer.finish();
     let result = result?;
     let seconds = start.elapsed().as_secs_f64();
@@ -77,24 +79,80 @@ pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
     }
     println!(
         "{seconds:.1} s, {:.0} env steps/s (training and evaluation)",
-        cell.total_steps as f64 / seconds
+        resolved.total_steps as f64 / seconds
     );
-    if let Some(path) = &args.out {
-        use harness::output::curve_file::{write_curve_csv, write_iterations_csv};
-        write_curve_csv(path, &result.curve).with_context(|| format!("writing {}", path.display()))?;
-        println!("curve written to {}", path.display());
-        if !result.iterations.is_empty() {
-            let log = path.with_extension("iterations.csv");
-            write_iterations_csv(&log, &result.iterations)
-                .with_context(|| format!("writing {}", log.display()))?;
-            println!("iteration log written to {}", log.display());
-        }
+    if let Some(dir) = &args.out {
+        use harness::run::results;
+        let mut meta = results::meta(&experiment, cell, None, started);
+        meta.record_timing(&result, resolved.total_steps, seconds);
+        results::write_done(dir, &results::keys::CellKeys::of(&experiment, cell), resolved, &result, &meta)
+            .with_context(|| format!("writing the results into {}", dir.display()))?;
+        println!("results written to {} (curve.parquet, meta.json, DONE)", dir.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
+pub fn eval(policy: &Path, request: &harness::run::saved_policy::EvalRequest) -> Result<ExitCode> {
+    let done = harness::run::saved_policy::evaluate(policy, request).map_err(anyhow::Error::msg)?;
+    let h = &done.header;
+    let pool = h.pool_index.map_or_else(String::new, |i| format!(", pool agent {i}"));
+    println!(
+        "{} ({} {} seed {}{pool}, {} steps) on {}: {} episodes, start states of seed {} + 100",
+        h.agent, h.task, h.method, h.seed, h.env_steps, done.task, done.episodes, done.seed
+    );
+    for (k, (r, len)) in done.point.episode_returns.iter().zip(&done.point.episode_lengths).enumerate() {
+        // `{:?}`: the shortest decimal that reads back to the same double.
+        println!("  episode {k}: return {r:?} ({len} steps)");
+    }
+    println!("mean return {:?}", done.point.mean_return);
+    Ok(match done.matches_recorded {
+        Some(true) => {
+            println!("equal, to the bit, to the evaluation the cell recorded at step {}", h.env_steps);
+            ExitCode::SUCCESS
+        }
+        Some(false) => {
+            let recorded = h.recorded.as_ref().map_or(f64::NAN, |p| p.mean_return);
+            eprintln!(
+                "error: the cell recorded a mean return of {recorded:?} with these settings; this differs"
+            );
+            ExitCode::FAILURE
+        }
+        None => ExitCode::SUCCESS,
+    })
+}
+
+pub fn render(
+    policy: &Path,
+    out: &Path,
+    task: Option<String>,
+    seed: Option<u64>,
+    seconds: f64,
+    size: &str,
+) -> Result<ExitCode> {
+    let bad_size = || anyhow::anyhow!("--size {size:?}: expected WIDTHxHEIGHT, as 480x360");
+    let (width, height) = size.split_once('x').ok_or_else(bad_size)?;
+    let (width, height) = (width.parse().map_err(|_| bad_size())?, height.parse().map_err(|_| bad_size())?);
+    if !(seconds.is_finite() && seconds > 0.0) {
+        anyhow::bail!("--seconds {seconds}: expected a positive number of simulated seconds");
+    }
+    let request =
+        harness::run::video::RenderRequest { task, seed, seconds, width, height, ..Default::default() };
+    let rendered = harness::run::video::render(policy, out, &request).map_err(anyhow::Error::msg)?;
+    println!(
+        "{}: {} frames of {} ({} steps, return {:.1}{}) written to {}",
+        policy.display(),
+        rendered.frames,
+        rendered.task,
+        rendered.steps,
+        rendered.episode_return,
+        if rendered.episode_ended { ", the episode ended" } else { "" },
+        rendered.path.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 pub fn curves_summary(files: &[PathBuf]) -> Result<ExitCode> {
-    let summary = harness::output::curve_file::summarise(files).map_err(anyhow::Error::msg)?;
+    let summary = harness::output::curves_summary::summarise(files).map_err(anyhow::Error::msg)?;
     let (lines, (final_mean, final_std), (best_mean, best_std)) =
         (summary.lines, summary.final_mean_std, summary.best_mean_std);
     println!("{:<50} {:>10} {:>12} {:>12}", "curve", "env steps", "final eval", "best eval");

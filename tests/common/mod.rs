@@ -4,8 +4,7 @@
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 
-use harness::experiment::Experiment;
-use harness::polars::prelude::DataFrame;
+use std::collections::BTreeMap;
 
 /// Runs the `c2hrl` binary under test.
 pub fn c2hrl(args: &[&str]) -> Output {
@@ -27,10 +26,30 @@ pub fn text(output: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr))
 }
 
-/// Every result of the experiment in `file` (paper profile) under `out`, gathered into
-/// frames: curves, and selection logs without their informational wall-clock column.
-pub fn results(file: &Path, out: &Path) -> (DataFrame, DataFrame) {
-    let experiment = Experiment::load(file, "paper").unwrap();
-    let gathered = harness::output::gather::gather(&experiment, out).unwrap();
-    (gathered.curves, gathered.selections.drop("wall_seconds").unwrap())
+/// Every result file of the complete cells under `out`, by path relative to `out`, with its
+/// bytes: every file a cell folder holds but those that record measured time (`meta.json`)
+/// or a digest of it (`DONE`). Equal maps mean byte-identical results, as `sha256sum` sees
+/// them.
+pub fn result_files(out: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    let mut stack = vec![out.to_owned()];
+    while let Some(dir) = stack.pop() {
+        let complete = dir.join(harness::run::results::DONE_MARKER).exists();
+        for entry in std::fs::read_dir(&dir).into_iter().flatten() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            if path.is_dir() {
+                stack.push(path);
+            } else if complete && !harness::run::results::MEASURED_FILES.contains(&name.as_str()) {
+                let relative = path.strip_prefix(out).unwrap().display().to_string();
+                files.insert(relative, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    files
+}
+
+/// The names of `files` (for failure messages that do not print megabytes).
+pub fn names(files: &BTreeMap<String, Vec<u8>>) -> Vec<&str> {
+    files.keys().map(String::as_str).collect()
 }

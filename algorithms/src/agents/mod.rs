@@ -4,6 +4,7 @@
 pub mod ea;
 pub mod sac;
 mod squashed_gaussian;
+pub mod stats;
 pub mod td3;
 
 use rand::RngCore;
@@ -138,6 +139,10 @@ pub trait Learner: std::fmt::Debug {
     fn iterations(&self) -> u64;
     /// Floating-point operations of one gradient iteration (spec/ALGORITHMS.md §10).
     fn flops_per_iteration(&self) -> f64;
+    /// Its deterministic policy as a stand-alone value, computing what `policy_action` does.
+    fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy;
+    /// What its updates measured since the last call, which starts a new window.
+    fn take_stats(&mut self) -> stats::UpdateStats;
 }
 
 /// A borrowed learner is a learner (the uninterrupted `run_standalone` lends its agent).
@@ -165,6 +170,12 @@ impl<L: Learner + ?Sized> Learner for &mut L {
     }
     fn flops_per_iteration(&self) -> f64 {
         (**self).flops_per_iteration()
+    }
+    fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy {
+        (**self).deterministic_policy()
+    }
+    fn take_stats(&mut self) -> stats::UpdateStats {
+        (**self).take_stats()
     }
 }
 

@@ -18,6 +18,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use super::diagnostics::Diagnostics;
 use super::{
     Advance, Every, MethodError, Observer, Pause, Record, Resumable, Trajectory, evaluate_and_report,
 };
@@ -148,8 +149,9 @@ struct Generation {
     /// Returns of the population's episodes, then of the learner slots' episodes.
     fitness: Vec<f64>,
     slot_returns: Vec<f64>,
-    /// The return so far of the episode in progress.
+    /// The return so far of the episode in progress, and its steps.
     episode_return: Option<f64>,
+    episode_len: usize,
 }
 
 /// A CERL run's whole state between two environment steps (what a checkpoint holds).
@@ -176,6 +178,7 @@ pub struct Cerl {
     records: Vec<GenerationRecord>,
     generation: usize,
     current: Option<Generation>,
+    pub diagnostics: Diagnostics,
 }
 
 impl Cerl {
@@ -209,6 +212,21 @@ impl Cerl {
             records: Vec::new(),
             generation: 0,
             current: None,
+            diagnostics: Diagnostics::default(),
+        }
+    }
+
+    /// The same run, closing a window of the learners' update diagnostics at the first
+    /// generation end after every `every_steps` frames.
+    #[must_use]
+    pub fn with_diagnostics(self, every_steps: usize) -> Self {
+        Self { diagnostics: Diagnostics::every(every_steps), ..self }
+    }
+
+    /// Closes every learner's window of update diagnostics at the current frame count.
+    fn close_update_windows(&mut self) {
+        for (k, learner) in self.learners.iter_mut().enumerate() {
+            self.diagnostics.take(self.total, &format!("learner{k}"), learner);
         }
     }
 
@@ -237,14 +255,18 @@ impl Cerl {
                 config: &self.config,
                 steps_before: self.total,
             };
-            let Some(episode_return) = rollout.episode(actor, generation, pause)? else {
+            let Some((episode_return, length)) = rollout.episode(actor, generation, pause)? else {
                 return Ok(false);
             };
-            if done < individuals {
+            let agent = if done < individuals {
                 generation.fitness.push(episode_return);
+                "population".to_owned()
             } else {
                 generation.slot_returns.push(episode_return);
-            }
+                format!("learner{}", self.slots[done - individuals])
+            };
+            let ended_at = self.total + generation.staged.len();
+            self.diagnostics.episode(ended_at, &agent, episode_return, length);
         }
     }
 
@@ -281,6 +303,10 @@ impl Cerl {
         // (this generation's best) becomes the evaluated policy.
         let migrated = self.generation % config.migration_period.max(1) == 0;
         self.population.evolve(&fitness, if migrated { &snapshots } else { &[] });
+        self.diagnostics.fitness(self.total, "population", self.generation as u64, &fitness);
+        if self.diagnostics.window_ends(self.total) {
+            self.close_update_windows();
+        }
         // 8. UCB + roulette over the learners for the next generation's slots.
         let values: Vec<f64> = self.stats.iter().map(|s| s.value.unwrap_or(0.0)).collect();
         let visits: Vec<usize> = self.stats.iter().map(|s| s.visits).collect();
@@ -341,6 +367,7 @@ impl Resumable for Cerl {
                     fitness: Vec::new(),
                     slot_returns: Vec::new(),
                     episode_return: None,
+                    episode_len: 0,
                 }
             };
             if !self.rollouts(env, &mut generation, pause)? {
@@ -356,6 +383,7 @@ impl Resumable for Cerl {
                 self.curve.push(point);
             }
         }
+        self.close_update_windows();
         Ok(Advance::Done(CerlResult { curve: self.curve.clone(), generations: self.records.clone() }))
     }
 }
@@ -372,13 +400,13 @@ struct Rollout<'a> {
 
 impl Rollout<'_> {
     /// Runs (or continues) the episode of `actor`, staging its transitions ([0, 1] actions)
-    /// into `generation`; its return, or `None` if `pause` stopped it.
+    /// into `generation`; its return and length, or `None` if `pause` stopped it.
     fn episode(
         &mut self,
         mut actor: Actor<'_>,
         generation: &mut Generation,
         pause: &mut dyn Pause,
-    ) -> Result<Option<f64>, MethodError> {
+    ) -> Result<Option<(f64, usize)>, MethodError> {
         if generation.episode_return.is_none() {
             self.env.reset(self.reset_rng)?;
         }
@@ -409,10 +437,11 @@ impl Rollout<'_> {
             *episode_return += outcome.reward;
             let done = outcome.terminated || (self.config.timelimit_is_terminal && outcome.truncated);
             generation.staged.push(&obs, &unit, outcome.reward, self.env.observation(), done);
+            generation.episode_len += 1;
             if outcome.done() {
                 let total = *episode_return;
                 generation.episode_return = None;
-                return Ok(Some(total));
+                return Ok(Some((total, std::mem::take(&mut generation.episode_len))));
             }
         }
     }

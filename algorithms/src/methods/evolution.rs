@@ -8,6 +8,7 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::diagnostics::Diagnostics;
 use super::{Advance, Every, MethodError, Observer, Pause, Record, Resumable, evaluate_and_report};
 use crate::agents::ea::Ea;
 use crate::env::Env;
@@ -23,9 +24,12 @@ pub struct Evolution {
     steps: usize,
     /// When to evaluate: at the first episode end at or after each multiple of `eval.freq_steps`.
     eval_at: Every,
-    /// The return so far of the episode in progress (`None` between episodes).
+    /// The return so far of the episode in progress (`None` between episodes), and its steps.
     episode_return: Option<f64>,
+    episode_len: usize,
     started: bool,
+    /// Every fitness episode and generation (the EA has no gradient updates).
+    pub diagnostics: Diagnostics,
 }
 
 impl Evolution {
@@ -41,7 +45,9 @@ impl Evolution {
             steps: 0,
             eval_at: Every::new(eval_freq_steps, 0),
             episode_return: None,
+            episode_len: 0,
             started: false,
+            diagnostics: Diagnostics::default(),
         }
     }
 }
@@ -82,15 +88,19 @@ impl Resumable for Evolution {
                 ea.act(env.observation(), &mut action)?;
                 let outcome = env.step(&action)?;
                 *episode_return += outcome.reward;
+                self.episode_len += 1;
                 self.steps += 1;
                 if outcome.done() {
                     break;
                 }
             }
+            self.diagnostics.episode(self.steps, "ea", *episode_return, self.episode_len);
             if let Some(summary) = ea.finish_episode(*episode_return) {
+                self.diagnostics.generation(self.steps, "ea", &summary);
                 observer.record(Record::EaGeneration(&summary));
             }
             self.episode_return = None;
+            self.episode_len = 0;
             observer.progress(self.steps);
             if self.eval_at.now(self.steps) {
                 self.curve.push(evaluate(self.steps, ea, observer)?);

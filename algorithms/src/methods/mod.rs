@@ -3,6 +3,7 @@
 
 pub mod c2hrl;
 pub mod cerl;
+pub mod diagnostics;
 mod evolution;
 mod standalone;
 mod trajectory;

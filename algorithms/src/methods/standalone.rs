@@ -5,6 +5,7 @@
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::diagnostics::Diagnostics;
 use super::{Advance, Every, MethodError, Observer, Pause, Resumable, evaluate_and_report};
 use crate::agents::Learner;
 use crate::env::Env;
@@ -25,11 +26,13 @@ pub struct Standalone<L> {
     /// When to evaluate: every `eval.freq_steps` steps.
     eval_at: Every,
     curve: Vec<EvalPoint>,
-    /// Steps taken, and steps of the episode in progress.
+    /// Steps taken, and steps and return of the episode in progress.
     steps: usize,
     episode_len: usize,
+    episode_return: f64,
     /// The step-0 evaluation is done and the first episode has started.
     started: bool,
+    pub diagnostics: Diagnostics,
 }
 
 impl<L: Learner> Standalone<L> {
@@ -52,8 +55,16 @@ impl<L: Learner> Standalone<L> {
             curve: Vec::new(),
             steps: 0,
             episode_len: 0,
+            episode_return: 0.0,
             started: false,
+            diagnostics: Diagnostics::default(),
         }
+    }
+
+    /// The same run, closing a window of update diagnostics every `every_steps` steps.
+    #[must_use]
+    pub fn with_diagnostics(self, every_steps: usize) -> Self {
+        Self { diagnostics: Diagnostics::every(every_steps), ..self }
     }
 }
 
@@ -100,16 +111,22 @@ impl<L: Learner> Resumable for Standalone<L> {
             // d = 1 only at a true terminal state; time-limit ends bootstrap (§1.2).
             self.memory.push(&obs, &action, outcome.reward, env.observation(), outcome.terminated);
             self.episode_len += 1;
+            self.episode_return += outcome.reward;
             let iterations = learner.schedule().iterations_due(step, outcome.done(), self.episode_len);
             if iterations > 0 {
                 let mut source: &ReplayMemory = &self.memory;
                 learner.train(iterations, &mut source)?;
             }
             if outcome.done() {
+                self.diagnostics.episode(step + 1, learner.name(), self.episode_return, self.episode_len);
                 env.reset(&mut self.reset_rng)?;
                 self.episode_len = 0;
+                self.episode_return = 0.0;
             }
             self.steps = step + 1;
+            if self.diagnostics.window_ends(self.steps) {
+                self.diagnostics.take(self.steps, learner.name(), learner);
+            }
             if self.eval_at.now(self.steps) {
                 self.curve.push(evaluate(self.steps, learner, observer)?);
             }
@@ -120,6 +137,7 @@ impl<L: Learner> Resumable for Standalone<L> {
         if self.curve.last().is_some_and(|p| p.env_steps != self.total_steps) {
             self.curve.push(evaluate(self.total_steps, learner, observer)?);
         }
+        self.diagnostics.take(self.total_steps, learner.name(), learner);
         Ok(Advance::Done(self.curve.clone()))
     }
 }

@@ -36,6 +36,29 @@ pub struct ExperimentFile {
     pub report: ReportSection,
     #[serde(default)]
     pub checkpoint: CheckpointSection,
+    #[serde(default)]
+    pub diagnostics: DiagnosticsSection,
+}
+
+/// The default of `diagnostics.every_steps`. At 1,000 a 1M-step cell's update log has 1,000
+/// rows per learner (CERL: 4,000), a few hundred kilobytes of Parquet.
+pub const DEFAULT_DIAGNOSTICS_EVERY_STEPS: usize = 1_000;
+
+/// The training diagnostics (`diagnostics.*` keys). Part of a cell's configuration: it
+/// decides what the cell's update log holds.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DiagnosticsSection {
+    /// Environment steps per window of the learners' update statistics (losses, Q values,
+    /// entropy), scaled by profiles like every step count; 0 = no update log. Training
+    /// episodes and EA generations are always logged, every one.
+    pub every_steps: usize,
+}
+
+impl Default for DiagnosticsSection {
+    fn default() -> Self {
+        Self { every_steps: DEFAULT_DIAGNOSTICS_EVERY_STEPS }
+    }
 }
 
 /// The default of `checkpoint.every_steps`: at paper scale a Humanoid checkpoint with a full
@@ -64,6 +87,9 @@ pub struct ReportSection {
     /// The paper's tables to compute (`table1` … `table4`); default: each one whose methods
     /// the experiment runs.
     pub tables: Option<Vec<String>>,
+    /// A short GIF per task and method of its best seed's saved policy (MuJoCo's offscreen
+    /// renderer; needs Mesa's EGL).
+    pub videos: bool,
 }
 
 /// A named reduction of the experiment.

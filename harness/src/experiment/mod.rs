@@ -94,6 +94,8 @@ pub struct Experiment {
     pub overrides: MethodOverrides,
     /// The tables `report` renders.
     pub tables: Vec<TableId>,
+    /// `report.videos`: a GIF per task and method in the report.
+    pub videos: bool,
     /// Environment steps between a cell's checkpoints (0 = only on a stop request).
     pub checkpoint_every: usize,
     /// Every cell with all its hyper-parameters ([`Self::resolved`]).
@@ -179,10 +181,13 @@ impl Experiment {
         let (total_steps, iteration_steps) = (scaled(file.total_steps), scaled(iteration_steps));
         let eval =
             EvalConfig { freq_steps: scaled(file.eval.freq_steps), episodes: eval_episodes, ..file.eval };
+        let diagnostics_every_steps =
+            if file.diagnostics.every_steps == 0 { 0 } else { scaled(file.diagnostics.every_steps) };
         let settings = resolve::Settings {
             total_steps,
             eval: &eval,
             iteration_steps,
+            diagnostics_every_steps,
             scale: StepScale(scale),
             overrides: &overrides,
         };
@@ -208,6 +213,7 @@ impl Experiment {
             iteration_steps,
             overrides,
             tables,
+            videos: file.report.videos,
             checkpoint_every: file.checkpoint.every_steps,
             resolved,
             warnings,
@@ -302,6 +308,7 @@ fn check_overrides<E: Fn(&str, String) -> ConfigError>(
         total_steps: 1,
         eval: &eval,
         iteration_steps: 1,
+        diagnostics_every_steps: 0,
         scale: StepScale::FULL,
         overrides,
     };

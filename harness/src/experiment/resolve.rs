@@ -40,6 +40,9 @@ pub struct ResolvedCell {
     pub total_steps: usize,
     /// The evaluation protocol of the learning curve (spec §8).
     pub eval: EvalConfig,
+    /// Environment steps per window of the training diagnostics' update statistics
+    /// (`diagnostics.every_steps`, scaled by the profile; 0 = none).
+    pub diagnostics_every_steps: usize,
     /// The agents' and the method's configurations.
     pub config: MethodConfig,
 }
@@ -145,6 +148,8 @@ pub struct Settings<'a> {
     pub eval: &'a EvalConfig,
     /// C2HRL's iteration length T, already scaled.
     pub iteration_steps: usize,
+    /// `diagnostics.every_steps`, already scaled.
+    pub diagnostics_every_steps: usize,
     pub scale: StepScale,
     pub overrides: &'a MethodOverrides,
 }
@@ -156,7 +161,8 @@ pub fn resolve(
     seed: u64,
     settings: &Settings<'_>,
 ) -> Result<ResolvedCell, ResolveError> {
-    let Settings { total_steps, eval, iteration_steps, scale, overrides } = *settings;
+    let Settings { total_steps, eval, iteration_steps, diagnostics_every_steps, scale, overrides } =
+        *settings;
     let c2hrl = |variant| -> Result<MethodConfig, ResolveError> {
         Ok(MethodConfig::C2hrl {
             c2hrl: c2hrl_config(variant, total_steps, iteration_steps, overrides, scale)?,
@@ -187,6 +193,7 @@ pub fn resolve(
         seed,
         total_steps,
         eval: eval.clone(),
+        diagnostics_every_steps,
         config,
     })
 }

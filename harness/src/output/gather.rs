@@ -7,7 +7,8 @@ use std::path::Path;
 use polars::prelude::*;
 
 use crate::experiment::{Cell, Experiment};
-use crate::run::results::parquet::{CURVE_FILE, ITERATIONS_FILE, read_parquet};
+use crate::run::results::keys::{CellKeys, KEY_COLUMNS};
+use crate::run::results::parquet::{self, CURVE_FILE, ITERATIONS_FILE, read_parquet};
 use crate::run::results::{CellState, cell_dir, cell_state, read_meta, stale_difference};
 
 /// A cell's state as `cells.status` spells it.
@@ -50,6 +51,8 @@ struct CellRow {
     started_unix: u64,
     updated_unix: u64,
     git_commit: Option<String>,
+    /// The hash of the configuration a finished cell ran with.
+    config_hash: Option<String>,
 }
 
 fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
@@ -66,6 +69,7 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             started_unix: meta.map_or(0, |m| m.started_unix),
             updated_unix: meta.map_or(0, |m| m.finished_unix),
             git_commit: meta.map(|m| m.git_commit.clone()),
+            config_hash: meta.map(|m| m.config_hash.clone()),
         }
     };
     let resolved = experiment.resolved(cell);
@@ -85,6 +89,7 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             started_unix: p.started_unix,
             updated_unix: p.updated_unix,
             git_commit: None,
+            config_hash: None,
         },
         // Checkpoints without a heartbeat: a run killed before its first heartbeat write.
         CellState::ToDo if checkpoint_steps.is_some() => CellRow {
@@ -96,6 +101,7 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             started_unix: 0,
             updated_unix: 0,
             git_commit: None,
+            config_hash: None,
         },
         CellState::ToDo => CellRow {
             status: status::TO_DO,
@@ -106,29 +112,44 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
             started_unix: 0,
             updated_unix: 0,
             git_commit: None,
+            config_hash: None,
         },
     }
 }
 
-/// A verified cell's curve and (C2HRL) iteration log, with its identity columns.
-fn read_results(dir: &Path, cell: &Cell) -> Result<(DataFrame, Option<DataFrame>), String> {
-    let frame = read_parquet(&dir.join(CURVE_FILE))?;
-    let curve = with_cell_columns(frame, cell).map_err(|e| format!("{CURVE_FILE}: {e}"))?;
+/// A verified cell's curve and (C2HRL) iteration log, with its key columns checked (or
+/// added, for files of an older c2hrl, whose iteration logs also held measured time).
+fn read_results(dir: &Path, keys: &CellKeys, cell: &Cell) -> Result<(DataFrame, Option<DataFrame>), String> {
+    let curve = read_keyed(dir, CURVE_FILE, keys)?;
     let log = if cell.method.c2hrl_variant().is_some() {
-        let frame = read_parquet(&dir.join(ITERATIONS_FILE))?;
-        Some(with_cell_columns(frame, cell).map_err(|e| format!("{ITERATIONS_FILE}: {e}"))?)
+        Some(read_keyed(dir, ITERATIONS_FILE, keys)?)
     } else {
         None
     };
     Ok((curve, log))
 }
 
-/// Prepends the cell's identity (task, method, seed) to each row of `frame`.
-fn with_cell_columns(mut frame: DataFrame, cell: &Cell) -> PolarsResult<DataFrame> {
-    let n = frame.height();
-    frame.insert_column(0, Column::new("task".into(), vec![cell.task.name(); n]))?;
-    frame.insert_column(1, Column::new("method".into(), vec![cell.method.to_string(); n]))?;
-    frame.insert_column(2, Column::new("seed".into(), vec![cell.seed; n]))?;
+/// The result file `name` of the cell folder `dir`, its key columns checked against `keys`
+/// (or added, for a file of an older c2hrl).
+pub fn read_keyed(dir: &Path, name: &str, keys: &CellKeys) -> Result<DataFrame, String> {
+    let frame = upgraded(read_parquet(&dir.join(name))?).map_err(|e| format!("{name}: {e}"))?;
+    keys.check_or_add(frame).map_err(|e| format!("{name} {e}"))
+}
+
+/// A result file of an older c2hrl in today's columns: its iteration log without the measured
+/// time it held, its curve with empty episode lengths (they were not kept).
+fn upgraded(frame: DataFrame) -> PolarsResult<DataFrame> {
+    let mut frame = frame.drop("wall_seconds").unwrap_or(frame);
+    if frame.column("episode_returns").is_ok() && frame.column("episode_lengths").is_err() {
+        let none: Vec<Series> =
+            (0..frame.height()).map(|_| Series::new_empty(PlSmallStr::EMPTY, &DataType::UInt64)).collect();
+        let mut lengths = Series::new("episode_lengths".into(), none);
+        if frame.height() == 0 {
+            lengths =
+                Series::new_empty("episode_lengths".into(), &DataType::List(Box::new(DataType::UInt64)));
+        }
+        frame.with_column(lengths.into_column())?;
+    }
     Ok(frame)
 }
 
@@ -143,32 +164,20 @@ fn stack(frames: Vec<DataFrame>) -> PolarsResult<Option<DataFrame>> {
     Ok(Some(all))
 }
 
-/// An empty frame with the identity columns and the given (name, type) columns.
+/// An empty frame with the key columns and the given (name, type) columns.
 fn empty_frame(columns: &[(&str, DataType)]) -> PolarsResult<DataFrame> {
-    let identity = [("task", DataType::String), ("method", DataType::String), ("seed", DataType::UInt64)];
-    let columns = identity
-        .iter()
-        .chain(columns)
-        .map(|(name, dtype)| Column::new_empty((*name).into(), dtype))
-        .collect();
+    let keys = KEY_COLUMNS.map(|k| (k, if k == "seed" { DataType::UInt64 } else { DataType::String }));
+    let columns =
+        keys.iter().chain(columns).map(|(name, dtype)| Column::new_empty((*name).into(), dtype)).collect();
     DataFrame::new(0, columns)
 }
 
-/// The curves frame of an experiment without complete cells.
-fn empty_curves() -> PolarsResult<DataFrame> {
-    let list = DataType::List(Box::new(DataType::Float64));
-    empty_frame(&[
-        ("env_steps", DataType::UInt64),
-        ("mean_return", DataType::Float64),
-        ("episode_returns", list),
-    ])
-}
-
-/// The selections frame of an experiment without complete C2HRL cells.
-fn empty_selections() -> PolarsResult<DataFrame> {
-    let log = crate::run::results::parquet::iterations_frame(&[])?;
+/// The frame of `log` (a function that builds one from records) for no cells: its columns,
+/// after the key columns.
+fn empty_like(log: fn() -> PolarsResult<DataFrame>) -> PolarsResult<DataFrame> {
+    let frame = log()?;
     let columns: Vec<(&str, DataType)> =
-        log.columns().iter().map(|c| (c.name().as_str(), c.dtype().clone())).collect();
+        frame.columns().iter().map(|c| (c.name().as_str(), c.dtype().clone())).collect();
     empty_frame(&columns)
 }
 
@@ -189,7 +198,7 @@ pub fn gather_with(experiment: &Experiment, out: &Path, allow_stale: bool) -> Re
         let dir = cell_dir(out, &experiment.results_name, cell);
         let mut row = cell_row(experiment, cell, &dir);
         if row.status == status::DONE || (allow_stale && row.status == status::STALE) {
-            match read_results(&dir, cell) {
+            match read_results(&dir, &CellKeys::of(experiment, cell), cell) {
                 Ok((curve, log)) => {
                     curves.push(curve);
                     selections.extend(log);
@@ -203,29 +212,45 @@ pub fn gather_with(experiment: &Experiment, out: &Path, allow_stale: bool) -> Re
         rows.push((cell, row));
     }
     let text = |f: &dyn Fn(&CellRow) -> Option<String>| rows.iter().map(|(_, r)| f(r)).collect::<Vec<_>>();
-    let cells = DataFrame::new_infer_height(vec![
-        Column::new("task".into(), rows.iter().map(|(c, _)| c.task.name()).collect::<Vec<_>>()),
-        Column::new("method".into(), rows.iter().map(|(c, _)| c.method.to_string()).collect::<Vec<_>>()),
-        Column::new("seed".into(), rows.iter().map(|(c, _)| c.seed).collect::<Vec<_>>()),
-        Column::new("status".into(), rows.iter().map(|(_, r)| r.status).collect::<Vec<_>>()),
-        Column::new("failure".into(), text(&|r| r.failure.clone())),
-        Column::new("env_steps_done".into(), rows.iter().map(|(_, r)| r.env_steps_done).collect::<Vec<_>>()),
-        Column::new("total_steps".into(), vec![experiment.total_steps as u64; rows.len()]),
-        Column::new(
-            "checkpoint_steps".into(),
-            rows.iter().map(|(_, r)| r.checkpoint_steps).collect::<Vec<_>>(),
-        ),
-        Column::new(
-            "elapsed_seconds".into(),
-            rows.iter().map(|(_, r)| r.elapsed_seconds).collect::<Vec<_>>(),
-        ),
-        Column::new("started_unix".into(), rows.iter().map(|(_, r)| r.started_unix).collect::<Vec<_>>()),
-        Column::new("updated_unix".into(), rows.iter().map(|(_, r)| r.updated_unix).collect::<Vec<_>>()),
-        Column::new("git_commit".into(), text(&|r| r.git_commit.clone())),
-    ])
+    let keys: Vec<CellKeys> = rows.iter().map(|(c, _)| CellKeys::of(experiment, c)).collect();
+    let cells = DataFrame::new_infer_height(
+        CellKeys::columns(&keys)
+            .into_iter()
+            .chain([
+                Column::new("status".into(), rows.iter().map(|(_, r)| r.status).collect::<Vec<_>>()),
+                Column::new("failure".into(), text(&|r| r.failure.clone())),
+                Column::new(
+                    "env_steps_done".into(),
+                    rows.iter().map(|(_, r)| r.env_steps_done).collect::<Vec<_>>(),
+                ),
+                Column::new("total_steps".into(), vec![experiment.total_steps as u64; rows.len()]),
+                Column::new(
+                    "checkpoint_steps".into(),
+                    rows.iter().map(|(_, r)| r.checkpoint_steps).collect::<Vec<_>>(),
+                ),
+                Column::new(
+                    "elapsed_seconds".into(),
+                    rows.iter().map(|(_, r)| r.elapsed_seconds).collect::<Vec<_>>(),
+                ),
+                Column::new(
+                    "started_unix".into(),
+                    rows.iter().map(|(_, r)| r.started_unix).collect::<Vec<_>>(),
+                ),
+                Column::new(
+                    "updated_unix".into(),
+                    rows.iter().map(|(_, r)| r.updated_unix).collect::<Vec<_>>(),
+                ),
+                Column::new("git_commit".into(), text(&|r| r.git_commit.clone())),
+                Column::new("config_hash".into(), text(&|r| r.config_hash.clone())),
+            ])
+            .collect(),
+    )
     .map_err(|e| e.to_string())?;
-    let curves = stack(curves).and_then(|f| f.map_or_else(empty_curves, Ok)).map_err(|e| e.to_string())?;
-    let selections =
-        stack(selections).and_then(|f| f.map_or_else(empty_selections, Ok)).map_err(|e| e.to_string())?;
+    let curves = stack(curves)
+        .and_then(|f| f.map_or_else(|| empty_like(|| parquet::curve_frame(&[])), Ok))
+        .map_err(|e| e.to_string())?;
+    let selections = stack(selections)
+        .and_then(|f| f.map_or_else(|| empty_like(|| parquet::iterations_frame(&[])), Ok))
+        .map_err(|e| e.to_string())?;
     Ok(Gathered { cells, curves, selections })
 }

@@ -260,8 +260,9 @@ fn run_cell(
             let mut meta = results::meta(experiment, cell, None, started);
             meta.final_agents_sha256 = Some(agents_sha256);
             meta.resumed_from = history.resumed_from;
-            meta.wall_seconds = seconds;
-            match off_the_pool(|| results::write_done(&dir, &result, &meta)) {
+            meta.record_timing(&result, resolved.total_steps, seconds);
+            let keys = results::keys::CellKeys::of(experiment, cell);
+            match off_the_pool(|| results::write_done(&dir, &keys, resolved, &result, &meta)) {
                 Ok(()) => {
                     checkpoint::remove_all(&dir);
                     return CellEnd::Ran;
@@ -384,7 +385,12 @@ mod tests {
                 events.lock().unwrap().push(format!("start {cell}"));
                 let path = dir.path().join(format!("{cell}.parquet"));
                 let curve: Vec<_> = (0..200)
-                    .map(|k| EvalPoint { env_steps: k, mean_return: 1.0, episode_returns: vec![1.0; 5] })
+                    .map(|k| EvalPoint {
+                        env_steps: k,
+                        mean_return: 1.0,
+                        episode_returns: vec![1.0; 5],
+                        episode_lengths: vec![1000],
+                    })
                     .collect();
                 let mut frame = results::parquet::curve_frame(&curve).unwrap();
                 off_the_pool(|| results::parquet::write_parquet(&path, &mut frame)).unwrap();

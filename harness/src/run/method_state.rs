@@ -13,8 +13,10 @@ use algorithms::env::{ActionBounds, Env};
 use algorithms::evaluation::{EvalPoint, Evaluator};
 use algorithms::methods::c2hrl::{C2hrl, C2hrlResult, IterationRecord, PoolAgent};
 use algorithms::methods::cerl::{Cerl, CerlResult, CerlStreams, GenerationRecord};
+use algorithms::methods::diagnostics::Diagnostics;
 use algorithms::methods::{Advance, Evolution, MethodError, Observer, Pause, Resumable, Standalone};
 use algorithms::named::Named as _;
+use algorithms::policy::DeterministicPolicy;
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 
@@ -27,24 +29,45 @@ pub struct TrainResult {
     pub curve: Vec<EvalPoint>,
     pub iterations: Vec<IterationRecord>,
     pub generations: Vec<GenerationRecord>,
+    /// The final policies, as [`MethodState::final_policies`] gives them.
+    pub policies: Vec<FinalPolicy>,
+    /// The run's training diagnostics.
+    pub diagnostics: Diagnostics,
 }
 
 impl From<Vec<EvalPoint>> for TrainResult {
     fn from(curve: Vec<EvalPoint>) -> Self {
-        Self { curve, iterations: Vec::new(), generations: Vec::new() }
+        Self {
+            curve,
+            iterations: Vec::new(),
+            generations: Vec::new(),
+            policies: Vec::new(),
+            diagnostics: Diagnostics::default(),
+        }
     }
 }
 
 impl From<CerlResult> for TrainResult {
     fn from(result: CerlResult) -> Self {
-        Self { curve: result.curve, iterations: Vec::new(), generations: result.generations }
+        Self { generations: result.generations, ..result.curve.into() }
     }
 }
 
 impl From<C2hrlResult> for TrainResult {
     fn from(result: C2hrlResult) -> Self {
-        Self { curve: result.curve, iterations: result.iterations, generations: Vec::new() }
+        Self { iterations: result.iterations, ..result.curve.into() }
     }
+}
+
+/// A policy a finished cell saves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FinalPolicy {
+    pub policy: DeterministicPolicy,
+    /// Its index in C2HRL's pool (`None` for the other methods).
+    pub pool_index: Option<usize>,
+    /// Whether it is the policy whose evaluation the curve reports last (spec §8: TD3's
+    /// actor, SAC's mean, the EA's or CERL's champion, C2HRL's best pool agent, D-24).
+    pub reported: bool,
 }
 
 /// A method's whole run state, by method: what a checkpoint holds besides the environment.
@@ -102,25 +125,31 @@ impl MethodState {
     /// The state of a fresh run of `cell` on a task of `dims`.
     #[must_use]
     pub fn initial(cell: &ResolvedCell, dims: &Dims) -> Self {
-        let seed = cell.seed;
+        let (seed, every) = (cell.seed, cell.diagnostics_every_steps);
         let reset_rng = stream(seed, "env/reset");
         let memory =
             |buffer: usize| ReplayMemory::new(dims.obs, dims.act(), buffer.min(cell.total_steps.max(1)));
         match &cell.config {
-            MethodConfig::Td3(config) => Self::Td3(Box::new(Standalone::new(
-                td3(config, dims, seed, "td3"),
-                memory(config.buffer),
-                reset_rng,
-                cell.total_steps,
-                cell.eval.freq_steps,
-            ))),
-            MethodConfig::Sac(config) => Self::Sac(Box::new(Standalone::new(
-                sac(config, dims, seed, "sac"),
-                memory(config.buffer),
-                reset_rng,
-                cell.total_steps,
-                cell.eval.freq_steps,
-            ))),
+            MethodConfig::Td3(config) => Self::Td3(Box::new(
+                Standalone::new(
+                    td3(config, dims, seed, "td3"),
+                    memory(config.buffer),
+                    reset_rng,
+                    cell.total_steps,
+                    cell.eval.freq_steps,
+                )
+                .with_diagnostics(every),
+            )),
+            MethodConfig::Sac(config) => Self::Sac(Box::new(
+                Standalone::new(
+                    sac(config, dims, seed, "sac"),
+                    memory(config.buffer),
+                    reset_rng,
+                    cell.total_steps,
+                    cell.eval.freq_steps,
+                )
+                .with_diagnostics(every),
+            )),
             MethodConfig::Ea(config) => {
                 let ea = ea(config, dims, seed, "ea");
                 Self::Ea(Box::new(Evolution::new(ea, reset_rng, cell.total_steps, cell.eval.freq_steps)))
@@ -138,7 +167,8 @@ impl MethodState {
                     allocation: stream(seed, "cerl/allocation"),
                 };
                 let dims = (dims.obs, dims.act());
-                let run = Cerl::new(cerl, learners, population, dims, streams, cell.eval.freq_steps);
+                let run = Cerl::new(cerl, learners, population, dims, streams, cell.eval.freq_steps)
+                    .with_diagnostics(every);
                 Self::Cerl(Box::new(run))
             }
             MethodConfig::C2hrl { c2hrl, td3: td3_config, sac: sac_config, ea: ea_config } => {
@@ -155,7 +185,8 @@ impl MethodState {
                     PoolAgent::Ea(Box::new(ea(ea_config, dims, seed, "c2hrl/2/ea"))),
                 ];
                 let coins = stream(seed, "c2hrl/hm-coins");
-                Self::C2hrl(Box::new(C2hrl::new(c2hrl, agents, (dims.obs, dims.act()), reset_rng, coins)))
+                let run = C2hrl::new(c2hrl, agents, (dims.obs, dims.act()), reset_rng, coins);
+                Self::C2hrl(Box::new(run.with_diagnostics(every)))
             }
         }
     }
@@ -186,7 +217,8 @@ impl MethodState {
         crate::files::sha256_hex(&bytes)
     }
 
-    /// Runs on until the budget is spent or `pause` says stop.
+    /// Runs on until the budget is spent or `pause` says stop; a finished run's result holds
+    /// its final policies.
     pub fn advance(
         &mut self,
         env: &mut dyn Env,
@@ -194,12 +226,57 @@ impl MethodState {
         observer: &mut dyn Observer,
         pause: &mut dyn Pause,
     ) -> Result<Advance<TrainResult>, MethodError> {
-        match self {
+        let advanced = match self {
             Self::Td3(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
             Self::Sac(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
             Self::Ea(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
             Self::Cerl(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
             Self::C2hrl(run) => advance_into(run.as_mut(), env, evaluator, observer, pause),
+        }?;
+        Ok(match advanced {
+            Advance::Done(result) => Advance::Done(TrainResult {
+                policies: self.final_policies(),
+                diagnostics: self.diagnostics().clone(),
+                ..result
+            }),
+            Advance::Paused => Advance::Paused,
+        })
+    }
+
+    /// The run's training diagnostics so far.
+    #[must_use]
+    pub fn diagnostics(&self) -> &Diagnostics {
+        match self {
+            Self::Td3(run) => &run.diagnostics,
+            Self::Sac(run) => &run.diagnostics,
+            Self::Ea(run) => &run.diagnostics,
+            Self::Cerl(run) => &run.diagnostics,
+            Self::C2hrl(run) => run.diagnostics(),
+        }
+    }
+
+    /// The policies to save: the one evaluated for the curve (spec §8), and for C2HRL every
+    /// pool member as well, the reported one (D-24) marked.
+    #[must_use]
+    pub fn final_policies(&self) -> Vec<FinalPolicy> {
+        let one = |policy| vec![FinalPolicy { policy, pool_index: None, reported: true }];
+        match self {
+            Self::Td3(run) => one(run.learner.deterministic_policy()),
+            Self::Sac(run) => one(run.learner.deterministic_policy()),
+            Self::Ea(run) => one(run.ea.deterministic_policy()),
+            Self::Cerl(run) => one(run.population.deterministic_policy()),
+            Self::C2hrl(run) => {
+                let reported = run.reported_agent();
+                run.agents()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, agent)| FinalPolicy {
+                        policy: agent.deterministic_policy(),
+                        pool_index: Some(i),
+                        reported: reported == Some(i),
+                    })
+                    .collect()
+            }
         }
     }
 }

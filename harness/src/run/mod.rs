@@ -12,5 +12,7 @@ pub mod grid;
 pub mod method_state;
 pub mod progress;
 pub mod results;
+pub mod saved_policy;
 pub mod session;
 pub mod slurm;
+pub mod video;

@@ -192,6 +192,19 @@ impl Ea {
         Ok(())
     }
 
+    /// The representative as a stand-alone policy, computing what [`Self::policy_action`] does.
+    #[must_use]
+    pub fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy {
+        crate::policy::DeterministicPolicy {
+            agent: "ea".into(),
+            networks: vec![self.population[self.champion].clone()],
+            map: crate::policy::ActionMap::Affine {
+                bounds: self.bounds.clone(),
+                symmetric_output: self.config.variant == SsneVariant::Erl,
+            },
+        }
+    }
+
     /// The representative's action, for evaluation (not counted).
     pub fn policy_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError> {
         self.act_with(self.champion, obs, action);

@@ -23,6 +23,7 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use super::stats::{UpdateStats, mean_of};
 use super::{
     AgentError, AgentStreams, BatchSource, Learner, TrainSchedule, ensure_finite, ensure_finite_action,
 };
@@ -96,6 +97,8 @@ pub struct Sac {
     streams: AgentStreams,
     env_steps: usize,
     iterations: u64,
+    /// What the updates measured since the diagnostics last took it.
+    stats: UpdateStats,
     batch: Batch,
     #[serde(with = "crate::scratch::matrix")]
     policy_obs_action: DMatrix<f32>,
@@ -159,6 +162,7 @@ impl Sac {
             streams,
             env_steps: 0,
             iterations: 0,
+            stats: UpdateStats::default(),
         }
     }
 
@@ -228,7 +232,9 @@ impl Sac {
         v.step();
         polyak_update(self.targets[0].params_mut(), v.net.params(), self.config.tau as f32);
         ensure_finite("sac", self.iterations, "policy loss", policy_loss)?;
-        ensure_finite("sac", self.iterations, "value loss", value_loss)
+        ensure_finite("sac", self.iterations, "value loss", value_loss)?;
+        self.record_stats(value_loss, policy_loss, &log_prob);
+        Ok(())
     }
 
     /// spinup2020 (§4.2): the Q step with a' ~ π(·|s'), then the policy step on min Q.
@@ -295,7 +301,19 @@ impl Sac {
         polyak_update(self.targets[0].params_mut(), self.q1.net.params(), tau);
         polyak_update(self.targets[1].params_mut(), self.q2.net.params(), tau);
         ensure_finite("sac", self.iterations, "Q loss", q_loss)?;
-        ensure_finite("sac", self.iterations, "policy loss", policy_loss)
+        ensure_finite("sac", self.iterations, "policy loss", policy_loss)?;
+        self.record_stats(q_loss, policy_loss, &log_prob);
+        Ok(())
+    }
+
+    /// One update's diagnostics: its critic and policy losses, mean Q1 on the minibatch's
+    /// actions and mean target (the critics' tapes and `y` still hold them), the entropy
+    /// estimate −mean log π(ã|s) of the policy step's actions, and α.
+    fn record_stats(&mut self, critic_loss: f64, policy_loss: f64, log_prob: &[f32]) {
+        let q = mean_of(self.q1.data_tape.output().row(0).iter().copied());
+        self.stats.critic(critic_loss, q, mean_of(self.y.iter().copied()));
+        self.stats.actor(policy_loss);
+        self.stats.entropy(-mean_of(log_prob.iter().copied()), self.config.alpha);
     }
 
     fn observe(&mut self, obs: &[f64]) {
@@ -306,6 +324,16 @@ impl Sac {
 }
 
 impl Learner for Sac {
+    fn take_stats(&mut self) -> UpdateStats {
+        std::mem::take(&mut self.stats)
+    }
+    fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy {
+        crate::policy::DeterministicPolicy {
+            agent: "sac".into(),
+            networks: vec![self.policy.trunk.clone(), self.policy.mean.clone()],
+            map: crate::policy::ActionMap::Tanh { max_action: self.policy.dist.max_action },
+        }
+    }
     fn name(&self) -> &'static str {
         "sac"
     }

@@ -25,6 +25,7 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use super::stats::{UpdateStats, mean_of};
 use super::{
     AgentError, AgentStreams, BatchSource, Learner, TrainSchedule, ensure_finite, ensure_finite_action,
 };
@@ -89,6 +90,8 @@ pub struct Td3 {
     streams: AgentStreams,
     env_steps: usize,
     iterations: u64,
+    /// What the updates measured since the diagnostics last took it.
+    stats: UpdateStats,
     work: Workspace,
 }
 
@@ -180,6 +183,7 @@ impl Td3 {
             streams,
             env_steps: 0,
             iterations: 0,
+            stats: UpdateStats::default(),
             work,
         }
     }
@@ -315,6 +319,11 @@ impl Td3 {
             opt.step(net.params_mut(), grads);
         }
         ensure_finite("td3", step, "critic loss", critic_loss)?;
+        self.stats.critic(
+            critic_loss,
+            mean_of(work.q1.output().row(0).iter().copied()),
+            mean_of(work.targets.iter().copied()),
+        );
         let tau = self.config.tau as f32;
         if self.config.style == Td3Style::Cerl {
             // CERL soft-updates the critic targets after every critic step (§6.2).
@@ -328,6 +337,7 @@ impl Td3 {
         let actor_loss = self.actor_gradient();
         self.actor_opt.step(self.actor.params_mut(), &self.work.actor_grads);
         ensure_finite("td3", step, "actor loss", actor_loss)?;
+        self.stats.actor(actor_loss);
         polyak_update(self.actor_target.params_mut(), self.actor.params(), tau);
         if self.config.style == Td3Style::Fujimoto {
             polyak_update(self.q1_target.params_mut(), self.q1.params(), tau);
@@ -338,6 +348,17 @@ impl Td3 {
 }
 
 impl Learner for Td3 {
+    fn take_stats(&mut self) -> UpdateStats {
+        std::mem::take(&mut self.stats)
+    }
+    fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy {
+        let onto = (self.config.style == Td3Style::Cerl).then(|| self.bounds.clone());
+        crate::policy::DeterministicPolicy {
+            agent: "td3".into(),
+            networks: vec![self.actor.clone()],
+            map: crate::policy::ActionMap::Scaled { scale: self.scale, onto },
+        }
+    }
     fn name(&self) -> &'static str {
         "td3"
     }

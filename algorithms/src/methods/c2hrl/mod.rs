@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
+use crate::methods::diagnostics::Diagnostics;
 use crate::methods::{Advance, MethodError, Observer, Pause, Resumable};
 use pool::{Pool, PoolState};
 
@@ -62,6 +63,27 @@ impl C2hrl {
     pub fn agents(&self) -> &[PoolAgent] {
         &self.pool.agents
     }
+
+    /// The same run, closing a window of its learners' update diagnostics every
+    /// `every_steps` steps.
+    #[must_use]
+    pub fn with_diagnostics(mut self, every_steps: usize) -> Self {
+        self.pool.diagnostics = Diagnostics::every(every_steps);
+        self
+    }
+
+    /// The run's diagnostics so far.
+    #[must_use]
+    pub fn diagnostics(&self) -> &Diagnostics {
+        &self.pool.diagnostics
+    }
+
+    /// The pool index of the agent whose policy the latest point of the curve reports
+    /// (`eval.c2hrl_policy = best_agent`, D-24); `None` before the first evaluation.
+    #[must_use]
+    pub fn reported_agent(&self) -> Option<usize> {
+        self.selection.as_ref().map(Selection::reported_agent)
+    }
 }
 
 /// C2HRL (§7.4–7.5) until T_m steps are spent: the curve (max over the agents' latest fitness,
@@ -91,6 +113,10 @@ impl Resumable for C2hrl {
             self.selection.insert(Selection::new(&self.config, initial, observer))
         };
         let mut pool = Pool { config: &self.config, state: &mut self.pool, env, evaluator };
-        selection.advance(&self.config, &mut pool, observer, pause)
+        let advanced = selection.advance(&self.config, &mut pool, observer, pause)?;
+        if matches!(advanced, Advance::Done(_)) {
+            self.pool.close_update_windows();
+        }
+        Ok(advanced)
     }
 }

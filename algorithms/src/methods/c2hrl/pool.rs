@@ -12,6 +12,7 @@ use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner, Sac, Td3};
 use crate::env::Env;
 use crate::evaluation::Evaluator;
+use crate::methods::diagnostics::Diagnostics;
 use crate::methods::{MethodError, Pause, Trajectory};
 use crate::replay::{Batch, ReplayMemory};
 use crate::select::AgentStatus;
@@ -77,6 +78,15 @@ impl PoolAgent {
         match self {
             Self::Learner { learner, .. } => learner.learner().name(),
             Self::Ea(_) => "ea",
+        }
+    }
+
+    /// Its deterministic policy as a stand-alone value (what it is evaluated with).
+    #[must_use]
+    pub fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy {
+        match self {
+            Self::Learner { learner, .. } => learner.learner().deterministic_policy(),
+            Self::Ea(ea) => ea.deterministic_policy(),
         }
     }
 
@@ -153,6 +163,7 @@ pub(super) struct PoolState {
     coins: ChaCha8Rng,
     iteration: Option<IterationCounters>,
     episode: Option<Episode>,
+    pub(super) diagnostics: Diagnostics,
 }
 
 impl PoolState {
@@ -179,6 +190,20 @@ impl PoolState {
             coins: hm_coins,
             iteration: None,
             episode: None,
+            diagnostics: Diagnostics::default(),
+        }
+    }
+}
+
+impl PoolState {
+    /// Closes every RL agent's window of update diagnostics at the current step.
+    pub(super) fn close_update_windows(&mut self) {
+        for agent in &mut self.agents {
+            if let PoolAgent::Learner { learner, .. } = agent {
+                let learner = learner.learner_mut();
+                let name = learner.name();
+                self.diagnostics.take(self.total, name, learner);
+            }
         }
     }
 }
@@ -256,13 +281,20 @@ impl Pool<'_> {
                     PoolAgent::Learner { .. } => None,
                 };
                 counters.admitted += self.store(&episode, previous_max);
-                if let PoolAgent::Ea(ea) = &mut self.state.agents[index] {
-                    ea.finish_episode(episode.total);
+                let (total, name) = (self.state.total, self.state.agents[index].name());
+                self.state.diagnostics.episode(total, name, episode.total, episode.transitions.len());
+                if let PoolAgent::Ea(ea) = &mut self.state.agents[index]
+                    && let Some(summary) = ea.finish_episode(episode.total)
+                {
+                    self.state.diagnostics.generation(total, name, &summary);
                 }
                 counters.episodes += 1;
             }
             if due > 0 {
                 self.learn(index, due, counters)?;
+            }
+            if self.state.diagnostics.window_ends(self.state.total) {
+                self.state.close_update_windows();
             }
             if outcome.done() {
                 return Ok(true);

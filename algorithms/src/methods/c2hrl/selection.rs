@@ -195,7 +195,24 @@ impl Selection {
 
 /// The pool's reported score: the best agent's latest evaluation (D-24).
 fn best_point(latest: &[EvalPoint], env_steps: usize) -> EvalPoint {
-    let best =
-        latest.iter().max_by(|a, b| a.mean_return.total_cmp(&b.mean_return)).expect("the pool is not empty");
-    EvalPoint { env_steps, ..best.clone() }
+    EvalPoint { env_steps, ..latest[best_agent(latest)].clone() }
+}
+
+/// The agent whose latest evaluation is the pool's reported score: the largest, the last in
+/// pool order on ties (`Iterator::max_by`).
+fn best_agent(latest: &[EvalPoint]) -> usize {
+    latest
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.mean_return.total_cmp(&b.1.mean_return))
+        .map(|(i, _)| i)
+        .expect("the pool is not empty")
+}
+
+impl Selection {
+    /// The agent whose policy gave the latest reported score (D-24).
+    #[must_use]
+    pub fn reported_agent(&self) -> usize {
+        best_agent(&self.latest)
+    }
 }

@@ -149,7 +149,57 @@ impl<T: Float> Tape<T> {
     }
 }
 
+/// Where each layer's parameters go in the flat vector, and the vector's length.
+fn layout(specs: &[LayerSpec]) -> (Vec<Layer>, usize) {
+    let mut offset = 0;
+    let mut take = |n: usize| {
+        offset += n;
+        offset - n
+    };
+    let layers = specs
+        .iter()
+        .map(|&spec| {
+            let weight = take(spec.outputs * spec.inputs);
+            let bias = take(spec.outputs);
+            let (gain, shift) =
+                if spec.norm == Norm::None { (0, 0) } else { (take(spec.outputs), take(spec.outputs)) };
+            Layer { spec, weight, bias, gain, shift }
+        })
+        .collect();
+    (layers, offset)
+}
+
 impl<T: Float> Mlp<T> {
+    /// A network of the given layers with the given parameters (in [`Self::params`]' order):
+    /// the inverse of [`Self::layer_specs`] and [`Self::params`], for networks read from a file.
+    pub fn from_parts(specs: &[LayerSpec], params: Vec<T>) -> Result<Self, String> {
+        if specs.is_empty() {
+            return Err("a network needs at least one layer".into());
+        }
+        if let Some(pair) = specs.windows(2).find(|p| p[0].outputs != p[1].inputs) {
+            return Err(format!(
+                "layer sizes do not chain: {} outputs feed {} inputs",
+                pair[0].outputs, pair[1].inputs
+            ));
+        }
+        let (layers, len) = layout(specs);
+        if params.len() != len {
+            return Err(format!("these layers have {len} parameters, not {}", params.len()));
+        }
+        Ok(Self { layers, params })
+    }
+
+    /// A network of the given layers with every parameter 0 (to be filled in).
+    pub fn zeros(specs: &[LayerSpec]) -> Result<Self, String> {
+        Self::from_parts(specs, vec![T::lit(0.0); layout(specs).1])
+    }
+
+    /// The layers, first to last.
+    #[must_use]
+    pub fn layer_specs(&self) -> Vec<LayerSpec> {
+        self.layers.iter().map(|l| l.spec).collect()
+    }
+
     /// A network with the given layers, initialised by `init` from `rng` (norm gains 1,
     /// shifts 0).
     ///
@@ -160,21 +210,7 @@ impl<T: Float> Mlp<T> {
         for pair in layers.windows(2) {
             assert_eq!(pair[0].outputs, pair[1].inputs, "layer sizes do not chain");
         }
-        let mut offset = 0;
-        let mut take = |n: usize| {
-            offset += n;
-            offset - n
-        };
-        let layers: Vec<Layer> = layers
-            .iter()
-            .map(|&spec| {
-                let weight = take(spec.outputs * spec.inputs);
-                let bias = take(spec.outputs);
-                let (gain, shift) =
-                    if spec.norm == Norm::None { (0, 0) } else { (take(spec.outputs), take(spec.outputs)) };
-                Layer { spec, weight, bias, gain, shift }
-            })
-            .collect();
+        let (layers, offset) = layout(layers);
         let mut params = vec![0.0_f64; offset];
         for layer in &layers {
             let LayerSpec { inputs, outputs, norm, .. } = layer.spec;

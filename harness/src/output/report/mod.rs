@@ -217,6 +217,9 @@ pub fn render(
             }
         }
     }
+    if experiment.videos {
+        videos(experiment, out, dir, &runs, &mut readme, &mut figures);
+    }
     write(&dir.join("README.md"), &readme)?;
     Ok(ReportSummary {
         dir: dir.to_owned(),
@@ -225,6 +228,64 @@ pub fn render(
         complete_cells: complete,
         cells: runs.cells,
     })
+}
+
+/// The report's videos section: a GIF per task and method (or why there is none).
+fn videos(
+    experiment: &Experiment,
+    out: &Path,
+    dir: &Path,
+    runs: &Runs,
+    readme: &mut String,
+    files: &mut Vec<PathBuf>,
+) {
+    let _ = writeln!(readme, "## Videos\n");
+    for task in experiment.tasks() {
+        for method in experiment.methods() {
+            let (task, method) = (task.name(), method.to_string());
+            match video(experiment, out, dir, runs, task, &method) {
+                Some(Ok((seed, path))) => {
+                    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                    let _ = writeln!(
+                        readme,
+                        "{method} on {task}, seed {seed} (its best max average return), first evaluation \
+                         episode:\n\n![{task} {method}]({name})\n"
+                    );
+                    files.push(path);
+                }
+                Some(Err(e)) => {
+                    let _ = writeln!(readme, "{method} on {task}: no video ({e}).\n");
+                }
+                None => {}
+            }
+        }
+    }
+}
+
+/// A 5-second GIF of `method` on `task`, from the saved policy of its seed with the best max
+/// average return, into `dir`: its seed and file (`None` if it has no complete run).
+fn video(
+    experiment: &Experiment,
+    out: &Path,
+    dir: &Path,
+    runs: &Runs,
+    task: &str,
+    method: &str,
+) -> Option<Result<(u64, PathBuf), String>> {
+    let (seed, _) = runs
+        .of(task, method)
+        .filter_map(|(seed, curve)| Some((seed, stats::max_average_return(curve)?)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let cell = experiment
+        .cells
+        .iter()
+        .find(|c| c.task.name() == task && c.method.to_string() == method && c.seed == seed)?;
+    let policy = crate::run::results::cell_dir(out, &experiment.results_name, cell)
+        .join(crate::run::results::policy_file::POLICY_FILE);
+    let path = dir.join(format!("video-{task}-{method}.gif"));
+    let request =
+        crate::run::video::RenderRequest { seconds: 5.0, width: 320, height: 240, ..Default::default() };
+    Some(crate::run::video::render(&policy, &path, &request).map(|_| (seed, path)))
 }
 
 #[cfg(test)]

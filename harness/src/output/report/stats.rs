@@ -30,6 +30,24 @@ pub fn final_return(curve: &[EvalPoint]) -> Option<f64> {
     (!tail.is_empty()).then(|| mean(&tail))
 }
 
+/// The area under a run's curve per environment step: the mean over steps 0 … `total_steps`
+/// of the latest score at or before each step (the step function of §8), i.e. the average
+/// return over training. Rewards learning early, which max and final scores do not see.
+/// `None` for a run without evaluations or a budget of 0.
+#[must_use]
+pub fn area_under_curve(curve: &[EvalPoint], total_steps: usize) -> Option<f64> {
+    if curve.is_empty() || total_steps == 0 {
+        return None;
+    }
+    let mut area = 0.0;
+    for (k, point) in curve.iter().enumerate() {
+        let start = point.env_steps.min(total_steps);
+        let end = curve.get(k + 1).map_or(total_steps, |next| next.env_steps.min(total_steps));
+        area += point.mean_return * end.saturating_sub(start) as f64;
+    }
+    Some(area / total_steps as f64)
+}
+
 /// Arithmetic mean (NaN for no values).
 #[must_use]
 pub fn mean(values: &[f64]) -> f64 {
@@ -94,7 +112,7 @@ mod tests {
     use algorithms::seeding::stream;
 
     fn point(env_steps: usize, mean_return: f64) -> EvalPoint {
-        EvalPoint { env_steps, mean_return, episode_returns: vec![mean_return] }
+        EvalPoint { env_steps, mean_return, episode_returns: vec![mean_return], episode_lengths: vec![1000] }
     }
 
     #[test]
@@ -104,6 +122,11 @@ mod tests {
         assert_eq!(max_average_return(&curve[..1]), None);
         assert_eq!(final_return(&curve), Some(20.0), "the mean of 10, 30 and 20");
         assert_eq!(final_return(&curve[..1]), None);
+        // Steps 0–1000 at 0, 1000–3000 at 10, 3000–4000 at 30 (the curve's points).
+        let curve = [point(0, 0.0), point(1_000, 10.0), point(3_000, 30.0)];
+        assert_eq!(area_under_curve(&curve, 4_000), Some((0.0 + 10.0 * 2_000.0 + 30.0 * 1_000.0) / 4_000.0));
+        assert_eq!(area_under_curve(&curve, 0), None);
+        assert_eq!(area_under_curve(&[], 4_000), None);
     }
 
     #[test]

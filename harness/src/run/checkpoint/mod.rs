@@ -109,11 +109,7 @@ pub fn save(cell_dir: &Path, session: &Session) -> Result<(PathBuf, u64), Checkp
         let _ = std::fs::remove_file(old);
     }
     // A process killed mid-write leaves its partial file behind; this one is complete.
-    for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
-        if entry.file_name().to_str().is_some_and(crate::files::is_partial) {
-            let _ = std::fs::remove_file(entry.path());
-        }
-    }
+    crate::files::remove_partials(&dir);
     Ok((path, size))
 }
 

@@ -160,7 +160,12 @@ mod tests {
     fn a_heartbeat_records_progress_and_disappears_when_the_cell_ends() {
         let dir = tempfile::tempdir().unwrap();
         let mut beat = Heartbeat::new(dir.path(), 5_000, Nothing);
-        beat.evaluation(&EvalPoint { env_steps: 1_000, mean_return: 12.5, episode_returns: vec![12.5] });
+        beat.evaluation(&EvalPoint {
+            env_steps: 1_000,
+            mean_return: 12.5,
+            episode_returns: vec![12.5],
+            episode_lengths: vec![1000],
+        });
         let read = Progress::read(dir.path()).unwrap();
         assert_eq!((read.env_steps, read.total_steps, read.last_eval_return), (1_000, 5_000, Some(12.5)));
         assert_eq!(read.writer_alive(), Some(true), "this process wrote it");

@@ -10,15 +10,18 @@ use std::time::SystemTime;
 
 use serde::{Deserialize, Serialize};
 
-use crate::experiment::{Cell, Experiment};
+use crate::experiment::{Cell, Experiment, ResolvedCell};
 use crate::files::{sha256_hex, write_atomically};
 use crate::run::session::TrainResult;
 
 pub mod heartbeat;
+pub mod keys;
 pub mod manifest;
 pub mod parquet;
+pub mod policy_file;
 
 use heartbeat::{Progress, unix_seconds};
+use keys::CellKeys;
 
 pub use manifest::DONE_MARKER;
 use manifest::Damage;
@@ -61,6 +64,17 @@ pub struct CellMeta {
     /// The checkpoint steps this cell resumed from, in order (empty: it ran uninterrupted).
     #[serde(default)]
     pub resumed_from: Vec<usize>,
+    /// Seconds each C2HRL iteration took, in order (empty for other methods). Measured time,
+    /// kept here rather than in `iterations.parquet` so that every result file is a function
+    /// of the configuration alone, byte for byte.
+    #[serde(default)]
+    pub iteration_wall_seconds: Vec<f64>,
+    /// Throughput over the cell's wall time: environment steps per second, and gradient
+    /// updates (every learner's, as the update log counts them) per second.
+    #[serde(default)]
+    pub env_steps_per_second: Option<f64>,
+    #[serde(default)]
+    pub updates_per_second: Option<f64>,
 }
 
 /// How a cell ended.
@@ -177,6 +191,11 @@ pub fn stale_difference(meta: Option<&CellMeta>, now: &crate::experiment::Resolv
 /// A cell's metadata file.
 pub const META_FILE: &str = "meta.json";
 
+/// The files of a complete cell that hold measured time (`meta.json`) or a digest of it
+/// (`DONE`). Every other file is a function of the configuration and the binary alone: the
+/// same bytes for any worker count, thread count, resume or rerun.
+pub const MEASURED_FILES: [&str; 2] = [META_FILE, DONE_MARKER];
+
 /// The Cargo.lock this binary was built with.
 const CARGO_LOCK: &[u8] = include_bytes!("../../../../Cargo.lock");
 
@@ -219,34 +238,79 @@ pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, start
         wall_seconds: finished.duration_since(started).map_or(0.0, |d| d.as_secs_f64()),
         final_agents_sha256: None,
         resumed_from: Vec::new(),
+        iteration_wall_seconds: Vec::new(),
+        env_steps_per_second: None,
+        updates_per_second: None,
     }
 }
 
-/// Writes a finished cell: curve, iteration log, metadata, then the completion marker.
-pub fn write_done(dir: &Path, result: &TrainResult, meta: &CellMeta) -> std::io::Result<()> {
+/// Writes a finished cell of `cell`: curve, iteration log, policies, metadata, then the
+/// completion marker. Every Parquet file starts with the cell's `keys`.
+pub fn write_done(
+    dir: &Path,
+    keys: &CellKeys,
+    cell: &ResolvedCell,
+    result: &TrainResult,
+    meta: &CellMeta,
+) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let _ = std::fs::remove_file(dir.join(DONE_MARKER));
-    let frame_error = std::io::Error::other;
-    parquet::write_parquet(
-        &dir.join(parquet::CURVE_FILE),
-        &mut parquet::curve_frame(&result.curve).map_err(frame_error)?,
-    )?;
+    let write = |name: &str, frame: polars::prelude::PolarsResult<polars::prelude::DataFrame>| {
+        let mut frame = frame.and_then(|f| keys.prepend(f)).map_err(std::io::Error::other)?;
+        parquet::write_parquet(&dir.join(name), &mut frame)
+    };
+    write(parquet::CURVE_FILE, parquet::curve_frame(&result.curve))?;
     if !result.iterations.is_empty() {
-        let mut frame = parquet::iterations_frame(&result.iterations).map_err(frame_error)?;
-        parquet::write_parquet(&dir.join(parquet::ITERATIONS_FILE), &mut frame)?;
+        write(parquet::ITERATIONS_FILE, parquet::iterations_frame(&result.iterations))?;
     }
     if !result.generations.is_empty() {
-        let mut frame = parquet::generations_frame(&result.generations).map_err(frame_error)?;
-        parquet::write_parquet(&dir.join(parquet::GENERATIONS_FILE), &mut frame)?;
+        write(parquet::GENERATIONS_FILE, parquet::generations_frame(&result.generations))?;
     }
+    let diagnostics = &result.diagnostics;
+    let mut logged = Vec::new();
+    for (name, rows, frame) in [
+        (parquet::UPDATES_FILE, diagnostics.updates.len(), parquet::updates_frame(&diagnostics.updates)),
+        (parquet::EPISODES_FILE, diagnostics.episodes.len(), parquet::episodes_frame(&diagnostics.episodes)),
+        (
+            parquet::EA_GENERATIONS_FILE,
+            diagnostics.generations.len(),
+            parquet::ea_generations_frame(&diagnostics.generations),
+        ),
+    ] {
+        if rows > 0 {
+            write(name, frame)?;
+            logged.push(name);
+        }
+    }
+    let policies = policy_file::save_all(dir, keys, cell, result)?;
     write_meta(dir, meta)?;
+    // A process killed while writing this folder's files (before a resume) left its partial
+    // files behind; a complete cell holds only its results.
+    crate::files::remove_partials(dir);
     let logs = [
         (!result.iterations.is_empty()).then_some(parquet::ITERATIONS_FILE),
         (!result.generations.is_empty()).then_some(parquet::GENERATIONS_FILE),
     ];
-    let files: Vec<&str> =
-        [parquet::CURVE_FILE, META_FILE].into_iter().chain(logs.into_iter().flatten()).collect();
+    let files: Vec<&str> = [parquet::CURVE_FILE, META_FILE]
+        .into_iter()
+        .chain(logs.into_iter().flatten())
+        .chain(logged)
+        .chain(policies.iter().map(String::as_str))
+        .collect();
     manifest::write(dir, &meta.config_hash, &files)
+}
+
+impl CellMeta {
+    /// Records what `result` measured and took: per-iteration times, throughput over
+    /// `wall_seconds`.
+    pub fn record_timing(&mut self, result: &TrainResult, total_steps: usize, wall_seconds: f64) {
+        self.wall_seconds = wall_seconds;
+        self.iteration_wall_seconds = result.iterations.iter().map(|r| r.wall_seconds).collect();
+        let per_second = |count: f64| (wall_seconds > 0.0).then(|| count / wall_seconds);
+        self.env_steps_per_second = per_second(total_steps as f64);
+        let updates: u64 = result.diagnostics.updates.iter().map(|r| r.stats.updates).sum();
+        self.updates_per_second = per_second(updates as f64).filter(|_| updates > 0);
+    }
 }
 
 /// Records a failed cell (no completion marker, so a rerun tries it again).

@@ -1,8 +1,11 @@
 //! A cell's learning curve and its method's log as polars frames, stored as Parquet.
 //!
+//! Each file starts with the cell's key columns ([`super::keys`]), then:
 //! `curve.parquet`: one row per evaluation (`env_steps` u64, `mean_return` f64,
 //! `episode_returns` list<f64>). `iterations.parquet`: one row per C2HRL iteration with the
-//! fields of spec/ALGORITHMS.md §7.13 (`scores` is a list<f64> of every agent's U_j).
+//! fields of spec/ALGORITHMS.md §7.13 (`scores` is a list<f64> of every agent's U_j), without
+//! the iteration's wall-clock time, which `meta.json` keeps so that this file is a function
+//! of the configuration alone.
 //! `generations.parquet`: one row per CERL generation (§6.6): `generation`, `total_steps`,
 //! `iterations` (gradient iterations per learner), `migrated`, and the lists `allocation`
 //! (the learner of each rollout slot), `slot_returns`, `fitness` (the population's, by slot),
@@ -12,9 +15,11 @@
 use std::io::Cursor;
 use std::path::Path;
 
+use algorithms::agents::stats::UpdateStats;
 use algorithms::evaluation::EvalPoint;
 use algorithms::methods::c2hrl::IterationRecord;
 use algorithms::methods::cerl::GenerationRecord;
+use algorithms::methods::diagnostics::{EpisodeRow, GenerationRow, UpdateRow};
 use polars::prelude::*;
 
 use crate::files::write_atomically;
@@ -25,6 +30,11 @@ pub const CURVE_FILE: &str = "curve.parquet";
 pub const ITERATIONS_FILE: &str = "iterations.parquet";
 /// File name of a CERL cell's generation log.
 pub const GENERATIONS_FILE: &str = "generations.parquet";
+/// File names of the training diagnostics: the learners' update log, every training
+/// episode, every EA generation.
+pub const UPDATES_FILE: &str = "updates.parquet";
+pub const EPISODES_FILE: &str = "train_episodes.parquet";
+pub const EA_GENERATIONS_FILE: &str = "ea_generations.parquet";
 
 fn list_of(name: &str, rows: impl Iterator<Item = Vec<f64>>) -> Series {
     lists(name, rows, &DataType::Float64)
@@ -59,6 +69,12 @@ pub fn curve_frame(curve: &[EvalPoint]) -> PolarsResult<DataFrame> {
         Column::new("env_steps".into(), u64s(curve.iter().map(|p| p.env_steps))),
         Column::new("mean_return".into(), curve.iter().map(|p| p.mean_return).collect::<Vec<f64>>()),
         list_of("episode_returns", curve.iter().map(|p| p.episode_returns.clone())).into(),
+        lists(
+            "episode_lengths",
+            curve.iter().map(|p| u64s(p.episode_lengths.iter().copied())),
+            &DataType::UInt64,
+        )
+        .into(),
     ])
 }
 
@@ -86,7 +102,50 @@ pub fn iterations_frame(records: &[IterationRecord]) -> PolarsResult<DataFrame> 
         Column::new("high_value_len".into(), u(|r| r.high_value_len)),
         Column::new("admitted_to_high_value".into(), u(|r| r.admitted_to_high_value)),
         Column::new("high_value_batch_fraction".into(), x(|r| r.high_value_batch_fraction)),
-        Column::new("wall_seconds".into(), x(|r| r.wall_seconds)),
+    ])
+}
+
+/// The learners' update log (one row per learner and window) as a frame: window means of
+/// the [`UpdateStats`](algorithms::agents::stats::UpdateStats) sums.
+pub fn updates_frame(rows: &[UpdateRow]) -> PolarsResult<DataFrame> {
+    let mean = |sum: fn(&UpdateRow) -> f64, count: fn(&UpdateRow) -> u64| -> Vec<Option<f64>> {
+        rows.iter().map(|r| UpdateStats::mean(sum(r), count(r))).collect()
+    };
+    DataFrame::new_infer_height(vec![
+        Column::new("env_steps".into(), u64s(rows.iter().map(|r| r.env_steps))),
+        Column::new("agent".into(), rows.iter().map(|r| r.agent.as_str()).collect::<Vec<_>>()),
+        Column::new("iterations".into(), rows.iter().map(|r| r.iterations).collect::<Vec<_>>()),
+        Column::new("updates".into(), rows.iter().map(|r| r.stats.updates).collect::<Vec<_>>()),
+        Column::new("critic_loss".into(), mean(|r| r.stats.critic_loss, |r| r.stats.updates)),
+        Column::new("q_mean".into(), mean(|r| r.stats.q, |r| r.stats.updates)),
+        Column::new("target_mean".into(), mean(|r| r.stats.target, |r| r.stats.updates)),
+        Column::new("actor_updates".into(), rows.iter().map(|r| r.stats.actor_updates).collect::<Vec<_>>()),
+        Column::new("actor_loss".into(), mean(|r| r.stats.actor_loss, |r| r.stats.actor_updates)),
+        Column::new("entropy".into(), mean(|r| r.stats.entropy, |r| r.stats.entropy_updates)),
+        Column::new("alpha".into(), mean(|r| r.stats.alpha, |r| r.stats.entropy_updates)),
+    ])
+}
+
+/// Every training episode as a frame.
+pub fn episodes_frame(rows: &[EpisodeRow]) -> PolarsResult<DataFrame> {
+    DataFrame::new_infer_height(vec![
+        Column::new("env_steps".into(), u64s(rows.iter().map(|r| r.env_steps))),
+        Column::new("agent".into(), rows.iter().map(|r| r.agent.as_str()).collect::<Vec<_>>()),
+        Column::new("return".into(), rows.iter().map(|r| r.episode_return).collect::<Vec<_>>()),
+        Column::new("length".into(), u64s(rows.iter().map(|r| r.length))),
+    ])
+}
+
+/// Every completed EA generation as a frame.
+pub fn ea_generations_frame(rows: &[GenerationRow]) -> PolarsResult<DataFrame> {
+    let x = |f: fn(&GenerationRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+    DataFrame::new_infer_height(vec![
+        Column::new("env_steps".into(), u64s(rows.iter().map(|r| r.env_steps))),
+        Column::new("agent".into(), rows.iter().map(|r| r.agent.as_str()).collect::<Vec<_>>()),
+        Column::new("generation".into(), rows.iter().map(|r| r.generation).collect::<Vec<_>>()),
+        Column::new("best".into(), x(|r| r.best)),
+        Column::new("mean".into(), x(|r| r.mean)),
+        Column::new("worst".into(), x(|r| r.worst)),
     ])
 }
 
@@ -123,25 +182,38 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame, String> {
         .map_err(|e| format!("{}: not a readable Parquet file: {e}", path.display()))
 }
 
-/// The learning curve stored in `frame` (the inverse of [`curve_frame`]).
+/// The learning curve stored in `frame` (the inverse of [`curve_frame`]). Curves of an older
+/// c2hrl, written before episode lengths were kept, read with none.
 pub fn curve_from_frame(frame: &DataFrame) -> PolarsResult<Vec<EvalPoint>> {
     let steps = frame.column("env_steps")?.u64()?;
     let means = frame.column("mean_return")?.f64()?;
     let returns = frame.column("episode_returns")?.list()?;
+    let lengths = frame.column("episode_lengths").ok().map(|c| c.list()).transpose()?;
+    let missing = || polars_err!(ComputeError: "a curve row has a missing value");
     let mut curve = Vec::with_capacity(frame.height());
     for (i, (s, m)) in steps.iter().zip(means.iter()).enumerate() {
-        let missing = || polars_err!(ComputeError: "a curve row has a missing value");
-        let r = returns.get_as_series(i);
-        let episode_returns = r
+        let episode_returns = returns
+            .get_as_series(i)
             .ok_or_else(missing)?
             .f64()?
             .iter()
             .map(|v| v.ok_or_else(missing))
             .collect::<PolarsResult<_>>()?;
+        let episode_lengths = match lengths {
+            Some(lengths) => lengths
+                .get_as_series(i)
+                .ok_or_else(missing)?
+                .u64()?
+                .iter()
+                .map(|v| v.map(|v| v as usize).ok_or_else(missing))
+                .collect::<PolarsResult<_>>()?,
+            None => Vec::new(),
+        };
         curve.push(EvalPoint {
             env_steps: s.ok_or_else(missing)? as usize,
             mean_return: m.ok_or_else(missing)?,
             episode_returns,
+            episode_lengths,
         });
     }
     Ok(curve)
@@ -156,8 +228,18 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join(CURVE_FILE);
         let curve = vec![
-            EvalPoint { env_steps: 0, mean_return: -0.1 + 0.2, episode_returns: vec![0.1, 1.0 / 3.0] },
-            EvalPoint { env_steps: 10_000, mean_return: 1234.5, episode_returns: vec![1e-300, -7.0] },
+            EvalPoint {
+                env_steps: 0,
+                mean_return: -0.1 + 0.2,
+                episode_returns: vec![0.1, 1.0 / 3.0],
+                episode_lengths: vec![1000, 1000],
+            },
+            EvalPoint {
+                env_steps: 10_000,
+                mean_return: 1234.5,
+                episode_returns: vec![1e-300, -7.0],
+                episode_lengths: vec![17, 1000],
+            },
         ];
         write_parquet(&path, &mut curve_frame(&curve).unwrap()).unwrap();
         assert_eq!(curve_from_frame(&read_parquet(&path).unwrap()).unwrap(), curve);
@@ -189,7 +271,8 @@ mod tests {
             wall_seconds: 4.5,
         };
         let frame = iterations_frame(&[record.clone(), record]).unwrap();
-        assert_eq!(frame.shape(), (2, 20));
+        assert_eq!(frame.shape(), (2, 19));
+        assert!(frame.column("wall_seconds").is_err(), "measured time is not a result");
         let scores = frame.column("scores").unwrap().list().unwrap().get_as_series(0).unwrap();
         assert_eq!(scores.f64().unwrap().get(2), Some(f64::NEG_INFINITY));
         assert_eq!(frame.column("agent_name").unwrap().str().unwrap().get(1), Some("sac"));

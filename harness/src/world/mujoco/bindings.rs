@@ -703,6 +703,221 @@ pub struct mjData_ {
     pub cfrc_ext: *mut mjtNum,
 }
 pub type mjData = mjData_;
+pub const mjtFramebuffer__mjFB_WINDOW: mjtFramebuffer_ = 0;
+pub const mjtFramebuffer__mjFB_OFFSCREEN: mjtFramebuffer_ = 1;
+pub type mjtFramebuffer_ = ::std::os::raw::c_uint;
+pub use self::mjtFramebuffer_ as mjtFramebuffer;
+pub const mjtFontScale__mjFONTSCALE_50: mjtFontScale_ = 50;
+pub const mjtFontScale__mjFONTSCALE_100: mjtFontScale_ = 100;
+pub const mjtFontScale__mjFONTSCALE_150: mjtFontScale_ = 150;
+pub const mjtFontScale__mjFONTSCALE_200: mjtFontScale_ = 200;
+pub const mjtFontScale__mjFONTSCALE_250: mjtFontScale_ = 250;
+pub const mjtFontScale__mjFONTSCALE_300: mjtFontScale_ = 300;
+pub type mjtFontScale_ = ::std::os::raw::c_uint;
+pub use self::mjtFontScale_ as mjtFontScale;
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct mjrRect_ {
+    pub left: ::std::os::raw::c_int,
+    pub bottom: ::std::os::raw::c_int,
+    pub width: ::std::os::raw::c_int,
+    pub height: ::std::os::raw::c_int,
+}
+pub type mjrRect = mjrRect_;
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct mjrContext_ {
+    pub lineWidth: f32,
+    pub shadowClip: f32,
+    pub shadowScale: f32,
+    pub fogStart: f32,
+    pub fogEnd: f32,
+    pub fogRGBA: [f32; 4usize],
+    pub shadowSize: ::std::os::raw::c_int,
+    pub offWidth: ::std::os::raw::c_int,
+    pub offHeight: ::std::os::raw::c_int,
+    pub offSamples: ::std::os::raw::c_int,
+    pub fontScale: ::std::os::raw::c_int,
+    pub auxWidth: [::std::os::raw::c_int; 10usize],
+    pub auxHeight: [::std::os::raw::c_int; 10usize],
+    pub auxSamples: [::std::os::raw::c_int; 10usize],
+    pub offFBO: ::std::os::raw::c_uint,
+    pub offFBO_r: ::std::os::raw::c_uint,
+    pub offColor: ::std::os::raw::c_uint,
+    pub offColor_r: ::std::os::raw::c_uint,
+    pub offDepthStencil: ::std::os::raw::c_uint,
+    pub offDepthStencil_r: ::std::os::raw::c_uint,
+    pub shadowFBO: ::std::os::raw::c_uint,
+    pub shadowTex: ::std::os::raw::c_uint,
+    pub auxFBO: [::std::os::raw::c_uint; 10usize],
+    pub auxFBO_r: [::std::os::raw::c_uint; 10usize],
+    pub auxColor: [::std::os::raw::c_uint; 10usize],
+    pub auxColor_r: [::std::os::raw::c_uint; 10usize],
+    pub ntexture: ::std::os::raw::c_int,
+    pub textureType: [::std::os::raw::c_int; 100usize],
+    pub texture: [::std::os::raw::c_uint; 100usize],
+    pub basePlane: ::std::os::raw::c_uint,
+    pub baseMesh: ::std::os::raw::c_uint,
+    pub baseHField: ::std::os::raw::c_uint,
+    pub baseBuiltin: ::std::os::raw::c_uint,
+    pub baseFontNormal: ::std::os::raw::c_uint,
+    pub baseFontShadow: ::std::os::raw::c_uint,
+    pub baseFontBig: ::std::os::raw::c_uint,
+    pub rangePlane: ::std::os::raw::c_int,
+    pub rangeMesh: ::std::os::raw::c_int,
+    pub rangeHField: ::std::os::raw::c_int,
+    pub rangeBuiltin: ::std::os::raw::c_int,
+    pub rangeFont: ::std::os::raw::c_int,
+    pub nskin: ::std::os::raw::c_int,
+    pub skinvertVBO: *mut ::std::os::raw::c_uint,
+    pub skinnormalVBO: *mut ::std::os::raw::c_uint,
+    pub skintexcoordVBO: *mut ::std::os::raw::c_uint,
+    pub skinfaceVBO: *mut ::std::os::raw::c_uint,
+    pub charWidth: [::std::os::raw::c_int; 127usize],
+    pub charWidthBig: [::std::os::raw::c_int; 127usize],
+    pub charHeight: ::std::os::raw::c_int,
+    pub charHeightBig: ::std::os::raw::c_int,
+    pub glInitialized: ::std::os::raw::c_int,
+    pub windowAvailable: ::std::os::raw::c_int,
+    pub windowSamples: ::std::os::raw::c_int,
+    pub windowStereo: ::std::os::raw::c_int,
+    pub windowDoublebuffer: ::std::os::raw::c_int,
+    pub currentBuffer: ::std::os::raw::c_int,
+}
+pub type mjrContext = mjrContext_;
+pub const mjtCatBit__mjCAT_STATIC: mjtCatBit_ = 1;
+pub const mjtCatBit__mjCAT_DYNAMIC: mjtCatBit_ = 2;
+pub const mjtCatBit__mjCAT_DECOR: mjtCatBit_ = 4;
+pub const mjtCatBit__mjCAT_ALL: mjtCatBit_ = 7;
+pub type mjtCatBit_ = ::std::os::raw::c_uint;
+pub use self::mjtCatBit_ as mjtCatBit;
+pub const mjtCamera__mjCAMERA_FREE: mjtCamera_ = 0;
+pub const mjtCamera__mjCAMERA_TRACKING: mjtCamera_ = 1;
+pub const mjtCamera__mjCAMERA_FIXED: mjtCamera_ = 2;
+pub const mjtCamera__mjCAMERA_USER: mjtCamera_ = 3;
+pub type mjtCamera_ = ::std::os::raw::c_uint;
+pub use self::mjtCamera_ as mjtCamera;
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct mjvPerturb_ {
+    pub select: ::std::os::raw::c_int,
+    pub skinselect: ::std::os::raw::c_int,
+    pub active: ::std::os::raw::c_int,
+    pub active2: ::std::os::raw::c_int,
+    pub refpos: [mjtNum; 3usize],
+    pub refquat: [mjtNum; 4usize],
+    pub localpos: [mjtNum; 3usize],
+    pub scale: mjtNum,
+}
+pub type mjvPerturb = mjvPerturb_;
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct mjvCamera_ {
+    pub type_: ::std::os::raw::c_int,
+    pub fixedcamid: ::std::os::raw::c_int,
+    pub trackbodyid: ::std::os::raw::c_int,
+    pub lookat: [mjtNum; 3usize],
+    pub distance: mjtNum,
+    pub azimuth: mjtNum,
+    pub elevation: mjtNum,
+}
+pub type mjvCamera = mjvCamera_;
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct mjvGLCamera_ {
+    pub pos: [f32; 3usize],
+    pub forward: [f32; 3usize],
+    pub up: [f32; 3usize],
+    pub frustum_center: f32,
+    pub frustum_bottom: f32,
+    pub frustum_top: f32,
+    pub frustum_near: f32,
+    pub frustum_far: f32,
+}
+pub type mjvGLCamera = mjvGLCamera_;
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct mjvGeom_ {
+    pub type_: ::std::os::raw::c_int,
+    pub dataid: ::std::os::raw::c_int,
+    pub objtype: ::std::os::raw::c_int,
+    pub objid: ::std::os::raw::c_int,
+    pub category: ::std::os::raw::c_int,
+    pub texid: ::std::os::raw::c_int,
+    pub texuniform: ::std::os::raw::c_int,
+    pub texcoord: ::std::os::raw::c_int,
+    pub segid: ::std::os::raw::c_int,
+    pub texrepeat: [f32; 2usize],
+    pub size: [f32; 3usize],
+    pub pos: [f32; 3usize],
+    pub mat: [f32; 9usize],
+    pub rgba: [f32; 4usize],
+    pub emission: f32,
+    pub specular: f32,
+    pub shininess: f32,
+    pub reflectance: f32,
+    pub label: [::std::os::raw::c_char; 100usize],
+    pub camdist: f32,
+    pub modelrbound: f32,
+    pub transparent: mjtByte,
+}
+pub type mjvGeom = mjvGeom_;
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct mjvLight_ {
+    pub pos: [f32; 3usize],
+    pub dir: [f32; 3usize],
+    pub attenuation: [f32; 3usize],
+    pub cutoff: f32,
+    pub exponent: f32,
+    pub ambient: [f32; 3usize],
+    pub diffuse: [f32; 3usize],
+    pub specular: [f32; 3usize],
+    pub headlight: mjtByte,
+    pub directional: mjtByte,
+    pub castshadow: mjtByte,
+}
+pub type mjvLight = mjvLight_;
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct mjvOption_ {
+    pub label: ::std::os::raw::c_int,
+    pub frame: ::std::os::raw::c_int,
+    pub geomgroup: [mjtByte; 6usize],
+    pub sitegroup: [mjtByte; 6usize],
+    pub jointgroup: [mjtByte; 6usize],
+    pub tendongroup: [mjtByte; 6usize],
+    pub actuatorgroup: [mjtByte; 6usize],
+    pub skingroup: [mjtByte; 6usize],
+    pub flags: [mjtByte; 23usize],
+}
+pub type mjvOption = mjvOption_;
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct mjvScene_ {
+    pub maxgeom: ::std::os::raw::c_int,
+    pub ngeom: ::std::os::raw::c_int,
+    pub geoms: *mut mjvGeom,
+    pub geomorder: *mut ::std::os::raw::c_int,
+    pub nskin: ::std::os::raw::c_int,
+    pub skinfacenum: *mut ::std::os::raw::c_int,
+    pub skinvertadr: *mut ::std::os::raw::c_int,
+    pub skinvertnum: *mut ::std::os::raw::c_int,
+    pub skinvert: *mut f32,
+    pub skinnormal: *mut f32,
+    pub nlight: ::std::os::raw::c_int,
+    pub lights: [mjvLight; 100usize],
+    pub camera: [mjvGLCamera; 2usize],
+    pub enabletransform: mjtByte,
+    pub translate: [f32; 3usize],
+    pub rotate: [f32; 4usize],
+    pub scale: f32,
+    pub stereo: ::std::os::raw::c_int,
+    pub flags: [mjtByte; 10usize],
+    pub framewidth: ::std::os::raw::c_int,
+    pub framergb: [f32; 3usize],
+}
+pub type mjvScene = mjvScene_;
 unsafe extern "C-unwind" {
     pub static mut mju_user_error:
         ::std::option::Option<unsafe extern "C-unwind" fn(arg1: *const ::std::os::raw::c_char)>;
@@ -752,4 +967,53 @@ unsafe extern "C-unwind" {
 }
 unsafe extern "C-unwind" {
     pub fn mj_version() -> ::std::os::raw::c_int;
+}
+unsafe extern "C-unwind" {
+    pub fn mjv_defaultCamera(cam: *mut mjvCamera);
+}
+unsafe extern "C-unwind" {
+    pub fn mjv_defaultOption(opt: *mut mjvOption);
+}
+unsafe extern "C-unwind" {
+    pub fn mjv_defaultScene(scn: *mut mjvScene);
+}
+unsafe extern "C-unwind" {
+    pub fn mjv_makeScene(m: *const mjModel, scn: *mut mjvScene, maxgeom: ::std::os::raw::c_int);
+}
+unsafe extern "C-unwind" {
+    pub fn mjv_freeScene(scn: *mut mjvScene);
+}
+unsafe extern "C-unwind" {
+    pub fn mjv_updateScene(
+        m: *const mjModel,
+        d: *mut mjData,
+        opt: *const mjvOption,
+        pert: *const mjvPerturb,
+        cam: *mut mjvCamera,
+        catmask: ::std::os::raw::c_int,
+        scn: *mut mjvScene,
+    );
+}
+unsafe extern "C-unwind" {
+    pub fn mjr_defaultContext(con: *mut mjrContext);
+}
+unsafe extern "C-unwind" {
+    pub fn mjr_makeContext(m: *const mjModel, con: *mut mjrContext, fontscale: ::std::os::raw::c_int);
+}
+unsafe extern "C-unwind" {
+    pub fn mjr_freeContext(con: *mut mjrContext);
+}
+unsafe extern "C-unwind" {
+    pub fn mjr_setBuffer(framebuffer: ::std::os::raw::c_int, con: *mut mjrContext);
+}
+unsafe extern "C-unwind" {
+    pub fn mjr_readPixels(
+        rgb: *mut ::std::os::raw::c_uchar,
+        depth: *mut f32,
+        viewport: mjrRect,
+        con: *const mjrContext,
+    );
+}
+unsafe extern "C-unwind" {
+    pub fn mjr_render(viewport: mjrRect, scn: *mut mjvScene, con: *const mjrContext);
 }

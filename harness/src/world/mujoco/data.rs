@@ -114,6 +114,11 @@ impl Data {
         &self.model
     }
 
+    /// The raw pointer, for the renderer's `mjv_updateScene`.
+    pub(super) fn as_mut_ptr(&mut self) -> *mut mjData {
+        self.ptr.as_ptr()
+    }
+
     fn raw(&self) -> &mjData {
         // SAFETY: `ptr` came from mj_makeData and lives until drop.
         unsafe { self.ptr.as_ref() }

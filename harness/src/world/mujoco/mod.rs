@@ -6,7 +6,8 @@
 //!
 //! The call sequence the tasks need, and nothing else, is exposed (spec/ENVIRONMENTS.md
 //! §3): load a model, make data, `mj_resetData`, `mj_forward`, `mj_step`,
-//! `mj_rnePostConstraint`, and typed slices of the fields the tasks read and write.
+//! `mj_rnePostConstraint`, and typed slices of the fields the tasks read and write; and,
+//! for `c2hrl render`, MuJoCo's offscreen renderer in an EGL context ([`Renderer`]).
 #![allow(unsafe_code)]
 
 #[allow(
@@ -23,10 +24,12 @@ mod bindings;
 mod data;
 mod error;
 mod model;
+mod render;
 
 pub use data::{Data, Warning, WarningKind};
 pub use error::MujocoError;
 pub use model::Model;
+pub use render::{Camera, RenderError, Renderer};
 
 /// The MuJoCo version this project is pinned to (spec/ENVIRONMENTS.md §6): physics is
 /// bit-identical to Gymnasium's reference rollouts only on 2.2.x/2.3.1.

@@ -141,6 +141,12 @@ impl LocomotionEnv {
         self.data.model()
     }
 
+    /// The simulation's data, for the renderer (`mjv_updateScene` takes it mutably; it
+    /// changes nothing the next step reads).
+    pub fn data_mut(&mut self) -> &mut Data {
+        &mut self.data
+    }
+
     /// Current generalised positions.
     #[must_use]
     pub fn qpos(&self) -> &[f64] {

@@ -1,0 +1,217 @@
+//! Saved policies: a finished cell's deterministic policy as a `safetensors` file, readable
+//! without c2hrl (`safetensors.numpy.load_file` in Python, the `safetensors` crate in Rust).
+//!
+//! Tensors: `net{n}.layer{k}.weight` (shape `[outputs, inputs]`, row-major, so that a
+//! layer computes `W @ x + b` as in PyTorch), `.bias` (`[outputs]`), and for layers with
+//! a layer norm `.norm_gain` and `.norm_shift`, all f32. The header's metadata key `c2hrl`
+//! holds a JSON [`PolicyHeader`]: whose policy it is, every layer's sizes, norm and
+//! activation, how the last output becomes an action, and the evaluation it reproduces.
+//! SCHEMA.md documents it for readers outside c2hrl.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use algorithms::evaluation::EvalPoint;
+use algorithms::nn::{LayerSpec, Mlp, Tensor, TensorKind};
+use algorithms::policy::{ActionMap, DeterministicPolicy};
+use safetensors::tensor::{Dtype, SafeTensors, TensorView};
+use serde::{Deserialize, Serialize};
+
+use super::keys::CellKeys;
+use crate::experiment::ResolvedCell;
+use crate::files::write_atomically;
+use crate::run::session::TrainResult;
+
+/// The format this module writes and reads.
+pub const FORMAT: &str = "c2hrl-policy/1";
+
+/// The file of a cell's reported policy.
+pub const POLICY_FILE: &str = "policy.safetensors";
+
+/// The file of C2HRL's pool member `index` (every member is saved, the reported one also as
+/// [`POLICY_FILE`]).
+#[must_use]
+pub fn pool_file(index: usize, agent: &str) -> String {
+    format!("policy-pool{index}-{agent}.safetensors")
+}
+
+/// What a policy file says about itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicyHeader {
+    /// [`FORMAT`].
+    pub format: String,
+    pub experiment: String,
+    pub profile: String,
+    pub task: String,
+    pub method: String,
+    pub variant: String,
+    pub seed: u64,
+    /// The agent (`td3`, `sac`, `ea`) and, in a C2HRL pool, its index.
+    pub agent: String,
+    pub pool_index: Option<usize>,
+    /// Training environment steps when it was saved (the end of the run).
+    pub env_steps: usize,
+    /// The observation it reads: the task's Gymnasium v4 observation, unnormalised.
+    pub observation_dim: usize,
+    pub action_dim: usize,
+    /// Every network's layers, in the order they are applied.
+    pub networks: Vec<Vec<LayerSpec>>,
+    /// How the last network's output becomes an action.
+    pub action_map: ActionMap,
+    /// The evaluation protocol of the cell: episodes, and whether every evaluation restarts
+    /// the start-state stream of seed + 100 (only then is an evaluation reproducible alone).
+    pub eval_episodes: usize,
+    pub reseed_each_eval: bool,
+    /// The evaluation this policy gave in the cell, when it is the one the curve reports last.
+    pub recorded: Option<EvalPoint>,
+}
+
+/// Saves every final policy of `result` into the cell folder `dir`; returns the file names.
+pub fn save_all(
+    dir: &Path,
+    keys: &CellKeys,
+    cell: &ResolvedCell,
+    result: &TrainResult,
+) -> std::io::Result<Vec<String>> {
+    let mut files = Vec::new();
+    for saved in &result.policies {
+        let policy = &saved.policy;
+        let header = PolicyHeader {
+            format: FORMAT.into(),
+            experiment: keys.experiment.clone(),
+            profile: keys.profile.clone(),
+            task: keys.task.clone(),
+            method: keys.method.clone(),
+            variant: keys.variant.clone(),
+            seed: keys.seed,
+            agent: policy.agent.clone(),
+            pool_index: saved.pool_index,
+            env_steps: result.curve.last().map_or(cell.total_steps, |p| p.env_steps),
+            observation_dim: policy.observation_dim(),
+            action_dim: policy.action_dim(),
+            networks: policy.networks.iter().map(Mlp::layer_specs).collect(),
+            action_map: policy.map.clone(),
+            eval_episodes: cell.eval_episodes(),
+            reseed_each_eval: cell.eval.reseed_each_eval,
+            recorded: if saved.reported { result.curve.last().cloned() } else { None },
+        };
+        let mut names = Vec::new();
+        if let Some(index) = saved.pool_index {
+            names.push(pool_file(index, &policy.agent));
+        }
+        if saved.reported {
+            names.push(POLICY_FILE.to_owned());
+        }
+        for name in names {
+            save(&dir.join(&name), policy, &header)?;
+            files.push(name);
+        }
+    }
+    Ok(files)
+}
+
+/// Writes `policy` with its header to `path`, atomically.
+pub fn save(path: &Path, policy: &DeterministicPolicy, header: &PolicyHeader) -> std::io::Result<()> {
+    let mut tensors = Vec::new();
+    for (n, network) in policy.networks.iter().enumerate() {
+        let params = network.params();
+        for (name, tensor) in named_tensors(n, network) {
+            // Stored column-major; written row by row.
+            let mut bytes = Vec::with_capacity(tensor.len() * 4);
+            for row in 0..tensor.rows {
+                for col in 0..tensor.cols {
+                    bytes.extend_from_slice(&params[tensor.index(row, col)].to_le_bytes());
+                }
+            }
+            tensors.push((name, shape(&tensor), bytes));
+        }
+    }
+    let views = tensors
+        .iter()
+        .map(|(name, shape, bytes)| {
+            TensorView::new(Dtype::F32, shape.clone(), bytes).map(|v| (name.clone(), v))
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| std::io::Error::other(format!("{e:?}")))?;
+    let text = serde_json::to_string(header).map_err(std::io::Error::other)?;
+    let metadata = HashMap::from([("c2hrl".to_owned(), text)]);
+    let bytes = safetensors::tensor::serialize(views, &Some(metadata))
+        .map_err(|e| std::io::Error::other(format!("{e:?}")))?;
+    write_atomically(path, &bytes)
+}
+
+/// Network `n`'s parameter tensors with their names in the file.
+fn named_tensors(n: usize, network: &Mlp<f32>) -> Vec<(String, Tensor)> {
+    let mut layer = 0;
+    let mut named = Vec::new();
+    for (i, tensor) in network.tensors().into_iter().enumerate() {
+        let suffix = match tensor.kind {
+            TensorKind::Weight => {
+                // Each layer's tensors start with its weight.
+                layer += usize::from(i > 0);
+                "weight"
+            }
+            TensorKind::Bias => "bias",
+            TensorKind::NormGain => "norm_gain",
+            TensorKind::NormShift => "norm_shift",
+        };
+        named.push((format!("net{n}.layer{layer}.{suffix}"), tensor));
+    }
+    named
+}
+
+/// A tensor's shape in the file: `[outputs, inputs]` for a weight, `[outputs]` otherwise.
+fn shape(tensor: &Tensor) -> Vec<usize> {
+    if tensor.kind == TensorKind::Weight { vec![tensor.rows, tensor.cols] } else { vec![tensor.rows] }
+}
+
+/// Reads a policy file: the policy and its header. Every error names the file and what is
+/// wrong with it.
+pub fn load(path: &Path) -> Result<(DeterministicPolicy, PolicyHeader), String> {
+    let what = |e: String| format!("{}: {e}", path.display());
+    let bytes = std::fs::read(path).map_err(|e| what(format!("cannot read it: {e}")))?;
+    let (_, metadata) = SafeTensors::read_metadata(&bytes).map_err(|e| {
+        what(format!(
+            "not a safetensors file ({e:?}); c2hrl saves policies as policy*.safetensors in a cell folder"
+        ))
+    })?;
+    let text = metadata
+        .metadata()
+        .as_ref()
+        .and_then(|m| m.get("c2hrl"))
+        .ok_or_else(|| what("a safetensors file, but not a c2hrl policy (no `c2hrl` header)".into()))?;
+    let header: PolicyHeader =
+        serde_json::from_str(text).map_err(|e| what(format!("its c2hrl header does not parse: {e}")))?;
+    if header.format != FORMAT {
+        return Err(what(format!("format {} (this c2hrl reads {FORMAT})", header.format)));
+    }
+    let tensors = SafeTensors::deserialize(&bytes).map_err(|e| what(format!("{e:?}")))?;
+    let mut networks = Vec::with_capacity(header.networks.len());
+    for (n, specs) in header.networks.iter().enumerate() {
+        let mut network = Mlp::<f32>::zeros(specs).map_err(&what)?;
+        for (name, tensor) in named_tensors(n, &network) {
+            let view = tensors.tensor(&name).map_err(|e| what(format!("tensor {name}: {e:?}")))?;
+            if view.dtype() != Dtype::F32 || view.shape() != shape(&tensor).as_slice() {
+                return Err(what(format!(
+                    "tensor {name} is {:?} {:?}, the header's layers make it F32 {:?}",
+                    view.dtype(),
+                    view.shape(),
+                    shape(&tensor)
+                )));
+            }
+            let values = view.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+            let params = network.params_mut();
+            for (k, value) in values.enumerate() {
+                params[tensor.index(k / tensor.cols, k % tensor.cols)] = value;
+            }
+        }
+        networks.push(network);
+    }
+    if networks.first().map(Mlp::input_dim) != Some(header.observation_dim) {
+        return Err(what(format!("its first layer does not read {} observations", header.observation_dim)));
+    }
+    let policy =
+        DeterministicPolicy { agent: header.agent.clone(), networks, map: header.action_map.clone() };
+    Ok((policy, header))
+}

@@ -1,0 +1,73 @@
+//! `c2hrl eval`: a saved policy (`policy*.safetensors`) reloaded and evaluated by the
+//! protocol of spec §8 (deterministic episodes on an evaluation environment whose start
+//! states come from seed + 100). At the cell's own settings it reproduces the evaluation the
+//! cell recorded, to the bit.
+
+use std::path::Path;
+use std::str::FromStr;
+
+use algorithms::evaluation::{EvalPoint, Evaluator};
+use algorithms::policy::PolicyScratch;
+
+use crate::run::results::policy_file::{self, PolicyHeader};
+use crate::world::tasks::{self, TaskId, TaskOptions};
+
+/// What to evaluate; `None` keeps the policy's own (its task, the cell's episodes and seed).
+#[derive(Debug, Clone, Default)]
+pub struct EvalRequest {
+    pub task: Option<String>,
+    pub episodes: Option<usize>,
+    pub seed: Option<u64>,
+}
+
+/// A saved policy's evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolicyEvaluation {
+    pub header: PolicyHeader,
+    pub task: TaskId,
+    pub episodes: usize,
+    pub seed: u64,
+    pub point: EvalPoint,
+    /// Whether the returns equal the cell's recorded evaluation bit for bit, when the policy
+    /// has one and was evaluated at its settings (`None` otherwise).
+    pub matches_recorded: Option<bool>,
+}
+
+/// Loads the policy at `path` and evaluates it.
+pub fn evaluate(path: &Path, request: &EvalRequest) -> Result<PolicyEvaluation, String> {
+    let (policy, header) = policy_file::load(path)?;
+    let task =
+        TaskId::from_str(request.task.as_deref().unwrap_or(&header.task)).map_err(|e| e.to_string())?;
+    let episodes = request.episodes.unwrap_or(header.eval_episodes);
+    if episodes == 0 {
+        return Err("--episodes must be at least 1".into());
+    }
+    let seed = request.seed.unwrap_or(header.seed);
+    let env = tasks::make(task, TaskOptions::default()).map_err(|e| e.to_string())?;
+    let dims = (algorithms::env::Env::observation_dim(&env), algorithms::env::Env::action_dim(&env));
+    if dims != (header.observation_dim, header.action_dim) {
+        return Err(format!(
+            "{}: a policy for {} ({} observations, {} actions) cannot act in {task} ({} observations, {} actions)",
+            path.display(),
+            header.task,
+            header.observation_dim,
+            header.action_dim,
+            dims.0,
+            dims.1
+        ));
+    }
+    let mut evaluator = Evaluator::new(Box::new(env), episodes, true, seed);
+    let mut scratch = PolicyScratch::default();
+    let point = evaluator
+        .evaluate(header.env_steps, &mut |obs, action| policy.act(obs, action, &mut scratch))
+        .map_err(|e| e.to_string())?;
+    let same_settings = task.name() == header.task
+        && episodes == header.eval_episodes
+        && seed == header.seed
+        && header.reseed_each_eval;
+    let matches_recorded = header.recorded.as_ref().filter(|_| same_settings).map(|recorded| {
+        let bits = |p: &EvalPoint| p.episode_returns.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
+        bits(recorded) == bits(&point)
+    });
+    Ok(PolicyEvaluation { header, task, episodes, seed, point, matches_recorded })
+}
