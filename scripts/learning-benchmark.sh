@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# TD3 and SAC on one task for seeds 0-2, two runs at a time (one per core); curves, logs
-# and a summary in reports/learning-benchmark/.
+# TD3 and SAC on one task for seeds 0-2, two runs at a time (one per core); each run's cell
+# folder (curve, diagnostics, policy), logs and a summary in reports/learning-benchmark/.
 # Usage: scripts/learning-benchmark.sh [steps=100000] [task=hopper]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +16,7 @@ mkdir -p "$out"
 
 run() {
   "$bin" train --task "$task" --method "$1" --seed "$2" --total-steps "$steps" \
-    --out "$out/$task-$1-seed$2.csv" > "$out/$task-$1-seed$2.log" 2>&1
+    --out "$out/$task-$1-seed$2" > "$out/$task-$1-seed$2.log" 2>&1
 }
 failed=0
 start=$(date +%s)
@@ -29,6 +29,6 @@ done
 while [ "$(jobs -rp | wc -l)" -gt 0 ]; do wait -n || failed=1; done
 {
   echo "# $task, $steps steps, seeds 0-2; commit $(git rev-parse --short HEAD); $(date -u +%F); wall $(( $(date +%s) - start )) s"
-  for method in td3 sac; do "$bin" curves summary "$out/$task-$method"-seed*.csv; done
+  for method in td3 sac; do "$bin" curves summary "$out/$task-$method"-seed?; done
 } | tee "$out/$task-summary.txt"
 [ "$failed" -eq 0 ] || { echo "some runs failed: see $out/*.log" >&2; exit 1; }

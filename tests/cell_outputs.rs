@@ -10,9 +10,7 @@ use harness::polars::prelude::DataFrame;
 use harness::run::results::parquet::{EA_GENERATIONS_FILE, EPISODES_FILE, UPDATES_FILE, read_parquet};
 
 mod common;
-use common::{c2hrl, text};
-
-const METHODS: [&str; 7] = ["td3", "sac", "ea", "cerl", "c2hrl", "c2hrl-hm", "c2hrl-gc"];
+use common::{METHODS, c2hrl, text};
 
 const ALL_METHODS: &str = r#"
 name = "policies"

@@ -12,9 +12,7 @@ use std::time::{Duration, Instant};
 use rand::{Rng, SeedableRng};
 
 mod common;
-use common::{c2hrl, names, result_files, spawn, text};
-
-const METHODS: [&str; 7] = ["td3", "sac", "ea", "cerl", "c2hrl", "c2hrl-hm", "c2hrl-gc"];
+use common::{METHODS, c2hrl, names, result_files, spawn, text};
 
 /// Every method on Hopper, 2,000 steps with small networks (about 25 s for all seven cells
 /// on two cores): past the warm-ups, into C2HRL's UCB selection and several CERL generations.

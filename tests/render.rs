@@ -70,7 +70,8 @@ fn a_report_with_videos_shows_each_method_s_best_seed() {
     .unwrap();
     let (file, out, report) = (file.to_str().unwrap(), dir.path().join("runs"), dir.path().join("report"));
     assert!(c2hrl(&["run", file, "--out", out.to_str().unwrap()]).status.success());
-    let reported = c2hrl(&["report", file, "--out", out.to_str().unwrap(), "--dir", report.to_str().unwrap()]);
+    let reported =
+        c2hrl(&["report", file, "--out", out.to_str().unwrap(), "--dir", report.to_str().unwrap()]);
     assert!(reported.status.success(), "{}", text(&reported));
     let readme = std::fs::read_to_string(report.join("README.md")).unwrap();
     assert!(readme.contains("## Videos") && readme.contains("(video-swimmer-td3.gif)"), "{readme}");

@@ -6,6 +6,9 @@ use std::process::{Child, Command, Output, Stdio};
 
 use std::collections::BTreeMap;
 
+/// The seven methods, as experiment files name them.
+pub const METHODS: [&str; 7] = ["td3", "sac", "ea", "cerl", "c2hrl", "c2hrl-hm", "c2hrl-gc"];
+
 /// Runs the `c2hrl` binary under test.
 pub fn c2hrl(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_c2hrl")).args(args).output().expect("the binary runs")
