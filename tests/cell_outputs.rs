@@ -162,3 +162,48 @@ fn a_file_that_is_not_a_policy_is_named_with_what_is_wrong() {
     let missing = c2hrl(&["eval", Path::new("no/such/policy.safetensors").to_str().unwrap()]);
     assert!(text(&missing).contains("cannot read it"), "{}", text(&missing));
 }
+
+/// With `policies.every_evaluation`, every point of the curve has its policy, each of which
+/// `c2hrl eval` takes back to that point's returns, to the bit; and pausing to save them
+/// changes no other result.
+#[test]
+fn the_policy_of_every_evaluation_reproduces_its_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let experiment = "name = \"every\"\ntasks = [\"hopper\"]\nmethods = [\"td3\", \"c2hrl\"]\nseeds = [1]\n\
+                      total_steps = 300\n[eval]\nepisodes = 1\nfreq_steps = 100\n[c2hrl]\niteration_steps = 100\n";
+    let (plain, every) = (dir.path().join("plain.toml"), dir.path().join("every.toml"));
+    std::fs::write(&plain, experiment).unwrap();
+    std::fs::write(&every, format!("{experiment}[policies]\nevery_evaluation = true\n")).unwrap();
+    let (plain_out, every_out) = (dir.path().join("plain"), dir.path().join("every"));
+    for (file, out) in [(&plain, &plain_out), (&every, &every_out)] {
+        let run = c2hrl(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert!(run.status.success(), "{}", text(&run));
+    }
+    for method in ["td3", "c2hrl"] {
+        let cell = every_out.join("every/hopper").join(method).join("seed1");
+        let curve = harness::output::curves_summary::read_curve(&cell).unwrap();
+        for point in &curve {
+            let policy = cell.join(format!("policies/step-{:09}.safetensors", point.env_steps));
+            let eval = c2hrl(&["eval", policy.to_str().unwrap()]);
+            assert!(
+                text(&eval).contains("equal, to the bit"),
+                "{method} step {}: {}",
+                point.env_steps,
+                text(&eval)
+            );
+        }
+        let manifest = std::fs::read_to_string(cell.join("DONE")).unwrap();
+        assert_eq!(
+            manifest.matches("policies/step-").count(),
+            curve.len(),
+            "{method}: the manifest covers them"
+        );
+        let plain_cell = plain_out.join("every/hopper").join(method).join("seed1");
+        for file in ["curve.parquet", "train_episodes.parquet", "policy.safetensors"] {
+            assert!(
+                std::fs::read(cell.join(file)).unwrap() == std::fs::read(plain_cell.join(file)).unwrap(),
+                "{method}: {file} differs when policies are saved"
+            );
+        }
+    }
+}

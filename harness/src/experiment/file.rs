@@ -38,6 +38,19 @@ pub struct ExperimentFile {
     pub checkpoint: CheckpointSection,
     #[serde(default)]
     pub diagnostics: DiagnosticsSection,
+    #[serde(default)]
+    pub policies: PoliciesSection,
+}
+
+/// Which policies a cell saves (`policies.*` keys). Part of a cell's configuration: it
+/// decides which files the cell holds.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PoliciesSection {
+    /// Besides the final policy, the policy of every evaluation of the curve
+    /// (`policies/step-<N>.safetensors`). Off by default: a paper-scale cell has 101
+    /// evaluations, up to 50 MB of policies.
+    pub every_evaluation: bool,
 }
 
 /// The default of `diagnostics.every_steps`. At 1,000 a 1M-step cell's update log has 1,000

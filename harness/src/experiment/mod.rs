@@ -188,6 +188,7 @@ impl Experiment {
             eval: &eval,
             iteration_steps,
             diagnostics_every_steps,
+            policies_every_evaluation: file.policies.every_evaluation,
             scale: StepScale(scale),
             overrides: &overrides,
         };
@@ -309,6 +310,7 @@ fn check_overrides<E: Fn(&str, String) -> ConfigError>(
         eval: &eval,
         iteration_steps: 1,
         diagnostics_every_steps: 0,
+        policies_every_evaluation: false,
         scale: StepScale::FULL,
         overrides,
     };

@@ -43,6 +43,8 @@ pub struct ResolvedCell {
     /// Environment steps per window of the training diagnostics' update statistics
     /// (`diagnostics.every_steps`, scaled by the profile; 0 = none).
     pub diagnostics_every_steps: usize,
+    /// Whether the policy of every evaluation is saved (`policies.every_evaluation`).
+    pub policies_every_evaluation: bool,
     /// The agents' and the method's configurations.
     pub config: MethodConfig,
 }
@@ -150,6 +152,7 @@ pub struct Settings<'a> {
     pub iteration_steps: usize,
     /// `diagnostics.every_steps`, already scaled.
     pub diagnostics_every_steps: usize,
+    pub policies_every_evaluation: bool,
     pub scale: StepScale,
     pub overrides: &'a MethodOverrides,
 }
@@ -161,8 +164,15 @@ pub fn resolve(
     seed: u64,
     settings: &Settings<'_>,
 ) -> Result<ResolvedCell, ResolveError> {
-    let Settings { total_steps, eval, iteration_steps, diagnostics_every_steps, scale, overrides } =
-        *settings;
+    let Settings {
+        total_steps,
+        eval,
+        iteration_steps,
+        diagnostics_every_steps,
+        policies_every_evaluation,
+        scale,
+        overrides,
+    } = *settings;
     let c2hrl = |variant| -> Result<MethodConfig, ResolveError> {
         Ok(MethodConfig::C2hrl {
             c2hrl: c2hrl_config(variant, total_steps, iteration_steps, overrides, scale)?,
@@ -194,6 +204,7 @@ pub fn resolve(
         total_steps,
         eval: eval.clone(),
         diagnostics_every_steps,
+        policies_every_evaluation,
         config,
     })
 }

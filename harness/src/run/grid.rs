@@ -18,6 +18,7 @@ use crate::experiment::ResolvedCell;
 use crate::experiment::{Cell, Experiment};
 use crate::run::checkpoint::{self, Schedule, signals};
 use crate::run::claim::{self, ClaimError};
+use crate::run::evaluation_taps::{EvaluationTaps, Tapped};
 use crate::run::progress::ProgressObserver;
 use crate::run::results::heartbeat::Heartbeat;
 use crate::run::results::{self, CellState};
@@ -252,7 +253,9 @@ fn run_cell(
             }
         }
     }
-    let training = CellTraining { cell: resolved, dir: &dir, every: experiment.checkpoint_every, force };
+    let keys = results::keys::CellKeys::of(experiment, cell);
+    let training =
+        CellTraining { cell: resolved, keys, dir: &dir, every: experiment.checkpoint_every, force };
     // A panic inside one cell must not take the other cells down.
     let outcome = catch_unwind(AssertUnwindSafe(|| training.drive(&label, bars, stop, &mut warn)));
     let failure = match outcome {
@@ -261,8 +264,8 @@ fn run_cell(
             meta.final_agents_sha256 = Some(agents_sha256);
             meta.resumed_from = history.resumed_from;
             meta.record_timing(&result, resolved.total_steps, seconds);
-            let keys = results::keys::CellKeys::of(experiment, cell);
-            match off_the_pool(|| results::write_done(&dir, &keys, resolved, &result, &meta)) {
+            let keys = &training.keys;
+            match off_the_pool(|| results::write_done(&dir, keys, resolved, &result, &meta)) {
                 Ok(()) => {
                     checkpoint::remove_all(&dir);
                     return CellEnd::Ran;
@@ -303,6 +306,7 @@ struct Finished {
 /// One cell's training with its checkpoints.
 struct CellTraining<'a> {
     cell: &'a ResolvedCell,
+    keys: results::keys::CellKeys,
     dir: &'a Path,
     every: usize,
     force: bool,
@@ -319,22 +323,33 @@ impl CellTraining<'_> {
         warn: &mut dyn FnMut(String),
     ) -> Result<Option<Finished>, String> {
         let resumed = checkpoint::resume(self.dir, self.cell, self.force, warn).map_err(|e| e.to_string())?;
-        let mut session = match resumed {
-            Some(session) => {
-                say(bars, &format!("{label}: resuming from its checkpoint at step {}", session.env_steps()));
-                session
-            }
-            None => Session::new(self.cell).map_err(|e| e.to_string())?,
+        let mut session = if let Some(session) = resumed {
+            say(bars, &format!("{label}: resuming from its checkpoint at step {}", session.env_steps()));
+            session
+        } else {
+            // A fresh start: policies of evaluations an earlier, abandoned run saved are not
+            // this run's.
+            let _ = std::fs::remove_dir_all(self.dir.join(results::policy_file::EVALUATED_DIR));
+            Session::new(self.cell).map_err(|e| e.to_string())?
         };
         let mut bar = ProgressObserver::new(label, self.cell.total_steps);
         bar.attach(bars);
-        let mut observer = Heartbeat::new(self.dir, self.cell.total_steps, bar);
-        observer.resumed_at(session.env_steps(), checkpoint::newest_step(self.dir));
-        let mut schedule = Schedule::new(self.every, session.env_steps(), stop);
+        let taps = EvaluationTaps::new(self.cell.policies_every_evaluation);
+        let mut observer = Tapped::new(Heartbeat::new(self.dir, self.cell.total_steps, bar), &taps);
+        observer.inner.resumed_at(session.env_steps(), checkpoint::newest_step(self.dir));
+        let mut schedule = Tapped::new(Schedule::new(self.every, session.env_steps(), stop), &taps);
         loop {
-            match session.advance(&mut observer, &mut schedule) {
+            let advanced = session.advance(&mut observer, &mut schedule);
+            if let Some(point) = taps.take() {
+                // The state still holds the policy just evaluated (it paused, or it ended).
+                let policies = session.state().final_policies();
+                let keys = &self.keys;
+                results::policy_file::save_evaluated(self.dir, keys, self.cell, &policies, &point)
+                    .map_err(|e| format!("cannot save the policy of step {}: {e}", point.env_steps))?;
+            }
+            match advanced {
                 Ok(Advance::Done(result)) => {
-                    observer.finish().finish();
+                    observer.inner.finish().finish();
                     let agents_sha256 = session.state().agents_sha256();
                     return Ok(Some(Finished {
                         result,
@@ -343,22 +358,24 @@ impl CellTraining<'_> {
                         history: session.history,
                     }));
                 }
+                // Paused only to save the policy of an evaluation: go on.
+                Ok(Advance::Paused) if !schedule.inner_due => {}
                 Ok(Advance::Paused) => {
                     let steps = session.env_steps();
                     match checkpoint::save(self.dir, &session) {
-                        Ok(_) => observer.checkpointed(steps),
+                        Ok(_) => observer.inner.checkpointed(steps),
                         // A run that cannot checkpoint can still finish: say so, go on.
                         Err(e) => warn(format!("cannot write a checkpoint at step {steps}: {e}")),
                     }
-                    if schedule.stopping() {
+                    if schedule.inner.stopping() {
                         // The heartbeat stays: the cell shows as interrupted, with its checkpoint
                         // (this one, or if it could not be written the newest there is).
-                        observer.keep().finish();
+                        observer.inner.keep().finish();
                         return Ok(None);
                     }
                 }
                 Err(error) => {
-                    observer.finish().finish();
+                    observer.inner.finish().finish();
                     return Err(error.to_string());
                 }
             }

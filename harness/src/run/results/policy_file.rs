@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use super::keys::CellKeys;
 use crate::experiment::ResolvedCell;
 use crate::files::write_atomically;
+use crate::run::method_state::FinalPolicy;
 use crate::run::session::TrainResult;
 
 /// The format this module writes and reads.
@@ -75,40 +76,90 @@ pub fn save_all(
     result: &TrainResult,
 ) -> std::io::Result<Vec<String>> {
     let mut files = Vec::new();
+    let last = result.curve.last();
     for saved in &result.policies {
-        let policy = &saved.policy;
-        let header = PolicyHeader {
-            format: FORMAT.into(),
-            experiment: keys.experiment.clone(),
-            profile: keys.profile.clone(),
-            task: keys.task.clone(),
-            method: keys.method.clone(),
-            variant: keys.variant.clone(),
-            seed: keys.seed,
-            agent: policy.agent.clone(),
-            pool_index: saved.pool_index,
-            env_steps: result.curve.last().map_or(cell.total_steps, |p| p.env_steps),
-            observation_dim: policy.observation_dim(),
-            action_dim: policy.action_dim(),
-            networks: policy.networks.iter().map(Mlp::layer_specs).collect(),
-            action_map: policy.map.clone(),
-            eval_episodes: cell.eval_episodes(),
-            reseed_each_eval: cell.eval.reseed_each_eval,
-            recorded: if saved.reported { result.curve.last().cloned() } else { None },
-        };
+        let recorded = if saved.reported { last } else { None };
+        let steps = last.map_or(cell.total_steps, |p| p.env_steps);
+        let header = header(keys, cell, saved, steps, recorded);
         let mut names = Vec::new();
         if let Some(index) = saved.pool_index {
-            names.push(pool_file(index, &policy.agent));
+            names.push(pool_file(index, &saved.policy.agent));
         }
         if saved.reported {
             names.push(POLICY_FILE.to_owned());
         }
         for name in names {
-            save(&dir.join(&name), policy, &header)?;
+            save(&dir.join(&name), &saved.policy, &header)?;
             files.push(name);
         }
     }
+    files.extend(evaluated_files(dir)?);
     Ok(files)
+}
+
+/// The folder of the policies saved at each evaluation (`policies.every_evaluation`).
+pub const EVALUATED_DIR: &str = "policies";
+
+/// Saves the reported one of `policies` as the policy of the evaluation `point`, into
+/// `dir`'s [`EVALUATED_DIR`].
+pub fn save_evaluated(
+    dir: &Path,
+    keys: &CellKeys,
+    cell: &ResolvedCell,
+    policies: &[FinalPolicy],
+    point: &EvalPoint,
+) -> std::io::Result<()> {
+    let Some(saved) = policies.iter().find(|p| p.reported) else { return Ok(()) };
+    let folder = dir.join(EVALUATED_DIR);
+    std::fs::create_dir_all(&folder)?;
+    let path = folder.join(format!("step-{:09}.safetensors", point.env_steps));
+    save(&path, &saved.policy, &header(keys, cell, saved, point.env_steps, Some(point)))
+}
+
+/// The policies saved at each evaluation so far, as paths relative to `dir`, in step order.
+fn evaluated_files(dir: &Path) -> std::io::Result<Vec<String>> {
+    let folder = dir.join(EVALUATED_DIR);
+    if !folder.exists() {
+        return Ok(Vec::new());
+    }
+    let mut files: Vec<String> = std::fs::read_dir(&folder)?
+        .filter_map(Result::ok)
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(".safetensors") && !crate::files::is_partial(name))
+        .map(|name| format!("{EVALUATED_DIR}/{name}"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// The header of `saved`, a policy of the cell `keys` after `env_steps` training steps.
+fn header(
+    keys: &CellKeys,
+    cell: &ResolvedCell,
+    saved: &FinalPolicy,
+    env_steps: usize,
+    recorded: Option<&EvalPoint>,
+) -> PolicyHeader {
+    let policy = &saved.policy;
+    PolicyHeader {
+        format: FORMAT.into(),
+        experiment: keys.experiment.clone(),
+        profile: keys.profile.clone(),
+        task: keys.task.clone(),
+        method: keys.method.clone(),
+        variant: keys.variant.clone(),
+        seed: keys.seed,
+        agent: policy.agent.clone(),
+        pool_index: saved.pool_index,
+        env_steps,
+        observation_dim: policy.observation_dim(),
+        action_dim: policy.action_dim(),
+        networks: policy.networks.iter().map(Mlp::layer_specs).collect(),
+        action_map: policy.map.clone(),
+        eval_episodes: cell.eval_episodes(),
+        reseed_each_eval: cell.eval.reseed_each_eval,
+        recorded: recorded.cloned(),
+    }
 }
 
 /// Writes `policy` with its header to `path`, atomically.
