@@ -254,3 +254,29 @@ pub fn gather_with(experiment: &Experiment, out: &Path, allow_stale: bool) -> Re
         .map_err(|e| e.to_string())?;
     Ok(Gathered { cells, curves, selections })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn files_of_an_older_c2hrl_read_in_today_s_columns() {
+        let list = |v: Vec<f64>| Series::new(PlSmallStr::EMPTY, v);
+        let old_curve = DataFrame::new_infer_height(vec![
+            Column::new("env_steps".into(), vec![0_u64, 100]),
+            Column::new("mean_return".into(), vec![1.0, 2.0]),
+            Column::new("episode_returns".into(), vec![list(vec![1.0]), list(vec![2.0])]),
+        ])
+        .unwrap();
+        let curve = upgraded(old_curve).unwrap();
+        let curve = parquet::curve_from_frame(&curve).unwrap();
+        assert_eq!(curve[1].episode_returns, [2.0]);
+        assert!(curve[1].episode_lengths.is_empty(), "lengths were not kept then");
+        let old_log = DataFrame::new_infer_height(vec![
+            Column::new("generation".into(), vec![1_u64]),
+            Column::new("wall_seconds".into(), vec![0.5]),
+        ])
+        .unwrap();
+        assert_eq!(upgraded(old_log).unwrap().get_column_names(), ["generation"], "measured time is dropped");
+    }
+}

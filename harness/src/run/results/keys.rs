@@ -81,16 +81,45 @@ impl CellKeys {
         for name in KEY_COLUMNS {
             let stored = frame.column(name).map_err(|e| e.to_string())?;
             let want = expected.column(name).map_err(|e| e.to_string())?;
-            let differs =
-                stored.as_materialized_series().iter().any(|v| v != want.get(0).unwrap_or(AnyValue::Null));
-            if differs {
-                let found = stored.get(0).map_or_else(|_| "?".into(), |v| v.to_string());
+            let want_value = want.get(0).unwrap_or(AnyValue::Null);
+            if let Some(found) = stored.as_materialized_series().iter().find(|v| *v != want_value) {
                 return Err(format!(
-                    "holds the results of {name} {found}, not {} (a folder copied from another cell?)",
-                    want.get(0).map_or_else(|_| "?".into(), |v| v.to_string())
+                    "holds the results of {name} {found}, not {want_value} (a folder copied from another cell?)"
                 ));
             }
         }
         Ok(frame)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn keys(experiment: &str) -> CellKeys {
+        CellKeys {
+            experiment: experiment.into(),
+            profile: "quick".into(),
+            task: "hopper".into(),
+            method: "td3".into(),
+            variant: "td3".into(),
+            seed: 3,
+        }
+    }
+
+    #[test]
+    fn files_carry_their_keys_and_another_cell_s_file_is_named() {
+        let frame = DataFrame::new_infer_height(vec![Column::new("x".into(), vec![1.0, 2.0])]).unwrap();
+        let keyed = keys("table2").prepend(frame.clone()).unwrap();
+        let names: Vec<&str> = keyed.get_column_names().iter().map(|n| n.as_str()).collect();
+        assert_eq!(names[..6], KEY_COLUMNS);
+        assert_eq!(keys("table2").check_or_add(keyed.clone()).unwrap(), keyed);
+        // A file of an older c2hrl, without keys, gets them.
+        assert_eq!(keys("table2").check_or_add(frame).unwrap(), keyed);
+        let error = keys("table4").check_or_add(keyed).unwrap_err();
+        assert!(
+            error.contains("experiment") && error.contains("table2") && error.contains("table4"),
+            "{error}"
+        );
     }
 }
