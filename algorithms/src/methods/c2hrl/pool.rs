@@ -193,9 +193,7 @@ impl PoolState {
             diagnostics: Diagnostics::default(),
         }
     }
-}
 
-impl PoolState {
     /// Closes every RL agent's window of update diagnostics at the current step.
     pub(super) fn close_update_windows(&mut self) {
         for agent in &mut self.agents {
