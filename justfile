@@ -75,6 +75,13 @@ test: setup
     cargo clippy --workspace --all-targets --quiet -- -D warnings
     cargo test --workspace
 
+# The reports' LaTeX tables compiled by pdflatex in a two-column article (installs TeX Live's
+# base and recommended packages first; `just test` skips this check without pdflatex).
+[group('test')]
+test-latex:
+    bash scripts/setup.sh --latex
+    cargo test --package harness --test report table2_renders -- --nocapture
+
 # Environment throughput against a bare mj_step loop (figures go to reports/benchmarks.md).
 [group('bench')]
 bench-env task="" steps="10000" trials="5": setup

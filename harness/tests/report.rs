@@ -82,6 +82,39 @@ fn check_snapshot(name: &str, text: &str) {
     );
 }
 
+/// Compiles `table` in a two-column article, the layout of AAMAS and NeurIPS submissions,
+/// with `pdflatex` where it is installed (`scripts/setup.sh --latex`, `just test-latex`);
+/// elsewhere says that it is skipped.
+fn compiles_with_pdflatex(table: &str) {
+    if std::process::Command::new("pdflatex").arg("--version").output().is_err() {
+        eprintln!(
+            "skipping the LaTeX compile check: pdflatex is not installed (just test-latex installs it)"
+        );
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let document = format!(
+        "\\documentclass[twocolumn]{{article}}\n\\usepackage{{booktabs}}\n\\usepackage{{graphicx}}\n\
+         \\begin{{document}}\nAs Table~\\ref{{tab:table2}} shows.\n{table}\\end{{document}}\n"
+    );
+    std::fs::write(dir.path().join("paper.tex"), document).unwrap();
+    let run = || {
+        std::process::Command::new("pdflatex")
+            .args(["-interaction=nonstopmode", "-halt-on-error", "paper.tex"])
+            .current_dir(dir.path())
+            .output()
+            .unwrap()
+    };
+    // Twice, so that \ref resolves.
+    let (_, second) = (run(), run());
+    let log = String::from_utf8_lossy(&second.stdout);
+    assert!(second.status.success(), "pdflatex failed:\n{log}");
+    assert!(dir.path().join("paper.pdf").exists());
+    let aux = std::fs::read_to_string(dir.path().join("paper.aux")).unwrap();
+    assert!(aux.contains("\\newlabel{tab:table2}{{1}"), "the label is table 1 of the paper:\n{aux}");
+    assert!(!log.contains("Overfull \\hbox"), "the table overflows its column:\n{log}");
+}
+
 #[test]
 fn table2_renders_as_its_snapshot_and_says_what_is_missing() {
     let table = comparison_table(
@@ -97,7 +130,8 @@ fn table2_renders_as_its_snapshot_and_says_what_is_missing() {
     );
     check_snapshot("table2.md", &markdown);
     check_snapshot("table2.csv", &table.csv().unwrap());
-    check_snapshot("table2.tex", &table.latex());
+    check_snapshot("table2.tex", &table.latex("tab:table2"));
+    compiles_with_pdflatex(&table.latex("tab:table2"));
 }
 
 #[test]

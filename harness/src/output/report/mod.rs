@@ -189,7 +189,7 @@ pub fn render(
         let stem = dir.join(id.to_string());
         write(&stem.with_extension("md"), &table.markdown())?;
         write(&stem.with_extension("csv"), &table.csv().map_err(|e| e.to_string())?)?;
-        write(&stem.with_extension("tex"), &table.latex())?;
+        write(&stem.with_extension("tex"), &table.latex(&format!("tab:{}-{id}", experiment.results_name)))?;
         let _ = writeln!(readme, "## {}\n\n{}", id.title(), table.markdown());
     }
     let mut figures = Vec::new();

@@ -117,7 +117,10 @@ impl Table {
     }
 
     #[must_use]
-    pub fn latex(&self) -> String {
+    /// The table as a LaTeX `table` float that compiles in an AAMAS or NeurIPS template:
+    /// booktabs rules, scaled to the column width, labelled `label` for `\ref`. The document
+    /// numbers the table itself, so the caption drops a leading "Table N: ".
+    pub fn latex(&self, label: &str) -> String {
         let escape = |s: &str| {
             s.replace('\\', r"\textbackslash{}")
                 .replace('&', r"\&")
@@ -129,8 +132,17 @@ impl Table {
                 .replace('Δ', r"$\Delta$")
                 .replace('§', r"\S{}")
         };
-        let mut text = String::from("\\begin{table}[t]\n\\centering\n");
-        let _ = writeln!(text, "\\caption{{{}}}", escape(&self.caption));
+        let caption = match self.caption.split_once(": ") {
+            Some((head, rest)) if head.starts_with("Table ") && head.len() <= "Table 10".len() => rest,
+            _ => self.caption.as_str(),
+        };
+        let mut text = String::from(
+            "% Needs \\usepackage{booktabs} (the rules) and \\usepackage{graphicx} (\\resizebox).\n\
+             \\begin{table}[t]\n\\centering\n",
+        );
+        let _ = writeln!(text, "\\caption{{{}}}\n\\label{{{label}}}", escape(caption));
+        // Nine columns do not fit a two-column page's column: scale the whole tabular to it.
+        text.push_str("\\resizebox{\\columnwidth}{!}{%\n");
         let align: String = (0..self.columns.len()).map(|i| if i == 0 { 'l' } else { 'r' }).collect();
         let _ = writeln!(text, "\\begin{{tabular}}{{{align}}}\n\\toprule");
         let headings: Vec<String> = self.columns.iter().map(|c| escape(&c.heading)).collect();
@@ -148,7 +160,7 @@ impl Table {
                     .collect();
             let _ = writeln!(text, "{} \\\\", cells.join(" & "));
         }
-        text.push_str("\\bottomrule\n\\end{tabular}\n\\end{table}\n");
+        text.push_str("\\bottomrule\n\\end{tabular}}\n\\end{table}\n");
         text
     }
 }
@@ -176,8 +188,15 @@ mod tests {
             "Table X: returns & more\n\n| task | return |\n| --- | ---: |\n| hopper | **3741 ± 125** |\n| ant | – |\n"
         );
         assert_eq!(t.csv().unwrap(), "task,mean,std\nhopper,3741.4,125.0\nant,,\n");
-        let latex = t.latex();
-        assert!(latex.contains("\\caption{Table X: returns \\& more}"), "{latex}");
+        let latex = t.latex("tab:x");
+        assert!(
+            latex.contains("\\caption{returns \\& more}\n\\label{tab:x}"),
+            "the float numbers itself: {latex}"
+        );
+        assert!(
+            latex.contains("\\resizebox{\\columnwidth}{!}{%") && latex.contains("\\end{tabular}}"),
+            "{latex}"
+        );
         assert!(latex.contains("hopper & \\textbf{3741 $\\pm$ 125} \\\\"), "{latex}");
         assert!(latex.contains("ant & -- \\\\"), "{latex}");
     }
