@@ -13,6 +13,7 @@ use plotters::style::{FontStyle, register_font};
 
 use super::runs::{Iteration, Runs};
 use super::stats::{mean, on_grid, std_ddof0};
+use super::style::{colour, display_name};
 
 /// DejaVu Sans (licence in harness/assets/fonts/DejaVuSans-LICENSE.txt).
 const FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
@@ -28,18 +29,6 @@ fn register_font_once() {
         register_font(FAMILY, FontStyle::Normal, FONT)
             .unwrap_or_else(|_| panic!("the bundled font does not load"));
     });
-}
-
-/// A colour per method or agent, the same in every figure.
-fn colour(name: &str) -> RGBColor {
-    match name {
-        "c2hrl" => RGBColor(214, 39, 40),
-        "cerl" => RGBColor(148, 103, 189),
-        "sac" | "c2hrl-hm" => RGBColor(31, 119, 180),
-        "td3" | "c2hrl-gc" => RGBColor(44, 160, 44),
-        "ea" => RGBColor(255, 127, 14),
-        _ => RGBColor(127, 127, 127),
-    }
 }
 
 /// An axis label for a number of environment steps: 500, 2.5k, 40k, 1M.
@@ -161,7 +150,7 @@ pub fn training_curves(
         chart
             .draw_series(LineSeries::new(band.points.iter().map(|p| (p.0, p.1)), c.stroke_width(2)))
             .map_err(plot_error)?
-            .label(band.method.clone())
+            .label(display_name(&band.method))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(3)));
     }
     finish(chart, &root, SeriesLabelPosition::UpperLeft)
@@ -233,7 +222,7 @@ pub fn selection_timeline(path: &Path, runs: &Runs, task: &str, total_steps: usi
         chart
             .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
             .map_err(plot_error)?
-            .label(agent)
+            .label(display_name(agent))
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.filled()));
     }
     finish(chart, &root, SeriesLabelPosition::UpperRight)

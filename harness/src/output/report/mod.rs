@@ -14,6 +14,7 @@ pub mod figures;
 pub mod paper;
 pub mod runs;
 pub mod stats;
+pub mod style;
 pub mod table;
 pub mod tables;
 
