@@ -106,8 +106,10 @@ pub fn summarise(experiment: &Experiment, out: &Path) -> Result<Vec<CellDiagnost
     let mut cells = Vec::new();
     for cell in &experiment.cells {
         let dir = cell_dir(out, &experiment.results_name, cell);
-        if !cell_state(&dir).complete_for(experiment.resolved(cell)) {
-            if let CellState::Damaged { file, reason } = cell_state(&dir) {
+        // Verifying a cell hashes every file it holds: once.
+        let state = cell_state(&dir);
+        if !state.complete_for(experiment.resolved(cell)) {
+            if let CellState::Damaged { file, reason } = state {
                 return Err(format!("{cell}: {file} {reason}; `c2hrl run` moves it aside and reruns it"));
             }
             continue;

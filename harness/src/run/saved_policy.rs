@@ -6,11 +6,12 @@
 use std::path::Path;
 use std::str::FromStr;
 
+use algorithms::env::Env;
 use algorithms::evaluation::{EvalPoint, Evaluator};
-use algorithms::policy::PolicyScratch;
+use algorithms::policy::{DeterministicPolicy, PolicyScratch};
 
 use crate::run::results::policy_file::{self, PolicyHeader};
-use crate::world::tasks::{self, TaskId, TaskOptions};
+use crate::world::tasks::{self, LocomotionEnv, TaskId, TaskOptions};
 
 /// What to evaluate; `None` keeps the policy's own (its task, the cell's episodes and seed).
 #[derive(Debug, Clone, Default)]
@@ -33,18 +34,22 @@ pub struct PolicyEvaluation {
     pub matches_recorded: Option<bool>,
 }
 
-/// Loads the policy at `path` and evaluates it.
-pub fn evaluate(path: &Path, request: &EvalRequest) -> Result<PolicyEvaluation, String> {
+/// A saved policy with the task it is to act in.
+#[derive(Debug)]
+pub struct Loaded {
+    pub policy: DeterministicPolicy,
+    pub header: PolicyHeader,
+    pub task: TaskId,
+    pub env: LocomotionEnv,
+}
+
+/// Loads the policy at `path` and makes the task it acts in: `task` if given, else its own;
+/// a task of other observation or action sizes is an error naming both.
+pub fn load(path: &Path, task: Option<&str>) -> Result<Loaded, String> {
     let (policy, header) = policy_file::load(path)?;
-    let task =
-        TaskId::from_str(request.task.as_deref().unwrap_or(&header.task)).map_err(|e| e.to_string())?;
-    let episodes = request.episodes.unwrap_or(header.eval_episodes);
-    if episodes == 0 {
-        return Err("--episodes must be at least 1".into());
-    }
-    let seed = request.seed.unwrap_or(header.seed);
+    let task = TaskId::from_str(task.unwrap_or(&header.task)).map_err(|e| e.to_string())?;
     let env = tasks::make(task, TaskOptions::default()).map_err(|e| e.to_string())?;
-    let dims = (algorithms::env::Env::observation_dim(&env), algorithms::env::Env::action_dim(&env));
+    let dims = (env.observation_dim(), env.action_dim());
     if dims != (header.observation_dim, header.action_dim) {
         return Err(format!(
             "{}: a policy for {} ({} observations, {} actions) cannot act in {task} ({} observations, {} actions)",
@@ -56,6 +61,17 @@ pub fn evaluate(path: &Path, request: &EvalRequest) -> Result<PolicyEvaluation, 
             dims.1
         ));
     }
+    Ok(Loaded { policy, header, task, env })
+}
+
+/// Loads the policy at `path` and evaluates it.
+pub fn evaluate(path: &Path, request: &EvalRequest) -> Result<PolicyEvaluation, String> {
+    let Loaded { policy, header, task, env } = load(path, request.task.as_deref())?;
+    let episodes = request.episodes.unwrap_or(header.eval_episodes);
+    if episodes == 0 {
+        return Err("--episodes must be at least 1".into());
+    }
+    let seed = request.seed.unwrap_or(header.seed);
     let mut evaluator = Evaluator::new(Box::new(env), episodes, true, seed);
     let mut scratch = PolicyScratch::default();
     let point = evaluator

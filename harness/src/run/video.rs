@@ -4,16 +4,15 @@
 //! return measured.
 
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 
 use algorithms::env::Env;
 use algorithms::policy::PolicyScratch;
 use algorithms::seeding::stream;
 
 use crate::files::write_atomically;
-use crate::run::results::policy_file;
+use crate::run::saved_policy::{self, Loaded};
 use crate::world::mujoco::{Camera, Renderer};
-use crate::world::tasks::{self, TaskId, TaskOptions};
+use crate::world::tasks::TaskId;
 
 /// What to render; `None` keeps the policy's own task and the cell's seed.
 #[derive(Debug, Clone)]
@@ -61,16 +60,7 @@ pub fn camera_for(task: TaskId) -> Camera {
 
 /// Renders the policy file `policy` into the GIF `out`.
 pub fn render(policy: &Path, out: &Path, request: &RenderRequest) -> Result<Rendered, String> {
-    let (policy, header) = policy_file::load(policy)?;
-    let task =
-        TaskId::from_str(request.task.as_deref().unwrap_or(&header.task)).map_err(|e| e.to_string())?;
-    let mut env = tasks::make(task, TaskOptions::default()).map_err(|e| e.to_string())?;
-    if (env.observation_dim(), env.action_dim()) != (header.observation_dim, header.action_dim) {
-        return Err(format!(
-            "a policy for {} cannot act in {task} (other observation or action sizes)",
-            header.task
-        ));
-    }
+    let Loaded { policy, header, task, mut env } = saved_policy::load(policy, request.task.as_deref())?;
     let model_path = env.model().path().to_owned();
     let mut renderer = Renderer::new(&model_path, request.width, request.height, camera_for(task))
         .map_err(|e| e.to_string())?;
