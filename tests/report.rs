@@ -17,18 +17,34 @@ fn the_table2_smoke_run_renders_every_table_and_figure() {
     assert!(Path::new(out).join("table2-smoke/humanoid/cerl/seed0/curve.parquet").exists());
     let report = c2hrl(&["report", file, "--profile", "smoke", "--out", out, "--dir", reports]);
     assert!(report.status.success(), "{}", text(&report));
-    assert!(text(&report).contains("table2, table3 (12 figures), from 24 of 24 cells"), "{}", text(&report));
+    assert!(text(&report).contains("table2, table3 (20 figures, PNG and SVG), from 24 of 24 cells"), "{}", text(&report));
     let dir = Path::new(reports);
-    for name in
-        ["table2.md", "table2.csv", "table2.tex", "table3.md", "table3.csv", "table3.tex", "README.md"]
-    {
+    for name in [
+        "table2.md",
+        "table2.csv",
+        "table2.tex",
+        "table2-aggregates.md",
+        "table2-aggregates.tex",
+        "table2-improvement.md",
+        "table2-scores.csv",
+        "table3.md",
+        "table3.csv",
+        "table3.tex",
+        "table3-runs.csv",
+        "curves-panel.png",
+        "curves-panel.svg",
+        "table2-aggregates-final.png",
+        "table2-profile-max_average.svg",
+        "table2-improvement-final.png",
+        "table2-sample-efficiency.png",
+        "README.md",
+    ] {
         assert!(dir.join(name).exists(), "{name} missing");
     }
     for task in ["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"] {
-        assert!(
-            dir.join(format!("curves-{task}.png")).exists()
-                && dir.join(format!("selection-{task}.png")).exists()
-        );
+        for figure in [format!("curves-{task}"), format!("selection-{task}")] {
+            assert!(dir.join(format!("{figure}.png")).exists() && dir.join(format!("{figure}.svg")).exists());
+        }
     }
     let table2 = std::fs::read_to_string(dir.join("table2.md")).unwrap();
     assert_eq!(table2.lines().filter(|l| l.starts_with("| ")).count(), 2 + 24, "header, rule, 24 rows");
@@ -36,12 +52,18 @@ fn the_table2_smoke_run_renders_every_table_and_figure() {
         !table2.contains("INCOMPLETE") && table2.contains("profile smoke, 500 env steps per run"),
         "{table2}"
     );
-    let csv = std::fs::read_to_string(dir.join("table3.csv")).unwrap();
+    let csv = std::fs::read_to_string(dir.join("table3-runs.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 6, "a row per C2HRL run");
+    let csv = std::fs::read_to_string(dir.join("table3.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 6 * 3, "a row per task and agent");
+    let scores = std::fs::read_to_string(dir.join("table2-scores.csv")).unwrap();
+    assert_eq!(scores.lines().count(), 1 + 24, "a row per run");
+    let aggregates = std::fs::read_to_string(dir.join("table2-aggregates.md")).unwrap();
+    assert!(aggregates.contains("| final (last 10) | c2hrl | 6 |"), "{aggregates}");
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
     assert!(
         readme.contains("**24 of 24 cells complete.**")
-            && readme.contains("![humanoid](curves-humanoid.png)")
+            && readme.contains("![humanoid](curves-humanoid.png) ([SVG](curves-humanoid.svg))")
     );
 
     // Remove one cell: the report says so instead of silently averaging fewer runs.

@@ -5,9 +5,17 @@
 use std::path::Path;
 
 use algorithms::evaluation::EvalPoint;
+use harness::experiment::NormaliseTo;
+use harness::output::report::aggregate_tables::{aggregate_table, improvement_table, scores_csv};
+use harness::output::report::figures::aggregates::{Bands, Improvements, IntervalEstimates};
+use harness::output::report::figures::curves::{Panel, TaskCurves, grid};
+use harness::output::report::figures::selection::Timeline;
+use harness::output::report::figures::{self, Figure};
+use harness::output::report::normalise::{Anchors, Normaliser};
 use harness::output::report::runs::{Iteration, RunKey, Runs};
-use harness::output::report::tables::{Scope, comparison_table, table1, table3};
-use harness::output::report::{figures, paper};
+use harness::output::report::table3::{table3, table3_runs};
+use harness::output::report::tables::{Scope, comparison_table, table1};
+use harness::output::report::{aggregate, paper};
 
 /// Two tasks × two methods × three seeds of made-up but fixed curves, one seed of one cell
 /// missing, and a C2HRL selection log per seed.
@@ -65,7 +73,17 @@ fn scope<'a>(tasks: &[&'a str], methods: &[&'a str], seeds: &[u64]) -> Scope<'a>
         total_steps: 4_000,
         freq_steps: 1_000,
         eval_episodes: 2,
+        paper_profile: false,
     }
+}
+
+/// Anchors for the fixture: random 0 on both tasks, references 1,000 and 1,500.
+fn normaliser() -> Normaliser {
+    let anchors = [("hopper", 1_000.0), ("walker2d", 1_500.0)]
+        .into_iter()
+        .map(|(t, r)| (t.to_owned(), Anchors { random: 0.0, reference: r, reference_method: "sac" }))
+        .collect();
+    Normaliser { to: NormaliseTo::BestBaseline, anchors }
 }
 
 fn check_snapshot(name: &str, text: &str) {
@@ -153,6 +171,71 @@ fn table2_numbers_are_the_hand_computed_statistics() {
 }
 
 #[test]
+fn at_the_papers_budget_table2_tests_the_difference_and_bolds_only_a_separated_leader() {
+    let runs = fixture();
+    let mut paper_scope = scope(&["walker2d", "hopper"], &["c2hrl", "td3"], &[0, 1, 2]);
+    paper_scope.paper_profile = true;
+    let table = comparison_table(&runs, &paper_scope, "Table 2", paper::TABLE2);
+    let headings: Vec<&str> = table.columns.iter().map(|c| c.heading.as_str()).collect();
+    assert!(headings.contains(&"Δ vs paper") && headings.contains(&"p (Welch)"), "{headings:?}");
+    assert!(!headings.contains(&"IQM [95% CI]"), "three runs: no per-cell IQM");
+    // Hopper: C2HRL 1225 ± 24.5 against TD3 ~815 ± 16 over 3 runs each: Welch separates
+    // them, so C2HRL is bold; the quick profile's table has no Δ column at all.
+    let hopper_c2hrl =
+        table.rows.iter().find(|r| r[0].display == "hopper" && r[1].display == "c2hrl").unwrap();
+    assert!(hopper_c2hrl[3].bold, "{:?}", hopper_c2hrl[3]);
+    let p: f64 = hopper_c2hrl[6].raw[0].parse().unwrap();
+    assert!(p < 1e-3, "1225 ± 24 against the paper's 3741 ± 125 over 5: {p}");
+    let quick =
+        comparison_table(&runs, &scope(&["hopper"], &["c2hrl", "td3"], &[0, 1, 2]), "Table 2", paper::TABLE2);
+    assert!(quick.columns.iter().all(|c| c.heading != "Δ vs paper"));
+    assert!(quick.caption.contains("No Δ vs paper") && quick.caption.contains("No per-cell IQM"));
+    // A single run per method cannot be tested: no bold.
+    let mut single = runs.clone();
+    single.curves.retain(|k, _| k.seed == 0);
+    let one_seed =
+        comparison_table(&single, &scope(&["hopper"], &["c2hrl", "td3"], &[0]), "Table 2", paper::TABLE2);
+    assert!(one_seed.rows.iter().all(|r| !r[3].bold));
+}
+
+#[test]
+fn aggregate_and_improvement_tables_are_the_hand_computed_values() {
+    let runs = fixture();
+    let s = scope(&["walker2d", "hopper"], &["c2hrl", "td3"], &[0, 1, 2]);
+    let table = aggregate_table(&runs, &s, &normaliser(), "Table 2");
+    check_snapshot("table2-aggregates.md", &table.markdown());
+    // Normalised maxima of C2HRL: hopper (1195 + 30s)/1000, walker2d (1795 + 45s)/1500. Of the
+    // six, sorted, ⌊6/4⌋ = 1 is cut from each end: 1795/1500, 1.225, 1840/1500 and 1.255 stay.
+    let row = &table.rows[0];
+    assert_eq!(
+        (row[0].display.as_str(), row[1].display.as_str(), row[2].display.as_str()),
+        ("max average return", "c2hrl", "6")
+    );
+    let iqm: f64 = row[3].raw[0].parse().unwrap();
+    assert!((iqm - ((1_795.0 + 1_840.0) / 1_500.0 + 1.225 + 1.255) / 4.0).abs() < 1e-12, "{iqm}");
+    let gap: f64 = row[6].raw[0].parse().unwrap();
+    assert!(gap.abs() < 1e-12, "every run is above the reference: gap 0, got {gap}");
+    let improvement = improvement_table(&runs, &s, &normaliser(), "Table 2");
+    check_snapshot("table2-improvement.md", &improvement.markdown());
+    let t3 = table3(&runs, &scope(&["walker2d", "hopper"], &["c2hrl"], &[0, 1, 2]));
+    let t3_runs = table3_runs(&runs, &scope(&["walker2d", "hopper"], &["c2hrl"], &[0, 1, 2]));
+    // Every new table's caption (α, ≥, −, τ, …) compiles, each float after the first.
+    compiles_with_pdflatex(&format!(
+        "{}{}{}{}{}",
+        comparison_table(&runs, &s, "Table 2", paper::TABLE2).latex("tab:table2"),
+        table.latex("tab:a"),
+        improvement.latex("tab:b"),
+        t3.latex("tab:c"),
+        t3_runs.latex("tab:d")
+    ));
+    let p: f64 = improvement.rows[0][3].raw[0].parse().unwrap();
+    assert_eq!(p, 1.0, "every C2HRL run beats every TD3 run on both tasks");
+    let csv = scores_csv(&runs, &s, &normaliser()).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 11, "a row per complete run");
+    assert!(csv.contains("hopper,c2hrl,1,1225.0,"), "{csv}");
+}
+
+#[test]
 fn table1_and_table3_render_as_their_snapshots() {
     let runs = fixture();
     let t1 = table1(&runs, &scope(&["walker2d"], &["td3", "c2hrl"], &[0]));
@@ -160,28 +243,73 @@ fn table1_and_table3_render_as_their_snapshots() {
     let t3 = table3(&runs, &scope(&["walker2d", "hopper"], &["c2hrl"], &[0, 1, 2]));
     check_snapshot("table3.md", &t3.markdown());
     check_snapshot("table3.csv", &t3.csv().unwrap());
+    // TD3 ran the largest share of every one of the three runs of each task.
+    let td3 = t3.rows.iter().find(|r| r[0].display == "hopper" && r[1].display == "TD3").unwrap();
+    assert_eq!(td3[2].display, "3 of 3");
+    assert_eq!(td3[3].display, "3 of 5", "the paper's hopper seeds 0, 1 and 4");
+    let runs_table = table3_runs(&runs, &scope(&["walker2d", "hopper"], &["c2hrl"], &[0, 1, 2]));
+    check_snapshot("table3-runs.md", &runs_table.markdown());
+}
+
+/// Renders `figure` under `name` in `dir` and checks the PNG's size and the SVG's text.
+fn check_figure(dir: &Path, name: &str, figure: &impl Figure, text: &str) {
+    let [png, svg] = figures::render(&dir.join(name), figure).unwrap();
+    let image = image::open(&png).unwrap();
+    assert_eq!((image.width(), image.height()), figure.size(), "{name}");
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains(text), "{name}: no {text:?} in the SVG");
 }
 
 #[test]
-fn figures_are_pngs_of_the_stated_size() {
+fn figures_render_as_png_and_svg_at_column_and_text_width() {
     let dir = tempfile::tempdir().unwrap();
     let dir =
         std::env::var_os("KEEP_FIGURES").map_or_else(|| dir.path().to_owned(), std::path::PathBuf::from);
     let dir = &dir;
+    std::fs::create_dir_all(dir).unwrap();
     let runs = fixture();
-    let curves = dir.join("curves.png");
+    let methods = ["c2hrl", "td3"];
+    let curves = TaskCurves::of(&runs, "hopper", &methods, grid(4_000, 1_000), 4_500.0).unwrap();
+    assert_eq!(curves.methods[0].runs.len(), 3);
+    let band = &curves.methods[0].band;
+    assert!(band.iter().all(|p| p.2 <= p.1 && p.1 <= p.3), "the interval brackets the mean: {band:?}");
+    assert_eq!(figures::pixels(figures::COLUMN_INCHES), curves.size().0, "a column wide");
+    check_figure(dir, "curves", &curves, "C2HRL (n=3)");
+    let walker = TaskCurves::of(&runs, "walker2d", &methods, grid(4_000, 1_000), 4_500.0).unwrap();
+    check_figure(dir, "panel", &Panel { tasks: vec![curves.clone(), walker] }, "walker2d");
     assert!(
-        figures::training_curves(&curves, &runs, "hopper", &["c2hrl", "td3"], (4_000, 1_000), "fixture")
-            .unwrap()
-    );
-    let image = image::open(&curves).unwrap();
-    assert_eq!((image.width(), image.height()), figures::SIZE);
-    let timeline = dir.join("timeline.png");
-    assert!(figures::selection_timeline(&timeline, &runs, "hopper", 4_000).unwrap());
-    let image = image::open(&timeline).unwrap();
-    assert_eq!((image.width(), image.height()), (figures::SIZE.0, 160 + 48 * 3));
-    assert!(
-        !figures::training_curves(&curves, &runs, "ant", &["td3"], (4_000, 1_000), "x").unwrap(),
+        TaskCurves::of(&runs, "ant", &["td3"], grid(4_000, 1_000), 4_000.0).is_none(),
         "no runs, no figure"
     );
+    let timeline = Timeline::of(&runs, "hopper", &["c2hrl", "td3"], 4_000.0).unwrap();
+    assert_eq!(timeline.rows.len(), 3);
+    assert_eq!(timeline.last_step(), 4_500.0, "500 + 600 + … + 1000");
+    check_figure(dir, "timeline", &timeline, "C2HRL seed 2");
+    let strata = vec![vec![0.2, 0.4, 0.5], vec![0.9, 1.1]];
+    let mut rng = algorithms::seeding::stream(0, "figure");
+    let estimates = IntervalEstimates {
+        title: "fixture".into(),
+        methods: vec![("c2hrl".into(), aggregate::aggregates(&strata, 500, &mut rng))],
+    };
+    check_figure(dir, "aggregates", &estimates, "optimality gap");
+    let poi = aggregate::improvement_interval(&strata, &strata, 500, &mut rng);
+    check_figure(
+        dir,
+        "improvement",
+        &Improvements { title: "P".into(), pairs: vec![("c2hrl".into(), "td3".into(), poi)] },
+        "C2HRL &gt; TD3",
+    );
+    let taus = vec![0.0, 0.5, 1.0];
+    let profile = Bands {
+        title: "profile".into(),
+        x_desc: "τ".into(),
+        y_desc: "fraction".into(),
+        steps: false,
+        methods: vec![(
+            "c2hrl".into(),
+            aggregate::stratified_bootstrap(&strata, 500, &mut rng, |d| aggregate::fraction_above(d, &taus)),
+        )],
+        x: taus,
+    };
+    check_figure(dir, "profile", &profile, "fraction");
 }

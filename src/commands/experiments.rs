@@ -220,11 +220,11 @@ pub fn report(
         harness::output::report::render(&experiment, out, &dir, allow_stale).map_err(anyhow::Error::msg)?;
     let tables: Vec<String> = summary.tables.iter().map(ToString::to_string).collect();
     println!(
-        "report of {} in {}: {} ({} figures), from {} of {} cells",
+        "report of {} in {}: {} ({} figures, PNG and SVG), from {} of {} cells",
         experiment.results_name,
         summary.dir.display(),
         tables.join(", "),
-        summary.figures.len(),
+        summary.figures.iter().filter(|f| f.extension().is_some_and(|e| e == "png")).count(),
         summary.complete_cells,
         summary.cells
     );

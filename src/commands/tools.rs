@@ -71,7 +71,7 @@ pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
         println!("{:>10} {:>12.2}", point.env_steps, point.mean_return);
     }
     if !result.iterations.is_empty() {
-        let shares: Vec<String> = harness::output::report::tables::step_shares(&result.iterations)
+        let shares: Vec<String> = harness::output::report::table3::step_shares(&result.iterations)
             .iter()
             .map(|s| format!("{} {:.2} ({} iterations)", s.agent_name, s.share, s.iterations))
             .collect();

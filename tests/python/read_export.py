@@ -40,9 +40,17 @@ reported = pl.read_csv(report / "table2.csv").sort("task", "method")
 joined = table2.join(reported, on=["task", "method"], how="inner")
 check(joined.height == reported.height == table2.height, f"tables do not line up:\n{table2}\n{reported}")
 for row in joined.iter_rows(named=True):
-    check(row["n"] == row["seeds"], f"{row['task']} {row['method']}: n {row['n']} vs {row['seeds']}")
+    check(row["n"] == row["n_right"], f"{row['task']} {row['method']}: n {row['n']} vs {row['n_right']}")
     check(math.isclose(row["mean"], row["max_average_mean"], rel_tol=1e-12), f"mean differs: {row}")
     check(math.isclose(row["std"], row["max_average_std"], rel_tol=1e-9, abs_tol=1e-9), f"std differs: {row}")
+
+# The report's tidy per-run scores agree with the export's, run by run.
+per_run = pl.read_csv(report / "table2-scores.csv")
+both = per_run.join(scores, on=["task", "method", "seed"], how="inner", suffix="_export")
+check(both.height == per_run.height == scores.height, f"per-run scores do not line up:\n{per_run}")
+check((both["max_average_return"] == both["max_average_return_export"]).all(), "max average returns differ")
+check(((both["normalised_final"] - (both["final_return"] - both["random_return"])
+        / (both["reference_return"] - both["random_return"])).abs() < 1e-12).all(), "normalisation differs")
 
 # Every frame starts with the keys; every cell has a row.
 cells = pl.read_parquet(export / "cells.parquet")

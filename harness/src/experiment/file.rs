@@ -103,6 +103,9 @@ pub struct ReportSection {
     /// A short GIF per task and method of its best seed's saved policy (MuJoCo's offscreen
     /// renderer; needs Mesa's EGL).
     pub videos: bool,
+    /// What a normalised score of 1 is in the aggregates over tasks: `best-baseline`
+    /// (default) or `paper-c2hrl`.
+    pub normalise_to: Option<String>,
 }
 
 /// A named reduction of the experiment.

@@ -21,6 +21,7 @@
 //!
 //! [report]
 //! tables = ["table2"]        # optional: default, every table whose methods are run
+//! normalise_to = "best-baseline"  # optional: 1 on the aggregates' scale (or "paper-c2hrl")
 //! ```
 //!
 //! Results of a profile other than `paper` go to `<out>/<name>-<profile>/`, so a reduced
@@ -56,7 +57,7 @@ use algorithms::named::Named as _;
 pub use file::{ExperimentFile, Profile};
 use overrides::MethodOverrides;
 pub use resolve::{MethodConfig, ResolveError, ResolvedCell, StepScale};
-pub use tables::TableId;
+pub use tables::{NormaliseTo, TableId};
 
 use crate::world::tasks::TaskId;
 
@@ -96,6 +97,8 @@ pub struct Experiment {
     pub tables: Vec<TableId>,
     /// `report.videos`: a GIF per task and method in the report.
     pub videos: bool,
+    /// `report.normalise_to`: the reference of normalised scores.
+    pub normalise_to: NormaliseTo,
     /// Environment steps between a cell's checkpoints (0 = only on a stop request).
     pub checkpoint_every: usize,
     /// Every cell with all its hyper-parameters ([`Self::resolved`]).
@@ -198,6 +201,10 @@ impl Experiment {
             Some(names) => parse_list(names, "report.tables", TableId::from_str, &invalid)?,
             None => TableId::ALL.into_iter().filter(|t| t.applies_to(&methods, &tasks)).collect(),
         };
+        let normalise_to = match &file.report.normalise_to {
+            Some(name) => name.parse().map_err(|e: String| invalid("report.normalise_to", e))?,
+            None => NormaliseTo::default(),
+        };
         Ok(Self {
             results_name: if profile == PAPER_PROFILE {
                 file.name.clone()
@@ -215,6 +222,7 @@ impl Experiment {
             overrides,
             tables,
             videos: file.report.videos,
+            normalise_to,
             checkpoint_every: file.checkpoint.every_steps,
             resolved,
             warnings,

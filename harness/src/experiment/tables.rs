@@ -62,3 +62,47 @@ impl FromStr for TableId {
             .ok_or_else(|| format!("unknown table {s:?}; known: table1, table2, table3, table4"))
     }
 }
+
+/// `report.normalise_to`: what a normalised score of 1 is in the aggregates over tasks (0 is
+/// a uniform random policy).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NormaliseTo {
+    /// The best of CERL, SAC and TD3 in the paper's Table 2, per task (`best-baseline`).
+    #[default]
+    BestBaseline,
+    /// C2HRL's own Table 2 value, per task (`paper-c2hrl`).
+    PaperC2hrl,
+}
+
+impl NormaliseTo {
+    pub const ALL: [Self; 2] = [Self::BestBaseline, Self::PaperC2hrl];
+
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::BestBaseline => "best-baseline",
+            Self::PaperC2hrl => "paper-c2hrl",
+        }
+    }
+
+    /// For captions: "the best of CERL, SAC and TD3".
+    #[must_use]
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::BestBaseline => "the best of CERL, SAC and TD3",
+            Self::PaperC2hrl => "C2HRL",
+        }
+    }
+}
+
+impl FromStr for NormaliseTo {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL.into_iter().find(|n| n.name() == s.trim()).ok_or_else(|| {
+            format!(
+                "unknown report.normalise_to {s:?}; known: best-baseline (the best of CERL, SAC and TD3 in the \
+                 paper's Table 2, per task), paper-c2hrl (C2HRL's value there)"
+            )
+        })
+    }
+}

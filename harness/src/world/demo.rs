@@ -21,6 +21,28 @@ pub struct DemoEpisode {
     pub warnings: Vec<String>,
 }
 
+/// One episode of uniform random actions on `env` from `rng`: its length and return.
+pub fn random_episode(
+    env: &mut tasks::LocomotionEnv,
+    rng: &mut ChaCha8Rng,
+) -> Result<(usize, f64), TaskError> {
+    let bounds = env.action_bounds().clone();
+    let mut action = vec![0.0; env.action_dim()];
+    env.reset(rng)?;
+    let (mut steps, mut total_return) = (0, 0.0);
+    loop {
+        for (a, (lo, hi)) in action.iter_mut().zip(bounds.low.iter().zip(&bounds.high)) {
+            *a = rng.random_range(*lo..*hi);
+        }
+        let outcome = env.step(&action)?;
+        steps += 1;
+        total_return += outcome.reward;
+        if outcome.done() {
+            return Ok((steps, total_return));
+        }
+    }
+}
+
 /// `episodes` episodes of uniform random actions on every task, start states and actions
 /// from one ChaCha stream seeded with `seed`.
 pub fn random_episodes(episodes: usize, seed: u64) -> Result<Vec<DemoEpisode>, TaskError> {
@@ -28,22 +50,8 @@ pub fn random_episodes(episodes: usize, seed: u64) -> Result<Vec<DemoEpisode>, T
     let mut all = Vec::with_capacity(episodes * TaskId::ALL.len());
     for task in TaskId::ALL {
         let mut env = tasks::make(task, TaskOptions::default())?;
-        let bounds = env.action_bounds().clone();
-        let mut action = vec![0.0; env.action_dim()];
         for episode in 0..episodes {
-            env.reset(&mut rng)?;
-            let (mut steps, mut total_return) = (0, 0.0);
-            loop {
-                for (a, (lo, hi)) in action.iter_mut().zip(bounds.low.iter().zip(&bounds.high)) {
-                    *a = rng.random_range(*lo..*hi);
-                }
-                let outcome = env.step(&action)?;
-                steps += 1;
-                total_return += outcome.reward;
-                if outcome.done() {
-                    break;
-                }
-            }
+            let (steps, total_return) = random_episode(&mut env, &mut rng)?;
             all.push(DemoEpisode {
                 task,
                 obs_dim: env.observation_dim(),

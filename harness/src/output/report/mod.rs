@@ -10,14 +10,20 @@ use crate::experiment::{Experiment, TableId};
 use crate::files::write_atomically;
 use crate::output::gather::gather_with;
 
+pub mod aggregate;
+pub mod aggregate_tables;
 pub mod figures;
+pub mod normalise;
 pub mod paper;
+pub mod report_figures;
 pub mod runs;
 pub mod stats;
 pub mod style;
 pub mod table;
+pub mod table3;
 pub mod tables;
 
+use normalise::Normaliser;
 use runs::Runs;
 use table::Table;
 use tables::Scope;
@@ -59,6 +65,7 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
         total_steps: experiment.total_steps,
         freq_steps: experiment.eval.freq_steps,
         eval_episodes: experiment.eval.episodes,
+        paper_profile: experiment.profile == crate::experiment::PAPER_PROFILE && experiment.scale >= 1.0,
     }
 }
 
@@ -74,7 +81,7 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Str
     Ok(match id {
         TableId::Table1 => tables::table1(runs, &scope),
         TableId::Table2 => tables::comparison_table(runs, &scope, "Table 2", paper::TABLE2),
-        TableId::Table3 => tables::table3(runs, &scope),
+        TableId::Table3 => table3::table3(runs, &scope),
         TableId::Table4 => tables::comparison_table(runs, &scope, "Table 4 (ablations)", paper::TABLE4),
     })
 }
@@ -119,8 +126,72 @@ fn provenance(cells: &polars::prelude::DataFrame) -> String {
     }
 }
 
+/// A table as `<stem>.md`, `<stem>.csv` and `<stem>.tex` (labelled `label`) in `dir`.
+fn write_table(dir: &Path, stem: &str, table: &Table, label: &str) -> Result<(), String> {
+    let path = dir.join(stem);
+    write(&path.with_extension("md"), &table.markdown())?;
+    write(&path.with_extension("csv"), &table.csv().map_err(|e| e.to_string())?)?;
+    write(&path.with_extension("tex"), &table.latex(label))
+}
+
 fn write(path: &Path, text: &str) -> Result<(), String> {
     write_atomically(path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Every table of the report into `dir` and `readme`; returns the comparison tables (2 and
+/// 4) and the normalisation their aggregates used.
+fn tables_section(
+    experiment: &Experiment,
+    runs: &Runs,
+    dir: &Path,
+    readme: &mut String,
+) -> Result<(Vec<TableId>, Option<Normaliser>), String> {
+    let comparisons: Vec<TableId> = experiment
+        .tables
+        .iter()
+        .copied()
+        .filter(|t| matches!(t, TableId::Table2 | TableId::Table4))
+        .collect();
+    let tasks: Vec<&str> = experiment.tasks().iter().map(|t| t.name()).collect();
+    let normaliser = if comparisons.is_empty() {
+        None
+    } else {
+        Some(Normaliser::measure(experiment.normalise_to, &tasks)?)
+    };
+    let label = |stem: &str| format!("tab:{}-{stem}", experiment.results_name);
+    for &id in &experiment.tables {
+        let table = build(runs, experiment, id)?;
+        let stem = id.to_string();
+        write_table(dir, &stem, &table, &label(&stem))?;
+        let _ = writeln!(readme, "## {}\n\n{}", id.title(), table.markdown());
+        if id == TableId::Table3 {
+            let stem = format!("{id}-runs");
+            let detail = table3::table3_runs(runs, &scope(experiment, id));
+            write_table(dir, &stem, &detail, &label(&stem))?;
+            let _ = writeln!(readme, "### {} per run\n\n{}", id.title(), detail.markdown());
+        }
+        if let (Some(normaliser), true) = (&normaliser, comparisons.contains(&id)) {
+            let (scope, title) = (scope(experiment, id), id.title());
+            let aggregates = aggregate_tables::aggregate_table(runs, &scope, normaliser, &title);
+            let stem = format!("{id}-aggregates");
+            write_table(dir, &stem, &aggregates, &label(&stem))?;
+            let _ = writeln!(readme, "### {title} over all tasks\n\n{}", aggregates.markdown());
+            let improvement = aggregate_tables::improvement_table(runs, &scope, normaliser, &title);
+            if !improvement.rows.is_empty() {
+                let stem = format!("{id}-improvement");
+                write_table(dir, &stem, &improvement, &label(&stem))?;
+                let _ =
+                    writeln!(readme, "### {title}: probability of improvement\n\n{}", improvement.markdown());
+            }
+            let scores = aggregate_tables::scores_csv(runs, &scope, normaliser).map_err(|e| e.to_string())?;
+            write(&dir.join(format!("{id}-scores.csv")), &scores)?;
+            let _ = writeln!(
+                readme,
+                "Every run's scores, raw and normalised: [{id}-scores.csv]({id}-scores.csv).\n"
+            );
+        }
+    }
+    Ok((comparisons, normaliser))
 }
 
 /// Renders the report of `experiment` (results under `out`) into `dir`, from its complete
@@ -185,37 +256,20 @@ pub fn render(
     if !commits.is_empty() {
         let _ = writeln!(readme, "Computed by c2hrl at commit(s) {}.\n", commits.join(", "));
     }
-    for &id in &experiment.tables {
-        let table = build(&runs, experiment, id)?;
-        let stem = dir.join(id.to_string());
-        write(&stem.with_extension("md"), &table.markdown())?;
-        write(&stem.with_extension("csv"), &table.csv().map_err(|e| e.to_string())?)?;
-        write(&stem.with_extension("tex"), &table.latex(&format!("tab:{}-{id}", experiment.results_name)))?;
-        let _ = writeln!(readme, "## {}\n\n{}", id.title(), table.markdown());
-    }
-    let mut figures = Vec::new();
-    let methods: Vec<String> = experiment.methods().iter().map(ToString::to_string).collect();
-    let methods: Vec<&str> = methods.iter().map(String::as_str).collect();
-    let tasks: Vec<&str> = experiment.tasks().iter().map(|t| t.name()).collect();
-    let _ = writeln!(readme, "## Training curves\n");
-    let subtitle =
-        format!("profile {}, {} seeds", experiment.profile, scope(experiment, TableId::Table2).seeds.len());
-    for task in &tasks {
-        let path = dir.join(format!("curves-{task}.png"));
-        let budget = (experiment.total_steps, experiment.eval.freq_steps);
-        if figures::training_curves(&path, &runs, task, &methods, budget, &subtitle)? {
-            let _ = writeln!(readme, "![{task}](curves-{task}.png)\n");
-            figures.push(path);
-        }
-    }
-    if experiment.tables.contains(&TableId::Table3) {
-        let _ = writeln!(readme, "## C2HRL's selections\n");
-        for task in &tasks {
-            let path = dir.join(format!("selection-{task}.png"));
-            if figures::selection_timeline(&path, &runs, task, experiment.total_steps)? {
-                let _ = writeln!(readme, "![{task}](selection-{task}.png)\n");
-                figures.push(path);
-            }
+    let (comparisons, normaliser) = tables_section(experiment, &runs, dir, &mut readme)?;
+    let mut figures = report_figures::per_task(experiment, &runs, dir, &mut readme)?;
+    if let Some(normaliser) = &normaliser {
+        for &id in &comparisons {
+            let (scope, title) = (scope(experiment, id), id.title());
+            figures.extend(report_figures::aggregates(
+                &id.to_string(),
+                &title,
+                &runs,
+                &scope,
+                normaliser,
+                &mut readme,
+                dir,
+            )?);
         }
     }
     if experiment.videos {

@@ -15,6 +15,9 @@ pub const TABLE1: &[(&str, &str, f64)] = &[
     ("walker2d", "ea", 1200.0),
 ];
 
+/// Runs behind each of the paper's Table 2 and Table 4 numbers (five seeds, §9).
+pub const RUNS: usize = 5;
+
 /// Table 2: mean ± std (ddof 0) over 5 seeds of the per-run max average return.
 pub const TABLE2: &[(&str, &str, f64, f64)] = &[
     ("humanoid", "c2hrl", 5300.0, 98.0),

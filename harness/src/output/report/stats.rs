@@ -1,6 +1,7 @@
 //! The statistics of the reports (spec/ALGORITHMS.md §8–§9): per-run max average return, the
 //! final-evaluation mean, mean ± population std over seeds, and the interquartile mean with a
-//! stratified-bootstrap confidence interval (Agarwal et al. 2021, "rliable").
+//! interval of the mean of a few runs, and Welch's t-test between two such samples. The
+//! aggregates over tasks are in `aggregate`.
 
 use algorithms::evaluation::EvalPoint;
 use rand::Rng;
@@ -89,6 +90,59 @@ pub fn iqm_interval(strata: &[Vec<f64>], resamples: usize, rng: &mut ChaCha8Rng)
     (quantile(&statistics, 0.025), quantile(&statistics, 0.975))
 }
 
+/// A sample as the tables print it: mean, population std (ddof 0, D-27) and n.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    pub mean: f64,
+    pub std_ddof0: f64,
+    pub n: usize,
+}
+
+impl Summary {
+    #[must_use]
+    pub fn of(values: &[f64]) -> Self {
+        Self { mean: mean(values), std_ddof0: std_ddof0(values), n: values.len() }
+    }
+
+    /// The unbiased variance (ddof 1) the t-test needs, from the printed std.
+    fn sample_variance(self) -> f64 {
+        self.std_ddof0 * self.std_ddof0 * self.n as f64 / (self.n as f64 - 1.0)
+    }
+}
+
+/// Welch's unequal-variance t-test of two samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Welch {
+    /// (mean a − mean b) / standard error.
+    pub t: f64,
+    /// Welch–Satterthwaite degrees of freedom.
+    pub df: f64,
+    /// Two-sided p-value.
+    pub p: f64,
+}
+
+/// Welch's t-test of `a` against `b` from their summaries alone (so that a published
+/// mean ± std over n seeds can be one side). `None` when a side has fewer than 2 runs or both
+/// have zero spread, where the test is undefined.
+#[must_use]
+pub fn welch(a: Summary, b: Summary) -> Option<Welch> {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    if a.n < 2 || b.n < 2 {
+        return None;
+    }
+    let (va, vb) = (a.sample_variance() / a.n as f64, b.sample_variance() / b.n as f64);
+    if va + vb <= 0.0 {
+        return None;
+    }
+    let t = (a.mean - b.mean) / (va + vb).sqrt();
+    let df = (va + vb).powi(2) / (va * va / (a.n as f64 - 1.0) + vb * vb / (b.n as f64 - 1.0));
+    let p = 2.0 * StudentsT::new(0.0, 1.0, df).ok()?.sf(t.abs());
+    Some(Welch { t, df, p })
+}
+
+/// The significance level of every test in the reports.
+pub const ALPHA: f64 = 0.05;
+
 /// The `q` quantile of sorted values, linearly interpolated (NumPy's default).
 #[must_use]
 pub fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -151,6 +205,20 @@ mod tests {
         let all: Vec<f64> = strata.concat();
         assert!(a.0 < iqm(&all) && iqm(&all) < a.1, "{a:?} around {}", iqm(&all));
         assert_eq!(iqm_interval(&[vec![7.0; 4]], 100, &mut stream(0, "x")), (7.0, 7.0));
+    }
+
+    #[test]
+    fn welchs_test_matches_scipy() {
+        // scipy.stats.ttest_ind([1, 2, 3, 4, 5], [2, 4, 6, 8, 10, 12], equal_var=False):
+        // t = -2.3763541031440183, p = 0.04928433820673053 (df 6.972); our inputs are the
+        // ddof-0 summaries of those samples.
+        let a = Summary::of(&[1.0, 2.0, 3.0, 4.0, 5.0]);
+        let b = Summary::of(&[2.0, 4.0, 6.0, 8.0, 10.0, 12.0]);
+        let w = welch(a, b).unwrap();
+        assert!((w.t - -2.376_354_103_144_018_3).abs() < 1e-12, "{w:?}");
+        assert!((w.p - 0.049_284_338_206_730_53).abs() < 1e-9, "{w:?}");
+        assert!(welch(a, Summary { n: 1, ..b }).is_none(), "one run has no variance");
+        assert!(welch(Summary { std_ddof0: 0.0, ..a }, Summary { std_ddof0: 0.0, ..b }).is_none());
     }
 
     #[test]

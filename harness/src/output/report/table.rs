@@ -41,6 +41,32 @@ impl Entry {
         }
     }
 
+    /// `mean ± std` with `decimals` (shares, normalised scores).
+    #[must_use]
+    pub fn decimals_mean_std(value: Option<(f64, f64)>, decimals: usize) -> Self {
+        match value {
+            Some((m, s)) => Self {
+                display: format!("{m:.decimals$} ± {s:.decimals$}"),
+                raw: vec![format!("{m:?}"), format!("{s:?}")],
+                bold: false,
+            },
+            None => Self::missing(2),
+        }
+    }
+
+    /// `value [low, high]` with `decimals`.
+    #[must_use]
+    pub fn decimals_interval(value: Option<(f64, f64, f64)>, decimals: usize) -> Self {
+        match value {
+            Some((v, lo, hi)) => Self {
+                display: format!("{v:.decimals$} [{lo:.decimals$}, {hi:.decimals$}]"),
+                raw: vec![format!("{v:?}"), format!("{lo:?}"), format!("{hi:?}")],
+                bold: false,
+            },
+            None => Self::missing(3),
+        }
+    }
+
     /// `iqm [low, high]`.
     #[must_use]
     pub fn interval(value: Option<(f64, f64, f64)>) -> Self {
@@ -131,6 +157,17 @@ impl Table {
                 .replace('–', "--")
                 .replace('Δ', r"$\Delta$")
                 .replace('§', r"\S{}")
+                .replace('α', r"$\alpha$")
+                .replace('γ', r"$\gamma$")
+                .replace('τ', r"$\tau$")
+                .replace('μ', r"$\mu$")
+                .replace('≥', r"$\geq$")
+                .replace('≤', r"$\leq$")
+                .replace('−', r"$-$")
+                .replace('×', r"$\times$")
+                .replace('·', r"$\cdot$")
+                .replace('⌊', r"$\lfloor$")
+                .replace('⌋', r"$\rfloor$")
         };
         let caption = match self.caption.split_once(": ") {
             Some((head, rest)) if head.starts_with("Table ") && head.len() <= "Table 10".len() => rest,

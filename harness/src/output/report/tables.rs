@@ -1,7 +1,6 @@
 //! Tables 1–4 of the paper computed from our runs, each beside the paper's own numbers
 //! (spec/ALGORITHMS.md §9). Every caption says which cells are missing, if any.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use algorithms::seeding::stream;
@@ -9,7 +8,8 @@ use algorithms::seeding::stream;
 use super::paper;
 use super::runs::{RunKey, Runs};
 use super::stats::{
-    BOOTSTRAP_RESAMPLES, final_return, iqm, iqm_interval, max_average_return, mean, on_grid, std_ddof0,
+    ALPHA, BOOTSTRAP_RESAMPLES, Summary, final_return, iqm, iqm_interval, max_average_return, mean, on_grid,
+    std_ddof0, welch,
 };
 use super::table::{ColumnSpec, Entry, Table};
 
@@ -19,6 +19,8 @@ pub struct Comparison {
     pub seeds: usize,
     /// Mean ± std (ddof 0) over seeds of the per-run max average return (§9).
     pub max_average: (f64, f64),
+    /// The same as a sample, for tests.
+    pub summary: Summary,
     /// Mean ± std over seeds of the mean of each run's last 10 evaluations.
     pub final_return: (f64, f64),
     /// IQM of the per-run max average returns, with its 95% bootstrap interval.
@@ -60,6 +62,7 @@ pub fn comparison(runs: &Runs, task: &str, method: &str, grid: (usize, usize)) -
     Some(Comparison {
         seeds: maxima.len(),
         max_average: (mean(&maxima), std_ddof0(&maxima)),
+        summary: Summary::of(&maxima),
         final_return: (mean(&finals), std_ddof0(&finals)),
         iqm: (iqm(&maxima), low, high),
         max_of_mean_curve: max_of_mean_curve(runs, task, method, grid).unwrap_or((f64::NAN, f64::NAN)),
@@ -68,7 +71,7 @@ pub fn comparison(runs: &Runs, task: &str, method: &str, grid: (usize, usize)) -
 
 /// "INCOMPLETE: built from 3 of 4 cells; missing: …" when cells are missing, and "STALE: …"
 /// for stale cells used anyway, else "".
-fn completeness(runs: &Runs, keep: impl Fn(&RunKey) -> bool, expected: usize) -> String {
+pub(super) fn completeness(runs: &Runs, keep: impl Fn(&RunKey) -> bool, expected: usize) -> String {
     let missing = runs.incomplete_where(&keep);
     let stale: Vec<String> = runs.stale.iter().filter(|k| keep(k)).map(ToString::to_string).collect();
     let mut text = String::new();
@@ -101,27 +104,41 @@ pub struct Scope<'a> {
     /// The evaluation grid's step (for the mean curve, §9 D-26).
     pub freq_steps: usize,
     pub eval_episodes: usize,
+    /// Whether this is the paper's budget (profile `paper`, scale 1), where a difference to
+    /// the paper's numbers is a test of the reproduction.
+    pub paper_profile: bool,
 }
 
 impl Scope<'_> {
-    fn describe(&self) -> String {
+    pub(super) fn describe(&self) -> String {
         let seeds: Vec<String> = self.seeds.iter().map(u64::to_string).collect();
         format!("profile {}, {} env steps per run, seeds {}", self.profile, self.total_steps, seeds.join(","))
     }
 
-    fn expects(&self, key: &RunKey) -> bool {
+    pub(super) fn expects(&self, key: &RunKey) -> bool {
         self.tasks.contains(&key.task.as_str())
             && self.methods.contains(&key.method.as_str())
             && self.seeds.contains(&key.seed)
     }
 
-    fn cells(&self) -> usize {
+    pub(super) fn cells(&self) -> usize {
         self.tasks.len() * self.methods.len() * self.seeds.len()
     }
 }
 
+/// Runs per cell below which a per-cell IQM and its interval are left out: with fewer, the
+/// IQM trims nothing (⌊n/4⌋ = 0) and a bootstrap of 2–4 values is not an interval estimate.
+pub const MIN_RUNS_FOR_IQM: usize = 5;
+
+/// Whether the leader of a task (largest mean) is ahead of every other method there by
+/// Welch's two-sided t-test at α = 0.05 on the per-run statistic; `false` if any side has
+/// fewer than 2 runs.
+fn leads_significantly(leader: Summary, others: &[Summary]) -> bool {
+    !others.is_empty() && others.iter().all(|&o| welch(leader, o).is_some_and(|w| w.t > 0.0 && w.p < ALPHA))
+}
+
 /// Table 2 (or Table 4, with `paper::TABLE4`): per task × method, our statistic beside the
-/// paper's; best mean per task in bold.
+/// paper's. A leader is bold only when Welch's test separates it from every other method.
 #[must_use]
 pub fn comparison_table(
     runs: &Runs,
@@ -129,46 +146,95 @@ pub fn comparison_table(
     title: &str,
     published: &[(&str, &str, f64, f64)],
 ) -> Table {
-    let caption = format!(
-        "{title}: max average return, mean ± std (ddof 0) over seeds of each run's best evaluation (§9), beside the paper's; \
-         also the mean of the last 10 evaluations, the IQM with a 95% stratified-bootstrap interval ({BOOTSTRAP_RESAMPLES} \
-         resamples), and the maximum of the seeds' mean curve with the std there (D-26). {}.{}",
+    let grid = (scope.total_steps, scope.freq_steps);
+    let all: Vec<Vec<(&str, Option<Comparison>)>> = scope
+        .tasks
+        .iter()
+        .map(|task| scope.methods.iter().map(|m| (*m, comparison(runs, task, m, grid))).collect())
+        .collect();
+    let show_iqm = all.iter().flatten().all(|(_, c)| c.as_ref().is_none_or(|c| c.seeds >= MIN_RUNS_FOR_IQM));
+    let mut caption = format!(
+        "{title}: max average return, mean ± std (ddof 0) over n runs of each run's best evaluation (§9), beside the \
+         paper's (5 runs); also the mean ± std of each run's last 10 evaluations, and the maximum of the runs' mean \
+         curve with the std there (D-26). Bold: the task's largest mean, only where Welch's two-sided t-test puts it \
+         above every other method's at α = {ALPHA} (n ≥ 2 on both sides). {}.",
         scope.describe(),
-        completeness(runs, |k| scope.expects(k), scope.cells())
     );
-    let columns = vec![
+    if show_iqm {
+        let _ = write!(
+            caption,
+            " IQM with a 95% bootstrap interval over the runs ({BOOTSTRAP_RESAMPLES} resamples)."
+        );
+    } else {
+        let _ = write!(
+            caption,
+            " No per-cell IQM: with fewer than {MIN_RUNS_FOR_IQM} runs it trims nothing and its bootstrap interval is \
+             no estimate (the aggregate table pools all tasks instead)."
+        );
+    }
+    if scope.paper_profile {
+        caption.push_str(
+            " Δ vs paper: our mean minus the paper's, with the p-value of Welch's t-test from both sides' mean, std \
+             and n.",
+        );
+    } else {
+        caption
+            .push_str(" No Δ vs paper: this profile's budget is not the paper's, so the gap is not a test.");
+    }
+    caption.push_str(&completeness(runs, |k| scope.expects(k), scope.cells()));
+    let mut columns = vec![
         ColumnSpec::new("task", &["task"]),
         ColumnSpec::new("method", &["method"]),
-        ColumnSpec::new("seeds", &["seeds"]),
+        ColumnSpec::new("n", &["n"]),
         ColumnSpec::new("max average return", &["max_average_mean", "max_average_std"]),
         ColumnSpec::new("paper", &["paper_mean", "paper_std"]),
-        ColumnSpec::new("Δ vs paper", &["difference"]),
-        ColumnSpec::new("final (last 10)", &["final_mean", "final_std"]),
-        ColumnSpec::new("IQM [95% CI]", &["iqm", "iqm_low", "iqm_high"]),
-        ColumnSpec::new("max of mean curve", &["max_of_mean_curve", "max_of_mean_curve_std"]),
     ];
+    if scope.paper_profile {
+        columns.push(ColumnSpec::new("Δ vs paper", &["difference"]));
+        columns.push(ColumnSpec::new("p (Welch)", &["difference_p"]));
+    }
+    columns.push(ColumnSpec::new("final (last 10)", &["final_mean", "final_std"]));
+    if show_iqm {
+        columns.push(ColumnSpec::new("IQM [95% CI]", &["iqm", "iqm_low", "iqm_high"]));
+    }
+    columns.push(ColumnSpec::new("max of mean curve", &["max_of_mean_curve", "max_of_mean_curve_std"]));
     let mut rows = Vec::new();
-    for task in &scope.tasks {
-        let stats: Vec<(&str, Option<Comparison>)> = scope
-            .methods
+    for (task, stats) in scope.tasks.iter().zip(&all) {
+        let summaries: Vec<Option<Summary>> =
+            stats.iter().map(|(_, s)| s.as_ref().map(|s| s.summary)).collect();
+        let leader = summaries
             .iter()
-            .map(|m| (*m, comparison(runs, task, m, (scope.total_steps, scope.freq_steps))))
-            .collect();
-        let best = stats.iter().filter_map(|(_, s)| s.as_ref().map(|s| s.max_average.0)).reduce(f64::max);
-        for (method, s) in stats {
+            .enumerate()
+            .filter_map(|(i, s)| s.map(|s| (i, s)))
+            .max_by(|a, b| a.1.mean.total_cmp(&b.1.mean));
+        let bold = leader.filter(|&(i, l)| {
+            let others: Vec<Summary> =
+                summaries.iter().enumerate().filter(|(j, _)| *j != i).filter_map(|(_, s)| *s).collect();
+            leads_significantly(l, &others)
+        });
+        for (i, (method, s)) in stats.iter().enumerate() {
             let ours = s.as_ref().map(|s| s.max_average);
             let theirs = paper::mean_std(published, task, method);
-            rows.push(vec![
+            let mut row = vec![
                 Entry::text(*task),
-                Entry::text(method),
+                Entry::text(*method),
                 Entry::text(s.as_ref().map_or(0, |s| s.seeds).to_string()),
-                Entry::mean_std(ours).bold(ours.is_some_and(|o| Some(o.0) == best)),
+                Entry::mean_std(ours).bold(bold.is_some_and(|(b, _)| b == i)),
                 Entry::mean_std(theirs),
-                Entry::number(ours.zip(theirs).map(|(o, p)| o.0 - p.0), 0),
-                Entry::mean_std(s.as_ref().map(|s| s.final_return)),
-                Entry::interval(s.as_ref().map(|s| s.iqm)),
-                Entry::mean_std(s.as_ref().map(|s| s.max_of_mean_curve).filter(|m| m.0.is_finite())),
-            ]);
+            ];
+            if scope.paper_profile {
+                let test = s.as_ref().zip(theirs).and_then(|(s, (mean, std_ddof0))| {
+                    welch(s.summary, Summary { mean, std_ddof0, n: paper::RUNS })
+                });
+                row.push(Entry::number(ours.zip(theirs).map(|(o, p)| o.0 - p.0), 0));
+                row.push(Entry::number(test.map(|w| w.p), 3));
+            }
+            row.push(Entry::mean_std(s.as_ref().map(|s| s.final_return)));
+            if show_iqm {
+                row.push(Entry::interval(s.as_ref().map(|s| s.iqm)));
+            }
+            row.push(Entry::mean_std(s.as_ref().map(|s| s.max_of_mean_curve).filter(|m| m.0.is_finite())));
+            rows.push(row);
         }
     }
     Table { caption, columns, rows }
@@ -210,144 +276,4 @@ pub fn table1(runs: &Runs, scope: &Scope) -> Table {
         }
     }
     Table { caption, columns, rows }
-}
-
-/// Table 3's three shares of one C2HRL run, per agent name.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Distribution {
-    /// Share of the run's environment steps (the paper's rate, D-25).
-    pub steps: BTreeMap<String, f64>,
-    /// Share of its iterations.
-    pub iterations: BTreeMap<String, f64>,
-    /// Share of the UCB choices after the forced phase (the iterations UCB chose).
-    pub ucb_choices: BTreeMap<String, f64>,
-}
-
-/// The resource distribution of one run's iteration log (§9, Table 3).
-#[must_use]
-pub fn distribution(log: &[super::runs::Iteration]) -> Distribution {
-    let share = |selected: &dyn Fn(&super::runs::Iteration) -> bool,
-                 weight: &dyn Fn(&super::runs::Iteration) -> f64| {
-        let mut totals: BTreeMap<String, f64> = BTreeMap::new();
-        for it in log.iter().filter(|i| selected(i)) {
-            *totals.entry(it.agent_name.clone()).or_default() += weight(it);
-        }
-        let all: f64 = totals.values().sum();
-        totals.into_iter().map(|(k, v)| (k, if all > 0.0 { v / all } else { 0.0 })).collect()
-    };
-    Distribution {
-        steps: share(&|_| true, &|i| i.steps as f64),
-        iterations: share(&|_| true, &|_| 1.0),
-        ucb_choices: share(&|i| !i.forced, &|_| 1.0),
-    }
-}
-
-/// One agent's part of a C2HRL run, in pool order: its share of the environment steps
-/// (Table 3's statistic, D-25) and how many iterations it ran.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepShare {
-    pub agent_name: String,
-    pub share: f64,
-    pub iterations: usize,
-}
-
-/// Each agent's [`StepShare`] of one run's iteration log, in the order of the pool.
-#[must_use]
-pub fn step_shares(log: &[algorithms::methods::c2hrl::IterationRecord]) -> Vec<StepShare> {
-    let iterations: Vec<super::runs::Iteration> = log.iter().map(super::runs::Iteration::from).collect();
-    let shares = distribution(&iterations).steps;
-    let mut agents: Vec<(usize, &str)> = log.iter().map(|r| (r.agent, r.agent_name.as_str())).collect();
-    agents.sort_unstable();
-    agents.dedup();
-    agents
-        .into_iter()
-        .map(|(index, name)| StepShare {
-            agent_name: name.to_owned(),
-            share: shares.get(name).copied().unwrap_or_default(),
-            iterations: log.iter().filter(|r| r.agent == index).count(),
-        })
-        .collect()
-}
-
-/// The agents of C2HRL's pool as Table 3 orders them.
-pub const POOL: [&str; 3] = ["ea", "sac", "td3"];
-
-/// Table 3: C2HRL's resource distribution rate per task × seed × agent, beside the paper's.
-#[must_use]
-pub fn table3(runs: &Runs, scope: &Scope) -> Table {
-    let caption = format!(
-        "Table 3: resource distribution rate of C2HRL (share of environment steps run by each agent, forced phase \
-         included, D-25), beside the paper's; the dominant agent in bold; also the shares of iterations and of UCB \
-         choices after the forced phase (EA/SAC/TD3). {}.{}",
-        scope.describe(),
-        completeness(
-            runs,
-            |k| k.method == "c2hrl" && scope.expects(k),
-            scope.tasks.len() * scope.seeds.len()
-        )
-    );
-    let mut columns = vec![ColumnSpec::new("task", &["task"]), ColumnSpec::new("seed", &["seed"])];
-    for agent in POOL {
-        let upper = agent.to_uppercase();
-        columns.push(ColumnSpec::new(&upper, &[&format!("{agent}_rate")]));
-        columns.push(ColumnSpec::new(&format!("{upper} (paper)"), &[&format!("{agent}_paper")]));
-    }
-    columns.push(ColumnSpec::new("iterations", &["ea_iterations", "sac_iterations", "td3_iterations"]));
-    columns.push(ColumnSpec::new("UCB choices", &["ea_ucb", "sac_ucb", "td3_ucb"]));
-    let mut rows = Vec::new();
-    // The paper's task order, then seeds.
-    let logs = scope.tasks.iter().flat_map(|task| {
-        runs.selections
-            .iter()
-            .filter(move |(key, _)| key.is(task, "c2hrl"))
-            .map(|(key, log)| (&key.task, key.seed, log))
-    });
-    for (task, seed, log) in logs {
-        let d = distribution(log);
-        let rate = |a: &str| d.steps.get(a).copied().unwrap_or(0.0);
-        let top = POOL.iter().map(|a| rate(a)).fold(0.0, f64::max);
-        let mut row = vec![Entry::text(task.as_str()), Entry::text(seed.to_string())];
-        for agent in POOL {
-            row.push(Entry::number(Some(rate(agent)), 2).bold(rate(agent) == top));
-            row.push(Entry::number(paper::table3(task, agent, seed), 2));
-        }
-        for shares in [&d.iterations, &d.ucb_choices] {
-            if shares.is_empty() {
-                // No UCB choice yet: the budget ended inside the forced phase.
-                row.push(Entry::missing(POOL.len()));
-                continue;
-            }
-            let values: Vec<f64> = POOL.iter().map(|a| shares.get(*a).copied().unwrap_or(0.0)).collect();
-            let shown: Vec<String> = values.iter().map(|v| format!("{v:.2}")).collect();
-            row.push(Entry {
-                display: shown.join("/"),
-                raw: values.iter().map(|v| format!("{v:?}")).collect(),
-                bold: false,
-            });
-        }
-        rows.push(row);
-    }
-    Table { caption, columns, rows }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::super::runs::Iteration;
-    use super::*;
-
-    fn it(agent: &str, forced: bool, steps: u64) -> Iteration {
-        Iteration { agent_name: agent.into(), forced, steps, total_steps: 0 }
-    }
-
-    #[test]
-    fn table3s_rate_counts_environment_steps_forced_phase_included() {
-        let log =
-            [it("td3", true, 1_000), it("sac", true, 1_000), it("ea", true, 1_000), it("td3", false, 7_000)];
-        let d = distribution(&log);
-        assert_eq!(d.steps["td3"], 0.8);
-        assert_eq!(d.steps["ea"], 0.1);
-        assert_eq!(d.iterations["td3"], 0.5);
-        assert_eq!(d.ucb_choices["td3"], 1.0);
-        assert!(!d.ucb_choices.contains_key("ea"));
-    }
 }

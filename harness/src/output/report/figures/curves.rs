@@ -1,0 +1,243 @@
+//! Figures 3 and 4 of the paper: per task, each method's evaluation return over environment
+//! steps, the mean over runs with a 95% bootstrap interval of the mean shaded (§9 defines
+//! the curve; the interval resamples whole runs), thin per-run lines when there are fewer
+//! than [`FEW_RUNS`], and the evaluation points marked where they are few enough to read.
+//! One figure per task, and the six tasks as one 2×3 panel with a shared legend.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::super::aggregate::{RESAMPLES, stratified_bootstrap};
+use super::super::runs::Runs;
+use super::super::stats::{mean, on_grid};
+use super::super::style::{colour, display_name};
+use super::{
+    COLUMN_INCHES, Figure, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height, pixels,
+    plot_error, steps_label, text_px, title_px,
+};
+use algorithms::seeding::stream;
+
+/// Below this many runs, each run is drawn too: an interval of 2–4 runs says little alone.
+pub const FEW_RUNS: usize = 5;
+
+/// Evaluation points are marked when a curve has at most this many.
+pub const MARKED_POINTS: usize = 30;
+
+/// One method's curves on a task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodCurves {
+    pub method: String,
+    /// Each run on the grid.
+    pub runs: Vec<Vec<Option<f64>>>,
+    /// (step, mean, low, high) where every run has a score.
+    pub band: Vec<(f64, f64, f64, f64)>,
+}
+
+/// Every method's curves on one task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskCurves {
+    pub task: String,
+    pub grid: Vec<usize>,
+    pub methods: Vec<MethodCurves>,
+    /// The x-axis runs from 0 to here (shared with the selection timelines).
+    pub x_end: f64,
+}
+
+/// The grid of a figure: every multiple of `freq` from 0 to `total`.
+#[must_use]
+pub fn grid(total: usize, freq: usize) -> Vec<usize> {
+    (0..=total / freq.max(1)).map(|k| k * freq.max(1)).collect()
+}
+
+impl TaskCurves {
+    /// The curves of `methods` on `task` (`None` if none has a complete run).
+    #[must_use]
+    pub fn of(runs: &Runs, task: &str, methods: &[&str], grid: Vec<usize>, x_end: f64) -> Option<Self> {
+        let methods: Vec<MethodCurves> = methods
+            .iter()
+            .filter_map(|method| {
+                let curves: Vec<Vec<Option<f64>>> =
+                    runs.of(task, method).map(|(_, c)| on_grid(c, &grid)).collect();
+                if curves.is_empty() {
+                    return None;
+                }
+                let slices: Vec<&[Option<f64>]> = curves.iter().map(Vec::as_slice).collect();
+                let mean_at = |drawn: &[Vec<&[Option<f64>]>]| -> Vec<f64> {
+                    (0..grid.len())
+                        .map(|i| {
+                            let v: Option<Vec<f64>> = drawn[0].iter().map(|r| r[i]).collect();
+                            v.map_or(f64::NAN, |v| mean(&v))
+                        })
+                        .collect()
+                };
+                let mut rng = stream(0, &format!("report/curve-band/{task}/{method}"));
+                let intervals = stratified_bootstrap(&[slices], RESAMPLES, &mut rng, mean_at);
+                let band = grid
+                    .iter()
+                    .zip(intervals)
+                    .filter(|(_, i)| i.point.is_finite())
+                    .map(|(&x, i)| (x as f64, i.point, i.low, i.high))
+                    .collect();
+                Some(MethodCurves { method: (*method).to_owned(), runs: curves, band })
+            })
+            .collect();
+        (!methods.iter().all(|m| m.band.is_empty())).then(|| Self {
+            task: task.to_owned(),
+            grid,
+            methods,
+            x_end,
+        })
+    }
+
+    fn legend(&self) -> Vec<LegendEntry> {
+        self.methods
+            .iter()
+            .map(|m| LegendEntry {
+                colour_of: m.method.clone(),
+                label: format!("{} (n={})", display_name(&m.method), m.runs.len()),
+                swatch: Swatch::Line,
+            })
+            .collect()
+    }
+
+    fn y_range(&self) -> (f64, f64) {
+        let values = self.methods.iter().flat_map(|m| {
+            m.band.iter().flat_map(|p| [p.2, p.3]).chain(m.runs.iter().flatten().flatten().copied())
+        });
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        let margin = ((hi - lo) * 0.05).max(1.0);
+        (lo - margin, hi + margin)
+    }
+
+    /// Draws the chart (no legend) into `area`.
+    fn draw_chart<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        y_desc: &str,
+    ) -> Result<(), String> {
+        let (lo, hi) = self.y_range();
+        let px = text_px();
+        let mut chart = ChartBuilder::on(area)
+            .caption(&self.task, font(title_px()))
+            .margin(px / 2)
+            .margin_right(px)
+            .x_label_area_size(px * 2)
+            .y_label_area_size(px * 3 + if y_desc.is_empty() { 0 } else { px })
+            .build_cartesian_2d(0.0..self.x_end, lo..hi)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_labels(5)
+            .y_labels(5)
+            .x_desc("environment steps")
+            .y_desc(y_desc)
+            .x_label_formatter(&|x| steps_label(*x))
+            .y_label_formatter(&|y| format!("{y:.0}"))
+            .label_style(font(px))
+            .axis_desc_style(font(px))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(plot_error)?;
+        for m in &self.methods {
+            let c = colour(&m.method);
+            let upper = m.band.iter().map(|p| (p.0, p.3));
+            let lower = m.band.iter().rev().map(|p| (p.0, p.2));
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    upper.chain(lower).collect::<Vec<_>>(),
+                    c.mix(0.2),
+                )))
+                .map_err(plot_error)?;
+            if m.runs.len() < FEW_RUNS {
+                for run in &m.runs {
+                    let points = self.grid.iter().zip(run).filter_map(|(&x, v)| v.map(|v| (x as f64, v)));
+                    chart
+                        .draw_series(LineSeries::new(points, c.mix(0.6).stroke_width(1)))
+                        .map_err(plot_error)?;
+                }
+            }
+            chart
+                .draw_series(LineSeries::new(m.band.iter().map(|p| (p.0, p.1)), c.stroke_width(3)))
+                .map_err(plot_error)?;
+            if m.band.len() <= MARKED_POINTS {
+                chart
+                    .draw_series(m.band.iter().map(|p| Circle::new((p.0, p.1), px as i32 / 6, c.filled())))
+                    .map_err(plot_error)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The y-axis of every curve figure.
+const Y_DESC: &str = "return (mean, 95% CI)";
+
+impl Figure for TaskCurves {
+    fn size(&self) -> (u32, u32) {
+        let width = pixels(COLUMN_INCHES);
+        (width, pixels(2.4) + legend_height(&self.legend(), width))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (chart, legend) = root.split_vertically(pixels(2.4));
+        self.draw_chart(&chart, Y_DESC)?;
+        draw_legend(&legend, &self.legend())
+    }
+}
+
+/// Several tasks' curves in a panel, three a row, with one legend (the paper's Figure 3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    pub tasks: Vec<TaskCurves>,
+}
+
+impl Panel {
+    fn legend(&self) -> Vec<LegendEntry> {
+        // Every method once, in the order of first appearance; n may differ between tasks.
+        let mut entries: Vec<LegendEntry> = Vec::new();
+        for task in &self.tasks {
+            for m in &task.methods {
+                if !entries.iter().any(|e| e.colour_of == m.method) {
+                    let counts: Vec<usize> = self
+                        .tasks
+                        .iter()
+                        .flat_map(|t| t.methods.iter())
+                        .filter(|o| o.method == m.method)
+                        .map(|o| o.runs.len())
+                        .collect();
+                    let (min, max) = (
+                        counts.iter().min().copied().unwrap_or(0),
+                        counts.iter().max().copied().unwrap_or(0),
+                    );
+                    let n = if min == max { format!("n={min}") } else { format!("n={min}–{max}") };
+                    entries.push(LegendEntry {
+                        colour_of: m.method.clone(),
+                        label: format!("{} ({n})", display_name(&m.method)),
+                        swatch: Swatch::Line,
+                    });
+                }
+            }
+        }
+        entries
+    }
+
+    fn rows(&self) -> u32 {
+        self.tasks.len().div_ceil(3) as u32
+    }
+}
+
+impl Figure for Panel {
+    fn size(&self) -> (u32, u32) {
+        let width = pixels(TEXT_INCHES);
+        (width, self.rows() * pixels(2.2) + legend_height(&self.legend(), width))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (plots, legend) = root.split_vertically(self.rows() * pixels(2.2));
+        let areas = plots.split_evenly((self.rows() as usize, 3));
+        for (i, (task, area)) in self.tasks.iter().zip(&areas).enumerate() {
+            task.draw_chart(area, if i % 3 == 0 { "return" } else { "" })?;
+        }
+        draw_legend(&legend, &self.legend())
+    }
+}

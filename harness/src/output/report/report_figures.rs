@@ -1,0 +1,238 @@
+//! Which figures a report draws, from what, and where the README shows them: training curves
+//! per task and as a panel, selection timelines of every C2HRL variant, and for Tables 2 and 4
+//! the aggregate figures over tasks. Every figure is a PNG and an SVG.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use algorithms::seeding::stream;
+
+use super::aggregate::{self, Interval, RESAMPLES};
+use super::aggregate_tables::{ScoreKind, improvement_pairs, normalised_strata};
+use super::figures::aggregates::{Bands, Improvements, IntervalEstimates};
+use super::figures::curves::{Panel, TaskCurves, grid};
+use super::figures::selection::Timeline;
+use super::figures::{Figure, render};
+use super::normalise::Normaliser;
+use super::runs::Runs;
+use super::stats::on_grid;
+use super::tables::Scope;
+use crate::experiment::Experiment;
+
+/// Thresholds of a performance profile.
+const PROFILE_POINTS: usize = 101;
+
+/// Renders `figure` as `<dir>/<stem>.{png,svg}`, shows it in `readme` under `alt`.
+fn add(
+    dir: &Path,
+    stem: &str,
+    alt: &str,
+    figure: &impl Figure,
+    readme: &mut String,
+    files: &mut Vec<PathBuf>,
+) -> Result<(), String> {
+    files.extend(render(&dir.join(stem), figure)?);
+    let _ = writeln!(readme, "![{alt}]({stem}.png) ([SVG]({stem}.svg))\n");
+    Ok(())
+}
+
+/// The curves and timelines of every task.
+pub fn per_task(
+    experiment: &Experiment,
+    runs: &Runs,
+    dir: &Path,
+    readme: &mut String,
+) -> Result<Vec<PathBuf>, String> {
+    let mut files = Vec::new();
+    let methods: Vec<String> = experiment.methods().iter().map(ToString::to_string).collect();
+    let methods: Vec<&str> = methods.iter().map(String::as_str).collect();
+    let total = experiment.total_steps as f64;
+    let mut curves = Vec::new();
+    let mut timelines = Vec::new();
+    for task in experiment.tasks() {
+        let task = task.name();
+        let timeline = Timeline::of(runs, task, &methods, total);
+        // Curves and timelines share the x-axis; an iteration may end past the budget (D-3).
+        let x_end = timeline.as_ref().map_or(total, |t| t.last_step().max(total));
+        let timeline = timeline.map(|t| Timeline { x_end, ..t });
+        if let Some(c) = TaskCurves::of(
+            runs,
+            task,
+            &methods,
+            grid(experiment.total_steps, experiment.eval.freq_steps),
+            x_end,
+        ) {
+            curves.push(c);
+        }
+        timelines.extend(timeline);
+    }
+    let _ = writeln!(
+        readme,
+        "## Training curves\n\nEvaluation return over environment steps: the mean over runs, a 95% bootstrap interval \
+         of the mean shaded ({RESAMPLES} resamples of whole runs), and each run as a thin line when there are fewer \
+         than 5.\n"
+    );
+    if curves.len() > 1 {
+        add(dir, "curves-panel", "all tasks", &Panel { tasks: curves.clone() }, readme, &mut files)?;
+    }
+    for c in &curves {
+        add(dir, &format!("curves-{}", c.task), &c.task, c, readme, &mut files)?;
+    }
+    if !timelines.is_empty() {
+        let _ = writeln!(
+            readme,
+            "## C2HRL's selections\n\nThe agent each iteration of each C2HRL-variant run ran.\n"
+        );
+        for t in &timelines {
+            add(dir, &format!("selection-{}", t.task), &t.task, t, readme, &mut files)?;
+        }
+    }
+    Ok(files)
+}
+
+/// The aggregate figures of a comparison table (Table 2 or 4) over `scope`'s tasks.
+pub fn aggregates(
+    stem: &str,
+    title: &str,
+    runs: &Runs,
+    scope: &Scope,
+    normaliser: &Normaliser,
+    readme: &mut String,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    let mut files = Vec::new();
+    let _ = writeln!(
+        readme,
+        "### {title}: figures over all tasks\n\nNormalised scores (0 = uniform random policy, 1 = {} in the paper's \
+         Table 2), 95% stratified-bootstrap intervals.\n",
+        normaliser.to.describe()
+    );
+    for kind in ScoreKind::ALL {
+        score_figures((stem, title, kind), runs, scope, normaliser, (dir, readme, &mut files))?;
+    }
+    sample_efficiency(stem, runs, scope, normaliser, (dir, readme, &mut files))?;
+    Ok(files)
+}
+
+/// The interval estimates, performance profile and probability of improvement of one score.
+fn score_figures(
+    (stem, title, kind): (&str, &str, ScoreKind),
+    runs: &Runs,
+    scope: &Scope,
+    normaliser: &Normaliser,
+    (dir, readme, files): (&Path, &mut String, &mut Vec<PathBuf>),
+) -> Result<(), String> {
+    let strata: Vec<(String, Vec<Vec<f64>>)> = scope
+        .methods
+        .iter()
+        .map(|m| ((*m).to_owned(), normalised_strata(runs, scope, normaliser, m, kind)))
+        .filter(|(_, s)| s.iter().any(|t| !t.is_empty()))
+        .collect();
+    if strata.is_empty() {
+        return Ok(());
+    }
+    let estimates = IntervalEstimates {
+        title: format!("{title}, {} (normalised)", kind.name()),
+        methods: strata
+            .iter()
+            .map(|(m, s)| {
+                let mut rng = stream(0, &format!("report/aggregate/{m}/{}", kind.field()));
+                (m.clone(), aggregate::aggregates(s, RESAMPLES, &mut rng))
+            })
+            .collect(),
+    };
+    add(dir, &format!("{stem}-aggregates-{}", kind.field()), "aggregates", &estimates, readme, files)?;
+    let all = strata.iter().flat_map(|(_, s)| s.iter().flatten().copied());
+    let (lo, hi) = all.fold((0.0_f64, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let taus: Vec<f64> =
+        (0..PROFILE_POINTS).map(|k| lo + (hi * 1.05 - lo) * k as f64 / (PROFILE_POINTS - 1) as f64).collect();
+    let profile = Bands {
+        title: format!("Performance profile, {}", kind.name()),
+        x_desc: "normalised score τ".into(),
+        y_desc: "fraction of runs > τ".into(),
+        steps: false,
+        methods: strata
+            .iter()
+            .map(|(m, s)| {
+                let mut rng = stream(0, &format!("report/profile/{m}/{}", kind.field()));
+                (
+                    m.clone(),
+                    aggregate::stratified_bootstrap(s, RESAMPLES, &mut rng, |d| {
+                        aggregate::fraction_above(d, &taus)
+                    }),
+                )
+            })
+            .collect(),
+        x: taus.clone(),
+    };
+    add(dir, &format!("{stem}-profile-{}", kind.field()), "performance profile", &profile, readme, files)?;
+    let pairs: Vec<(String, String, Interval)> = improvement_pairs(&scope.methods)
+        .into_iter()
+        .filter_map(|(x, y)| {
+            let sx = &strata.iter().find(|(m, _)| m == x)?.1;
+            let sy = &strata.iter().find(|(m, _)| m == y)?.1;
+            let mut rng = stream(0, &format!("report/improvement/{x}/{y}/{}", kind.field()));
+            Some((x.to_owned(), y.to_owned(), aggregate::improvement_interval(sx, sy, RESAMPLES, &mut rng)))
+        })
+        .collect();
+    if !pairs.is_empty() {
+        let figure = Improvements { title: format!("P(X > Y), {}", kind.name()), pairs };
+        add(
+            dir,
+            &format!("{stem}-improvement-{}", kind.field()),
+            "probability of improvement",
+            &figure,
+            readme,
+            files,
+        )?;
+    }
+    Ok(())
+}
+
+/// The sample-efficiency curve: IQM of normalised evaluation scores over environment steps.
+fn sample_efficiency(
+    stem: &str,
+    runs: &Runs,
+    scope: &Scope,
+    normaliser: &Normaliser,
+    (dir, readme, files): (&Path, &mut String, &mut Vec<PathBuf>),
+) -> Result<(), String> {
+    let steps = grid(scope.total_steps, scope.freq_steps);
+    let methods: Vec<(String, Vec<Interval>)> = scope
+        .methods
+        .iter()
+        .filter_map(|m| {
+            let curves: Vec<Vec<Vec<Option<f64>>>> = scope
+                .tasks
+                .iter()
+                .map(|task| {
+                    runs.of(task, m)
+                        .map(|(_, c)| {
+                            on_grid(c, &steps)
+                                .into_iter()
+                                .map(|v| v.and_then(|v| normaliser.score(task, v)))
+                                .collect()
+                        })
+                        .collect()
+                })
+                .collect();
+            if curves.iter().all(Vec::is_empty) {
+                return None;
+            }
+            let mut rng = stream(0, &format!("report/sample-efficiency/{m}"));
+            Some(((*m).to_owned(), aggregate::iqm_curve(&curves, RESAMPLES, &mut rng)))
+        })
+        .collect();
+    if !methods.is_empty() {
+        let figure = Bands {
+            title: "Sample efficiency".into(),
+            x_desc: "environment steps".into(),
+            y_desc: "IQM normalised score".into(),
+            steps: true,
+            x: steps.iter().map(|&s| s as f64).collect(),
+            methods,
+        };
+        add(dir, &format!("{stem}-sample-efficiency"), "sample efficiency", &figure, readme, files)?;
+    }
+    Ok(())
+}
