@@ -17,7 +17,11 @@ fn the_table2_smoke_run_renders_every_table_and_figure() {
     assert!(Path::new(out).join("table2-smoke/humanoid/cerl/seed0/curve.parquet").exists());
     let report = c2hrl(&["report", file, "--profile", "smoke", "--out", out, "--dir", reports]);
     assert!(report.status.success(), "{}", text(&report));
-    assert!(text(&report).contains("table2, table3 (20 figures, PNG and SVG), from 24 of 24 cells"), "{}", text(&report));
+    assert!(
+        text(&report).contains("table2, table3 (20 figures, PNG and SVG), from 24 of 24 cells"),
+        "{}",
+        text(&report)
+    );
     let dir = Path::new(reports);
     for name in [
         "table2.md",

@@ -10,7 +10,7 @@ use super::normalise::Normaliser;
 use super::runs::Runs;
 use super::stats::{area_under_curve, final_return, max_average_return};
 use super::table::{ColumnSpec, Entry, Table};
-use super::tables::{Scope, completeness};
+use super::tables::{MIN_RUNS_FOR_IQM as MIN_RUNS, Scope, completeness};
 
 /// Which per-run score is aggregated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -75,7 +75,8 @@ pub fn aggregate_table(runs: &Runs, scope: &Scope, normaliser: &Normaliser, titl
         "{title}, aggregated over tasks (Agarwal et al. 2021): IQM (25% trimmed mean of all runs), mean and median \
          over tasks of the per-task mean, and optimality gap (1 minus the mean of min(score, 1)), of normalised \
          scores, each with a 95% stratified-bootstrap interval ({RESAMPLES} resamples of the runs within each \
-         task). {} Lower optimality gap is better. {}.{}",
+         task). {} Lower optimality gap is better. With fewer than {MIN_RUNS} runs on a task the intervals \
+         understate the uncertainty (a bootstrap redraws only the runs there are). {}.{}",
         normaliser.describe(),
         scope.describe(),
         completeness(runs, |k| scope.expects(k), scope.cells())
@@ -130,8 +131,10 @@ pub fn improvement_table(runs: &Runs, scope: &Scope, normaliser: &Normaliser, ti
         "{title}, probability of improvement (Agarwal et al. 2021): P(X > Y), the chance that a run of X on a task \
          scores above a run of Y (the Mann–Whitney U statistic over all pairs of runs, a tie counting one half), \
          averaged over tasks, with a 95% interval from resampling X's and Y's runs independently within each task \
-         ({RESAMPLES} resamples). 0.5 is no difference; an interval that excludes 0.5 is a difference at this n. \
-         Computed on raw returns per task (normalisation does not change it). {}.{}",
+         ({RESAMPLES} resamples). 0.5 is no difference. Bold where the interval excludes 0.5 and both sides have \
+         at least {MIN_RUNS} runs on every task; with fewer, a bootstrap can only redraw the few runs there are and \
+         its interval understates the uncertainty, so read it as descriptive. Normalising (increasing per task) \
+         does not change P. {}.{}",
         scope.describe(),
         completeness(runs, |k| scope.expects(k), scope.cells())
     );
@@ -141,6 +144,7 @@ pub fn improvement_table(runs: &Runs, scope: &Scope, normaliser: &Normaliser, ti
         ColumnSpec::new("Y", &["y"]),
         ColumnSpec::new("P(X > Y) [95% CI]", &["probability", "probability_low", "probability_high"]),
         ColumnSpec::new("excludes 0.5", &["excludes_half"]),
+        ColumnSpec::new("fewest runs on a task", &["min_runs"]),
     ];
     let mut rows = Vec::new();
     for kind in ScoreKind::ALL {
@@ -155,12 +159,14 @@ pub fn improvement_table(runs: &Runs, scope: &Scope, normaliser: &Normaliser, ti
             let mut rng = stream(0, &format!("report/improvement/{x}/{y}/{}", kind.field()));
             let i = aggregate::improvement_interval(&sx, &sy, RESAMPLES, &mut rng);
             let excludes = i.low > 0.5 || i.high < 0.5;
+            let fewest = sx.iter().chain(&sy).map(Vec::len).filter(|&n| n > 0).min().unwrap_or(0);
             rows.push(vec![
                 Entry::text(kind.name()),
                 Entry::text(x),
                 Entry::text(y),
-                entry(i).bold(excludes),
+                entry(i).bold(excludes && fewest >= MIN_RUNS),
                 Entry::text(if excludes { "yes" } else { "no" }),
+                Entry::text(fewest.to_string()),
             ]);
         }
     }

@@ -13,6 +13,15 @@ use super::{
     plot_error, steps_label, text_px, title_px,
 };
 
+/// Decimals that tell apart the ticks of an axis spanning `span`.
+fn decimals(span: f64) -> usize {
+    match span.abs() {
+        s if s < 0.5 => 2,
+        s if s < 5.0 => 1,
+        _ => 0,
+    }
+}
+
 /// A value range covering `intervals`, with a margin.
 fn range(intervals: impl Iterator<Item = Interval>) -> (f64, f64) {
     let (lo, hi) = intervals
@@ -63,7 +72,7 @@ fn interval_rows<DB: DrawingBackend>(
                 String::new()
             }
         })
-        .x_label_formatter(&|v| format!("{v:.2}"))
+        .x_label_formatter(&|v| format!("{v:.places$}", places = decimals(x.1 - x.0)))
         .label_style(font(px))
         .light_line_style(WHITE.mix(0.0))
         .draw()
@@ -216,14 +225,16 @@ impl Figure for Bands {
             .build_cartesian_2d(self.x.first().copied().unwrap_or(0.0)..x_end, lo..hi)
             .map_err(plot_error)?;
         let steps = self.steps;
+        let (x_places, y_places) =
+            (decimals(x_end - self.x.first().copied().unwrap_or(0.0)), decimals(hi - lo));
         chart
             .configure_mesh()
             .x_labels(5)
             .y_labels(5)
             .x_desc(&self.x_desc)
             .y_desc(&self.y_desc)
-            .x_label_formatter(&|x| if steps { steps_label(*x) } else { format!("{x:.1}") })
-            .y_label_formatter(&|y| format!("{y:.1}"))
+            .x_label_formatter(&|x| if steps { steps_label(*x) } else { format!("{x:.x_places$}") })
+            .y_label_formatter(&|y| format!("{y:.y_places$}"))
             .label_style(font(px))
             .axis_desc_style(font(px))
             .light_line_style(WHITE.mix(0.0))
