@@ -235,8 +235,8 @@ pub fn render(
         let _ = writeln!(
             readme,
             "**A reduced run.** Profile `{}` gives every method {}× the paper's budget (every step-based \
-             parameter scaled alike), so its returns are far below the paper's at 1M steps; the `Δ vs paper` \
-             columns show that gap, they do not test a reproduction. Only the `paper` profile does.\n",
+             parameter scaled alike), so its returns are far below the paper's at 1M steps, and the tables \
+             leave out `Δ vs paper`: only the `paper` profile tests a reproduction.\n",
             experiment.profile, experiment.scale
         );
     }

@@ -185,7 +185,7 @@ impl Figure for TaskCurves {
     }
 }
 
-/// Several tasks' curves in a panel, three a row, with one legend (the paper's Figure 3).
+/// Several tasks' curves in a panel, up to three a row, with one legend (the paper's Figure 3).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Panel {
     pub tasks: Vec<TaskCurves>,
@@ -221,22 +221,27 @@ impl Panel {
         entries
     }
 
+    fn columns(&self) -> usize {
+        self.tasks.len().clamp(1, 3)
+    }
+
     fn rows(&self) -> u32 {
-        self.tasks.len().div_ceil(3) as u32
+        self.tasks.len().div_ceil(self.columns()) as u32
     }
 }
 
 impl Figure for Panel {
     fn size(&self) -> (u32, u32) {
-        let width = pixels(TEXT_INCHES);
+        // A third of the text width per task, as in the paper's six-task figure.
+        let width = pixels(TEXT_INCHES) * self.columns() as u32 / 3;
         (width, self.rows() * pixels(2.2) + legend_height(&self.legend(), width))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (plots, legend) = root.split_vertically(self.rows() * pixels(2.2));
-        let areas = plots.split_evenly((self.rows() as usize, 3));
+        let areas = plots.split_evenly((self.rows() as usize, self.columns()));
         for (i, (task, area)) in self.tasks.iter().zip(&areas).enumerate() {
-            task.draw_chart(area, if i % 3 == 0 { "return" } else { "" })?;
+            task.draw_chart(area, if i % self.columns() == 0 { "return" } else { "" })?;
         }
         draw_legend(&legend, &self.legend())
     }

@@ -145,10 +145,10 @@ fn legend_rows(entries: &[LegendEntry], width: u32) -> Vec<Vec<&LegendEntry>> {
     rows
 }
 
-/// An entry's width: swatch, gap, text (about 0.6 em per character), spacing.
+/// An entry's width: swatch, gap, text (about 0.65 em per character in DejaVu Sans), spacing.
 fn entry_width(entry: &LegendEntry) -> u32 {
     let px = text_px();
-    2 * px + (entry.label.chars().count() as u32 * px * 3) / 5 + px
+    2 * px + (entry.label.chars().count() as u32 * px * 13) / 20 + px
 }
 
 /// Draws a legend, centred, in `area` (outside every plot, so it never hides data).
