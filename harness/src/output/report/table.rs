@@ -31,14 +31,7 @@ impl Entry {
     /// `mean ± std`, rounded to whole returns as the paper prints them.
     #[must_use]
     pub fn mean_std(value: Option<(f64, f64)>) -> Self {
-        match value {
-            Some((m, s)) => Self {
-                display: format!("{m:.0} ± {s:.0}"),
-                raw: vec![format!("{m:?}"), format!("{s:?}")],
-                bold: false,
-            },
-            None => Self::missing(2),
-        }
+        Self::decimals_mean_std(value, 0)
     }
 
     /// `mean ± std` with `decimals` (shares, normalised scores).
@@ -67,17 +60,10 @@ impl Entry {
         }
     }
 
-    /// `iqm [low, high]`.
+    /// `iqm [low, high]`, in whole returns.
     #[must_use]
     pub fn interval(value: Option<(f64, f64, f64)>) -> Self {
-        match value {
-            Some((v, lo, hi)) => Self {
-                display: format!("{v:.0} [{lo:.0}, {hi:.0}]"),
-                raw: vec![format!("{v:?}"), format!("{lo:?}"), format!("{hi:?}")],
-                bold: false,
-            },
-            None => Self::missing(3),
-        }
+        Self::decimals_interval(value, 0)
     }
 
     /// No value (`fields` empty CSV fields).

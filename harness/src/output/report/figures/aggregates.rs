@@ -10,7 +10,7 @@ use super::super::aggregate::{Interval, Metric};
 use super::super::style::{colour, display_name};
 use super::{
     COLUMN_INCHES, Figure, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height, pixels,
-    plot_error, steps_label, text_px, title_px,
+    plot_error, row_label, steps_label, text_px, title_px,
 };
 
 /// Decimals that tell apart the ticks of an axis spanning `span`.
@@ -64,14 +64,7 @@ fn interval_rows<DB: DrawingBackend>(
         .disable_y_mesh()
         .x_labels(3)
         .y_labels(rows.len())
-        .y_label_formatter(&|y| {
-            let row = y.round();
-            if (y - row).abs() < 1e-6 && row >= 0.0 {
-                labels.get(row as usize).cloned().unwrap_or_default()
-            } else {
-                String::new()
-            }
-        })
+        .y_label_formatter(&|y| row_label(labels, *y))
         .x_label_formatter(&|v| format!("{v:.places$}", places = decimals(x.1 - x.0)))
         .label_style(font(px))
         .light_line_style(WHITE.mix(0.0))

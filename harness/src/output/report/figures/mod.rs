@@ -76,6 +76,17 @@ pub fn steps_label(x: f64) -> String {
     }
 }
 
+/// The label of row `y` of a chart whose rows are centred on the integers 0, 1, …: blank
+/// between rows, where plotters also asks for labels.
+pub(super) fn row_label(labels: &[String], y: f64) -> String {
+    let row = y.round();
+    if (y - row).abs() < 1e-6 && row >= 0.0 {
+        labels.get(row as usize).cloned().unwrap_or_default()
+    } else {
+        String::new()
+    }
+}
+
 pub(super) fn plot_error(e: impl std::fmt::Display) -> String {
     format!("cannot draw figure: {e}")
 }

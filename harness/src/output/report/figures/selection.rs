@@ -10,7 +10,7 @@ use super::super::style::{colour, display_name};
 use super::super::table3::POOL;
 use super::{
     Figure, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height, pixels, plot_error,
-    steps_label, text_px, title_px,
+    row_label, steps_label, text_px, title_px,
 };
 
 /// The C2HRL-family runs of one task.
@@ -89,14 +89,7 @@ impl Figure for Timeline {
             .disable_y_mesh()
             .x_labels(8)
             .y_labels(self.rows.len())
-            .y_label_formatter(&|y| {
-                let row = y.round();
-                if (y - row).abs() < 1e-6 && row >= 0.0 {
-                    labels.get(row as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
+            .y_label_formatter(&|y| row_label(&labels, *y))
             .x_desc("environment steps")
             .x_label_formatter(&|x| steps_label(*x))
             .label_style(font(px))
