@@ -313,3 +313,18 @@ fn figures_render_as_png_and_svg_at_column_and_text_width() {
     };
     check_figure(dir, "profile", &profile, "fraction");
 }
+
+#[test]
+fn the_random_policys_return_is_measured_the_same_way_every_time() {
+    use harness::output::report::normalise::{RANDOM_EPISODES, random_policy_return};
+    use harness::world::tasks::TaskId;
+    let first = random_policy_return(TaskId::Hopper).unwrap();
+    assert_eq!(first.to_bits(), random_policy_return(TaskId::Hopper).unwrap().to_bits(), "a fixed stream");
+    // Uniform random actions on Hopper fall within tens of steps, at about 1 (the healthy
+    // reward) per step: a return of tens, never hundreds.
+    assert!((5.0..100.0).contains(&first), "{first} over {RANDOM_EPISODES} episodes");
+    let n = Normaliser::measure(NormaliseTo::BestBaseline, &["hopper"]).unwrap();
+    assert_eq!(n.anchors["hopper"].random.to_bits(), first.to_bits());
+    assert_eq!(n.score("hopper", first), Some(0.0));
+    assert!(Normaliser::measure(NormaliseTo::BestBaseline, &["pendulum"]).unwrap_err().contains("pendulum"));
+}
