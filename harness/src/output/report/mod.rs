@@ -73,7 +73,7 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Str
     let scope = scope(experiment, id);
     if scope.tasks.is_empty() || scope.methods.is_empty() || scope.seeds.is_empty() {
         return Err(format!(
-            "{}: {id} needs cells of its tasks and methods (see spec/ALGORITHMS.md §9), and this experiment has none; \
+            "{}: {id} needs cells of the tasks and methods it reports, and this experiment has none; \
              remove it from `report.tables`",
             experiment.path.display()
         ));

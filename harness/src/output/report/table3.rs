@@ -104,7 +104,7 @@ fn caption_scope(runs: &Runs, scope: &Scope) -> String {
 pub fn table3(runs: &Runs, scope: &Scope) -> Table {
     let caption = format!(
         "Table 3: C2HRL's resource distribution rate (share of a run's environment steps run by each agent, forced \
-         phase included, D-25), per task: the runs each agent dominated (largest share; a tie counts for each) and \
+         phase included, as the paper's rate counts every step), per task: the runs each agent dominated (largest share; a tie counts for each) and \
          its mean ± std (ddof 0) share, over our n runs and the paper's 5. Per-run shares, also of iterations and \
          of UCB choices, are in table3-runs. {}",
         caption_scope(runs, scope)
@@ -167,8 +167,8 @@ pub fn table3(runs: &Runs, scope: &Scope) -> Table {
 #[must_use]
 pub fn table3_runs(runs: &Runs, scope: &Scope) -> Table {
     let caption = format!(
-        "C2HRL's resource distribution per run: each agent's share of the run's environment steps (Table 3's rate, \
-         D-25), of its iterations, and of the UCB choices after the forced phase (– when the budget ended inside \
+        "C2HRL's resource distribution per run: each agent's share of the run's environment steps (Table 3's rate), \
+         of its iterations, and of the UCB choices after the forced phase (– when the budget ended inside \
          it). {}",
         caption_scope(runs, scope)
     );

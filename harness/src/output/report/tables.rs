@@ -19,7 +19,7 @@ pub struct Comparison {
     pub seeds: usize,
     /// Mean ± std (ddof 0) over seeds of the per-run max average return (§9).
     pub max_average: (f64, f64),
-    /// The same as a sample, for tests.
+    /// The same as a sample, for Welch's test.
     pub summary: Summary,
     /// Mean ± std over seeds of the mean of each run's last 10 evaluations.
     pub final_return: (f64, f64),
@@ -154,9 +154,9 @@ pub fn comparison_table(
         .collect();
     let show_iqm = all.iter().flatten().all(|(_, c)| c.as_ref().is_none_or(|c| c.seeds >= MIN_RUNS_FOR_IQM));
     let mut caption = format!(
-        "{title}: max average return, mean ± std (ddof 0) over n runs of each run's best evaluation (§9), beside the \
-         paper's (5 runs); also the mean ± std of each run's last 10 evaluations, and the maximum of the runs' mean \
-         curve with the std there (D-26). Bold: the task's largest mean, only where Welch's two-sided t-test puts it \
+        "{title}: max average return, mean ± std (ddof 0) over n runs of each run's best evaluation (the paper's statistic: a \
+         run's highest evaluation, the untrained one at step 0 excluded), beside the paper's (5 runs); also the mean ± std of each run's last 10 evaluations, and the maximum of the runs' mean \
+         curve with the std there (the other reading of the paper's number). Bold: the task's largest mean, only where Welch's two-sided t-test puts it \
          above every other method's at α = {ALPHA} (n ≥ 2 on both sides). {}.",
         scope.describe(),
     );
