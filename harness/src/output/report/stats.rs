@@ -4,16 +4,16 @@
 //! aggregates over tasks are in `aggregate`.
 
 use algorithms::evaluation::EvalPoint;
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+
+use super::aggregate::Metric;
 
 /// Evaluations averaged by the final-performance statistic (the last 10, as the TD3 author
 /// now recommends reporting).
 pub const FINAL_EVALUATIONS: usize = 10;
 
-/// Bootstrap resamples of [`iqm_interval`]; enough that the 2.5% and 97.5% quantiles move by
-/// well under 1% of the spread between reruns with other seeds.
-pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
+/// Bootstrap resamples of [`iqm_interval`]: the same as every other interval of the reports.
+pub const BOOTSTRAP_RESAMPLES: usize = super::aggregate::RESAMPLES;
 
 /// §8: the maximum score over a run's evaluations, the untrained evaluation at step 0
 /// excluded. `None` for a run that never evaluated after step 0.
@@ -77,17 +77,10 @@ pub fn iqm(values: &[f64]) -> f64 {
 /// drawn runs. `rng` is a fixed stream, so the interval is the same on every rerun.
 #[must_use]
 pub fn iqm_interval(strata: &[Vec<f64>], resamples: usize, rng: &mut ChaCha8Rng) -> (f64, f64) {
-    let mut statistics = Vec::with_capacity(resamples);
-    let mut drawn = Vec::with_capacity(strata.iter().map(Vec::len).sum());
-    for _ in 0..resamples {
-        drawn.clear();
-        for stratum in strata.iter().filter(|s| !s.is_empty()) {
-            drawn.extend((0..stratum.len()).map(|_| stratum[rng.random_range(0..stratum.len())]));
-        }
-        statistics.push(iqm(&drawn));
-    }
-    statistics.sort_by(f64::total_cmp);
-    (quantile(&statistics, 0.025), quantile(&statistics, 0.975))
+    let interval =
+        super::aggregate::stratified_bootstrap(strata, resamples, rng, |drawn| vec![Metric::Iqm.of(drawn)])
+            [0];
+    (interval.low, interval.high)
 }
 
 /// A sample as the tables print it: mean, population std (ddof 0, D-27) and n.
