@@ -302,3 +302,20 @@ fn values_a_run_cannot_use_as_meant_are_warnings() {
     assert_eq!(e.warnings.len(), 2, "once per key: {all}");
     assert!(parse(GOOD, PAPER_PROFILE).unwrap().warnings.is_empty());
 }
+
+#[test]
+fn the_normalisation_reference_is_one_of_the_named_choices() {
+    assert_eq!(parse(GOOD, PAPER_PROFILE).unwrap().normalise_to, NormaliseTo::BestBaseline);
+    let chosen =
+        parse(&format!("{GOOD}\n[report]\nnormalise_to = \"paper-c2hrl\"\n"), PAPER_PROFILE).unwrap();
+    assert_eq!(chosen.normalise_to, NormaliseTo::PaperC2hrl);
+    let unknown = error(&format!("{GOOD}\n[report]\nnormalise_to = \"human\"\n"));
+    assert!(
+        unknown.contains("exp.toml")
+            && unknown.contains("report.normalise_to")
+            && unknown.contains("\"human\"")
+            && unknown.contains("best-baseline")
+            && unknown.contains("paper-c2hrl"),
+        "{unknown}"
+    );
+}
