@@ -4,7 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use harness::world::assets::assets_dir;
-use harness::world::conformance::{ColumnGroup, VariantReport, check_folder};
+use harness::world::conformance::{
+    ColumnGroup, REWARD_TOLERANCE, STATE_TOLERANCE, Transform, VariantReport, check_folder, check_transformed,
+};
+use harness::world::tasks::{Compat, TaskOptions};
 
 fn shipped_vectors() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/conformance")
@@ -116,4 +119,49 @@ fn a_folder_without_a_manifest_is_an_error_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let err = check_folder(dir.path(), &assets_dir()).unwrap_err().to_string();
     assert!(err.contains("manifest.json"), "{err}");
+}
+
+/// Gym v2 under mujoco-py ≥ 2.0 (spec/ENVIRONMENTS.md §5): Ant observes v4's 27 values and 84
+/// zeros, and its reward is v4's.
+#[test]
+fn ant_v2_under_mujoco_py_2_is_v4_with_84_zeros_appended() {
+    let transform = Transform {
+        options: TaskOptions { compat: Compat::V2MujocoPy2, ..TaskOptions::default() },
+        observation: |v4| v4.iter().copied().chain(std::iter::repeat_n(0.0, 84)).collect(),
+        reward: |v4, _| v4,
+    };
+    let report = check_transformed(&shipped_vectors(), &assets_dir(), "ant", &transform).unwrap();
+    assert!(report.steps > 0);
+    assert!(report.worst_observation <= STATE_TOLERANCE && report.worst_reward <= REWARD_TOLERANCE, "{report:?}");
+}
+
+/// Humanoid-v2 under mujoco-py ≥ 2.0: v4's observation with entries 292–375 (cfrc_ext) zero,
+/// v4's reward.
+#[test]
+fn humanoid_v2_under_mujoco_py_2_zeroes_the_contact_forces_and_keeps_the_reward() {
+    let transform = Transform {
+        options: TaskOptions { compat: Compat::V2MujocoPy2, ..TaskOptions::default() },
+        observation: |v4| v4.iter().enumerate().map(|(i, &x)| if i >= 292 { 0.0 } else { x }).collect(),
+        reward: |v4, _| v4,
+    };
+    let report = check_transformed(&shipped_vectors(), &assets_dir(), "humanoid", &transform).unwrap();
+    assert!(report.steps > 0);
+    assert!(report.worst_observation <= STATE_TOLERANCE && report.worst_reward <= REWARD_TOLERANCE, "{report:?}");
+}
+
+/// Humanoid-v3's impact cost, on real contact forces: v4's observation, and v4's reward minus
+/// min(5e-7 · Σ cfrc_ext², 10), with cfrc_ext read from the v4 observation (entries 292–375).
+#[test]
+fn humanoid_impact_cost_is_v4_reward_minus_the_v3_cost_of_the_observed_forces() {
+    let transform = Transform {
+        options: TaskOptions { impact_cost: true, ..TaskOptions::default() },
+        observation: <[f64]>::to_vec,
+        reward: |v4, obs| v4 - (5e-7 * obs[292..].iter().map(|f| f * f).sum::<f64>()).min(10.0),
+    };
+    let report = check_transformed(&shipped_vectors(), &assets_dir(), "humanoid", &transform).unwrap();
+    assert!(report.worst_observation <= STATE_TOLERANCE && report.worst_reward <= REWARD_TOLERANCE, "{report:?}");
+    // The cost is not zero: the same replay without it is measurably off.
+    let without = Transform { options: TaskOptions::default(), ..transform };
+    let plain = check_transformed(&shipped_vectors(), &assets_dir(), "humanoid", &without).unwrap();
+    assert!(plain.worst_reward > 1e-6, "the impact cost should move the reward: {plain:?}");
 }

@@ -68,6 +68,7 @@ fn scope<'a>(tasks: &[&'a str], methods: &[&'a str], seeds: &[u64]) -> Scope<'a>
     Scope {
         tasks: tasks.to_vec(),
         methods: methods.to_vec(),
+        method_of: methods.iter().map(|m| (*m, *m)).collect(),
         seeds: seeds.to_vec(),
         profile: "fixture",
         total_steps: 4_000,

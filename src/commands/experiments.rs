@@ -24,7 +24,8 @@ pub fn default_jobs() -> usize {
 pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode> {
     let e = Experiment::load(file, profile)?;
     let tasks: Vec<String> = e.tasks().iter().map(ToString::to_string).collect();
-    let methods: Vec<String> = e.methods().iter().map(ToString::to_string).collect();
+    let methods: Vec<String> = e.variant_names().iter().map(ToString::to_string).collect();
+    let kind = if e.variants.iter().all(harness::experiment::VariantSpec::is_plain) { "methods" } else { "configurations" };
     let seeds: Vec<String> = e.seeds().iter().map(ToString::to_string).collect();
     println!("{}: experiment {:?} is valid", file.display(), e.name);
     for warning in &e.warnings {
@@ -32,7 +33,7 @@ pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode
     }
     println!("  {}", e.scaling_summary());
     println!(
-        "  {} cells = {} tasks ({}) × {} methods ({}) × {} seeds ({})",
+        "  {} cells = {} tasks ({}) × {} {kind} ({}) × {} seeds ({})",
         e.cells.len(),
         tasks.len(),
         tasks.join(", "),
@@ -41,6 +42,10 @@ pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode
         seeds.len(),
         seeds.join(", ")
     );
+    for v in e.variants.iter().filter(|v| !v.is_plain()) {
+        let keys = harness::experiment::variants::dotted(&v.overrides);
+        println!("  {} ({}): {}", v.name, v.method, if keys.is_empty() { "as the experiment".into() } else { keys.join(", ") });
+    }
     println!("  {} environment steps in all", e.cells.len() * e.total_steps);
     if list_cells {
         for (k, c) in e.cells.iter().enumerate() {
@@ -159,7 +164,7 @@ pub fn run_cell(
     }
     harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
     let outcome = harness::run::grid::run_one(&experiment, index, out, force)?;
-    let cell = experiment.cells[index];
+    let cell = &experiment.cells[index];
     let label = format!("{} cell {index} ({cell})", experiment.results_name);
     Ok(match outcome {
         CellEnd::AlreadyComplete => {

@@ -13,7 +13,20 @@ use serde::Deserialize;
 pub struct ExperimentFile {
     pub name: String,
     pub tasks: Vec<String>,
+    /// Plain methods, each a variant of itself (may be empty when `variants` or `sweep` give
+    /// the configurations).
+    #[serde(default)]
     pub methods: Vec<String>,
+    /// Named configurations (crate::experiment::variants): `name`, `method` and dotted
+    /// override keys.
+    #[serde(default)]
+    pub variants: Vec<toml::Table>,
+    /// Lists of values whose cartesian product becomes one variant per point.
+    #[serde(default)]
+    pub sweep: Option<toml::Table>,
+    /// Task options by task name (`[env.ant] compat = "v2-mujoco-py-2.x"`).
+    #[serde(default)]
+    pub env: toml::Table,
     pub seeds: Vec<u64>,
     pub total_steps: usize,
     #[serde(default)]

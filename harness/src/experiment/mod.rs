@@ -36,6 +36,7 @@
 //! iteration then finishes its one episode (D-3). Unknown keys are errors that name the file,
 //! the key and what is allowed.
 pub mod command_line;
+pub mod env_options;
 pub mod file;
 pub mod overrides;
 mod ranges;
@@ -44,6 +45,7 @@ mod select;
 pub mod tables;
 #[cfg(test)]
 mod tests;
+pub mod variants;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -58,21 +60,33 @@ pub use file::{ExperimentFile, Profile};
 use overrides::MethodOverrides;
 pub use resolve::{MethodConfig, ResolveError, ResolvedCell, StepScale};
 pub use tables::{NormaliseTo, TableId};
+pub use variants::{VariantName, VariantSpec};
 
 use crate::world::tasks::TaskId;
 
-/// One run of the grid: a task, a method and a seed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+/// One run of the grid: a task, a variant (of its method) and a seed.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Cell {
     pub task: TaskId,
     pub method: MethodName,
+    /// The configuration's name: the method's own for a plain method.
+    pub variant: VariantName,
     pub seed: u64,
 }
 
+impl Cell {
+    /// The cell of a plain method (a variant of itself).
+    #[must_use]
+    pub fn plain(task: TaskId, method: MethodName, seed: u64) -> Self {
+        Self { task, method, variant: VariantName::of_method(method), seed }
+    }
+}
+
 impl std::fmt::Display for Cell {
-    /// `hopper td3 seed 0`, as progress bars, logs and errors name a cell.
+    /// `hopper td3 seed 0` (`hopper c2hrl[mu=0.1] seed 0` for a variant), as progress bars,
+    /// logs and errors name a cell.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} {} seed {}", self.task, self.method, self.seed)
+        write!(f, "{} {} seed {}", self.task, self.variant, self.seed)
     }
 }
 
@@ -86,8 +100,10 @@ pub struct Experiment {
     pub path: PathBuf,
     pub profile: String,
     pub scale: f64,
-    /// Task-major, then method, then seed (the order of the file's lists).
+    /// Task-major, then variant, then seed (the order of the file's lists).
     pub cells: Vec<Cell>,
+    /// Every configuration: the plain methods, then `[[variants]]`, then `[sweep]`'s points.
+    pub variants: Vec<VariantSpec>,
     pub total_steps: usize,
     pub eval: EvalConfig,
     pub iteration_steps: usize,
@@ -146,14 +162,21 @@ impl Experiment {
         }
         let tasks =
             parse_list(&file.tasks, "tasks", |t| TaskId::from_str(t).map_err(|e| e.to_string()), &invalid)?;
-        let methods = parse_list(&file.methods, "methods", MethodName::from_str, &invalid)?;
+        let declares_variants = !file.variants.is_empty() || file.sweep.is_some();
+        let methods = if file.methods.is_empty() && declares_variants {
+            Vec::new()
+        } else {
+            parse_list(&file.methods, "methods", MethodName::from_str, &invalid)?
+        };
+        let variants = variants::declared(&methods, &file.variants, file.sweep.as_ref())
+            .map_err(|(key, message)| invalid(&key, message))?;
         if file.total_steps == 0 {
             return Err(invalid("total_steps", "must be a positive number of environment steps".into()));
         }
         if file.eval.episodes == 0 || file.eval.freq_steps == 0 {
             return Err(invalid("eval", "episodes and freq_steps must be positive".into()));
         }
-        let (iteration_steps, overrides) = parse_overrides(&file, &invalid)?;
+        let (iteration_steps, overrides) = parse_overrides(&Sections::of_file(&file), &invalid)?;
         check_overrides(&overrides, tasks[0], &invalid)?;
         check_profiles(&file.profiles, &invalid)?;
         let (scale, seeds) = if profile == PAPER_PROFILE {
@@ -175,27 +198,47 @@ impl Experiment {
             if profile == PAPER_PROFILE { "seeds".to_owned() } else { format!("profiles.{profile}.seeds") };
         check_unique(&seeds, &key, &invalid)?;
         let scaled = |steps: usize| ((steps as f64 * scale).round() as usize).max(1);
-        let mut cells = Vec::with_capacity(tasks.len() * methods.len() * seeds.len());
+        let mut cells = Vec::with_capacity(tasks.len() * variants.len() * seeds.len());
         for &task in &tasks {
-            for &method in &methods {
-                cells.extend(seeds.iter().map(|&seed| Cell { task, method, seed }));
+            for v in &variants {
+                cells.extend(seeds.iter().map(|&seed| Cell { task, method: v.method, variant: v.name.clone(), seed }));
             }
         }
         let (total_steps, iteration_steps) = (scaled(file.total_steps), scaled(iteration_steps));
-        let eval =
-            EvalConfig { freq_steps: scaled(file.eval.freq_steps), episodes: eval_episodes, ..file.eval };
+        let scale_eval =
+            |eval: &EvalConfig| EvalConfig { freq_steps: scaled(eval.freq_steps), episodes: eval_episodes, ..eval.clone() };
+        let eval = scale_eval(&file.eval);
         let diagnostics_every_steps =
             if file.diagnostics.every_steps == 0 { 0 } else { scaled(file.diagnostics.every_steps) };
-        let settings = resolve::Settings {
-            total_steps,
-            eval: &eval,
-            iteration_steps,
-            diagnostics_every_steps,
-            policies_every_evaluation: file.policies.every_evaluation,
-            scale: StepScale(scale),
-            overrides: &overrides,
-        };
-        let resolved = resolve_cells(&cells, &settings, &invalid)?;
+        let mut resolved = BTreeMap::new();
+        for v in &variants {
+            let sections = Sections::of_file(&file).with(&v.overrides);
+            let (variant_t, variant_overrides) = parse_overrides(&sections, &invalid)?;
+            let variant_eval = match v.overrides.get("eval") {
+                Some(toml::Value::Table(table)) => {
+                    let eval = overrides::overlay(&file.eval, table, "eval")
+                        .map_err(|message| invalid(&format!("variant {}", v.name), message))?;
+                    if eval.episodes == 0 || eval.freq_steps == 0 {
+                        return Err(invalid(&format!("variant {}: eval", v.name), "episodes and freq_steps must be positive".into()));
+                    }
+                    scale_eval(&eval)
+                }
+                _ => eval.clone(),
+            };
+            let settings = resolve::Settings {
+                total_steps,
+                eval: &variant_eval,
+                iteration_steps: scaled(variant_t),
+                diagnostics_every_steps,
+                policies_every_evaluation: file.policies.every_evaluation,
+                scale: StepScale(scale),
+                overrides: &variant_overrides,
+                variant: (!v.is_plain()).then_some(&v.name),
+                env: &sections.env,
+            };
+            let of_variant: Vec<Cell> = cells.iter().filter(|c| c.variant == v.name).cloned().collect();
+            resolved.extend(resolve_cells(&of_variant, &settings, &invalid)?);
+        }
         let warnings = ranges::warnings(resolved.values());
         let tables = match &file.report.tables {
             Some(names) => parse_list(names, "report.tables", TableId::from_str, &invalid)?,
@@ -216,6 +259,7 @@ impl Experiment {
             profile: profile.to_owned(),
             scale,
             cells,
+            variants,
             total_steps,
             eval,
             iteration_steps,
@@ -251,6 +295,19 @@ impl Experiment {
         distinct(self.cells.iter().map(|c| c.method))
     }
 
+    /// The distinct variants of the cells, in the file's order (for a file without variants,
+    /// its methods' names).
+    #[must_use]
+    pub fn variant_names(&self) -> Vec<VariantName> {
+        distinct(self.cells.iter().map(|c| c.variant.clone()))
+    }
+
+    /// The declared variant named `name`, if any cell runs it.
+    #[must_use]
+    pub fn variant(&self, name: &str) -> Option<&VariantSpec> {
+        self.variants.iter().find(|v| v.name.as_str() == name)
+    }
+
     /// The distinct seeds of the cells, in the file's (or profile's) order.
     #[must_use]
     pub fn seeds(&self) -> Vec<u64> {
@@ -272,9 +329,47 @@ impl Experiment {
     }
 }
 
+/// The override sections of an experiment file, or of one of its variants (the file's
+/// sections with the variant's keys merged over them).
+#[derive(Debug, Clone, PartialEq)]
+struct Sections {
+    td3: toml::Table,
+    sac: toml::Table,
+    ea: toml::Table,
+    cerl: toml::Table,
+    c2hrl: toml::Table,
+    env: toml::Table,
+}
+
+impl Sections {
+    fn of_file(file: &ExperimentFile) -> Self {
+        Self {
+            td3: file.td3.clone(),
+            sac: file.sac.clone(),
+            ea: file.ea.clone(),
+            cerl: file.cerl.clone(),
+            c2hrl: file.c2hrl.clone(),
+            env: file.env.clone(),
+        }
+    }
+
+    /// These sections with a variant's keys (by section) merged over them.
+    fn with(self, variant: &toml::Table) -> Self {
+        let over = |base: &toml::Table, name: &str| variants::merged(base, variant.get(name));
+        Self {
+            td3: over(&self.td3, "td3"),
+            sac: over(&self.sac, "sac"),
+            ea: over(&self.ea, "ea"),
+            cerl: over(&self.cerl, "cerl"),
+            c2hrl: over(&self.c2hrl, "c2hrl"),
+            env: over(&self.env, "env"),
+        }
+    }
+}
+
 /// T (`c2hrl.iteration_steps`, unscaled) and the per-method override tables of `file`.
 fn parse_overrides<E: Fn(&str, String) -> ConfigError>(
-    file: &ExperimentFile,
+    file: &Sections,
     invalid: &E,
 ) -> Result<(usize, MethodOverrides), ConfigError> {
     let mut c2hrl = file.c2hrl.clone();
@@ -321,6 +416,8 @@ fn check_overrides<E: Fn(&str, String) -> ConfigError>(
         policies_every_evaluation: false,
         scale: StepScale::FULL,
         overrides,
+        variant: None,
+        env: &toml::Table::new(),
     };
     // In the order td3, sac, ea, cerl, c2hrl: an agent's section is blamed before the pool
     // that contains it.
@@ -368,7 +465,7 @@ fn resolve_cells<E: Fn(&str, String) -> ConfigError>(
             let config =
                 resolve::resolve(c.task, c.method, c.seed, settings).map_err(|e| invalid(section, e.0))?;
             ranges::check(&config).map_err(|(key, message)| invalid(&key, message))?;
-            Ok((*c, config))
+            Ok((c.clone(), config))
         })
         .collect()
 }

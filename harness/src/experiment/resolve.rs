@@ -16,7 +16,9 @@ use algorithms::methods::c2hrl::{C2hrlConfig, Variant};
 use algorithms::methods::cerl::CerlConfig;
 use serde::{Deserialize, Serialize};
 
+use super::env_options::EnvOptions;
 use super::overrides::{MethodOverrides, overlay};
+use super::variants::VariantName;
 use crate::world::tasks::TaskId;
 
 /// The version of what a configuration computes. Bump it with every change meant to move the
@@ -35,7 +37,14 @@ pub struct ResolvedCell {
     pub results_version: u32,
     pub task: TaskId,
     pub method: MethodName,
+    /// The variant's name where it is not the method's own (absent for a plain method, so
+    /// that its configuration and hash are what they were before variants existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
     pub seed: u64,
+    /// The task's options where they are not Gymnasium v4's defaults (`env.<task>.*`).
+    #[serde(default, skip_serializing_if = "EnvOptions::is_default")]
+    pub env: EnvOptions,
     /// Environment-step budget.
     pub total_steps: usize,
     /// The evaluation protocol of the learning curve (spec §8).
@@ -78,7 +87,11 @@ impl ResolvedCell {
     /// The cell this resolves: task, method and seed.
     #[must_use]
     pub fn cell(&self) -> super::Cell {
-        super::Cell { task: self.task, method: self.method, seed: self.seed }
+        let variant = self.variant.as_deref().map_or_else(
+            || VariantName::of_method(self.method),
+            |name| name.parse().unwrap_or_else(|_| VariantName::of_method(self.method)),
+        );
+        super::Cell { task: self.task, method: self.method, variant, seed: self.seed }
     }
 
     /// Episodes per evaluation: the curve's, except that C2HRL's curve is its FITNESS
@@ -155,6 +168,10 @@ pub struct Settings<'a> {
     pub policies_every_evaluation: bool,
     pub scale: StepScale,
     pub overrides: &'a MethodOverrides,
+    /// The variant's name, if it is not the method's own.
+    pub variant: Option<&'a VariantName>,
+    /// The `env` section: task options by task name.
+    pub env: &'a toml::Table,
 }
 
 /// Resolves `method` on `task` with `seed` under `settings`.
@@ -172,7 +189,10 @@ pub fn resolve(
         policies_every_evaluation,
         scale,
         overrides,
+        variant,
+        env,
     } = *settings;
+    let env = EnvOptions::for_task(env, task).map_err(|(key, message)| ResolveError(format!("`{key}`: {message}")))?;
     let c2hrl = |variant| -> Result<MethodConfig, ResolveError> {
         Ok(MethodConfig::C2hrl {
             c2hrl: c2hrl_config(variant, total_steps, iteration_steps, overrides, scale)?,
@@ -200,7 +220,9 @@ pub fn resolve(
         results_version: RESULTS_VERSION,
         task,
         method,
+        variant: variant.map(ToString::to_string),
         seed,
+        env,
         total_steps,
         eval: eval.clone(),
         diagnostics_every_steps,

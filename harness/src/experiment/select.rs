@@ -3,13 +3,15 @@
 use std::str::FromStr;
 
 use algorithms::methods::MethodName;
+use algorithms::named::Named as _;
 
 use super::{ConfigError, Experiment};
 use crate::world::tasks::TaskId;
 
 impl Experiment {
     /// Keeps only the cells matching `only` (`task=hopper,method=td3`: comma-separated
-    /// `key=value` pairs, keys `task`, `method`, `seed`; several values of one key are
+    /// `key=value` pairs, keys `task`, `method` (a method, all its variants, or one variant by
+    /// name), `seed`; several values of one key are
     /// alternatives) and, if given, the seeds listed in `seeds` (`0,1`).
     pub fn select(&mut self, only: Option<&str>, seeds: Option<&str>) -> Result<(), ConfigError> {
         let invalid = |key: &str, message: String| ConfigError::Invalid {
@@ -26,7 +28,19 @@ impl Experiment {
                 .ok_or_else(|| invalid("--only", format!("{pair:?} is not key=value")))?;
             match key.trim() {
                 "task" => tasks.push(TaskId::from_str(value).map_err(|e| invalid("--only", e.to_string()))?),
-                "method" => methods.push(MethodName::from_str(value).map_err(|e| invalid("--only", e))?),
+                "method" | "variant" => {
+                    let value = value.trim();
+                    let known = self.variants.iter().any(|v| v.name.as_str() == value)
+                        || MethodName::from_str(value).is_ok_and(|m| self.variants.iter().any(|v| v.method == m));
+                    if !known {
+                        let names: Vec<&str> = self.variants.iter().map(|v| v.name.as_str()).collect();
+                        return Err(invalid(
+                            "--only",
+                            format!("{value:?} is neither a method nor a variant of this experiment; known: {}", names.join(", ")),
+                        ));
+                    }
+                    methods.push(value.to_owned());
+                }
                 "seed" => seed_list.push(
                     value
                         .trim()
@@ -36,7 +50,7 @@ impl Experiment {
                 other => {
                     return Err(invalid(
                         "--only",
-                        format!("unknown key {other:?}; known: task, method, seed"),
+                        format!("unknown key {other:?}; known: task, method (or variant), seed"),
                     ));
                 }
             }
@@ -47,7 +61,8 @@ impl Experiment {
         }
         self.cells.retain(|c| {
             (tasks.is_empty() || tasks.contains(&c.task))
-                && (methods.is_empty() || methods.contains(&c.method))
+                && (methods.is_empty()
+                    || methods.iter().any(|m| *m == c.variant.as_str() || *m == c.method.name()))
                 && (seed_list.is_empty() || seed_list.contains(&c.seed))
         });
         if self.cells.is_empty() {

@@ -16,10 +16,13 @@ pub enum TableId {
     Table2,
     Table3,
     Table4,
+    /// Not the paper's: TD3's and SAC's presets against published curves cut at the
+    /// experiment's budget (100k or 300k steps), with a verdict per preset × task.
+    Fidelity,
 }
 
 impl TableId {
-    pub const ALL: [Self; 4] = [Self::Table1, Self::Table2, Self::Table3, Self::Table4];
+    pub const ALL: [Self; 5] = [Self::Table1, Self::Table2, Self::Table3, Self::Table4, Self::Fidelity];
 
     /// Whether an experiment running `methods` on `tasks` has what this table needs (§9).
     pub(super) fn applies_to(self, methods: &[MethodName], tasks: &[TaskId]) -> bool {
@@ -35,6 +38,8 @@ impl TableId {
                 methods.iter().any(|m| [C2hrlHm, C2hrlGc].contains(m))
                     && tasks.iter().any(|t| [Walker2d, Hopper].contains(t))
             }
+            // Only where asked for: its references exist at two budgets only.
+            Self::Fidelity => false,
         }
     }
 }
@@ -43,13 +48,19 @@ impl TableId {
     /// "Table 2", as headings say it.
     #[must_use]
     pub fn title(self) -> String {
-        format!("Table {}", self as usize + 1)
+        match self {
+            Self::Fidelity => "Fidelity".to_owned(),
+            table => format!("Table {}", table as usize + 1),
+        }
     }
 }
 
 impl std::fmt::Display for TableId {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "table{}", *self as usize + 1)
+        match self {
+            Self::Fidelity => f.write_str("fidelity"),
+            table => write!(f, "table{}", *table as usize + 1),
+        }
     }
 }
 
@@ -59,7 +70,7 @@ impl FromStr for TableId {
         Self::ALL
             .into_iter()
             .find(|t| t.to_string() == s.trim().to_ascii_lowercase())
-            .ok_or_else(|| format!("unknown table {s:?}; known: table1, table2, table3, table4"))
+            .ok_or_else(|| format!("unknown table {s:?}; known: table1, table2, table3, table4, fidelity"))
     }
 }
 

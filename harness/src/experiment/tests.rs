@@ -27,8 +27,8 @@ fn error(text: &str) -> String {
 fn a_good_file_expands_into_task_method_seed_cells() {
     let e = parse(GOOD, PAPER_PROFILE).unwrap();
     assert_eq!(e.cells.len(), 2 * 2 * 3);
-    assert_eq!(e.cells[0], Cell { task: TaskId::Hopper, method: MethodName::Td3, seed: 0 });
-    assert_eq!(e.cells[11], Cell { task: TaskId::Walker2d, method: MethodName::C2hrl, seed: 2 });
+    assert_eq!(e.cells[0], Cell::plain(TaskId::Hopper, MethodName::Td3, 0));
+    assert_eq!(e.cells[11], Cell::plain(TaskId::Walker2d, MethodName::C2hrl, 2));
     assert_eq!((e.total_steps, e.eval.freq_steps, e.iteration_steps), (1_000_000, 10_000, 10_000));
 }
 
@@ -318,4 +318,95 @@ fn the_normalisation_reference_is_one_of_the_named_choices() {
             && unknown.contains("paper-c2hrl"),
         "{unknown}"
     );
+}
+
+const VARIANTS: &str = r#"
+name = "variants"
+tasks = ["hopper", "ant"]
+methods = ["td3", "c2hrl"]
+seeds = [0, 1]
+total_steps = 1_000_000
+
+[td3]
+batch_size = 64
+
+[[variants]]
+name = "td3-repo2019"
+method = "td3"
+td3.preset = "repo2019"
+
+[[variants]]
+name = "c2hrl-v2"
+method = "c2hrl"
+env.ant.compat = "v2-mujoco-py-2.x"
+
+[sweep]
+c2hrl.selection.mu = [0.001, 0.1]
+c2hrl.iteration_steps = [5_000]
+
+[profiles.quick]
+scale = 0.05
+"#;
+
+#[test]
+fn variants_and_sweep_points_become_cells_with_their_names_and_overrides() {
+    let e = parse(VARIANTS, PAPER_PROFILE).unwrap();
+    let names: Vec<String> = e.variant_names().iter().map(ToString::to_string).collect();
+    assert_eq!(
+        names,
+        ["td3", "c2hrl", "td3-repo2019", "c2hrl-v2", "c2hrl[iteration_steps=5000,mu=0.001]", "c2hrl[iteration_steps=5000,mu=0.1]"]
+    );
+    assert_eq!(e.cells.len(), 2 * 6 * 2);
+    let cell = |task: TaskId, name: &str| e.cells.iter().find(|c| c.task == task && c.variant.as_str() == name).unwrap();
+    let repo = e.resolved(cell(TaskId::Hopper, "td3-repo2019"));
+    let MethodConfig::Td3(td3) = &repo.config else { panic!("{repo:?}") };
+    assert_eq!((td3.preset.name(), td3.batch_size), ("repo2019", 64), "the variant's preset, the experiment's key");
+    assert_eq!(repo.variant.as_deref(), Some("td3-repo2019"));
+    assert_eq!(repo.cell(), *cell(TaskId::Hopper, "td3-repo2019"));
+    let point = e.resolved(cell(TaskId::Hopper, "c2hrl[iteration_steps=5000,mu=0.1]"));
+    let MethodConfig::C2hrl { c2hrl, .. } = &point.config else { panic!() };
+    assert_eq!((c2hrl.selection.mu, c2hrl.iteration_steps), (0.1, 5_000));
+    // The task option reaches Ant only, and only that variant's cells.
+    assert_eq!(e.resolved(cell(TaskId::Ant, "c2hrl-v2")).env.compat, crate::world::tasks::Compat::V2MujocoPy2);
+    assert!(e.resolved(cell(TaskId::Hopper, "c2hrl-v2")).env.is_default());
+    assert!(e.resolved(cell(TaskId::Ant, "c2hrl")).env.is_default());
+    // A sweep's T shrinks with the profile like the experiment's.
+    let quick = parse(VARIANTS, "quick").unwrap();
+    let point = quick.cells.iter().find(|c| c.variant.as_str() == "c2hrl[iteration_steps=5000,mu=0.1]").unwrap();
+    let MethodConfig::C2hrl { c2hrl, .. } = &quick.resolved(point).config else { panic!() };
+    assert_eq!(c2hrl.iteration_steps, 250);
+}
+
+#[test]
+fn a_plain_method_among_variants_keeps_its_configuration_hash_and_folder() {
+    let with = parse(VARIANTS, PAPER_PROFILE).unwrap();
+    let without = parse(&GOOD.replace("Walker2d-v4", "ant"), PAPER_PROFILE).unwrap();
+    for cell in without.cells.iter().filter(|c| c.seed < 2) {
+        let (a, b) = (with.resolved(cell), without.resolved(cell));
+        if cell.method == MethodName::C2hrl {
+            assert_eq!(a.hash(), b.hash(), "{cell}");
+            assert!(!a.to_json().to_string().contains("variant"), "a plain method's configuration names no variant");
+        }
+    }
+    let dir = crate::run::results::cell_dir(Path::new("runs"), "x", &Cell::plain(TaskId::Hopper, MethodName::Td3, 0));
+    assert_eq!(dir, Path::new("runs/x/hopper/td3/seed0"));
+    let named = with.cells.iter().find(|c| c.variant.as_str() == "td3-repo2019").unwrap();
+    assert_eq!(crate::run::results::cell_dir(Path::new("runs"), "x", named), Path::new("runs/x/hopper/td3-repo2019/seed0"));
+    assert_eq!(named.to_string(), "hopper td3-repo2019 seed 0");
+}
+
+#[test]
+fn bad_variants_name_the_key() {
+    let only_variants = VARIANTS.replace("methods = [\"td3\", \"c2hrl\"]\n", "");
+    assert_eq!(parse(&only_variants, PAPER_PROFILE).unwrap().variants.len(), 4, "methods may be left out");
+    let bad_value = error(&VARIANTS.replace("td3.preset = \"repo2019\"", "td3.preset = \"repo2020\""));
+    assert!(bad_value.contains("repo2020") && bad_value.contains("paper2018"), "{bad_value}");
+    let bad_option = error(&VARIANTS.replace("env.ant.compat", "env.hopper.compat"));
+    assert!(bad_option.contains("env.hopper") && bad_option.contains("same as its v4"), "{bad_option}");
+    let unused = error(&VARIANTS.replace("method = \"td3\"\ntd3.preset", "method = \"sac\"\ntd3.preset"));
+    assert!(unused.contains("variants[0].td3") && unused.contains("no effect on sac"), "{unused}");
+    let clash = error(&VARIANTS.replace("name = \"c2hrl-v2\"", "name = \"td3-repo2019\""));
+    assert!(clash.contains("two configurations are named \"td3-repo2019\""), "{clash}");
+    let range = error(&VARIANTS.replace("[0.001, 0.1]", "[0.001, -1.0]"));
+    assert!(range.contains("mu"), "{range}");
 }

@@ -143,7 +143,7 @@ pub fn summarise(experiment: &Experiment, out: &Path) -> Result<Vec<CellDiagnost
         }
         let meta = read_meta(&dir);
         cells.push(CellDiagnostics {
-            cell: *cell,
+            cell: cell.clone(),
             env_steps_per_second: meta.as_ref().and_then(|m| m.env_steps_per_second),
             updates_per_second: meta.as_ref().and_then(|m| m.updates_per_second),
             agents,

@@ -182,7 +182,7 @@ impl Record {
 pub fn records(runs: &Runs) -> Vec<Record> {
     let mut all = vec![Record::Version { results_version: RESULTS_VERSION }];
     for (key, curve) in &runs.curves {
-        let cell = format!("{}/{}/seed{}", key.task, key.method, key.seed);
+        let cell = format!("{}/{}/seed{}", key.task, key.variant, key.seed);
         all.extend(curve.iter().map(|p| Record::Evaluation {
             cell: cell.clone(),
             env_steps: p.env_steps,

@@ -38,8 +38,8 @@ impl StatusReport {
         let text = |name: &str| -> PolarsResult<Vec<Option<String>>> {
             Ok(cells.column(name)?.str()?.iter().map(|v| v.map(str::to_owned)).collect())
         };
-        let (tasks, methods, statuses, failures) =
-            (text("task")?, text("method")?, text("status")?, text("failure")?);
+        let (tasks, variants, statuses, failures) =
+            (text("task")?, text("variant")?, text("status")?, text("failure")?);
         let seeds = cells.column("seed")?.u64()?;
         let done = cells.column("env_steps_done")?.u64()?;
         let total = cells.column("total_steps")?.u64()?;
@@ -50,7 +50,7 @@ impl StatusReport {
             lines.push(CellLine {
                 key: RunKey {
                     task: tasks[i].clone().unwrap_or_default(),
-                    method: methods[i].clone().unwrap_or_default(),
+                    variant: variants[i].clone().unwrap_or_default(),
                     seed: seeds.get(i).unwrap_or_default(),
                 },
                 status: statuses[i].clone().unwrap_or_default(),
@@ -65,7 +65,7 @@ impl StatusReport {
         for line in &lines {
             let counts = line.status == status::DONE || line.status == status::RUNNING;
             if counts && line.env_steps_done > 0 && line.elapsed_seconds > 0.0 {
-                let entry = measured.entry(line.key.method.clone()).or_default();
+                let entry = measured.entry(line.key.variant.clone()).or_default();
                 entry.0 += line.env_steps_done as f64;
                 entry.1 += line.elapsed_seconds;
             }
@@ -94,7 +94,7 @@ impl StatusReport {
             .iter()
             .filter(|c| c.status != status::DONE)
             .map(|c| {
-                let rate = self.steps_per_second.get(&c.key.method).copied().unwrap_or(fallback);
+                let rate = self.steps_per_second.get(&c.key.variant).copied().unwrap_or(fallback);
                 // An interrupted cell resumes from its checkpoint, not from where it stopped.
                 let done = if c.status == status::INTERRUPTED {
                     c.checkpoint_steps.unwrap_or(0)

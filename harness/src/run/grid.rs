@@ -88,7 +88,7 @@ pub fn run_one(experiment: &Experiment, index: usize, out: &Path, force: bool) -
         last: experiment.cells.len().saturating_sub(1),
     })?;
     let mut single = experiment.clone();
-    single.cells = vec![*cell];
+    single.cells = vec![cell.clone()];
     let (pending, _) = pending_cells(&single, out, force)?;
     if pending.is_empty() {
         return Ok(CellEnd::AlreadyComplete);
@@ -118,17 +118,17 @@ pub fn pending_cells(
             state if state.complete_for(resolved) => skipped += 1,
             CellState::Done { .. } => {
                 if force {
-                    pending.push(*cell);
+                    pending.push(cell.clone());
                 } else {
                     let difference = results::stale_difference(results::read_meta(&dir).as_ref(), resolved);
-                    return Err(GridError::ConfigChanged { dir, cell: *cell, difference });
+                    return Err(GridError::ConfigChanged { dir, cell: cell.clone(), difference });
                 }
             }
             CellState::ToDo
             | CellState::Failed { .. }
             | CellState::InProgress(_)
             | CellState::Damaged { .. } => {
-                pending.push(*cell);
+                pending.push(cell.clone());
             }
         }
     }
@@ -151,7 +151,7 @@ pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<R
             .map(|cell| {
                 let end = run_cell(experiment, cell, &options.out, &bars, options.force, Claiming::Now);
                 overall.inc(1);
-                (*cell, end)
+                (cell.clone(), end)
             })
             .collect()
     });
@@ -160,7 +160,7 @@ pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<R
     let elsewhere: Vec<Cell> = outcomes
         .iter()
         .filter(|(_, end)| matches!(end, CellEnd::RunningElsewhere(_)))
-        .map(|(c, _)| *c)
+        .map(|(c, _)| c.clone())
         .collect();
     if !elsewhere.is_empty() {
         say(&bars, &format!("waiting for {} cells that another runner is working on", elsewhere.len()));
@@ -168,7 +168,7 @@ pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<R
             elsewhere
                 .par_iter()
                 .map(|cell| {
-                    (*cell, run_cell(experiment, cell, &options.out, &bars, options.force, Claiming::Wait))
+                    (cell.clone(), run_cell(experiment, cell, &options.out, &bars, options.force, Claiming::Wait))
                 })
                 .collect()
         });

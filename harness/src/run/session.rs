@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use super::method_state::Dims;
 pub use super::method_state::{MethodState, TrainResult};
 use crate::experiment::ResolvedCell;
-use crate::world::tasks::{self, TaskError, TaskId, TaskOptions, TaskSnapshot};
+use crate::world::tasks::{self, TaskError, TaskId, TaskSnapshot};
 
 /// Why a run could not start or stopped.
 #[derive(Debug, thiserror::Error)]
@@ -104,8 +104,9 @@ impl Session {
     /// The training environment, and the evaluator on its own instance.
     fn environments(cell: &ResolvedCell) -> Result<(tasks::LocomotionEnv, Evaluator), TrainError> {
         let model = tasks::load_model(cell.task, &crate::world::assets::assets_dir())?;
-        let env = tasks::LocomotionEnv::new(cell.task, TaskOptions::default(), model.clone())?;
-        let eval_env = tasks::LocomotionEnv::new(cell.task, TaskOptions::default(), model)?;
+        let options = cell.env.task_options();
+        let env = tasks::LocomotionEnv::new(cell.task, options, model.clone())?;
+        let eval_env = tasks::LocomotionEnv::new(cell.task, options, model)?;
         let evaluator =
             Evaluator::new(Box::new(eval_env), cell.eval_episodes(), cell.eval.reseed_each_eval, cell.seed);
         Ok((env, evaluator))

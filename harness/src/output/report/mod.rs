@@ -6,12 +6,13 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::experiment::{Experiment, TableId};
+use crate::experiment::{Experiment, MethodConfig, TableId};
 use crate::files::write_atomically;
 use crate::output::gather::gather_with;
 
 pub mod aggregate;
 pub mod aggregate_tables;
+pub mod fidelity;
 pub mod figures;
 pub mod normalise;
 pub mod paper;
@@ -48,10 +49,18 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
         ),
         TableId::Table3 => (&["humanoid", "ant", "walker2d", "hopper", "halfcheetah", "swimmer"], &["c2hrl"]),
         TableId::Table4 => (&["walker2d", "hopper"], &["c2hrl", "c2hrl-hm", "c2hrl-gc"]),
+        TableId::Fidelity => (&["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"], &["td3", "sac"]),
     };
-    let (run_tasks, run_methods) = (experiment.tasks(), experiment.methods());
+    let run_tasks = experiment.tasks();
     let has_task = |t: &&str| run_tasks.iter().any(|r| r.name() == *t);
-    let has_method = |m: &&str| run_methods.iter().any(|r| r.to_string() == *m);
+    // Each method's variants in the file's order, methods in the paper's order; a variant's
+    // paper number is its method's.
+    let mut rows = Vec::new();
+    for method in methods {
+        for v in experiment.variants.iter().filter(|v| v.method.to_string() == *method) {
+            rows.push((v.name.as_str(), *method));
+        }
+    }
     let mut seeds = experiment.seeds();
     seeds.sort_unstable();
     if id == TableId::Table1 {
@@ -59,7 +68,8 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
     }
     Scope {
         tasks: tasks.iter().copied().filter(has_task).collect(),
-        methods: methods.iter().copied().filter(has_method).collect(),
+        methods: rows.iter().map(|(v, _)| *v).collect(),
+        method_of: rows.into_iter().collect(),
         seeds,
         profile: &experiment.profile,
         total_steps: experiment.total_steps,
@@ -83,7 +93,18 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Str
         TableId::Table2 => tables::comparison_table(runs, &scope, "Table 2", paper::TABLE2),
         TableId::Table3 => table3::table3(runs, &scope),
         TableId::Table4 => tables::comparison_table(runs, &scope, "Table 4 (ablations)", paper::TABLE4),
+        TableId::Fidelity => fidelity::fidelity_table(runs, &scope, &|variant| learner_of(experiment, variant)),
     })
+}
+
+/// The TD3 or SAC preset a variant's cells run, from their resolved configuration.
+fn learner_of(experiment: &Experiment, variant: &str) -> Option<fidelity::Learner> {
+    let cell = experiment.cells.iter().find(|c| c.variant.as_str() == variant)?;
+    match &experiment.resolved(cell).config {
+        MethodConfig::Td3(td3) => Some(fidelity::Learner::Td3(td3.preset)),
+        MethodConfig::Sac(sac) => Some(fidelity::Learner::Sac(sac.preset)),
+        _ => None,
+    }
 }
 
 /// `2026-12-13 14:42 UTC` for a Unix time (the proleptic Gregorian calendar, from Howard

@@ -44,14 +44,21 @@ pub fn per_task(
     readme: &mut String,
 ) -> Result<Vec<PathBuf>, String> {
     let mut files = Vec::new();
-    let methods: Vec<String> = experiment.methods().iter().map(ToString::to_string).collect();
+    let methods: Vec<String> = experiment.variant_names().iter().map(ToString::to_string).collect();
     let methods: Vec<&str> = methods.iter().map(String::as_str).collect();
+    // Timelines for the configurations of C2HRL and its ablations, whatever their names.
+    let c2hrl_family: Vec<&str> = experiment
+        .variants
+        .iter()
+        .filter(|v| v.method.c2hrl_variant().is_some())
+        .map(|v| v.name.as_str())
+        .collect();
     let total = experiment.total_steps as f64;
     let mut curves = Vec::new();
     let mut timelines = Vec::new();
     for task in experiment.tasks() {
         let task = task.name();
-        let timeline = Timeline::of(runs, task, &methods, total);
+        let timeline = Timeline::of(runs, task, &c2hrl_family, total);
         // Curves and timelines share the x-axis; an iteration may end past the budget (D-3).
         let x_end = timeline.as_ref().map_or(total, |t| t.last_step().max(total));
         let timeline = timeline.map(|t| Timeline { x_end, ..t });

@@ -10,31 +10,32 @@ use crate::output::gather::Gathered;
 use crate::output::gather::status;
 use crate::run::results::parquet::curve_from_frame;
 
-/// A run's identity in the gathered frames: task, method and seed by name.
+/// A run's identity in the gathered frames: task, variant and seed by name (a plain
+/// method's variant is the method's own name, so tables of plain methods read as before).
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct RunKey {
     pub task: String,
-    pub method: String,
+    pub variant: String,
     pub seed: u64,
 }
 
 impl RunKey {
     #[must_use]
-    pub fn new(task: &str, method: &str, seed: u64) -> Self {
-        Self { task: task.to_owned(), method: method.to_owned(), seed }
+    pub fn new(task: &str, variant: &str, seed: u64) -> Self {
+        Self { task: task.to_owned(), variant: variant.to_owned(), seed }
     }
 
-    /// Whether this is a run of `method` on `task`.
+    /// Whether this is a run of `variant` on `task`.
     #[must_use]
-    pub fn is(&self, task: &str, method: &str) -> bool {
-        self.task == task && self.method == method
+    pub fn is(&self, task: &str, variant: &str) -> bool {
+        self.task == task && self.variant == variant
     }
 }
 
 impl std::fmt::Display for RunKey {
     /// `hopper td3 seed 0`, as a cell is named everywhere else.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} {} seed {}", self.task, self.method, self.seed)
+        write!(f, "{} {} seed {}", self.task, self.variant, self.seed)
     }
 }
 
@@ -76,13 +77,13 @@ fn strings(frame: &DataFrame, name: &str) -> PolarsResult<Vec<String>> {
 }
 
 fn keys(frame: &DataFrame) -> PolarsResult<Vec<RunKey>> {
-    let (tasks, methods) = (strings(frame, "task")?, strings(frame, "method")?);
+    let (tasks, variants) = (strings(frame, "task")?, strings(frame, "variant")?);
     let seeds = frame.column("seed")?.u64()?;
     Ok(tasks
         .into_iter()
-        .zip(methods)
+        .zip(variants)
         .zip(seeds.iter())
-        .map(|((task, method), seed)| RunKey { task, method, seed: seed.unwrap_or_default() })
+        .map(|((task, variant), seed)| RunKey { task, variant, seed: seed.unwrap_or_default() })
         .collect())
 }
 
@@ -132,15 +133,15 @@ impl Runs {
         Ok(Self { curves, selections, incomplete, stale, cells: gathered.cells.height() })
     }
 
-    /// The complete runs of `method` on `task`, in seed order.
+    /// The complete runs of `variant` on `task`, in seed order.
     pub fn of<'a>(
         &'a self,
         task: &'a str,
-        method: &'a str,
+        variant: &'a str,
     ) -> impl Iterator<Item = (u64, &'a [EvalPoint])> + 'a {
         self.curves
             .iter()
-            .filter(move |(key, _)| key.is(task, method))
+            .filter(move |(key, _)| key.is(task, variant))
             .map(|(key, c)| (key.seed, c.as_slice()))
     }
 

@@ -4,8 +4,24 @@
 
 use plotters::style::RGBColor;
 
+/// Colours for variants (`td3-repo2019`, `c2hrl[mu=0.1]`): Paul Tol's "muted" scheme, also
+/// readable with colour-vision deficiencies, none of them a method's colour.
+const VARIANT_COLOURS: [RGBColor; 9] = [
+    RGBColor(204, 102, 119),
+    RGBColor(51, 34, 136),
+    RGBColor(221, 204, 119),
+    RGBColor(17, 119, 51),
+    RGBColor(136, 204, 238),
+    RGBColor(136, 34, 85),
+    RGBColor(68, 170, 153),
+    RGBColor(153, 153, 51),
+    RGBColor(170, 68, 153),
+];
+
 /// The colour of a method or a C2HRL pool agent (`td3`, `sac`, `ea`: the same learners as
-/// the standalone methods, so the same colours). Grey for a name it does not know.
+/// the standalone methods, so the same colours). Any other name (a variant) gets one of
+/// [`VARIANT_COLOURS`] by a hash of the name, so a variant has the same colour in every
+/// figure and every report.
 #[must_use]
 pub fn colour(name: &str) -> RGBColor {
     match name {
@@ -16,7 +32,11 @@ pub fn colour(name: &str) -> RGBColor {
         "sac" => RGBColor(0, 114, 178),        // blue
         "td3" => RGBColor(86, 180, 233),       // sky blue
         "ea" => RGBColor(0, 0, 0),             // black
-        _ => RGBColor(128, 128, 128),
+        other => {
+            // FNV-1a: fixed across runs and platforms, unlike std's hasher.
+            let hash = other.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+            VARIANT_COLOURS[(hash % VARIANT_COLOURS.len() as u64) as usize]
+        }
     }
 }
 

@@ -74,13 +74,19 @@ fn dominant(rates: &[f64]) -> Vec<usize> {
     (0..rates.len()).filter(|&i| rates[i] == top).collect()
 }
 
-/// C2HRL's runs of each task of `scope`, in the paper's task order then seed order.
-fn logs<'a>(runs: &'a Runs, scope: &'a Scope) -> impl Iterator<Item = (&'a str, u64, &'a [Iteration])> + 'a {
+/// The runs of each C2HRL configuration of `scope` on each of its tasks, in the paper's task
+/// order, then configuration order, then seed order.
+fn logs<'a>(
+    runs: &'a Runs,
+    scope: &'a Scope,
+) -> impl Iterator<Item = (&'a str, &'a str, u64, &'a [Iteration])> + 'a {
     scope.tasks.iter().flat_map(move |task| {
-        runs.selections
-            .iter()
-            .filter(move |(key, _)| key.is(task, "c2hrl"))
-            .map(move |(key, log)| (*task, key.seed, log.as_slice()))
+        scope.methods.iter().flat_map(move |variant| {
+            runs.selections
+                .iter()
+                .filter(move |(key, _)| key.is(task, variant))
+                .map(move |(key, log)| (*task, *variant, key.seed, log.as_slice()))
+        })
     })
 }
 
@@ -90,8 +96,8 @@ fn caption_scope(runs: &Runs, scope: &Scope) -> String {
         scope.describe(),
         completeness(
             runs,
-            |k| k.method == "c2hrl" && scope.expects(k),
-            scope.tasks.len() * scope.seeds.len()
+            |k| scope.expects(k),
+            scope.cells()
         )
     )
 }
@@ -109,19 +115,24 @@ pub fn table3(runs: &Runs, scope: &Scope) -> Table {
          of UCB choices, are in table3-runs. {}",
         caption_scope(runs, scope)
     );
-    let columns = vec![
-        ColumnSpec::new("task", &["task"]),
+    // A configuration column only where the experiment runs several C2HRL configurations.
+    let several = scope.methods.len() > 1;
+    let mut columns = vec![ColumnSpec::new("task", &["task"])];
+    if several {
+        columns.push(ColumnSpec::new("configuration", &["variant"]));
+    }
+    columns.extend([
         ColumnSpec::new("agent", &["agent"]),
         ColumnSpec::new("runs dominated", &["dominated", "n"]),
         ColumnSpec::new("paper", &["paper_dominated", "paper_n"]),
         ColumnSpec::new("step share", &["share_mean", "share_std"]),
         ColumnSpec::new("paper", &["paper_share_mean", "paper_share_std"]),
-    ];
+    ]);
     let mut rows = Vec::new();
-    for task in &scope.tasks {
+    for (task, variant) in scope.tasks.iter().flat_map(|t| scope.methods.iter().map(move |v| (t, v))) {
         let ours: Vec<Vec<f64>> = logs(runs, scope)
-            .filter(|(t, _, _)| t == task)
-            .map(|(_, _, log)| {
+            .filter(|(t, v, _, _)| t == task && v == variant)
+            .map(|(_, _, _, log)| {
                 let d = distribution(log);
                 POOL.iter().map(|a| d.steps.get(*a).copied().unwrap_or(0.0)).collect()
             })
@@ -149,14 +160,18 @@ pub fn table3(runs: &Runs, scope: &Scope) -> Table {
                 let values = column(shares, i);
                 Entry::decimals_mean_std((!values.is_empty()).then(|| (mean(&values), std_ddof0(&values))), 2)
             };
-            rows.push(vec![
-                Entry::text(*task),
+            let mut row = vec![Entry::text(*task)];
+            if several {
+                row.push(Entry::text(*variant));
+            }
+            row.extend([
                 Entry::text(agent.to_uppercase()),
                 of(count(&ours, i), ours.len()),
                 if theirs.is_empty() { Entry::missing(2) } else { of(count(&theirs, i), theirs.len()) },
                 share(&ours),
                 if theirs.is_empty() { Entry::missing(2) } else { share(&theirs) },
             ]);
+            rows.push(row);
         }
     }
     Table { caption, columns, rows }
@@ -172,7 +187,12 @@ pub fn table3_runs(runs: &Runs, scope: &Scope) -> Table {
          it). {}",
         caption_scope(runs, scope)
     );
-    let mut columns = vec![ColumnSpec::new("task", &["task"]), ColumnSpec::new("seed", &["seed"])];
+    let several = scope.methods.len() > 1;
+    let mut columns = vec![ColumnSpec::new("task", &["task"])];
+    if several {
+        columns.push(ColumnSpec::new("configuration", &["variant"]));
+    }
+    columns.push(ColumnSpec::new("seed", &["seed"]));
     for (what, field) in [("steps", "steps"), ("iterations", "iterations"), ("UCB choices", "ucb")] {
         for agent in POOL {
             columns.push(ColumnSpec::new(
@@ -182,9 +202,13 @@ pub fn table3_runs(runs: &Runs, scope: &Scope) -> Table {
         }
     }
     let mut rows = Vec::new();
-    for (task, seed, log) in logs(runs, scope) {
+    for (task, variant, seed, log) in logs(runs, scope) {
         let d = distribution(log);
-        let mut row = vec![Entry::text(task), Entry::text(seed.to_string())];
+        let mut row = vec![Entry::text(task)];
+        if several {
+            row.push(Entry::text(variant));
+        }
+        row.push(Entry::text(seed.to_string()));
         for shares in [&d.steps, &d.iterations, &d.ucb_choices] {
             for agent in POOL {
                 let value =

@@ -97,7 +97,10 @@ pub(super) fn completeness(runs: &Runs, keep: impl Fn(&RunKey) -> bool, expected
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scope<'a> {
     pub tasks: Vec<&'a str>,
+    /// The rows: variants (a plain method's is its own name), grouped by method.
     pub methods: Vec<&'a str>,
+    /// Each row's method, whose published number it stands beside.
+    pub method_of: std::collections::BTreeMap<&'a str, &'a str>,
     pub seeds: Vec<u64>,
     pub profile: &'a str,
     pub total_steps: usize,
@@ -115,9 +118,15 @@ impl Scope<'_> {
         format!("profile {}, {} env steps per run, seeds {}", self.profile, self.total_steps, seeds.join(","))
     }
 
+    /// The method of the row `variant` (the name itself where the scope does not know it).
+    #[must_use]
+    pub fn method_of<'b>(&'b self, variant: &'b str) -> &'b str {
+        self.method_of.get(variant).copied().unwrap_or(variant)
+    }
+
     pub(super) fn expects(&self, key: &RunKey) -> bool {
         self.tasks.contains(&key.task.as_str())
-            && self.methods.contains(&key.method.as_str())
+            && self.methods.contains(&key.variant.as_str())
             && self.seeds.contains(&key.seed)
     }
 
@@ -214,7 +223,7 @@ pub fn comparison_table(
         });
         for (i, (method, s)) in stats.iter().enumerate() {
             let ours = s.as_ref().map(|s| s.max_average);
-            let theirs = paper::mean_std(published, task, method);
+            let theirs = paper::mean_std(published, task, scope.method_of(method));
             let mut row = vec![
                 Entry::text(*task),
                 Entry::text(*method),
@@ -265,7 +274,7 @@ pub fn table1(runs: &Runs, scope: &Scope) -> Table {
             .collect();
         let best = ours.iter().filter_map(|(_, v)| *v).reduce(f64::max);
         for (method, value) in ours {
-            let theirs = paper::table1(task, method);
+            let theirs = paper::table1(task, scope.method_of(method));
             rows.push(vec![
                 Entry::text(*task),
                 Entry::text(method),

@@ -25,8 +25,8 @@ pub struct CellKeys {
     pub task: String,
     /// The algorithm (`td3`, `c2hrl`, ...).
     pub method: String,
-    /// The configuration of the method: for now always the method's own name, since an
-    /// experiment holds one configuration per method.
+    /// The configuration of the method: the method's own name for a plain method, else the
+    /// variant's (`td3-repo2019`, `c2hrl[mu=0.1]`).
     pub variant: String,
     pub seed: u64,
 }
@@ -40,7 +40,7 @@ impl CellKeys {
             profile: experiment.profile.clone(),
             task: cell.task.name().to_owned(),
             method: cell.method.to_string(),
-            variant: cell.method.to_string(),
+            variant: cell.variant.to_string(),
             seed: cell.seed,
         }
     }

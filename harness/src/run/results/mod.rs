@@ -1,4 +1,4 @@
-//! One folder per cell: `<out>/<experiment>/<task>/<method>/seed<k>/` with the learning
+//! One folder per cell: `<out>/<experiment>/<task>/<variant>/seed<k>/` with the learning
 //! curve (`curve.parquet`), C2HRL's iteration log (`iterations.parquet`) or CERL's generation
 //! log (`generations.parquet`), `meta.json` (the
 //! resolved cell configuration and its hash, versions, timing, status), the heartbeat of a
@@ -32,6 +32,10 @@ pub struct CellMeta {
     pub experiment: String,
     pub task: String,
     pub method: String,
+    /// The configuration's name (the method's own for a plain method; absent in the files
+    /// of a c2hrl before variants).
+    #[serde(default)]
+    pub variant: String,
     pub seed: u64,
     pub profile: String,
     /// The resolved configuration this cell ran with (every hyper-parameter of every agent),
@@ -85,12 +89,13 @@ pub enum CellStatus {
     Failed,
 }
 
-/// The folder of `cell` under `out`.
+/// The folder of `cell` under `out`: `<experiment>/<task>/<variant>/seed<k>`, where a plain
+/// method's variant is the method's own name.
 #[must_use]
 pub fn cell_dir(out: &Path, experiment: &str, cell: &Cell) -> PathBuf {
     out.join(experiment)
         .join(cell.task.name())
-        .join(cell.method.to_string())
+        .join(cell.variant.as_str())
         .join(format!("seed{}", cell.seed))
 }
 
@@ -220,6 +225,7 @@ pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, start
         experiment: experiment.name.clone(),
         task: cell.task.to_string(),
         method: cell.method.to_string(),
+        variant: cell.variant.to_string(),
         seed: cell.seed,
         profile: experiment.profile.clone(),
         config_hash: resolved.hash(),

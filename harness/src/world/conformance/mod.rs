@@ -10,11 +10,13 @@
 
 mod files;
 mod replay;
+mod transformed;
 
 use std::path::PathBuf;
 
 pub use files::Manifest;
 pub use replay::{ColumnGroup, GroupResult, Mismatch, VariantReport, check_folder};
+pub use transformed::{Transform, TransformReport, check_transformed};
 
 /// Relative tolerance `|Δ| ≤ tol × max(1, |ref|)` on obs, qpos and qvel.
 pub const STATE_TOLERANCE: f64 = 1e-12;

@@ -177,7 +177,7 @@ impl Comparison {
 }
 
 /// `|Δ| / max(1, |ref|)`; a NaN on either side is an infinite error.
-fn relative_error(ours: f64, reference: f64) -> f64 {
+pub(super) fn relative_error(ours: f64, reference: f64) -> f64 {
     let error = (ours - reference).abs() / reference.abs().max(1.0);
     if error.is_nan() { f64::INFINITY } else { error }
 }
@@ -328,16 +328,16 @@ fn compare_step(
     }
 }
 
-struct InitColumns {
-    episode: usize,
-    qpos: Vec<usize>,
-    qvel: Vec<usize>,
-    obs: Vec<usize>,
+pub(super) struct InitColumns {
+    pub(super) episode: usize,
+    pub(super) qpos: Vec<usize>,
+    pub(super) qvel: Vec<usize>,
+    pub(super) obs: Vec<usize>,
     qpos_after_forward: Vec<usize>,
 }
 
 impl InitColumns {
-    fn find(table: &Table, v: &Variant) -> Result<Self, ConformanceError> {
+    pub(super) fn find(table: &Table, v: &Variant) -> Result<Self, ConformanceError> {
         Ok(Self {
             episode: table.column("episode")?,
             qpos: table.vector_columns("qpos_", v.nq)?,
@@ -348,14 +348,14 @@ impl InitColumns {
     }
 }
 
-struct StepColumns {
-    episode: usize,
+pub(super) struct StepColumns {
+    pub(super) episode: usize,
     step: usize,
-    action: Vec<usize>,
-    obs: Vec<usize>,
+    pub(super) action: Vec<usize>,
+    pub(super) obs: Vec<usize>,
     qpos: Vec<usize>,
     qvel: Vec<usize>,
-    reward: usize,
+    pub(super) reward: usize,
     terminated: usize,
     truncated: usize,
     components: [usize; 4],
@@ -363,7 +363,7 @@ struct StepColumns {
 }
 
 impl StepColumns {
-    fn find(table: &Table, v: &Variant) -> Result<Self, ConformanceError> {
+    pub(super) fn find(table: &Table, v: &Variant) -> Result<Self, ConformanceError> {
         Ok(Self {
             episode: table.column("episode")?,
             step: table.column("step")?,

@@ -10,10 +10,10 @@ use rand_distr::StandardNormal;
 
 use super::numpy_sum::{numpy_sum, numpy_sum_of_squares};
 use super::spec::{
-    CONTACT_COST_WEIGHT, CONTACT_FORCE_RANGE, ForwardPosition, ObservationBlock, TaskId, TaskSpec,
+    CONTACT_COST_WEIGHT, CONTACT_FORCE_RANGE, ForwardPosition, IMPACT_COST_LIMIT, IMPACT_COST_WEIGHT, ObservationBlock, TaskId, TaskSpec,
     VelocityNoise,
 };
-use super::{TaskError, TaskOptions};
+use super::{Compat, TaskError, TaskOptions};
 use crate::world::mujoco::{Data, Model, MujocoError, Warning};
 
 mod snapshot;
@@ -51,12 +51,14 @@ pub struct LocomotionEnv {
     forward_body: usize,
     /// `Σ body_mass`, for the centre of mass (Humanoid).
     total_mass: f64,
-    /// Only Humanoid and Ant with contact forces read `cfrc_ext`; `mj_rnePostConstraint`
-    /// leaves the simulation state untouched (§3.3 step 4), so the others skip it.
+    /// Only Humanoid (v4, or with the impact cost) and Ant with contact forces read
+    /// `cfrc_ext`; `mj_rnePostConstraint` leaves the simulation state untouched (§3.3 step
+    /// 4), so the others skip it, as mujoco-py ≥ 2.0 did for v2 (whose `cfrc_ext` was zeros).
     needs_contact_forces: bool,
     observation_dim: usize,
     observation: Vec<f64>,
-    /// Clipped `cfrc_ext` of the last step (Ant with contact forces), 14 × 6.
+    /// `cfrc_ext` of the last step, 14 × 6: clipped for Ant with contact forces, raw for
+    /// Humanoid's impact cost.
     clipped_contact_forces: Vec<f64>,
     /// The state the current episode started from (qpos before `mj_forward`), kept so
     /// that a reset does not allocate.
@@ -76,9 +78,7 @@ impl LocomotionEnv {
     /// A task on an already loaded model (see [`super::load_model`]).
     pub fn new(task: TaskId, options: TaskOptions, model: Arc<Model>) -> Result<Self, TaskError> {
         let spec = task.spec();
-        if options.use_contact_forces && !spec.supports_contact_forces {
-            return Err(TaskError::UnsupportedOption { task: spec.name, option: "use_contact_forces" });
-        }
+        check_options(task, options)?;
         let ctrlrange = model.actuator_ctrlrange();
         // Gymnasium's action space is a float32 Box (§3.1); the bounds of all six tasks are
         // float32-exact, so rounding through f32 keeps what an agent sees identical.
@@ -90,8 +90,9 @@ impl LocomotionEnv {
             ForwardPosition::BodyFrame(name) => model.body_id(name)?,
             _ => 0,
         };
-        let needs_contact_forces =
-            options.use_contact_forces || spec.extra_observations.contains(&ObservationBlock::CfrcExt);
+        let needs_contact_forces = options.use_contact_forces
+            || options.impact_cost
+            || (observes_raw_contact_forces(spec) && options.compat == Compat::V4);
         let mut env = Self {
             spec,
             options,
@@ -250,7 +251,7 @@ impl LocomotionEnv {
                 ObservationBlock::QfrcActuator => model.nv(),
             })
             .sum();
-        let contact = if self.options.use_contact_forces { nbody * 6 } else { 0 };
+        let contact = if self.appends_contact_block() { nbody * 6 } else { 0 };
         model.nq() - excluded + model.nv() + extras + contact
     }
 
@@ -297,6 +298,7 @@ impl LocomotionEnv {
     }
 
     fn write_observation(&mut self) {
+        let appends_contact_block = self.appends_contact_block();
         let excluded = if self.options.exclude_current_positions { self.spec.excluded_positions } else { 0 };
         let d = &self.data;
         let obs = &mut self.observation;
@@ -311,12 +313,25 @@ impl LocomotionEnv {
                 ObservationBlock::Cinert => obs.extend(d.cinert().iter().flatten()),
                 ObservationBlock::Cvel => obs.extend(d.cvel().iter().flatten()),
                 ObservationBlock::QfrcActuator => obs.extend_from_slice(d.qfrc_actuator()),
+                // v2 under mujoco-py ≥ 2.0 observed zeros here (§5).
+                ObservationBlock::CfrcExt if self.options.compat == Compat::V2MujocoPy2 => {
+                    obs.resize(obs.len() + d.cfrc_ext().len() * 6, 0.0);
+                }
                 ObservationBlock::CfrcExt => obs.extend(d.cfrc_ext().iter().flatten()),
             }
         }
         if self.options.use_contact_forces {
             obs.extend_from_slice(&self.clipped_contact_forces);
+        } else if appends_contact_block {
+            obs.resize(obs.len() + self.clipped_contact_forces.len(), 0.0);
         }
+    }
+
+    /// Whether Ant's 84 contact values follow the 27 of v4's default observation: real with
+    /// `use_contact_forces`, zeros under v2 on mujoco-py ≥ 2.0 (§5).
+    fn appends_contact_block(&self) -> bool {
+        self.spec.supports_contact_forces
+            && (self.options.use_contact_forces || self.options.compat == Compat::V2MujocoPy2)
     }
 
     fn simulator_error(&self, message: String) -> EnvError {
@@ -401,6 +416,12 @@ impl Env for LocomotionEnv {
                 *clipped = raw.clamp(low, high);
             }
             CONTACT_COST_WEIGHT * numpy_sum_of_squares(&self.clipped_contact_forces)
+        } else if self.options.impact_cost {
+            // Humanoid-v3: min(w · Σ cfrc_ext², 10), on the raw forces (§5).
+            for (copy, &raw) in self.clipped_contact_forces.iter_mut().zip(self.data.cfrc_ext().iter().flatten()) {
+                *copy = raw;
+            }
+            (IMPACT_COST_WEIGHT * numpy_sum_of_squares(&self.clipped_contact_forces)).min(IMPACT_COST_LIMIT)
         } else {
             0.0
         };
@@ -437,6 +458,38 @@ impl Env for LocomotionEnv {
     fn warnings(&self) -> Vec<String> {
         merge_warnings(&self.past_warnings, &self.data.warnings()).iter().map(ToString::to_string).collect()
     }
+}
+
+/// Whether the task observes raw `cfrc_ext` (Humanoid's entries 292–375).
+fn observes_raw_contact_forces(spec: &TaskSpec) -> bool {
+    spec.extra_observations.contains(&ObservationBlock::CfrcExt)
+}
+
+/// Refuses options the task does not have, or that contradict each other (§5).
+pub fn check_options(task: TaskId, options: TaskOptions) -> Result<(), TaskError> {
+    let spec = task.spec();
+    let refuse = |option, why| Err(TaskError::UnsupportedOption { task: spec.name, option, why });
+    if options.use_contact_forces && !spec.supports_contact_forces {
+        return refuse("use_contact_forces", "only Ant has it (Humanoid always observes its contact forces)");
+    }
+    if options.impact_cost && !observes_raw_contact_forces(spec) {
+        return refuse("impact_cost", "only Humanoid has v2/v3's impact cost");
+    }
+    if options.compat == Compat::V2MujocoPy2 {
+        if !spec.supports_contact_forces && !observes_raw_contact_forces(spec) {
+            return refuse(
+                "compat = \"v2-mujoco-py-2.x\"",
+                "this task's v2 is the same as its v4; only Ant and Humanoid differ",
+            );
+        }
+        if options.use_contact_forces || options.impact_cost {
+            return refuse(
+                "compat = \"v2-mujoco-py-2.x\" with real contact forces",
+                "under mujoco-py 2.x the contact forces were zeros; use one or the other",
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Adds two warning tallies kind by kind.

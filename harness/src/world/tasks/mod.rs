@@ -9,9 +9,10 @@ pub mod spec;
 use std::path::Path;
 use std::sync::Arc;
 
-pub use locomotion::{LocomotionEnv, TaskSnapshot};
+pub use locomotion::{LocomotionEnv, TaskSnapshot, check_options};
 pub use numpy_sum::{numpy_sum, numpy_sum_of_squares};
 pub use spec::{MAX_EPISODE_STEPS, TaskId, TaskSpec};
+
 
 use crate::world::assets::{self, AssetError};
 use crate::world::mujoco::{Model, MujocoError};
@@ -21,8 +22,8 @@ use crate::world::mujoco::{Model, MujocoError};
 pub enum TaskError {
     #[error("unknown task {name:?}; known tasks: {known}")]
     UnknownTask { name: String, known: String },
-    #[error("task {task} has no option {option} (only ant has use_contact_forces)")]
-    UnsupportedOption { task: &'static str, option: &'static str },
+    #[error("task {task} has no option {option}: {why}")]
+    UnsupportedOption { task: &'static str, option: &'static str, why: &'static str },
     #[error(transparent)]
     Asset(#[from] AssetError),
     #[error(transparent)]
@@ -44,6 +45,27 @@ pub struct TaskOptions {
     pub exclude_current_positions: bool,
     /// Gymnasium's TimeLimit (1000 for all six tasks).
     pub max_episode_steps: usize,
+    /// Which Gym version's task definition (spec/ENVIRONMENTS.md §5): v4, or v2 as it ran
+    /// under mujoco-py ≥ 2.0, whose contact forces were all zeros.
+    pub compat: Compat,
+    /// Humanoid only: v2/v3's impact cost min(5e-7 · Σ cfrc_ext², 10), with real contact
+    /// forces (the MuJoCo-1.50 flavour of Humanoid-v2, and Humanoid-v3).
+    pub impact_cost: bool,
+}
+
+/// The Gym version a task reproduces (spec/ENVIRONMENTS.md §5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Compat {
+    /// Gymnasium v4, as specified (the default).
+    #[default]
+    #[serde(rename = "v4")]
+    V4,
+    /// Gym v2 under mujoco-py ≥ 2.0 (common in 2019–2020), whose `cfrc_ext` was all zeros:
+    /// Ant observes 84 zeros after v4's 27 values and pays no contact cost; Humanoid's entries
+    /// 292–375 are zeros. Rewards equal v4's. Hopper, Walker2d, HalfCheetah and Swimmer are
+    /// the same in v2 and v4, so the option is refused there.
+    #[serde(rename = "v2-mujoco-py-2.x")]
+    V2MujocoPy2,
 }
 
 impl Default for TaskOptions {
@@ -53,6 +75,8 @@ impl Default for TaskOptions {
             use_contact_forces: false,
             exclude_current_positions: true,
             max_episode_steps: MAX_EPISODE_STEPS,
+            compat: Compat::V4,
+            impact_cost: false,
         }
     }
 }

@@ -131,6 +131,11 @@ pub const MAX_EPISODE_STEPS: usize = 1000;
 pub const CONTACT_COST_WEIGHT: f64 = 5e-4;
 pub const CONTACT_FORCE_RANGE: (f64, f64) = (-1.0, 1.0);
 
+/// Humanoid-v3's `contact_cost_weight` and the upper end of its `contact_cost_range`: the
+/// impact cost that v4 removed (spec/ENVIRONMENTS.md §5).
+pub const IMPACT_COST_WEIGHT: f64 = 5e-7;
+pub const IMPACT_COST_LIMIT: f64 = 10.0;
+
 /// The table, in Gymnasium's documentation order.
 pub const TASKS: [TaskSpec; 6] = [
     TaskSpec {

@@ -22,24 +22,18 @@ pub struct Timeline {
     pub x_end: f64,
 }
 
-/// The methods whose runs have a selection log.
-#[must_use]
-pub fn is_c2hrl_variant(method: &str) -> bool {
-    method == "c2hrl" || method.starts_with("c2hrl-")
-}
-
 impl Timeline {
-    /// The runs of `methods`' C2HRL variants on `task` (`None` if there are none).
+    /// The runs on `task` of `methods`, configurations of C2HRL or its ablations (`None` if
+    /// there are none).
     #[must_use]
     pub fn of(runs: &Runs, task: &str, methods: &[&str], x_end: f64) -> Option<Self> {
         let rows: Vec<(String, u64, Vec<Iteration>)> = methods
             .iter()
-            .filter(|m| is_c2hrl_variant(m))
             .flat_map(|m| {
                 runs.selections
                     .iter()
                     .filter(move |(k, _)| k.is(task, m))
-                    .map(|(k, log)| (k.method.clone(), k.seed, log.clone()))
+                    .map(|(k, log)| (k.variant.clone(), k.seed, log.clone()))
             })
             .collect();
         (!rows.is_empty()).then(|| Self { task: task.to_owned(), rows, x_end })

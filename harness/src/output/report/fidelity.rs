@@ -1,0 +1,252 @@
+//! The fidelity table: each TD3 and SAC configuration of an experiment against published
+//! per-seed curves cut at the experiment's budget (100k or 300k environment steps), with a
+//! stated test and a verdict per configuration × task.
+//!
+//! The references (10 seeds each; their numbers below were computed from the published
+//! per-seed evaluation curves, every 5,000 steps, 10 deterministic episodes each):
+//! - TD3's paper curves (Fujimoto et al. 2018, gym v1): the paper's own code, as the
+//!   `paper2018` preset runs it;
+//! - Tianshou's TD3 (gym v3): 256-256, Adam 3e-4, batch 256, 25,000 random steps, as the
+//!   `repo2019` and `repo2023` presets;
+//! - Tianshou's SAC (gym v3): 256-256, lr 1e-3, fixed α = 0.2, batch 256, 10,000 random
+//!   steps, one update per step.
+//!
+//! Their statistics: "max ≤ budget" is the largest mean over seeds of the evaluations up to
+//! the budget, with the std over seeds at that evaluation (TD3's definition of max average
+//! return); "at budget" is the mean ± std of the evaluation at the budget.
+
+use algorithms::agents::{SacPreset, Td3Preset};
+use algorithms::named::Named as _;
+
+use super::runs::Runs;
+use super::stats::{ALPHA, Summary, mean, on_grid, std_ddof0, welch};
+use super::table::{ColumnSpec, Entry, Table};
+use super::tables::{Scope, completeness};
+
+/// Seeds of every reference curve set.
+const REFERENCE_RUNS: usize = 10;
+
+/// A published reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reference {
+    Td3Paper,
+    TianshouTd3,
+    TianshouSac,
+}
+
+impl Reference {
+    #[must_use]
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Td3Paper => "TD3 paper curves (gym v1)",
+            Self::TianshouTd3 => "Tianshou TD3 (gym v3)",
+            Self::TianshouSac => "Tianshou SAC (gym v3)",
+        }
+    }
+}
+
+/// A reference's numbers on one task at one budget: (at budget, max ≤ budget), each mean
+/// and std over its 10 seeds.
+type Anchor = (Reference, &'static str, usize, (f64, f64), (f64, f64));
+
+/// The published anchors at 100k and 300k steps (mean ± std over 10 seeds), as computed
+/// from the TD3 repository's `learning_curves` and Tianshou's per-seed benchmark CSVs.
+const ANCHORS: &[Anchor] = &[
+    (Reference::Td3Paper, "hopper", 100_000, (659.0, 752.0), (827.0, 621.0)),
+    (Reference::Td3Paper, "walker2d", 100_000, (770.0, 586.0), (860.0, 671.0)),
+    (Reference::Td3Paper, "halfcheetah", 100_000, (5514.0, 554.0), (5514.0, 554.0)),
+    (Reference::Td3Paper, "ant", 100_000, (586.0, 185.0), (586.0, 185.0)),
+    (Reference::Td3Paper, "hopper", 300_000, (2410.0, 900.0), (2710.0, 682.0)),
+    (Reference::Td3Paper, "walker2d", 300_000, (3335.0, 957.0), (3343.0, 545.0)),
+    (Reference::Td3Paper, "halfcheetah", 300_000, (7697.0, 727.0), (7697.0, 727.0)),
+    (Reference::Td3Paper, "ant", 300_000, (1953.0, 1014.0), (1953.0, 1014.0)),
+    (Reference::TianshouTd3, "hopper", 100_000, (597.0, 288.0), (711.0, 550.0)),
+    (Reference::TianshouTd3, "walker2d", 100_000, (483.0, 174.0), (483.0, 174.0)),
+    (Reference::TianshouTd3, "halfcheetah", 100_000, (5336.0, 376.0), (5336.0, 376.0)),
+    (Reference::TianshouTd3, "ant", 100_000, (828.0, 224.0), (919.0, 227.0)),
+    (Reference::TianshouTd3, "humanoid", 100_000, (503.0, 43.0), (503.0, 43.0)),
+    (Reference::TianshouTd3, "swimmer", 100_000, (45.0, 7.0), (45.0, 6.0)),
+    (Reference::TianshouTd3, "hopper", 300_000, (1583.0, 639.0), (1697.0, 968.0)),
+    (Reference::TianshouTd3, "walker2d", 300_000, (1663.0, 445.0), (1663.0, 445.0)),
+    (Reference::TianshouTd3, "halfcheetah", 300_000, (7546.0, 717.0), (7652.0, 744.0)),
+    (Reference::TianshouTd3, "ant", 300_000, (2836.0, 523.0), (2978.0, 827.0)),
+    (Reference::TianshouTd3, "humanoid", 300_000, (2311.0, 776.0), (2311.0, 776.0)),
+    (Reference::TianshouTd3, "swimmer", 300_000, (59.0, 17.0), (59.0, 17.0)),
+    (Reference::TianshouSac, "hopper", 100_000, (2613.0, 991.0), (2613.0, 991.0)),
+    (Reference::TianshouSac, "walker2d", 100_000, (1305.0, 795.0), (1305.0, 795.0)),
+    (Reference::TianshouSac, "halfcheetah", 100_000, (6515.0, 514.0), (6515.0, 514.0)),
+    (Reference::TianshouSac, "ant", 100_000, (1020.0, 450.0), (1020.0, 450.0)),
+    (Reference::TianshouSac, "humanoid", 100_000, (629.0, 106.0), (644.0, 102.0)),
+    (Reference::TianshouSac, "swimmer", 100_000, (40.0, 1.0), (40.0, 1.0)),
+    (Reference::TianshouSac, "hopper", 300_000, (3388.0, 115.0), (3403.0, 95.0)),
+    (Reference::TianshouSac, "walker2d", 300_000, (3387.0, 1182.0), (3583.0, 1225.0)),
+    (Reference::TianshouSac, "halfcheetah", 300_000, (9059.0, 1051.0), (9150.0, 1051.0)),
+    (Reference::TianshouSac, "ant", 300_000, (3561.0, 780.0), (3599.0, 707.0)),
+    (Reference::TianshouSac, "humanoid", 300_000, (2045.0, 1311.0), (2045.0, 1311.0)),
+    (Reference::TianshouSac, "swimmer", 300_000, (41.0, 2.0), (43.0, 1.0)),
+];
+
+/// The learner configuration of a row: which preset, hence which reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Learner {
+    Td3(Td3Preset),
+    Sac(SacPreset),
+}
+
+impl Learner {
+    /// The reference whose settings are closest to the preset's, and how they still differ.
+    #[must_use]
+    pub fn reference(self) -> (Reference, &'static str) {
+        match self {
+            Self::Td3(Td3Preset::Paper2018) => {
+                (Reference::Td3Paper, "same code and settings; gym v1 and MuJoCo 1.50 there, v4 and 2.2.2 here")
+            }
+            Self::Td3(_) => (Reference::TianshouTd3, "same settings (256-256, 3e-4, batch 256, 25k random steps); v3 there"),
+            Self::Sac(SacPreset::Spinup2018) => (
+                Reference::TianshouSac,
+                "differs: ours 400-300 with a V network, batch 100, one update per step after each episode; theirs 256-256 twin-Q only, batch 256",
+            ),
+            Self::Sac(SacPreset::Spinup2020) => (
+                Reference::TianshouSac,
+                "differs: ours batch 100, 50 updates every 50 steps from step 1,000; theirs batch 256, one update per step",
+            ),
+        }
+    }
+
+    #[must_use]
+    pub fn name(self) -> String {
+        match self {
+            Self::Td3(p) => format!("td3 {}", p.name()),
+            Self::Sac(p) => format!("sac {}", p.name()),
+        }
+    }
+}
+
+/// A row's verdict: Welch's two-sided test at α on max ≤ budget.
+#[must_use]
+pub fn verdict(ours: Summary, theirs: Summary) -> (&'static str, Option<f64>) {
+    match welch(ours, theirs) {
+        None => ("—", None),
+        Some(w) if w.p >= ALPHA => ("consistent", Some(w.p)),
+        Some(w) if w.t < 0.0 => ("below", Some(w.p)),
+        Some(w) => ("above", Some(w.p)),
+    }
+}
+
+/// The seeds' grid curves up to `budget` (step `freq`): the maximum over evaluations after
+/// step 0 of their mean, with the std there; and the mean ± std of the evaluation at the budget.
+fn our_statistics(runs: &Runs, task: &str, variant: &str, budget: usize, freq: usize) -> Option<(Summary, Summary)> {
+    let grid: Vec<usize> = (1..=budget / freq.max(1)).map(|k| k * freq.max(1)).collect();
+    let curves: Vec<Vec<Option<f64>>> = runs.of(task, variant).map(|(_, c)| on_grid(c, &grid)).collect();
+    let n = curves.len();
+    let points: Vec<Vec<f64>> =
+        (0..grid.len()).filter_map(|i| curves.iter().map(|c| c[i]).collect::<Option<Vec<f64>>>()).collect();
+    let best = points.iter().max_by(|a, b| mean(a).total_cmp(&mean(b)))?;
+    let last = points.last()?;
+    let summary = |v: &[f64]| Summary { mean: mean(v), std_ddof0: std_ddof0(v), n };
+    Some((summary(best), summary(last)))
+}
+
+fn anchor(reference: Reference, task: &str, budget: usize) -> Option<(Summary, Summary)> {
+    ANCHORS.iter().find(|a| a.0 == reference && a.1 == task && a.2 == budget).map(|a| {
+        let s = |(mean, std_ddof0): (f64, f64)| Summary { mean, std_ddof0, n: REFERENCE_RUNS };
+        (s(a.4), s(a.3))
+    })
+}
+
+/// The fidelity table of `scope`, with each row's learner from `learner_of`.
+#[must_use]
+pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> Option<Learner>) -> Table {
+    let budget = scope.total_steps;
+    let mut caption = format!(
+        "Fidelity at {budget} steps: each TD3 and SAC configuration against the published curves whose settings are closest \
+         to its preset (10 seeds each). max ≤ {budget}: the largest mean over seeds of the evaluations up to {budget} steps \
+         (step 0 excluded), ± the std over seeds at that evaluation, as the references define max average return; at {budget}: \
+         the evaluation at the budget. Test: Welch's two-sided t-test on max ≤ {budget} from both sides' mean, std and n, \
+         α = {ALPHA}; verdict consistent where p ≥ α, else below or above. {}.",
+        scope.describe()
+    );
+    if !ANCHORS.iter().any(|a| a.2 == budget) {
+        caption.push_str(&format!(" No reference exists at {budget} steps (only at 100000 and 300000), so there is no verdict."));
+    }
+    caption.push_str(&completeness(runs, |k| scope.expects(k), scope.cells()));
+    let columns = vec![
+        ColumnSpec::new("configuration", &["variant"]),
+        ColumnSpec::new("preset", &["preset"]),
+        ColumnSpec::new("task", &["task"]),
+        ColumnSpec::new("n", &["n"]),
+        ColumnSpec::new("ours max ≤", &["ours_max_mean", "ours_max_std"]),
+        ColumnSpec::new("reference", &["reference"]),
+        ColumnSpec::new("ref. max ≤", &["reference_max_mean", "reference_max_std"]),
+        ColumnSpec::new("p (Welch)", &["p"]),
+        ColumnSpec::new("verdict", &["verdict"]),
+        ColumnSpec::new("ours at budget", &["ours_at_mean", "ours_at_std"]),
+        ColumnSpec::new("ref. at budget", &["reference_at_mean", "reference_at_std"]),
+        ColumnSpec::new("settings vs reference", &["settings"]),
+    ];
+    let mut rows = Vec::new();
+    for &variant in &scope.methods {
+        let Some(learner) = learner_of(variant) else { continue };
+        let (reference, settings) = learner.reference();
+        for &task in &scope.tasks {
+            let ours = our_statistics(runs, task, variant, budget, scope.freq_steps);
+            let theirs = anchor(reference, task, budget);
+            let (verdict, p) = match (ours, theirs) {
+                (Some(o), Some(t)) => verdict(o.0, t.0),
+                _ => ("—", None),
+            };
+            let pair = |s: Option<Summary>| s.map(|s| (s.mean, s.std_ddof0));
+            rows.push(vec![
+                Entry::text(variant),
+                Entry::text(learner.name()),
+                Entry::text(task),
+                Entry::text(ours.map_or(0, |o| o.0.n).to_string()),
+                Entry::mean_std(pair(ours.map(|o| o.0))),
+                Entry::text(reference.describe()),
+                Entry::mean_std(pair(theirs.map(|t| t.0))),
+                Entry::number(p, 3),
+                Entry::text(verdict),
+                Entry::mean_std(pair(ours.map(|o| o.1))),
+                Entry::mean_std(pair(theirs.map(|t| t.1))),
+                Entry::text(settings),
+            ]);
+        }
+    }
+    Table { caption, columns, rows }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(mean: f64, std_ddof0: f64, n: usize) -> Summary {
+        Summary { mean, std_ddof0, n }
+    }
+
+    #[test]
+    fn the_verdict_follows_welch_s_test_on_both_samples() {
+        let reference = summary(827.0, 621.0, 10);
+        assert_eq!(verdict(summary(900.0, 500.0, 5), reference).0, "consistent");
+        assert_eq!(verdict(summary(100.0, 20.0, 5), reference).0, "below");
+        assert_eq!(verdict(summary(3000.0, 100.0, 5), reference).0, "above");
+        assert_eq!(verdict(summary(3000.0, 100.0, 1), reference).0, "—", "one run is no sample");
+    }
+
+    #[test]
+    fn every_preset_has_a_reference_at_both_budgets_on_the_fidelity_tasks() {
+        for learner in [
+            Learner::Td3(Td3Preset::Paper2018),
+            Learner::Td3(Td3Preset::Repo2019),
+            Learner::Sac(SacPreset::Spinup2018),
+            Learner::Sac(SacPreset::Spinup2020),
+        ] {
+            for task in ["hopper", "walker2d", "halfcheetah"] {
+                for budget in [100_000, 300_000] {
+                    assert!(anchor(learner.reference().0, task, budget).is_some(), "{learner:?} {task} {budget}");
+                }
+            }
+        }
+        let (max, at) = anchor(Reference::TianshouSac, "hopper", 100_000).unwrap();
+        assert_eq!((max.mean, at.mean, max.n), (2613.0, 2613.0, 10));
+    }
+}
