@@ -31,6 +31,11 @@ reproduce-table4 profile="paper" jobs="": (_reproduce "table4" profile jobs)
 
 alias ablation := reproduce-table4
 
+# Our TD3 and SAC presets against published curves at 100k steps (Hopper, Walker2d,
+# HalfCheetah, 5 seeds; about 6 core-hours, resumable), with a verdict per preset and task.
+[group('reproduce')]
+fidelity profile="paper" jobs="": (_reproduce "fidelity" profile jobs)
+
 # Run an experiment, then report it even if some cells failed (the report names them), and
 # exit non-zero if any did.
 _reproduce experiment profile jobs: setup

@@ -132,7 +132,10 @@ fn ant_v2_under_mujoco_py_2_is_v4_with_84_zeros_appended() {
     };
     let report = check_transformed(&shipped_vectors(), &assets_dir(), "ant", &transform).unwrap();
     assert!(report.steps > 0);
-    assert!(report.worst_observation <= STATE_TOLERANCE && report.worst_reward <= REWARD_TOLERANCE, "{report:?}");
+    assert!(
+        report.worst_observation <= STATE_TOLERANCE && report.worst_reward <= REWARD_TOLERANCE,
+        "{report:?}"
+    );
 }
 
 /// Humanoid-v2 under mujoco-py ≥ 2.0: v4's observation with entries 292–375 (cfrc_ext) zero,
@@ -146,7 +149,10 @@ fn humanoid_v2_under_mujoco_py_2_zeroes_the_contact_forces_and_keeps_the_reward(
     };
     let report = check_transformed(&shipped_vectors(), &assets_dir(), "humanoid", &transform).unwrap();
     assert!(report.steps > 0);
-    assert!(report.worst_observation <= STATE_TOLERANCE && report.worst_reward <= REWARD_TOLERANCE, "{report:?}");
+    assert!(
+        report.worst_observation <= STATE_TOLERANCE && report.worst_reward <= REWARD_TOLERANCE,
+        "{report:?}"
+    );
 }
 
 /// Humanoid-v3's impact cost, on real contact forces: v4's observation, and v4's reward minus
@@ -159,7 +165,10 @@ fn humanoid_impact_cost_is_v4_reward_minus_the_v3_cost_of_the_observed_forces() 
         reward: |v4, obs| v4 - (5e-7 * obs[292..].iter().map(|f| f * f).sum::<f64>()).min(10.0),
     };
     let report = check_transformed(&shipped_vectors(), &assets_dir(), "humanoid", &transform).unwrap();
-    assert!(report.worst_observation <= STATE_TOLERANCE && report.worst_reward <= REWARD_TOLERANCE, "{report:?}");
+    assert!(
+        report.worst_observation <= STATE_TOLERANCE && report.worst_reward <= REWARD_TOLERANCE,
+        "{report:?}"
+    );
     // The cost is not zero: the same replay without it is measurably off.
     let without = Transform { options: TaskOptions::default(), ..transform };
     let plain = check_transformed(&shipped_vectors(), &assets_dir(), "humanoid", &without).unwrap();

@@ -25,7 +25,11 @@ pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode
     let e = Experiment::load(file, profile)?;
     let tasks: Vec<String> = e.tasks().iter().map(ToString::to_string).collect();
     let methods: Vec<String> = e.variant_names().iter().map(ToString::to_string).collect();
-    let kind = if e.variants.iter().all(harness::experiment::VariantSpec::is_plain) { "methods" } else { "configurations" };
+    let kind = if e.variants.iter().all(harness::experiment::VariantSpec::is_plain) {
+        "methods"
+    } else {
+        "configurations"
+    };
     let seeds: Vec<String> = e.seeds().iter().map(ToString::to_string).collect();
     println!("{}: experiment {:?} is valid", file.display(), e.name);
     for warning in &e.warnings {
@@ -44,7 +48,12 @@ pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode
     );
     for v in e.variants.iter().filter(|v| !v.is_plain()) {
         let keys = harness::experiment::variants::dotted(&v.overrides);
-        println!("  {} ({}): {}", v.name, v.method, if keys.is_empty() { "as the experiment".into() } else { keys.join(", ") });
+        println!(
+            "  {} ({}): {}",
+            v.name,
+            v.method,
+            if keys.is_empty() { "as the experiment".into() } else { keys.join(", ") }
+        );
     }
     println!("  {} environment steps in all", e.cells.len() * e.total_steps);
     if list_cells {

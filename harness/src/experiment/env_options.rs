@@ -83,8 +83,9 @@ mod tests {
         assert_eq!(ant.compat, Compat::V2MujocoPy2);
         assert!(EnvOptions::for_task(&env, TaskId::Humanoid).unwrap().impact_cost);
         assert!(EnvOptions::for_task(&env, TaskId::Hopper).unwrap().is_default());
-        let hopper = EnvOptions::for_task(&section("[hopper]\ncompat = \"v2-mujoco-py-2.x\""), TaskId::Hopper)
-            .unwrap_err();
+        let hopper =
+            EnvOptions::for_task(&section("[hopper]\ncompat = \"v2-mujoco-py-2.x\""), TaskId::Hopper)
+                .unwrap_err();
         assert!(hopper.0 == "env.hopper" && hopper.1.contains("same as its v4"), "{hopper:?}");
         let both = section("[ant]\ncompat = \"v2-mujoco-py-2.x\"\nuse_contact_forces = true");
         assert!(EnvOptions::for_task(&both, TaskId::Ant).unwrap_err().1.contains("one or the other"));

@@ -162,14 +162,8 @@ impl Experiment {
         }
         let tasks =
             parse_list(&file.tasks, "tasks", |t| TaskId::from_str(t).map_err(|e| e.to_string()), &invalid)?;
-        let declares_variants = !file.variants.is_empty() || file.sweep.is_some();
-        let methods = if file.methods.is_empty() && declares_variants {
-            Vec::new()
-        } else {
-            parse_list(&file.methods, "methods", MethodName::from_str, &invalid)?
-        };
-        let variants = variants::declared(&methods, &file.variants, file.sweep.as_ref())
-            .map_err(|(key, message)| invalid(&key, message))?;
+        let variants = parse_variants(&file, &invalid)?;
+        let methods = distinct(variants.iter().map(|v| v.method));
         if file.total_steps == 0 {
             return Err(invalid("total_steps", "must be a positive number of environment steps".into()));
         }
@@ -201,53 +195,35 @@ impl Experiment {
         let mut cells = Vec::with_capacity(tasks.len() * variants.len() * seeds.len());
         for &task in &tasks {
             for v in &variants {
-                cells.extend(seeds.iter().map(|&seed| Cell { task, method: v.method, variant: v.name.clone(), seed }));
+                cells.extend(seeds.iter().map(|&seed| Cell {
+                    task,
+                    method: v.method,
+                    variant: v.name.clone(),
+                    seed,
+                }));
             }
         }
         let (total_steps, iteration_steps) = (scaled(file.total_steps), scaled(iteration_steps));
-        let scale_eval =
-            |eval: &EvalConfig| EvalConfig { freq_steps: scaled(eval.freq_steps), episodes: eval_episodes, ..eval.clone() };
+        let scale_eval = |eval: &EvalConfig| EvalConfig {
+            freq_steps: scaled(eval.freq_steps),
+            episodes: eval_episodes,
+            ..eval.clone()
+        };
         let eval = scale_eval(&file.eval);
         let diagnostics_every_steps =
             if file.diagnostics.every_steps == 0 { 0 } else { scaled(file.diagnostics.every_steps) };
-        let mut resolved = BTreeMap::new();
-        for v in &variants {
-            let sections = Sections::of_file(&file).with(&v.overrides);
-            let (variant_t, variant_overrides) = parse_overrides(&sections, &invalid)?;
-            let variant_eval = match v.overrides.get("eval") {
-                Some(toml::Value::Table(table)) => {
-                    let eval = overrides::overlay(&file.eval, table, "eval")
-                        .map_err(|message| invalid(&format!("variant {}", v.name), message))?;
-                    if eval.episodes == 0 || eval.freq_steps == 0 {
-                        return Err(invalid(&format!("variant {}: eval", v.name), "episodes and freq_steps must be positive".into()));
-                    }
-                    scale_eval(&eval)
-                }
-                _ => eval.clone(),
-            };
-            let settings = resolve::Settings {
-                total_steps,
-                eval: &variant_eval,
-                iteration_steps: scaled(variant_t),
-                diagnostics_every_steps,
-                policies_every_evaluation: file.policies.every_evaluation,
-                scale: StepScale(scale),
-                overrides: &variant_overrides,
-                variant: (!v.is_plain()).then_some(&v.name),
-                env: &sections.env,
-            };
-            let of_variant: Vec<Cell> = cells.iter().filter(|c| c.variant == v.name).cloned().collect();
-            resolved.extend(resolve_cells(&of_variant, &settings, &invalid)?);
-        }
+        let base = VariantBase {
+            file: &file,
+            total_steps,
+            eval: &eval,
+            scaled: &scaled,
+            scale_eval: &scale_eval,
+            diagnostics_every_steps,
+            scale: StepScale(scale),
+        };
+        let resolved = resolve_variants(&variants, &cells, &base, &invalid)?;
         let warnings = ranges::warnings(resolved.values());
-        let tables = match &file.report.tables {
-            Some(names) => parse_list(names, "report.tables", TableId::from_str, &invalid)?,
-            None => TableId::ALL.into_iter().filter(|t| t.applies_to(&methods, &tasks)).collect(),
-        };
-        let normalise_to = match &file.report.normalise_to {
-            Some(name) => name.parse().map_err(|e: String| invalid("report.normalise_to", e))?,
-            None => NormaliseTo::default(),
-        };
+        let (tables, normalise_to) = parse_report(&file.report, &methods, &tasks, &invalid)?;
         Ok(Self {
             results_name: if profile == PAPER_PROFILE {
                 file.name.clone()
@@ -327,6 +303,41 @@ impl Experiment {
             self.iteration_steps
         )
     }
+}
+
+/// `report.tables` (default: every table whose methods and tasks the experiment runs) and
+/// `report.normalise_to`.
+fn parse_report<E: Fn(&str, String) -> ConfigError>(
+    report: &file::ReportSection,
+    methods: &[MethodName],
+    tasks: &[TaskId],
+    invalid: &E,
+) -> Result<(Vec<TableId>, NormaliseTo), ConfigError> {
+    let tables = match &report.tables {
+        Some(names) => parse_list(names, "report.tables", TableId::from_str, invalid)?,
+        None => TableId::ALL.into_iter().filter(|t| t.applies_to(methods, tasks)).collect(),
+    };
+    let normalise_to = match &report.normalise_to {
+        Some(name) => name.parse().map_err(|e: String| invalid("report.normalise_to", e))?,
+        None => NormaliseTo::default(),
+    };
+    Ok((tables, normalise_to))
+}
+
+/// The configurations of `file`: its plain `methods` (which may be left out when it declares
+/// `[[variants]]` or a `[sweep]`), its variants and its sweep's points.
+fn parse_variants<E: Fn(&str, String) -> ConfigError>(
+    file: &ExperimentFile,
+    invalid: &E,
+) -> Result<Vec<VariantSpec>, ConfigError> {
+    let declares_variants = !file.variants.is_empty() || file.sweep.is_some();
+    let methods = if file.methods.is_empty() && declares_variants {
+        Vec::new()
+    } else {
+        parse_list(&file.methods, "methods", MethodName::from_str, invalid)?
+    };
+    variants::declared(&methods, &file.variants, file.sweep.as_ref())
+        .map_err(|(key, message)| invalid(&key, message))
 }
 
 /// The override sections of an experiment file, or of one of its variants (the file's
@@ -450,6 +461,64 @@ fn check_profiles<E: Fn(&str, String) -> ConfigError>(
         }
     }
     Ok(())
+}
+
+/// What every variant's cells are resolved from besides the variant's own keys.
+struct VariantBase<'a> {
+    file: &'a ExperimentFile,
+    total_steps: usize,
+    /// The experiment's evaluation, scaled.
+    eval: &'a EvalConfig,
+    /// A step count under the profile's scale.
+    scaled: &'a dyn Fn(usize) -> usize,
+    /// An evaluation under the profile's scale and episode count.
+    scale_eval: &'a dyn Fn(&EvalConfig) -> EvalConfig,
+    diagnostics_every_steps: usize,
+    scale: StepScale,
+}
+
+/// Every cell resolved under its variant's sections (the file's, with the variant's keys
+/// merged over them); an error names the key.
+fn resolve_variants<E: Fn(&str, String) -> ConfigError>(
+    variants: &[VariantSpec],
+    cells: &[Cell],
+    base: &VariantBase<'_>,
+    invalid: &E,
+) -> Result<BTreeMap<Cell, ResolvedCell>, ConfigError> {
+    let VariantBase { file, total_steps, eval, scaled, scale_eval, diagnostics_every_steps, scale } = *base;
+    let mut resolved = BTreeMap::new();
+    for v in variants {
+        let sections = Sections::of_file(file).with(&v.overrides);
+        let (variant_t, variant_overrides) = parse_overrides(&sections, invalid)?;
+        let variant_eval = match v.overrides.get("eval") {
+            Some(toml::Value::Table(table)) => {
+                let eval = overrides::overlay(&file.eval, table, "eval")
+                    .map_err(|message| invalid(&format!("variant {}", v.name), message))?;
+                if eval.episodes == 0 || eval.freq_steps == 0 {
+                    return Err(invalid(
+                        &format!("variant {}: eval", v.name),
+                        "episodes and freq_steps must be positive".into(),
+                    ));
+                }
+                scale_eval(&eval)
+            }
+            _ => eval.clone(),
+        };
+        let settings = resolve::Settings {
+            total_steps,
+            eval: &variant_eval,
+            iteration_steps: scaled(variant_t),
+            diagnostics_every_steps,
+            policies_every_evaluation: file.policies.every_evaluation,
+            scale,
+            overrides: &variant_overrides,
+            variant: (!v.is_plain()).then_some(&v.name),
+            env: &sections.env,
+        };
+        let of_variant: Vec<Cell> = cells.iter().filter(|c| c.variant == v.name).cloned().collect();
+        resolved.extend(resolve_cells(&of_variant, &settings, invalid)?);
+    }
+    Ok(resolved)
 }
 
 /// Every cell resolved under `settings`; an error names the method's section.

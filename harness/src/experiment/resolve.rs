@@ -192,7 +192,8 @@ pub fn resolve(
         variant,
         env,
     } = *settings;
-    let env = EnvOptions::for_task(env, task).map_err(|(key, message)| ResolveError(format!("`{key}`: {message}")))?;
+    let env = EnvOptions::for_task(env, task)
+        .map_err(|(key, message)| ResolveError(format!("`{key}`: {message}")))?;
     let c2hrl = |variant| -> Result<MethodConfig, ResolveError> {
         Ok(MethodConfig::C2hrl {
             c2hrl: c2hrl_config(variant, total_steps, iteration_steps, overrides, scale)?,

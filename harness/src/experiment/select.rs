@@ -31,12 +31,16 @@ impl Experiment {
                 "method" | "variant" => {
                     let value = value.trim();
                     let known = self.variants.iter().any(|v| v.name.as_str() == value)
-                        || MethodName::from_str(value).is_ok_and(|m| self.variants.iter().any(|v| v.method == m));
+                        || MethodName::from_str(value)
+                            .is_ok_and(|m| self.variants.iter().any(|v| v.method == m));
                     if !known {
                         let names: Vec<&str> = self.variants.iter().map(|v| v.name.as_str()).collect();
                         return Err(invalid(
                             "--only",
-                            format!("{value:?} is neither a method nor a variant of this experiment; known: {}", names.join(", ")),
+                            format!(
+                                "{value:?} is neither a method nor a variant of this experiment; known: {}",
+                                names.join(", ")
+                            ),
                         ));
                     }
                     methods.push(value.to_owned());

@@ -354,25 +354,42 @@ fn variants_and_sweep_points_become_cells_with_their_names_and_overrides() {
     let names: Vec<String> = e.variant_names().iter().map(ToString::to_string).collect();
     assert_eq!(
         names,
-        ["td3", "c2hrl", "td3-repo2019", "c2hrl-v2", "c2hrl[iteration_steps=5000,mu=0.001]", "c2hrl[iteration_steps=5000,mu=0.1]"]
+        [
+            "td3",
+            "c2hrl",
+            "td3-repo2019",
+            "c2hrl-v2",
+            "c2hrl[iteration_steps=5000,mu=0.001]",
+            "c2hrl[iteration_steps=5000,mu=0.1]"
+        ]
     );
     assert_eq!(e.cells.len(), 2 * 6 * 2);
-    let cell = |task: TaskId, name: &str| e.cells.iter().find(|c| c.task == task && c.variant.as_str() == name).unwrap();
+    let cell = |task: TaskId, name: &str| {
+        e.cells.iter().find(|c| c.task == task && c.variant.as_str() == name).unwrap()
+    };
     let repo = e.resolved(cell(TaskId::Hopper, "td3-repo2019"));
     let MethodConfig::Td3(td3) = &repo.config else { panic!("{repo:?}") };
-    assert_eq!((td3.preset.name(), td3.batch_size), ("repo2019", 64), "the variant's preset, the experiment's key");
+    assert_eq!(
+        (td3.preset.name(), td3.batch_size),
+        ("repo2019", 64),
+        "the variant's preset, the experiment's key"
+    );
     assert_eq!(repo.variant.as_deref(), Some("td3-repo2019"));
     assert_eq!(repo.cell(), *cell(TaskId::Hopper, "td3-repo2019"));
     let point = e.resolved(cell(TaskId::Hopper, "c2hrl[iteration_steps=5000,mu=0.1]"));
     let MethodConfig::C2hrl { c2hrl, .. } = &point.config else { panic!() };
     assert_eq!((c2hrl.selection.mu, c2hrl.iteration_steps), (0.1, 5_000));
     // The task option reaches Ant only, and only that variant's cells.
-    assert_eq!(e.resolved(cell(TaskId::Ant, "c2hrl-v2")).env.compat, crate::world::tasks::Compat::V2MujocoPy2);
+    assert_eq!(
+        e.resolved(cell(TaskId::Ant, "c2hrl-v2")).env.compat,
+        crate::world::tasks::Compat::V2MujocoPy2
+    );
     assert!(e.resolved(cell(TaskId::Hopper, "c2hrl-v2")).env.is_default());
     assert!(e.resolved(cell(TaskId::Ant, "c2hrl")).env.is_default());
     // A sweep's T shrinks with the profile like the experiment's.
     let quick = parse(VARIANTS, "quick").unwrap();
-    let point = quick.cells.iter().find(|c| c.variant.as_str() == "c2hrl[iteration_steps=5000,mu=0.1]").unwrap();
+    let point =
+        quick.cells.iter().find(|c| c.variant.as_str() == "c2hrl[iteration_steps=5000,mu=0.1]").unwrap();
     let MethodConfig::C2hrl { c2hrl, .. } = &quick.resolved(point).config else { panic!() };
     assert_eq!(c2hrl.iteration_steps, 250);
 }
@@ -385,13 +402,23 @@ fn a_plain_method_among_variants_keeps_its_configuration_hash_and_folder() {
         let (a, b) = (with.resolved(cell), without.resolved(cell));
         if cell.method == MethodName::C2hrl {
             assert_eq!(a.hash(), b.hash(), "{cell}");
-            assert!(!a.to_json().to_string().contains("variant"), "a plain method's configuration names no variant");
+            assert!(
+                !a.to_json().to_string().contains("variant"),
+                "a plain method's configuration names no variant"
+            );
         }
     }
-    let dir = crate::run::results::cell_dir(Path::new("runs"), "x", &Cell::plain(TaskId::Hopper, MethodName::Td3, 0));
+    let dir = crate::run::results::cell_dir(
+        Path::new("runs"),
+        "x",
+        &Cell::plain(TaskId::Hopper, MethodName::Td3, 0),
+    );
     assert_eq!(dir, Path::new("runs/x/hopper/td3/seed0"));
     let named = with.cells.iter().find(|c| c.variant.as_str() == "td3-repo2019").unwrap();
-    assert_eq!(crate::run::results::cell_dir(Path::new("runs"), "x", named), Path::new("runs/x/hopper/td3-repo2019/seed0"));
+    assert_eq!(
+        crate::run::results::cell_dir(Path::new("runs"), "x", named),
+        Path::new("runs/x/hopper/td3-repo2019/seed0")
+    );
     assert_eq!(named.to_string(), "hopper td3-repo2019 seed 0");
 }
 

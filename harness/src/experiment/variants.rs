@@ -130,13 +130,19 @@ pub fn declared(
         all.extend(sweep_points(sweep)?);
     }
     if all.is_empty() {
-        return Err(("methods".into(), "must list at least one method (or declare [[variants]] or a [sweep])".into()));
+        return Err((
+            "methods".into(),
+            "must list at least one method (or declare [[variants]] or a [sweep])".into(),
+        ));
     }
     for (i, v) in all.iter().enumerate() {
         if all[..i].iter().any(|w| w.name == v.name) {
             return Err((
                 "variants".into(),
-                format!("two configurations are named {:?}; every variant needs its own name", v.name.as_str()),
+                format!(
+                    "two configurations are named {:?}; every variant needs its own name",
+                    v.name.as_str()
+                ),
             ));
         }
     }
@@ -155,13 +161,19 @@ fn check_sections(sections: &Table, method: MethodName, key: &str) -> Result<(),
     for (section, value) in sections {
         let at = format!("{key}.{section}");
         if !SECTIONS.contains(&section.as_str()) {
-            return Err((at, format!("is not a section a variant can set; known: name, method, {}", SECTIONS.join(", "))));
+            return Err((
+                at,
+                format!("is not a section a variant can set; known: name, method, {}", SECTIONS.join(", ")),
+            ));
         }
         if !value.is_table() {
             return Err((at, "must be a table of keys (write `section.key = value`)".into()));
         }
         if !reaches(section, method) {
-            return Err((at, format!("has no effect on {method}, whose cells do not use `{section}.*` keys")));
+            return Err((
+                at,
+                format!("has no effect on {method}, whose cells do not use `{section}.*` keys"),
+            ));
         }
     }
     Ok(())
@@ -169,17 +181,22 @@ fn check_sections(sections: &Table, method: MethodName, key: &str) -> Result<(),
 
 /// One `[[variants]]` table.
 fn declared_variant(table: &Table, key: &str) -> Result<VariantSpec, VariantError> {
-    let name = table
-        .get("name")
-        .and_then(Value::as_str)
-        .ok_or_else(|| (format!("{key}.name"), "is required: the variant's name, as tables and folders show it".into()))?;
+    let name = table.get("name").and_then(Value::as_str).ok_or_else(|| {
+        (format!("{key}.name"), "is required: the variant's name, as tables and folders show it".into())
+    })?;
     let name = VariantName::from_str(name).map_err(|e| (format!("{key}.name"), e))?;
     let method = parse_method(table.get("method"), &format!("{key}.method"))?;
     if MethodName::from_str(name.as_str()).is_ok_and(|m| m != method) {
-        return Err((format!("{key}.name"), format!("{:?} is another method's name; choose a name of its own", name.as_str())));
+        return Err((
+            format!("{key}.name"),
+            format!("{:?} is another method's name; choose a name of its own", name.as_str()),
+        ));
     }
-    let overrides: Table =
-        table.iter().filter(|(k, _)| *k != "name" && *k != "method").map(|(k, v)| (k.clone(), v.clone())).collect();
+    let overrides: Table = table
+        .iter()
+        .filter(|(k, _)| *k != "name" && *k != "method")
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
     check_sections(&overrides, method, key)?;
     Ok(VariantSpec { name, method, overrides, swept: Vec::new() })
 }
@@ -243,28 +260,38 @@ fn insert_dotted(table: &mut Table, path: &str, value: Value) {
 /// the first key varying slowest.
 fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
     let mut lists = Vec::new();
-    let keys: Table = sweep.iter().filter(|(k, _)| *k != "method" && *k != "name").map(|(k, v)| (k.clone(), v.clone())).collect();
+    let keys: Table = sweep
+        .iter()
+        .filter(|(k, _)| *k != "method" && *k != "name")
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
     swept_keys(&keys, "", &mut lists)?;
     if lists.is_empty() {
         return Err(("sweep".into(), "lists no key to sweep (write `section.key = [a, b]`)".into()));
     }
-    let method = match sweep.get("method") {
-        Some(m) => parse_method(Some(m), "sweep.method")?,
-        None => {
-            let sections: Vec<&str> = keys.keys().map(String::as_str).collect();
-            match sections.as_slice() {
-                [only] if MethodName::from_str(only).is_ok() => MethodName::from_str(only).map_err(|e| ("sweep".into(), e))?,
-                _ => {
-                    return Err((
-                        "sweep.method".into(),
-                        format!("is required when the swept keys are not all in one method's section (they are in {})", sections.join(", ")),
-                    ));
-                }
+    let method = if let Some(m) = sweep.get("method") {
+        parse_method(Some(m), "sweep.method")?
+    } else {
+        let sections: Vec<&str> = keys.keys().map(String::as_str).collect();
+        match sections.as_slice() {
+            [only] if MethodName::from_str(only).is_ok() => {
+                MethodName::from_str(only).map_err(|e| ("sweep".to_owned(), e))?
+            }
+            _ => {
+                return Err((
+                    "sweep.method".into(),
+                    format!(
+                        "is required when the swept keys are not all in one method's section (they are in {})",
+                        sections.join(", ")
+                    ),
+                ));
             }
         }
     };
     let prefix = match sweep.get("name") {
-        Some(n) => n.as_str().ok_or_else(|| ("sweep.name".to_owned(), "must be a string".to_owned()))?.to_owned(),
+        Some(n) => {
+            n.as_str().ok_or_else(|| ("sweep.name".to_owned(), "must be a string".to_owned()))?.to_owned()
+        }
         None => method.name().to_owned(),
     };
     let names: Vec<String> = lists.iter().map(|(k, _)| k.clone()).collect();
@@ -285,7 +312,8 @@ fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
     points
         .into_iter()
         .map(|swept| {
-            let text: Vec<String> = swept.iter().zip(&labels).map(|((_, v), l)| format!("{l}={}", short(v))).collect();
+            let text: Vec<String> =
+                swept.iter().zip(&labels).map(|((_, v), l)| format!("{l}={}", short(v))).collect();
             let name = VariantName::from_str(&format!("{prefix}[{}]", text.join(",")))
                 .map_err(|e| ("sweep".to_owned(), e))?;
             let mut overrides = Table::new();
@@ -384,7 +412,7 @@ mod tests {
     #[test]
     fn declared_variants_are_checked_name_method_and_sections() {
         let good = table("name = \"td3-repo2019\"\nmethod = \"td3\"\ntd3.preset = \"repo2019\"");
-        let v = declared(&[MethodName::Td3], &[good.clone()], None).unwrap();
+        let v = declared(&[MethodName::Td3], std::slice::from_ref(&good), None).unwrap();
         assert_eq!(v[0], VariantSpec::plain(MethodName::Td3));
         assert!(v[0].is_plain() && !v[1].is_plain());
         assert_eq!(v[1].overrides, table("td3.preset = \"repo2019\""));
@@ -399,7 +427,8 @@ mod tests {
         assert!(declared(&[], &[stolen], None).unwrap_err().1.contains("another method's name"));
         let no_method = declared(&[], &[table("name = \"x\"")], None).unwrap_err();
         assert_eq!(no_method.0, "variants[0].method");
-        let unknown = declared(&[], &[table("name = \"x\"\nmethod = \"td3\"\nfoo.bar = 1")], None).unwrap_err();
+        let unknown =
+            declared(&[], &[table("name = \"x\"\nmethod = \"td3\"\nfoo.bar = 1")], None).unwrap_err();
         assert!(unknown.1.contains("known: name, method, td3"), "{unknown:?}");
         assert!(declared(&[], &[], None).is_err(), "an experiment needs a configuration");
     }
@@ -408,7 +437,10 @@ mod tests {
     fn a_variant_s_keys_merge_over_the_experiment_s_section() {
         let base = table("batch_size = 64\n[inner]\na = 1\nb = 2");
         let over = Value::Table(table("actor_lr = 0.1\n[inner]\nb = 3"));
-        assert_eq!(merged(&base, Some(&over)), table("batch_size = 64\nactor_lr = 0.1\n[inner]\na = 1\nb = 3"));
+        assert_eq!(
+            merged(&base, Some(&over)),
+            table("batch_size = 64\nactor_lr = 0.1\n[inner]\na = 1\nb = 3")
+        );
         assert_eq!(merged(&base, None), base);
     }
 }

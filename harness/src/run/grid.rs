@@ -168,7 +168,10 @@ pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<R
             elsewhere
                 .par_iter()
                 .map(|cell| {
-                    (cell.clone(), run_cell(experiment, cell, &options.out, &bars, options.force, Claiming::Wait))
+                    (
+                        cell.clone(),
+                        run_cell(experiment, cell, &options.out, &bars, options.force, Claiming::Wait),
+                    )
                 })
                 .collect()
         });

@@ -15,6 +15,8 @@
 //! the budget, with the std over seeds at that evaluation (TD3's definition of max average
 //! return); "at budget" is the mean ± std of the evaluation at the budget.
 
+use std::fmt::Write as _;
+
 use algorithms::agents::{SacPreset, Td3Preset};
 use algorithms::named::Named as _;
 
@@ -98,10 +100,14 @@ impl Learner {
     #[must_use]
     pub fn reference(self) -> (Reference, &'static str) {
         match self {
-            Self::Td3(Td3Preset::Paper2018) => {
-                (Reference::Td3Paper, "same code and settings; gym v1 and MuJoCo 1.50 there, v4 and 2.2.2 here")
-            }
-            Self::Td3(_) => (Reference::TianshouTd3, "same settings (256-256, 3e-4, batch 256, 25k random steps); v3 there"),
+            Self::Td3(Td3Preset::Paper2018) => (
+                Reference::Td3Paper,
+                "same code and settings; gym v1 and MuJoCo 1.50 there, v4 and 2.2.2 here",
+            ),
+            Self::Td3(_) => (
+                Reference::TianshouTd3,
+                "same settings (256-256, 3e-4, batch 256, 25k random steps); v3 there",
+            ),
             Self::Sac(SacPreset::Spinup2018) => (
                 Reference::TianshouSac,
                 "differs: ours 400-300 with a V network, batch 100, one update per step after each episode; theirs 256-256 twin-Q only, batch 256",
@@ -135,7 +141,13 @@ pub fn verdict(ours: Summary, theirs: Summary) -> (&'static str, Option<f64>) {
 
 /// The seeds' grid curves up to `budget` (step `freq`): the maximum over evaluations after
 /// step 0 of their mean, with the std there; and the mean ± std of the evaluation at the budget.
-fn our_statistics(runs: &Runs, task: &str, variant: &str, budget: usize, freq: usize) -> Option<(Summary, Summary)> {
+fn our_statistics(
+    runs: &Runs,
+    task: &str,
+    variant: &str,
+    budget: usize,
+    freq: usize,
+) -> Option<(Summary, Summary)> {
     let grid: Vec<usize> = (1..=budget / freq.max(1)).map(|k| k * freq.max(1)).collect();
     let curves: Vec<Vec<Option<f64>>> = runs.of(task, variant).map(|(_, c)| on_grid(c, &grid)).collect();
     let n = curves.len();
@@ -167,7 +179,10 @@ pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> O
         scope.describe()
     );
     if !ANCHORS.iter().any(|a| a.2 == budget) {
-        caption.push_str(&format!(" No reference exists at {budget} steps (only at 100000 and 300000), so there is no verdict."));
+        let _ = write!(
+            caption,
+            " No reference exists at {budget} steps (only at 100000 and 300000), so there is no verdict."
+        );
     }
     caption.push_str(&completeness(runs, |k| scope.expects(k), scope.cells()));
     let columns = vec![
@@ -242,7 +257,10 @@ mod tests {
         ] {
             for task in ["hopper", "walker2d", "halfcheetah"] {
                 for budget in [100_000, 300_000] {
-                    assert!(anchor(learner.reference().0, task, budget).is_some(), "{learner:?} {task} {budget}");
+                    assert!(
+                        anchor(learner.reference().0, task, budget).is_some(),
+                        "{learner:?} {task} {budget}"
+                    );
                 }
             }
         }

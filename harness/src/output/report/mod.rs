@@ -49,7 +49,9 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
         ),
         TableId::Table3 => (&["humanoid", "ant", "walker2d", "hopper", "halfcheetah", "swimmer"], &["c2hrl"]),
         TableId::Table4 => (&["walker2d", "hopper"], &["c2hrl", "c2hrl-hm", "c2hrl-gc"]),
-        TableId::Fidelity => (&["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"], &["td3", "sac"]),
+        TableId::Fidelity => {
+            (&["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"], &["td3", "sac"])
+        }
     };
     let run_tasks = experiment.tasks();
     let has_task = |t: &&str| run_tasks.iter().any(|r| r.name() == *t);
@@ -93,7 +95,9 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Str
         TableId::Table2 => tables::comparison_table(runs, &scope, "Table 2", paper::TABLE2),
         TableId::Table3 => table3::table3(runs, &scope),
         TableId::Table4 => tables::comparison_table(runs, &scope, "Table 4 (ablations)", paper::TABLE4),
-        TableId::Fidelity => fidelity::fidelity_table(runs, &scope, &|variant| learner_of(experiment, variant)),
+        TableId::Fidelity => {
+            fidelity::fidelity_table(runs, &scope, &|variant| learner_of(experiment, variant))
+        }
     })
 }
 
@@ -144,6 +148,39 @@ fn provenance(cells: &polars::prelude::DataFrame) -> String {
             crate::output::status::human_duration(busy)
         ),
         _ => "No cell has run yet.".into(),
+    }
+}
+
+/// Which task definitions the numbers come from: Gymnasium v4 unless a cell's options say
+/// otherwise (Gym v2 under mujoco-py ≥ 2.0, contact forces, the v3 impact cost).
+fn task_versions(experiment: &Experiment) -> String {
+    let mut other: Vec<String> = Vec::new();
+    for cell in &experiment.cells {
+        let env = experiment.resolved(cell).env;
+        if env.is_default() {
+            continue;
+        }
+        let mut options = Vec::new();
+        if env.compat == crate::world::tasks::Compat::V2MujocoPy2 {
+            options.push(
+                "Gym v2 under mujoco-py ≥ 2.0 (contact forces observed as zeros, no contact or impact cost)",
+            );
+        }
+        if env.use_contact_forces {
+            options.push("with contact forces observed and their cost paid");
+        }
+        if env.impact_cost {
+            options.push("with v2/v3's impact cost");
+        }
+        let line = format!("{} {}: {}", cell.task, cell.variant, options.join(", "));
+        if !other.contains(&line) {
+            other.push(line);
+        }
+    }
+    if other.is_empty() {
+        "Tasks: Gymnasium v4, as specified, in every cell.".to_owned()
+    } else {
+        format!("Tasks: Gymnasium v4, except {}.", other.join("; "))
     }
 }
 
@@ -261,6 +298,7 @@ pub fn render(
             experiment.profile, experiment.scale
         );
     }
+    let _ = writeln!(readme, "{}\n", task_versions(experiment));
     let (path, profile) = (experiment.path.display(), &experiment.profile);
     let _ = writeln!(
         readme,

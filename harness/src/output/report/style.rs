@@ -34,7 +34,9 @@ pub fn colour(name: &str) -> RGBColor {
         "ea" => RGBColor(0, 0, 0),             // black
         other => {
             // FNV-1a: fixed across runs and platforms, unlike std's hasher.
-            let hash = other.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+            let hash = other
+                .bytes()
+                .fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
             VARIANT_COLOURS[(hash % VARIANT_COLOURS.len() as u64) as usize]
         }
     }

@@ -91,15 +91,7 @@ fn logs<'a>(
 }
 
 fn caption_scope(runs: &Runs, scope: &Scope) -> String {
-    format!(
-        "{}.{}",
-        scope.describe(),
-        completeness(
-            runs,
-            |k| scope.expects(k),
-            scope.cells()
-        )
-    )
+    format!("{}.{}", scope.describe(), completeness(runs, |k| scope.expects(k), scope.cells()))
 }
 
 /// Table 3 as distributions: per task and agent, how many of C2HRL's runs the agent dominated

@@ -93,10 +93,7 @@ pub enum CellStatus {
 /// method's variant is the method's own name.
 #[must_use]
 pub fn cell_dir(out: &Path, experiment: &str, cell: &Cell) -> PathBuf {
-    out.join(experiment)
-        .join(cell.task.name())
-        .join(cell.variant.as_str())
-        .join(format!("seed{}", cell.seed))
+    out.join(experiment).join(cell.task.name()).join(cell.variant.as_str()).join(format!("seed{}", cell.seed))
 }
 
 /// The state of a cell folder on disk.

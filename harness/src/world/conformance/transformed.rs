@@ -7,9 +7,9 @@ use std::path::Path;
 
 use algorithms::env::Env;
 
+use super::ConformanceError;
 use super::files::{Manifest, Table};
 use super::replay::{InitColumns, StepColumns, relative_error};
-use super::ConformanceError;
 use crate::world::tasks::{LocomotionEnv, TaskId, TaskOptions, load_model};
 
 /// What an option does to a v4 reference: the options to make the task with, the expected
@@ -43,25 +43,32 @@ pub fn check_transformed(
         .iter()
         .find(|v| v.name == name)
         .ok_or_else(|| fail("is not a variant of the folder's manifest".into()))?;
-    let task: TaskId = variant.env_id.parse().map_err(|source| ConformanceError::Task { variant: name.into(), source })?;
+    let task: TaskId =
+        variant.env_id.parse().map_err(|source| ConformanceError::Task { variant: name.into(), source })?;
     let options = TaskOptions { max_episode_steps: variant.max_episode_steps, ..transform.options };
-    let model = load_model(task, assets_dir).map_err(|source| ConformanceError::Task { variant: name.into(), source })?;
-    let mut env =
-        LocomotionEnv::new(task, options, model).map_err(|source| ConformanceError::Task { variant: name.into(), source })?;
+    let model = load_model(task, assets_dir)
+        .map_err(|source| ConformanceError::Task { variant: name.into(), source })?;
+    let mut env = LocomotionEnv::new(task, options, model)
+        .map_err(|source| ConformanceError::Task { variant: name.into(), source })?;
     let init = Table::read(dir.join(format!("{name}.init.csv")))?;
     let steps = Table::read(dir.join(format!("{name}.steps.csv")))?;
     let (init_cols, step_cols) = (InitColumns::find(&init, variant)?, StepColumns::find(&steps, variant)?);
     let mut report = TransformReport { steps: 0, worst_observation: 0.0, worst_reward: 0.0 };
-    let observation = |ours: &[f64], v4: Vec<f64>, report: &mut TransformReport| -> Result<(), ConformanceError> {
-        let expected = (transform.observation)(&v4);
-        if ours.len() != expected.len() {
-            return Err(fail(format!("observation has {} values, the transformed reference {}", ours.len(), expected.len())));
-        }
-        for (o, e) in ours.iter().zip(&expected) {
-            report.worst_observation = report.worst_observation.max(relative_error(*o, *e));
-        }
-        Ok(())
-    };
+    let observation =
+        |ours: &[f64], v4: Vec<f64>, report: &mut TransformReport| -> Result<(), ConformanceError> {
+            let expected = (transform.observation)(&v4);
+            if ours.len() != expected.len() {
+                return Err(fail(format!(
+                    "observation has {} values, the transformed reference {}",
+                    ours.len(),
+                    expected.len()
+                )));
+            }
+            for (o, e) in ours.iter().zip(&expected) {
+                report.worst_observation = report.worst_observation.max(relative_error(*o, *e));
+            }
+            Ok(())
+        };
     let mut rows = steps.rows.iter().peekable();
     for init_row in &init.rows {
         let episode = init_row[init_cols.episode] as usize;

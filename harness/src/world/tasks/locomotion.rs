@@ -10,8 +10,8 @@ use rand_distr::StandardNormal;
 
 use super::numpy_sum::{numpy_sum, numpy_sum_of_squares};
 use super::spec::{
-    CONTACT_COST_WEIGHT, CONTACT_FORCE_RANGE, ForwardPosition, IMPACT_COST_LIMIT, IMPACT_COST_WEIGHT, ObservationBlock, TaskId, TaskSpec,
-    VelocityNoise,
+    CONTACT_COST_WEIGHT, CONTACT_FORCE_RANGE, ForwardPosition, IMPACT_COST_LIMIT, IMPACT_COST_WEIGHT,
+    ObservationBlock, TaskId, TaskSpec, VelocityNoise,
 };
 use super::{Compat, TaskError, TaskOptions};
 use crate::world::mujoco::{Data, Model, MujocoError, Warning};
@@ -418,7 +418,9 @@ impl Env for LocomotionEnv {
             CONTACT_COST_WEIGHT * numpy_sum_of_squares(&self.clipped_contact_forces)
         } else if self.options.impact_cost {
             // Humanoid-v3: min(w · Σ cfrc_ext², 10), on the raw forces (§5).
-            for (copy, &raw) in self.clipped_contact_forces.iter_mut().zip(self.data.cfrc_ext().iter().flatten()) {
+            for (copy, &raw) in
+                self.clipped_contact_forces.iter_mut().zip(self.data.cfrc_ext().iter().flatten())
+            {
                 *copy = raw;
             }
             (IMPACT_COST_WEIGHT * numpy_sum_of_squares(&self.clipped_contact_forces)).min(IMPACT_COST_LIMIT)

@@ -13,7 +13,6 @@ pub use locomotion::{LocomotionEnv, TaskSnapshot, check_options};
 pub use numpy_sum::{numpy_sum, numpy_sum_of_squares};
 pub use spec::{MAX_EPISODE_STEPS, TaskId, TaskSpec};
 
-
 use crate::world::assets::{self, AssetError};
 use crate::world::mujoco::{Model, MujocoError};
 
@@ -33,6 +32,8 @@ pub enum TaskError {
 }
 
 /// The Gymnasium v4 constructor options a task honours (`gym.make(id, **kwargs)`).
+// Gymnasium's constructor kwargs are booleans; each is one here.
+#[allow(clippy::struct_excessive_bools)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TaskOptions {
     /// End the episode when the health test fails (Gymnasium default `True`). With `false`
