@@ -247,6 +247,61 @@ mod tests {
         assert_eq!(verdict(summary(3000.0, 100.0, 1), reference).0, "—", "one run is no sample");
     }
 
+    /// Five Hopper runs whose curves rise linearly to `top` at 100k steps (seed k adds 10·k).
+    fn runs(variant: &str, top: f64) -> Runs {
+        use algorithms::evaluation::EvalPoint;
+        let mut runs = Runs::default();
+        for seed in 0..5_u64 {
+            let curve = (0..=20)
+                .map(|i| {
+                    let value = top * f64::from(i) / 20.0 + 10.0 * seed as f64;
+                    EvalPoint {
+                        env_steps: i as usize * 5_000,
+                        mean_return: value,
+                        episode_returns: vec![value],
+                        episode_lengths: vec![1000],
+                    }
+                })
+                .collect();
+            runs.curves.insert(super::super::runs::RunKey::new("hopper", variant, seed), curve);
+        }
+        runs.cells = 5;
+        runs
+    }
+
+    fn scope(variant: &str, total_steps: usize) -> Scope<'_> {
+        Scope {
+            tasks: vec!["hopper"],
+            methods: vec![variant],
+            method_of: [(variant, "td3")].into_iter().collect(),
+            seeds: (0..5).collect(),
+            profile: "paper",
+            total_steps,
+            freq_steps: 5_000,
+            eval_episodes: 10,
+            paper_profile: true,
+        }
+    }
+
+    #[test]
+    fn a_row_holds_our_statistic_the_preset_s_reference_and_the_verdict() {
+        let learner = |_: &str| Some(Learner::Td3(Td3Preset::Paper2018));
+        let table = fidelity_table(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner);
+        let row: Vec<&str> = table.rows[0].iter().map(|e| e.display.as_str()).collect();
+        // Our max ≤ 100k is the last evaluation: mean 100 + 20, std over seeds √200.
+        assert_eq!(row[..5], ["td3-paper2018", "td3 paper2018", "hopper", "5", "120 ± 14"]);
+        assert_eq!((row[5], row[6], row[8]), ("TD3 paper curves (gym v1)", "827 ± 621", "below"));
+        let consistent =
+            fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 100_000), &learner);
+        assert_eq!(consistent.rows[0][8].display, "consistent");
+        let elsewhere =
+            fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 50_000), &learner);
+        assert_eq!(elsewhere.rows[0][8].display, "—");
+        assert!(elsewhere.caption.contains("No reference exists at 50000 steps"), "{}", elsewhere.caption);
+        let none = fidelity_table(&runs("cerl", 800.0), &scope("cerl", 100_000), &|_| None);
+        assert!(none.rows.is_empty(), "only TD3 and SAC configurations have references");
+    }
+
     #[test]
     fn every_preset_has_a_reference_at_both_budgets_on_the_fidelity_tasks() {
         for learner in [
