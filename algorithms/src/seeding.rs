@@ -17,6 +17,15 @@ pub fn stream(seed: u64, name: &str) -> ChaCha8Rng {
     rng
 }
 
+/// The stream called `name` with the same key as `of` (the same run seed): for a consumer
+/// that is handed another stream of the run rather than its seed.
+#[must_use]
+pub fn sibling(of: &ChaCha8Rng, name: &str) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::from_seed(of.get_seed());
+    rng.set_stream(fnv1a64(name.as_bytes()));
+    rng
+}
+
 /// FNV-1a, 64 bit: a fixed, documented hash, so stream numbers never change between builds.
 #[must_use]
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
@@ -33,6 +42,12 @@ mod tests {
         assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
         assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
         assert_eq!(fnv1a64(b"foobar"), 0x8594_4171_f739_67e8);
+    }
+
+    #[test]
+    fn a_sibling_is_the_named_stream_of_the_same_seed() {
+        let coins = stream(42, "c2hrl/hm-coins");
+        assert_eq!(sibling(&coins, "c2hrl/tie-break"), stream(42, "c2hrl/tie-break"));
     }
 
     #[test]

@@ -42,8 +42,40 @@ pub enum GrowthUpdate {
     Always,
 }
 
-/// The selection parameters (`ucb.*`, `c2hrl.mu`, `c2hrl.growth_update`).
+/// What one UCB visit y_i counts (`ucb.visit_unit`, D-13).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VisitUnit {
+    /// Every complete episode the agent ran (fitness episodes for the EA).
+    Episodes,
+    /// Every iteration the agent ran.
+    Iterations,
+}
+
+/// How SELECT breaks a tie of UCB scores (`ucb.tie_break`, D-15).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TieBreak {
+    /// The lowest pool index.
+    LowestIndex,
+    /// Uniformly among the tied agents, from the run's own stream.
+    Random,
+}
+
+/// What F_i holds after an iteration (`c2hrl.fitness_memory`, D-7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitnessMemory {
+    /// The fitness of the agent's latest iteration.
+    Latest,
+    /// The best fitness the agent has had.
+    RunningMax,
+}
+
+/// The selection parameters (`ucb.*`, `c2hrl.mu`, `c2hrl.growth_update`,
+/// `c2hrl.fitness_memory`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SelectionParams {
     /// EMA weight α of Eq. (6) and (9). 0.2 (CERL's, D-12).
     pub alpha: f64,
@@ -54,6 +86,9 @@ pub struct SelectionParams {
     pub value: UcbValue,
     pub normalize: Normalize,
     pub growth_update: GrowthUpdate,
+    pub visit_unit: VisitUnit,
+    pub tie_break: TieBreak,
+    pub fitness_memory: FitnessMemory,
 }
 
 impl Default for SelectionParams {
@@ -65,6 +100,9 @@ impl Default for SelectionParams {
             value: UcbValue::Growth,
             normalize: Normalize::Cerl,
             growth_update: GrowthUpdate::IfGreater,
+            visit_unit: VisitUnit::Episodes,
+            tie_break: TieBreak::LowestIndex,
+            fitness_memory: FitnessMemory::Latest,
         }
     }
 }
@@ -76,7 +114,8 @@ pub struct AgentStatus {
     pub env_steps: usize,
     /// y_i: episodes it has completed (the UCB visit count, D-13).
     pub visits: usize,
-    /// F_i: its latest fitness (D-7).
+    /// F_i: its latest fitness (D-7), or its best under `fitness_memory = running_max`; NaN
+    /// while undefined (`init_fitness = undefined`, D-6: the first growth is then 0).
     pub fitness: f64,
     /// p_i: growth score.
     pub growth: f64,
@@ -109,14 +148,17 @@ pub fn update_status(
     total_steps: usize,
     params: &SelectionParams,
 ) -> GrowthTerms {
-    let growth = params.mu * (fitness - status.fitness);
+    let growth = if status.fitness.is_nan() { 0.0 } else { params.mu * (fitness - status.fitness) };
     let scaled_growth = status.env_steps as f64 / total_steps as f64 * growth;
     if params.growth_update == GrowthUpdate::Always || scaled_growth > status.growth {
         status.growth = params.alpha * scaled_growth + (1.0 - params.alpha) * status.growth;
     }
     status.classic =
         Some(status.classic.map_or(fitness, |v| params.alpha * fitness + (1.0 - params.alpha) * v));
-    status.fitness = fitness;
+    status.fitness = match params.fitness_memory {
+        FitnessMemory::RunningMax if !status.fitness.is_nan() => status.fitness.max(fitness),
+        _ => fitness,
+    };
     GrowthTerms { growth, scaled_growth }
 }
 
@@ -165,16 +207,28 @@ pub fn ranked_values(statuses: &[AgentStatus], value: UcbValue) -> Vec<f64> {
         .collect()
 }
 
-/// SELECT() of §7.10: the scores and the chosen agent (greedy, ties to the lowest index).
+/// SELECT() of §7.10: the scores and the chosen agent (greedy; ties to the lowest index, or
+/// uniformly among the tied agents with `tie_break = random`, drawn from `rng`, which is
+/// used only on a tie).
 ///
 /// # Panics
 /// If `statuses` is empty.
 #[must_use]
-pub fn select(statuses: &[AgentStatus], params: &SelectionParams) -> (Vec<f64>, usize) {
+pub fn select(
+    statuses: &[AgentStatus],
+    params: &SelectionParams,
+    rng: &mut impl rand::Rng,
+) -> (Vec<f64>, usize) {
     let values = ranked_values(statuses, params.value);
     let visits: Vec<usize> = statuses.iter().map(|s| s.visits).collect();
     let scores = ucb_scores(&values, &visits, params.c, params.normalize);
-    (scores.clone(), argmax_lowest(&scores))
+    let lowest = argmax_lowest(&scores);
+    let tied: Vec<usize> = (0..scores.len()).filter(|&i| scores[i] == scores[lowest]).collect();
+    let chosen = match params.tie_break {
+        TieBreak::Random if tied.len() > 1 => tied[rng.random_range(0..tied.len())],
+        _ => lowest,
+    };
+    (scores, chosen)
 }
 
 /// The index of the largest value; ties go to the lowest index.
@@ -223,7 +277,7 @@ mod tests {
         }
         let growth: Vec<f64> = statuses.iter().map(|s| (s.growth * 1e4).round() / 1e4).collect();
         assert_eq!(growth, vec![0.0310, 0.0508, 0.0058]);
-        let (scores, chosen) = select(&statuses, &params);
+        let (scores, chosen) = select(&statuses, &params, &mut crate::seeding::stream(0, "test/tie-break"));
         assert_eq!(scores.iter().map(|&u| round3(u)).collect::<Vec<_>>(), vec![0.673, 0.789, 0.525]);
         assert_eq!(chosen, 1);
     }
@@ -231,17 +285,62 @@ mod tests {
     #[test]
     fn ties_go_to_the_lowest_index() {
         let statuses = [AgentStatus { visits: 5, ..AgentStatus::new(0.0) }; 3];
-        let (scores, chosen) = select(&statuses, &SelectionParams::default());
+        let (scores, chosen) =
+            select(&statuses, &SelectionParams::default(), &mut crate::seeding::stream(0, "test/tie-break"));
         assert_eq!(scores[0], scores[2]);
         assert_eq!(chosen, 0);
         assert_eq!(argmax_lowest(&[1.0, 3.0, 3.0]), 1);
+    }
+
+    /// D-15's alternative: a tie is broken uniformly at random, and only a tie: over 3,000
+    /// draws each of three tied agents is chosen about a third of the time.
+    #[test]
+    fn a_random_tie_break_picks_uniformly_among_the_tied_agents_only() {
+        let params = SelectionParams { tie_break: TieBreak::Random, ..SelectionParams::default() };
+        let statuses = [AgentStatus { visits: 5, ..AgentStatus::new(0.0) }; 3];
+        let mut rng = crate::seeding::stream(7, "test/tie-break");
+        let mut counts = [0_usize; 3];
+        for _ in 0..3_000 {
+            counts[select(&statuses, &params, &mut rng).1] += 1;
+        }
+        assert!(counts.iter().all(|&n| (850..1_150).contains(&n)), "{counts:?}");
+        let mut ahead = statuses;
+        ahead[2].growth = 1.0;
+        assert!((0..100).all(|_| select(&ahead, &params, &mut rng).1 == 2), "no tie, no draw");
+    }
+
+    /// D-7's alternative: F_i keeps the best fitness, so a drop is measured from the best.
+    #[test]
+    fn a_running_max_fitness_memory_measures_growth_from_the_best() {
+        let params =
+            SelectionParams { fitness_memory: FitnessMemory::RunningMax, ..SelectionParams::default() };
+        let mut status = AgentStatus { env_steps: 1_000_000, ..AgentStatus::new(100.0) };
+        let _ = update_status(&mut status, 300.0, 1_000_000, &params);
+        let _ = update_status(&mut status, 200.0, 1_000_000, &params);
+        assert_eq!(status.fitness, 300.0, "the best so far");
+        let terms = update_status(&mut status, 250.0, 1_000_000, &params);
+        assert!((terms.growth - 0.01 * (250.0 - 300.0)).abs() < 1e-12);
+        let mut latest = AgentStatus { env_steps: 1_000_000, ..AgentStatus::new(100.0) };
+        for f in [300.0, 200.0] {
+            let _ = update_status(&mut latest, f, 1_000_000, &SelectionParams::default());
+        }
+        assert_eq!(latest.fitness, 200.0, "the default keeps the latest");
+    }
+
+    /// D-6's `undefined`: the first growth of an agent without an initial fitness is 0.
+    #[test]
+    fn an_undefined_initial_fitness_makes_the_first_growth_zero() {
+        let mut status = AgentStatus { env_steps: 10_000, ..AgentStatus::new(f64::NAN) };
+        let terms = update_status(&mut status, 500.0, 1_000_000, &SelectionParams::default());
+        assert_eq!((terms.growth, status.fitness), (0.0, 500.0));
     }
 
     #[test]
     fn an_agent_never_visited_is_chosen_first() {
         let mut statuses = [AgentStatus { visits: 4, growth: 0.5, ..AgentStatus::new(0.0) }; 3];
         statuses[2].visits = 0;
-        let (scores, chosen) = select(&statuses, &SelectionParams::default());
+        let (scores, chosen) =
+            select(&statuses, &SelectionParams::default(), &mut crate::seeding::stream(0, "test/tie-break"));
         assert!(scores[2].is_infinite());
         assert_eq!(chosen, 2);
     }
@@ -291,7 +390,7 @@ mod tests {
                 s.visits = 3;
                 let _ = update_status(s, f, 1_000_000, &params);
             }
-            select(&statuses, &params)
+            select(&statuses, &params, &mut crate::seeding::stream(0, "test/tie-break"))
         };
         assert_eq!(run(10_000), run(20_000));
     }

@@ -63,7 +63,7 @@ fn scripted_run_from(config: &C2hrlConfig, initial: &[f64], fitness: Vec<Vec<f64
     let n = fitness.len();
     let mut pool = Scripted { fitness, runs: vec![0; n], total: 0 };
     let initial = initial.iter().map(|&f| point(0, f)).collect();
-    Selection::new(config, initial, &mut Silent)
+    Selection::new(config, initial, stream(0, "c2hrl/tie-break"), &mut Silent)
         .advance(config, &mut pool, &mut Silent, &mut Never)
         .unwrap()
         .done()
@@ -257,4 +257,86 @@ fn c2hrl_does_at_least_as_well_as_its_worst_member() {
     let ea_curve = run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap();
     let ea_best = ea_curve.iter().skip(1).map(|p| p.mean_return).fold(f64::NEG_INFINITY, f64::max);
     assert!(best >= ea_best, "c2hrl best {best:.0} < ea alone {ea_best:.0}");
+}
+
+/// D-6's alternatives on a pool whose agent a starts (untrained 1,000) and stays at 1,000
+/// and b goes 0 → 500: T = 1k, T_m = 5k, so after the forced generation ĝ = 0.2·0.01·(f − F⁰).
+/// eval_untrained: ĝ = (0, 1, 0) ⇒ p = (0, 0.2, 0). zero: ĝ = (2, 1, 0) ⇒ p = (0.4, 0.2, 0).
+/// undefined: every first growth is 0 ⇒ p = 0.
+#[test]
+fn the_initial_fitness_decides_the_first_growth() {
+    use algorithms::methods::c2hrl::InitFitness;
+    let growth = |init_fitness| {
+        let config = C2hrlConfig {
+            iteration_steps: 1_000,
+            total_steps: 5_000,
+            init_fitness,
+            ..C2hrlConfig::default()
+        };
+        let fitness = vec![vec![1000.0; 5], vec![500.0; 5], vec![0.0; 5]];
+        let result = scripted_run_from(&config, &[1000.0, 0.0, 0.0], fitness);
+        result.iterations[..3].iter().map(|r| round3(r.growth)).collect::<Vec<_>>()
+    };
+    assert_eq!(growth(InitFitness::EvalUntrained), vec![0.0, 0.2, 0.0]);
+    assert_eq!(growth(InitFitness::Zero), vec![0.4, 0.2, 0.0]);
+    assert_eq!(growth(InitFitness::Undefined), vec![0.0, 0.0, 0.0]);
+}
+
+/// D-24's alternative: the curve reports the agent that ran the latest iteration, not the
+/// best one. After the forced generation's third iteration (agent c, fitness 0) the best
+/// agent's score is a's 1,000, the chosen agent's c's 0.
+#[test]
+fn the_curve_reports_the_best_or_the_running_agent() {
+    use algorithms::methods::c2hrl::ReportedPolicy;
+    let curve = |eval_policy| {
+        let config =
+            C2hrlConfig { iteration_steps: 1_000, total_steps: 5_000, eval_policy, ..C2hrlConfig::default() };
+        let fitness = vec![vec![1000.0; 5], vec![500.0; 5], vec![0.0; 5]];
+        scripted_run_from(&config, &[1000.0, 0.0, 0.0], fitness)
+            .curve
+            .iter()
+            .map(|p| p.mean_return)
+            .collect::<Vec<_>>()
+    };
+    let (best, chosen) = (curve(ReportedPolicy::BestAgent), curve(ReportedPolicy::ChosenAgent));
+    assert_eq!((best[0], best[2], best[3]), (1000.0, 1000.0, 1000.0));
+    assert_eq!((chosen[0], chosen[2], chosen[3]), (1000.0, 500.0, 0.0), "step 0 is the best untrained agent");
+}
+
+/// D-13's alternative: a visit is an iteration, not an episode (each scripted iteration has
+/// 10 episodes). After the forced generation y = 1 each, so the bonus is 0.9·√(ln 3 / 1).
+#[test]
+fn ucb_visits_count_episodes_or_iterations() {
+    use algorithms::select::{SelectionParams, VisitUnit};
+    let run = |visit_unit| {
+        let selection = SelectionParams { visit_unit, ..SelectionParams::default() };
+        let config =
+            C2hrlConfig { iteration_steps: 1_000, total_steps: 4_000, selection, ..C2hrlConfig::default() };
+        scripted_run(&config, vec![vec![0.0; 4]; 3])
+    };
+    let (episodes, iterations) = (run(VisitUnit::Episodes), run(VisitUnit::Iterations));
+    assert_eq!((episodes.iterations[0].agent_visits, iterations.iterations[0].agent_visits), (10, 1));
+    assert_eq!(round3(iterations.iterations[0].scores[0]), round3(0.9 * 3.0_f64.ln().sqrt()));
+    assert_eq!(round3(episodes.iterations[0].scores[0]), round3(0.9 * (30.0_f64.ln() / 10.0).sqrt()));
+}
+
+/// D-15's alternative: with equal fitness everywhere the UCB scores tie whenever visits do;
+/// the lowest index makes that a round robin, a random tie break another order, the same
+/// for the same stream, with every agent still served.
+#[test]
+fn a_random_tie_break_changes_the_order_of_tied_choices_reproducibly() {
+    use algorithms::select::{SelectionParams, TieBreak};
+    let order = |tie_break| {
+        let selection = SelectionParams { tie_break, ..SelectionParams::default() };
+        let config =
+            C2hrlConfig { iteration_steps: 1_000, total_steps: 20_000, selection, ..C2hrlConfig::default() };
+        let result = scripted_run(&config, vec![vec![0.0; 20]; 3]);
+        result.iterations.iter().filter(|r| !r.forced).map(|r| r.agent).collect::<Vec<_>>()
+    };
+    let lowest = order(TieBreak::LowestIndex);
+    assert_eq!(lowest[..6], [0, 1, 2, 0, 1, 2]);
+    let random = order(TieBreak::Random);
+    assert_ne!(random, lowest);
+    assert_eq!(random, order(TieBreak::Random), "the same stream, the same draws");
+    assert!((0..3).all(|a| random.contains(&a)));
 }

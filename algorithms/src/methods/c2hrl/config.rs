@@ -5,6 +5,41 @@ use serde::{Deserialize, Serialize};
 
 use crate::select::{SelectionParams, UcbValue};
 
+/// Which fitness θ an episode must reach to enter HM (`hm.threshold`, D-16).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HmThreshold {
+    /// The lowest current fitness F_i of the pool (the storing agent's included).
+    MinFitness,
+    /// The highest.
+    MaxFitness,
+    /// None: every episode is admitted (the EA's margin rule still applies).
+    None,
+}
+
+/// F_i before an agent's first iteration (`c2hrl.init_fitness`, D-6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitFitness {
+    /// The untrained agent's evaluation at step 0.
+    EvalUntrained,
+    /// 0.
+    Zero,
+    /// Undefined: the first growth of every agent is 0.
+    Undefined,
+}
+
+/// Whose score a point of C2HRL's learning curve is (`eval.c2hrl_policy`, D-24).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReportedPolicy {
+    /// The best of the agents' latest evaluations: a pool returns its best member.
+    BestAgent,
+    /// The latest evaluation of the agent that ran the latest iteration (the chosen one after
+    /// the forced phase); the best untrained agent at step 0.
+    ChosenAgent,
+}
+
 /// The high-value memory's parameters (`hm.*`, §7.2, D-16 – D-19).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -20,6 +55,8 @@ pub struct HmConfig {
     pub sample_prob_sac: f64,
     /// An EA episode enters HM only if it also beats f′ by more than this (F_t). 10.
     pub ea_margin: f64,
+    /// θ, the fitness an episode must reach (D-16).
+    pub threshold: HmThreshold,
 }
 
 impl Default for HmConfig {
@@ -31,6 +68,7 @@ impl Default for HmConfig {
             sample_prob_td3: 0.4,
             sample_prob_sac: 0.3,
             ea_margin: 10.0,
+            threshold: HmThreshold::MinFitness,
         }
     }
 }
@@ -51,6 +89,11 @@ pub struct C2hrlConfig {
     pub shared_capacity: usize,
     /// Episodes of each FITNESS evaluation (D-5). 5.
     pub fitness_eval_episodes: usize,
+    /// F_i before the first iteration (D-6).
+    pub init_fitness: InitFitness,
+    /// The spec's `eval.c2hrl_policy`: whose score the curve reports (D-24). It lives here
+    /// because only C2HRL's cells have it.
+    pub eval_policy: ReportedPolicy,
     pub selection: SelectionParams,
     pub hm: HmConfig,
 }
@@ -64,6 +107,8 @@ impl Default for C2hrlConfig {
             generation_counter_start: 1,
             shared_capacity: 1_000_000,
             fitness_eval_episodes: 5,
+            init_fitness: InitFitness::EvalUntrained,
+            eval_policy: ReportedPolicy::BestAgent,
             selection: SelectionParams::default(),
             hm: HmConfig::default(),
         }

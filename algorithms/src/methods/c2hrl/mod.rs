@@ -15,8 +15,8 @@ mod config;
 mod pool;
 mod selection;
 
-pub use config::{C2hrlConfig, HmConfig, Variant};
-pub use pool::{PoolAgent, RlAgent, admits};
+pub use config::{C2hrlConfig, HmConfig, HmThreshold, InitFitness, ReportedPolicy, Variant};
+pub use pool::{PoolAgent, RlAgent, admits, hm_threshold};
 pub use selection::{Competitors, IterationOutcome, IterationRecord, Selection};
 
 use rand_chacha::ChaCha8Rng;
@@ -110,7 +110,8 @@ impl Resumable for C2hrl {
             for agent in &mut self.pool.agents {
                 initial.push(evaluator.evaluate(0, &mut |obs, action| agent.policy_action(obs, action))?);
             }
-            self.selection.insert(Selection::new(&self.config, initial, observer))
+            let tie_break = crate::seeding::sibling(&self.pool.coins, "c2hrl/tie-break");
+            self.selection.insert(Selection::new(&self.config, initial, tie_break, observer))
         };
         let mut pool = Pool { config: &self.config, state: &mut self.pool, env, evaluator };
         let advanced = selection.advance(&self.config, &mut pool, observer, pause)?;

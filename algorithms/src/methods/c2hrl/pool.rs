@@ -7,6 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::C2hrlConfig;
+use super::config::HmThreshold;
 use super::selection::{Competitors, IterationOutcome};
 use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner, Sac, Td3};
@@ -154,13 +155,14 @@ struct IterationCounters {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub(super) struct PoolState {
     pub(super) agents: Vec<PoolAgent>,
-    /// θ = min_j F_j as of the current iteration's start (D-16).
+    /// θ (by default min_j F_j) as of the current iteration's start (D-16).
     hm_threshold: f64,
     shared: ReplayMemory,
     high_value: Option<ReplayMemory>,
     pub(super) total: usize,
     reset_rng: ChaCha8Rng,
-    coins: ChaCha8Rng,
+    /// The HM/M coins of every minibatch (D-19); the run's other streams share its key.
+    pub(super) coins: ChaCha8Rng,
     iteration: Option<IterationCounters>,
     episode: Option<Episode>,
     pub(super) diagnostics: Diagnostics,
@@ -325,8 +327,20 @@ impl Pool<'_> {
     }
 }
 
+/// θ of D-16 from the pool's fitness before the iteration: its minimum (an undefined F_i,
+/// D-6, counts for nothing), its maximum, or −∞ for none.
+#[must_use]
+pub fn hm_threshold(status: &[AgentStatus], rule: HmThreshold) -> f64 {
+    let defined = status.iter().map(|s| s.fitness).filter(|f| !f.is_nan());
+    match rule {
+        HmThreshold::MinFitness => defined.fold(f64::INFINITY, f64::min),
+        HmThreshold::MaxFitness => defined.fold(f64::NEG_INFINITY, f64::max),
+        HmThreshold::None => f64::NEG_INFINITY,
+    }
+}
+
 /// The HM admission rule (§7.11, D-16, D-17): an episode of return R enters HM if
-/// R ≥ θ = min_j F_j; an EA episode must also beat the EA's previous generation's best f′
+/// R ≥ θ (by default min_j F_j); an EA episode must also beat the EA's previous generation's best f′
 /// by more than the margin F_t (always true while f′ = −∞).
 #[must_use]
 pub fn admits(episode_return: f64, threshold: f64, ea_previous_max: Option<f64>, ea_margin: f64) -> bool {
@@ -352,7 +366,7 @@ impl Competitors for Pool<'_> {
         let mut counters = if let Some(counters) = self.state.iteration.take() {
             counters
         } else {
-            self.state.hm_threshold = status.iter().map(|s| s.fitness).fold(f64::INFINITY, f64::min);
+            self.state.hm_threshold = hm_threshold(status, self.config.hm.threshold);
             IterationCounters::default()
         };
         // An episode paused at the budget still runs to its end (D-3: complete episodes).
@@ -390,6 +404,17 @@ mod tests {
     fn rl_episodes_need_only_beat_the_weakest_fitness() {
         assert!(admits(50.0, 50.0, None, 10.0));
         assert!(!admits(49.9, 50.0, None, 10.0));
+    }
+
+    /// D-16's alternatives: θ is the pool's highest fitness, or nothing; an undefined
+    /// fitness (D-6) counts for neither end.
+    #[test]
+    fn the_hm_threshold_follows_its_rule() {
+        let status = [-50.0, 300.0, f64::NAN].map(AgentStatus::new);
+        assert_eq!(hm_threshold(&status, HmThreshold::MinFitness), -50.0);
+        assert_eq!(hm_threshold(&status, HmThreshold::MaxFitness), 300.0);
+        assert_eq!(hm_threshold(&status, HmThreshold::None), f64::NEG_INFINITY);
+        assert!(admits(-1e9, hm_threshold(&status, HmThreshold::None), None, 10.0));
     }
 
     /// Appendix A: an EA episode enters HM only when it beats both thresholds.

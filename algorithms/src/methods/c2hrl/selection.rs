@@ -10,7 +10,10 @@ use serde::{Deserialize, Serialize};
 use super::{C2hrlConfig, C2hrlResult};
 use crate::evaluation::EvalPoint;
 use crate::methods::{Advance, MethodError, Observer, Pause, Record};
-use crate::select::{AgentStatus, select, update_status};
+use rand_chacha::ChaCha8Rng;
+
+use super::config::{InitFitness, ReportedPolicy};
+use crate::select::{AgentStatus, VisitUnit, select, update_status};
 
 /// One iteration of one agent (§7.13): the record Table 3 is computed from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -88,12 +91,31 @@ pub struct Selection {
     chosen: Option<usize>,
     /// The generation in progress: its first record, and the next agent to consider.
     in_generation: Option<(usize, usize)>,
+    /// Draws for `ucb.tie_break = random` (used only on a tie).
+    tie_break: ChaCha8Rng,
+    /// Whose score the curve reports (D-24).
+    reported: ReportedPolicy,
 }
 
 impl Selection {
-    /// The loop before its first generation, from the untrained agents' evaluations.
-    pub fn new(config: &C2hrlConfig, initial: Vec<EvalPoint>, observer: &mut dyn Observer) -> Self {
-        let status = initial.iter().map(|p| AgentStatus::new(p.mean_return)).collect();
+    /// The loop before its first generation, from the untrained agents' evaluations (the
+    /// initial F_i as `c2hrl.init_fitness` says, D-6), drawing tie breaks from `tie_break`.
+    pub fn new(
+        config: &C2hrlConfig,
+        initial: Vec<EvalPoint>,
+        tie_break: ChaCha8Rng,
+        observer: &mut dyn Observer,
+    ) -> Self {
+        let status = initial
+            .iter()
+            .map(|p| {
+                AgentStatus::new(match config.init_fitness {
+                    InitFitness::EvalUntrained => p.mean_return,
+                    InitFitness::Zero => 0.0,
+                    InitFitness::Undefined => f64::NAN,
+                })
+            })
+            .collect();
         let curve = vec![best_point(&initial, 0)];
         observer.evaluation(&curve[0]);
         Self {
@@ -105,6 +127,8 @@ impl Selection {
             generation: config.generation_counter_start,
             chosen: None,
             in_generation: None,
+            tie_break,
+            reported: config.eval_policy,
         }
     }
 
@@ -132,14 +156,15 @@ impl Selection {
                         self.record(config, index, forced, competitors.name(index), &outcome, started);
                     self.records.push(record);
                     self.latest[index] = outcome.fitness;
-                    let point = best_point(&self.latest, self.total);
+                    let point =
+                        EvalPoint { env_steps: self.total, ..self.latest[self.reported_agent()].clone() };
                     observer.evaluation(&point);
                     self.curve.push(point);
                 }
                 index += 1;
             }
             // SELECT after every generation (§7.10); its scores go into the generation's records.
-            let (scores, next) = select(&self.status, &config.selection);
+            let (scores, next) = select(&self.status, &config.selection, &mut self.tie_break);
             for record in &mut self.records[first_record..] {
                 record.scores.clone_from(&scores);
                 record.chosen = next;
@@ -165,7 +190,10 @@ impl Selection {
         self.total += outcome.steps;
         let status = &mut self.status[index];
         status.env_steps += outcome.steps;
-        status.visits += outcome.episodes;
+        status.visits += match config.selection.visit_unit {
+            VisitUnit::Episodes => outcome.episodes,
+            VisitUnit::Iterations => 1,
+        };
         let terms = update_status(status, outcome.fitness.mean_return, config.total_steps, &config.selection);
         let s = *status;
         IterationRecord {
@@ -210,9 +238,13 @@ fn best_agent(latest: &[EvalPoint]) -> usize {
 }
 
 impl Selection {
-    /// The agent whose policy gave the latest reported score (D-24).
+    /// The agent whose policy gave the latest reported score (D-24): the best agent, or the
+    /// agent that ran the latest iteration (the best untrained one before any).
     #[must_use]
     pub fn reported_agent(&self) -> usize {
-        best_agent(&self.latest)
+        match (self.reported, self.records.last()) {
+            (ReportedPolicy::ChosenAgent, Some(last)) => last.agent,
+            _ => best_agent(&self.latest),
+        }
     }
 }
