@@ -18,7 +18,7 @@ fn point(env_steps: usize, mean_return: f64) -> EvalPoint {
 }
 
 /// Agents whose k-th iteration takes exactly its budget in 10 episodes and scores
-/// `fitness[agent][k]`.
+/// `fitness[agent][k]`; its training episodes return 1/10 of that on average and 1/5 at best.
 struct Scripted {
     fitness: Vec<Vec<f64>>,
     runs: Vec<usize>,
@@ -46,6 +46,8 @@ impl Competitors for Scripted {
             steps: budget,
             episodes: 10,
             fitness: point(self.total, f),
+            train_mean_return: f / 10.0,
+            train_max_return: f / 5.0,
             shared_len: self.total,
             high_value_len: 0,
             admitted_to_high_value: 0,
@@ -339,4 +341,40 @@ fn a_random_tie_break_changes_the_order_of_tied_choices_reproducibly() {
     assert_ne!(random, lowest);
     assert_eq!(random, order(TieBreak::Random), "the same stream, the same draws");
     assert!((0..3).all(|a| random.contains(&a)));
+}
+
+/// D-5's alternatives: f is the iteration's training returns (here a tenth and a fifth of the
+/// evaluation), while the curve stays the evaluation. After agent a's forced iteration
+/// (F⁰ = 0, t/T_m = 0.2): ĝ = 0.2·0.01·f.
+#[test]
+fn the_fitness_source_sets_f_and_leaves_the_curve_to_the_evaluation() {
+    use algorithms::methods::c2hrl::FitnessSource;
+    let run = |fitness_source| {
+        let config = C2hrlConfig {
+            iteration_steps: 1_000,
+            total_steps: 5_000,
+            fitness_source,
+            ..C2hrlConfig::default()
+        };
+        scripted_run(&config, vec![vec![1000.0; 5], vec![0.0; 5], vec![0.0; 5]])
+    };
+    for (source, f) in
+        [(FitnessSource::Eval, 1000.0), (FitnessSource::TrainMean, 100.0), (FitnessSource::TrainMax, 200.0)]
+    {
+        let result = run(source);
+        assert_eq!(result.iterations[0].fitness, f, "{source:?}");
+        assert!((result.iterations[0].scaled_growth - 0.2 * 0.01 * f).abs() < 1e-12, "{source:?}");
+        assert_eq!(result.curve[1].mean_return, 1000.0, "{source:?}: the curve is the evaluation");
+    }
+}
+
+/// Pools other than [TD3, SAC, EA] (D-35's alternatives): a pool of two has a forced
+/// generation of two iterations, then chooses between them alone.
+#[test]
+fn a_pool_of_two_runs_a_forced_generation_of_two() {
+    let config = C2hrlConfig { iteration_steps: 1_000, total_steps: 5_000, ..C2hrlConfig::default() };
+    let result = scripted_run(&config, vec![vec![100.0; 5], vec![1000.0; 5]]);
+    let order: Vec<(usize, bool)> = result.iterations.iter().map(|r| (r.agent, r.forced)).collect();
+    assert_eq!(order[..2], [(0, true), (1, true)]);
+    assert!(result.iterations.iter().all(|r| r.agent < 2 && r.scores.len() == 2));
 }

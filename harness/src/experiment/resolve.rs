@@ -336,6 +336,13 @@ fn c2hrl_config(
     if config.iteration_steps == 0 {
         return Err(ResolveError("the C2HRL iteration length must be positive".into()));
     }
+    let members = &config.agents;
+    if members.is_empty() || (1..members.len()).any(|i| members[..i].contains(&members[i])) {
+        return Err(ResolveError(format!(
+            "`c2hrl.agents` is {:?}; the pool lists each of td3, sac and ea at most once, and at least one",
+            members.iter().map(|m| m.name()).collect::<Vec<_>>()
+        )));
+    }
     Ok(config)
 }
 

@@ -437,3 +437,18 @@ fn bad_variants_name_the_key() {
     let range = error(&VARIANTS.replace("[0.001, 0.1]", "[0.001, -1.0]"));
     assert!(range.contains("mu"), "{range}");
 }
+
+#[test]
+fn a_pool_is_any_set_of_the_three_agents_in_any_order() {
+    let pool = |agents: &str| parse(&format!("{GOOD}\n[c2hrl]\nagents = {agents}\n"), PAPER_PROFILE);
+    let e = pool("[\"sac\", \"ea\"]").unwrap();
+    let c2hrl_cell = e.cells.iter().find(|c| c.method == MethodName::C2hrl).unwrap();
+    let MethodConfig::C2hrl { c2hrl, .. } = &e.resolved(c2hrl_cell).config else { panic!() };
+    let names: Vec<&str> = c2hrl.agents.iter().map(|m| m.name()).collect();
+    assert_eq!(names, ["sac", "ea"]);
+    for bad in ["[\"td3\", \"td3\"]", "[]"] {
+        let error = pool(bad).unwrap_err().to_string();
+        assert!(error.contains("c2hrl.agents") && error.contains("at most once"), "{error}");
+    }
+    assert!(pool("[\"ddpg\"]").unwrap_err().to_string().contains("ddpg"));
+}

@@ -11,7 +11,7 @@ use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, Td3, Td3Config};
 use algorithms::env::{ActionBounds, Env};
 use algorithms::evaluation::{EvalPoint, Evaluator};
-use algorithms::methods::c2hrl::{C2hrl, C2hrlResult, IterationRecord, PoolAgent};
+use algorithms::methods::c2hrl::{C2hrl, C2hrlResult, IterationRecord, PoolAgent, PoolMember};
 use algorithms::methods::cerl::{Cerl, CerlResult, CerlStreams, GenerationRecord};
 use algorithms::methods::diagnostics::Diagnostics;
 use algorithms::methods::{Advance, Evolution, MethodError, Observer, Pause, Resumable, Standalone};
@@ -173,17 +173,25 @@ impl MethodState {
             }
             MethodConfig::C2hrl { c2hrl, td3: td3_config, sac: sac_config, ea: ea_config } => {
                 // The pool (D-35), streams named after each agent's position in it.
-                let agents = vec![
-                    PoolAgent::Learner {
-                        learner: td3(td3_config, dims, seed, "c2hrl/0/td3").into(),
-                        hm_prob: c2hrl.hm.sample_prob_td3,
-                    },
-                    PoolAgent::Learner {
-                        learner: sac(sac_config, dims, seed, "c2hrl/1/sac").into(),
-                        hm_prob: c2hrl.hm.sample_prob_sac,
-                    },
-                    PoolAgent::Ea(Box::new(ea(ea_config, dims, seed, "c2hrl/2/ea"))),
-                ];
+                let agents = c2hrl
+                    .agents
+                    .iter()
+                    .enumerate()
+                    .map(|(i, member)| {
+                        let name = format!("c2hrl/{i}/{}", member.name());
+                        match member {
+                            PoolMember::Td3 => PoolAgent::Learner {
+                                learner: td3(td3_config, dims, seed, &name).into(),
+                                hm_prob: c2hrl.hm.sample_prob_td3,
+                            },
+                            PoolMember::Sac => PoolAgent::Learner {
+                                learner: sac(sac_config, dims, seed, &name).into(),
+                                hm_prob: c2hrl.hm.sample_prob_sac,
+                            },
+                            PoolMember::Ea => PoolAgent::Ea(Box::new(ea(ea_config, dims, seed, &name))),
+                        }
+                    })
+                    .collect();
                 let coins = stream(seed, "c2hrl/hm-coins");
                 let run = C2hrl::new(c2hrl, agents, (dims.obs, dims.act()), reset_rng, coins);
                 Self::C2hrl(Box::new(run.with_diagnostics(every)))

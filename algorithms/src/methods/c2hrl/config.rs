@@ -29,6 +29,38 @@ pub enum InitFitness {
     Undefined,
 }
 
+/// A member of C2HRL's pool (`c2hrl.agents`, D-35).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PoolMember {
+    Td3,
+    Sac,
+    Ea,
+}
+
+impl PoolMember {
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Td3 => "td3",
+            Self::Sac => "sac",
+            Self::Ea => "ea",
+        }
+    }
+}
+
+/// What the fitness f of an iteration is (`c2hrl.fitness_source`, D-5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitnessSource {
+    /// The mean return of the FITNESS evaluation after the iteration (deterministic episodes).
+    Eval,
+    /// The mean return of the iteration's own (exploring) episodes.
+    TrainMean,
+    /// Their best.
+    TrainMax,
+}
+
 /// Whose score a point of C2HRL's learning curve is (`eval.c2hrl_policy`, D-24).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -77,6 +109,9 @@ impl Default for HmConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct C2hrlConfig {
+    /// The pool, in order (D-35: TD3, SAC, EA); each agent at most once. The order decides
+    /// the forced generation's order and ties.
+    pub agents: Vec<PoolMember>,
     /// Iteration length T in environment steps. 10,000.
     pub iteration_steps: usize,
     /// Total budget T_m (also the t_i/T_m denominator, D-9). 1,000,000.
@@ -89,6 +124,8 @@ pub struct C2hrlConfig {
     pub shared_capacity: usize,
     /// Episodes of each FITNESS evaluation (D-5). 5.
     pub fitness_eval_episodes: usize,
+    /// What an iteration's fitness f is (D-5); the learning curve is always the evaluation.
+    pub fitness_source: FitnessSource,
     /// F_i before the first iteration (D-6).
     pub init_fitness: InitFitness,
     /// The spec's `eval.c2hrl_policy`: whose score the curve reports (D-24). It lives here
@@ -101,12 +138,14 @@ pub struct C2hrlConfig {
 impl Default for C2hrlConfig {
     fn default() -> Self {
         Self {
+            agents: vec![PoolMember::Td3, PoolMember::Sac, PoolMember::Ea],
             iteration_steps: 10_000,
             total_steps: 1_000_000,
             fair_generations: 2,
             generation_counter_start: 1,
             shared_capacity: 1_000_000,
             fitness_eval_episodes: 5,
+            fitness_source: FitnessSource::Eval,
             init_fitness: InitFitness::EvalUntrained,
             eval_policy: ReportedPolicy::BestAgent,
             selection: SelectionParams::default(),

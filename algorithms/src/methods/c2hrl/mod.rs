@@ -15,7 +15,9 @@ mod config;
 mod pool;
 mod selection;
 
-pub use config::{C2hrlConfig, HmConfig, HmThreshold, InitFitness, ReportedPolicy, Variant};
+pub use config::{
+    C2hrlConfig, FitnessSource, HmConfig, HmThreshold, InitFitness, PoolMember, ReportedPolicy, Variant,
+};
 pub use pool::{PoolAgent, RlAgent, admits, hm_threshold};
 pub use selection::{Competitors, IterationOutcome, IterationRecord, Selection};
 

@@ -145,6 +145,11 @@ struct Episode {
 struct IterationCounters {
     steps: usize,
     episodes: usize,
+    /// Σ and max of the returns of the iteration's complete episodes.
+    #[serde(default)]
+    return_sum: f64,
+    #[serde(default)]
+    return_max: Option<f64>,
     admitted: usize,
     batches: usize,
     batches_from_high_value: usize,
@@ -289,6 +294,9 @@ impl Pool<'_> {
                     self.state.diagnostics.generation(total, name, &summary);
                 }
                 counters.episodes += 1;
+                counters.return_sum += episode.total;
+                counters.return_max =
+                    Some(counters.return_max.map_or(episode.total, |m| m.max(episode.total)));
             }
             if due > 0 {
                 self.learn(index, due, counters)?;
@@ -383,6 +391,8 @@ impl Competitors for Pool<'_> {
             steps: counters.steps,
             episodes: counters.episodes,
             fitness,
+            train_mean_return: counters.return_sum / counters.episodes.max(1) as f64,
+            train_max_return: counters.return_max.unwrap_or(f64::NAN),
             shared_len: self.state.shared.len(),
             high_value_len: self.state.high_value.as_ref().map_or(0, ReplayMemory::len),
             admitted_to_high_value: counters.admitted,

@@ -12,7 +12,7 @@ use crate::evaluation::EvalPoint;
 use crate::methods::{Advance, MethodError, Observer, Pause, Record};
 use rand_chacha::ChaCha8Rng;
 
-use super::config::{InitFitness, ReportedPolicy};
+use super::config::{FitnessSource, InitFitness, ReportedPolicy};
 use crate::select::{AgentStatus, VisitUnit, select, update_status};
 
 /// One iteration of one agent (§7.13): the record Table 3 is computed from.
@@ -54,6 +54,9 @@ pub struct IterationOutcome {
     pub episodes: usize,
     /// FITNESS after the iteration (§7.8).
     pub fitness: EvalPoint,
+    /// The mean and the best return of the iteration's own episodes (D-5's alternatives).
+    pub train_mean_return: f64,
+    pub train_max_return: f64,
     pub shared_len: usize,
     pub high_value_len: usize,
     pub admitted_to_high_value: usize,
@@ -194,7 +197,12 @@ impl Selection {
             VisitUnit::Episodes => outcome.episodes,
             VisitUnit::Iterations => 1,
         };
-        let terms = update_status(status, outcome.fitness.mean_return, config.total_steps, &config.selection);
+        let fitness = match config.fitness_source {
+            FitnessSource::Eval => outcome.fitness.mean_return,
+            FitnessSource::TrainMean => outcome.train_mean_return,
+            FitnessSource::TrainMax => outcome.train_max_return,
+        };
+        let terms = update_status(status, fitness, config.total_steps, &config.selection);
         let s = *status;
         IterationRecord {
             generation: self.generation,
