@@ -75,6 +75,7 @@ fn scope<'a>(tasks: &[&'a str], methods: &[&'a str], seeds: &[u64]) -> Scope<'a>
         freq_steps: 1_000,
         eval_episodes: 2,
         paper_profile: false,
+        std_ddof: 0,
     }
 }
 
@@ -169,6 +170,20 @@ fn table2_numbers_are_the_hand_computed_statistics() {
     // The mean curve peaks at step 4000 (mean 1225, the same ±30 spread as the maxima).
     assert_eq!(c.max_of_mean_curve.0, 1225.0);
     assert!((c.max_of_mean_curve.1 - (1800.0_f64 / 3.0).sqrt()).abs() < 1e-9);
+}
+
+/// `metrics.std_ddof = 1` (D-27's alternative): the printed std of three runs is the sample
+/// std, √(3/2) times the population std (±30 spread: 24.49 → 30), and the caption says so.
+#[test]
+fn the_sample_std_is_printed_under_std_ddof_1() {
+    let sample = Scope { std_ddof: 1, ..scope(&["hopper"], &["c2hrl"], &[0, 1, 2]) };
+    let table = comparison_table(&fixture(), &sample, "Table 2", paper::TABLE2);
+    assert!(table.caption.contains("mean ± std (ddof 1)"), "{}", table.caption);
+    assert_eq!(table.rows[0][3].display, "1225 ± 30");
+    let population =
+        comparison_table(&fixture(), &scope(&["hopper"], &["c2hrl"], &[0, 1, 2]), "Table 2", paper::TABLE2);
+    assert_eq!(population.rows[0][3].display, "1225 ± 24");
+    assert!(sample.shown((1.0, 2.0), 1).1.is_nan(), "one run has no sample std");
 }
 
 #[test]

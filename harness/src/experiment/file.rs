@@ -53,6 +53,18 @@ pub struct ExperimentFile {
     pub diagnostics: DiagnosticsSection,
     #[serde(default)]
     pub policies: PoliciesSection,
+    #[serde(default)]
+    pub metrics: MetricsSection,
+}
+
+/// How the reports compute their statistics (`metrics.*` keys). Not part of a cell's
+/// configuration: they change no result file, only what the tables print.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MetricsSection {
+    /// Delta degrees of freedom of every printed std over runs: 0 (the population std,
+    /// NumPy's default, D-27) or 1 (the sample std).
+    pub std_ddof: usize,
 }
 
 /// Which policies a cell saves (`policies.*` keys). Part of a cell's configuration: it

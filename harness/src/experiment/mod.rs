@@ -115,6 +115,8 @@ pub struct Experiment {
     pub videos: bool,
     /// `report.normalise_to`: the reference of normalised scores.
     pub normalise_to: NormaliseTo,
+    /// `metrics.std_ddof`: 0 (population) or 1 (sample) for every std the tables print.
+    pub std_ddof: usize,
     /// Environment steps between a cell's checkpoints (0 = only on a stop request).
     pub checkpoint_every: usize,
     /// Every cell with all its hyper-parameters ([`Self::resolved`]).
@@ -223,13 +225,9 @@ impl Experiment {
         };
         let resolved = resolve_variants(&variants, &cells, &base, &invalid)?;
         let warnings = ranges::warnings(resolved.values());
-        let (tables, normalise_to) = parse_report(&file.report, &methods, &tasks, &invalid)?;
+        let (tables, normalise_to) = parse_report(&file, &methods, &tasks, &invalid)?;
         Ok(Self {
-            results_name: if profile == PAPER_PROFILE {
-                file.name.clone()
-            } else {
-                format!("{}-{profile}", file.name)
-            },
+            results_name: results_name(&file.name, profile),
             name: file.name,
             path: path.to_owned(),
             profile: profile.to_owned(),
@@ -243,6 +241,7 @@ impl Experiment {
             tables,
             videos: file.report.videos,
             normalise_to,
+            std_ddof: file.metrics.std_ddof,
             checkpoint_every: file.checkpoint.every_steps,
             resolved,
             warnings,
@@ -305,14 +304,26 @@ impl Experiment {
     }
 }
 
+/// The results folder's name: `name`, with `-<profile>` for a profile other than `paper`.
+fn results_name(name: &str, profile: &str) -> String {
+    if profile == PAPER_PROFILE { name.to_owned() } else { format!("{name}-{profile}") }
+}
+
 /// `report.tables` (default: every table whose methods and tasks the experiment runs) and
-/// `report.normalise_to`.
+/// `report.normalise_to`, with `metrics.std_ddof` checked.
 fn parse_report<E: Fn(&str, String) -> ConfigError>(
-    report: &file::ReportSection,
+    file: &ExperimentFile,
     methods: &[MethodName],
     tasks: &[TaskId],
     invalid: &E,
 ) -> Result<(Vec<TableId>, NormaliseTo), ConfigError> {
+    let report = &file.report;
+    if file.metrics.std_ddof > 1 {
+        return Err(invalid(
+            "metrics.std_ddof",
+            format!("is {}; it must be 0 (the population std) or 1 (the sample std)", file.metrics.std_ddof),
+        ));
+    }
     let tables = match &report.tables {
         Some(names) => parse_list(names, "report.tables", TableId::from_str, invalid)?,
         None => TableId::ALL.into_iter().filter(|t| t.applies_to(methods, tasks)).collect(),

@@ -452,3 +452,11 @@ fn a_pool_is_any_set_of_the_three_agents_in_any_order() {
     }
     assert!(pool("[\"ddpg\"]").unwrap_err().to_string().contains("ddpg"));
 }
+
+#[test]
+fn metrics_std_ddof_is_0_or_1() {
+    assert_eq!(parse(GOOD, PAPER_PROFILE).unwrap().std_ddof, 0);
+    assert_eq!(parse(&format!("{GOOD}\n[metrics]\nstd_ddof = 1\n"), PAPER_PROFILE).unwrap().std_ddof, 1);
+    let error = error(&format!("{GOOD}\n[metrics]\nstd_ddof = 2\n"));
+    assert!(error.contains("metrics.std_ddof") && error.contains("0 (the population std) or 1"), "{error}");
+}

@@ -280,6 +280,7 @@ mod tests {
             freq_steps: 5_000,
             eval_episodes: 10,
             paper_profile: true,
+            std_ddof: 0,
         }
     }
 

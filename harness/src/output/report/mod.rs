@@ -78,6 +78,7 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
         freq_steps: experiment.eval.freq_steps,
         eval_episodes: experiment.eval.episodes,
         paper_profile: experiment.profile == crate::experiment::PAPER_PROFILE && experiment.scale >= 1.0,
+        std_ddof: experiment.std_ddof,
     }
 }
 

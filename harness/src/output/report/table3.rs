@@ -103,8 +103,9 @@ pub fn table3(runs: &Runs, scope: &Scope) -> Table {
     let caption = format!(
         "Table 3: C2HRL's resource distribution rate (share of a run's environment steps run by each agent, forced \
          phase included, as the paper's rate counts every step), per task: the runs each agent dominated (largest share; a tie counts for each) and \
-         its mean ± std (ddof 0) share, over our n runs and the paper's 5. Per-run shares, also of iterations and \
+         its mean ± std (ddof {}) share, over our n runs and the paper's 5. Per-run shares, also of iterations and \
          of UCB choices, are in table3-runs. {}",
+        scope.std_ddof,
         caption_scope(runs, scope)
     );
     // A configuration column only where the experiment runs several C2HRL configurations.
@@ -150,7 +151,9 @@ pub fn table3(runs: &Runs, scope: &Scope) -> Table {
             };
             let share = |shares: &[Vec<f64>]| {
                 let values = column(shares, i);
-                Entry::decimals_mean_std((!values.is_empty()).then(|| (mean(&values), std_ddof0(&values))), 2)
+                let pair = (!values.is_empty())
+                    .then(|| scope.shown((mean(&values), std_ddof0(&values)), values.len()));
+                Entry::decimals_mean_std(pair, 2)
             };
             let mut row = vec![Entry::text(*task)];
             if several {

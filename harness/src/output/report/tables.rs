@@ -110,6 +110,8 @@ pub struct Scope<'a> {
     /// Whether this is the paper's budget (profile `paper`, scale 1), where a difference to
     /// the paper's numbers is a test of the reproduction.
     pub paper_profile: bool,
+    /// `metrics.std_ddof` of every printed std over runs (0: population, 1: sample).
+    pub std_ddof: usize,
 }
 
 impl Scope<'_> {
@@ -128,6 +130,17 @@ impl Scope<'_> {
         self.tasks.contains(&key.task.as_str())
             && self.methods.contains(&key.variant.as_str())
             && self.seeds.contains(&key.seed)
+    }
+
+    /// A (mean, population std) over `n` runs as the tables print it: with the std at
+    /// `std_ddof` (√(n / (n − 1)) larger for the sample std; undefined for one run).
+    #[must_use]
+    pub fn shown(&self, (mean, std_ddof0): (f64, f64), n: usize) -> (f64, f64) {
+        match self.std_ddof {
+            0 => (mean, std_ddof0),
+            ddof if n > ddof => (mean, std_ddof0 * (n as f64 / (n - ddof) as f64).sqrt()),
+            _ => (mean, f64::NAN),
+        }
     }
 
     pub(super) fn cells(&self) -> usize {
@@ -163,10 +176,11 @@ pub fn comparison_table(
         .collect();
     let show_iqm = all.iter().flatten().all(|(_, c)| c.as_ref().is_none_or(|c| c.seeds >= MIN_RUNS_FOR_IQM));
     let mut caption = format!(
-        "{title}: max average return, mean ± std (ddof 0) over n runs of each run's best evaluation (the paper's statistic: a \
+        "{title}: max average return, mean ± std (ddof {}) over n runs of each run's best evaluation (the paper's statistic: a \
          run's highest evaluation, the untrained one at step 0 excluded), beside the paper's (5 runs); also the mean ± std of each run's last 10 evaluations, and the maximum of the runs' mean \
          curve with the std there (the other reading of the paper's number). Bold: the task's largest mean, only where Welch's two-sided t-test puts it \
          above every other method's at α = {ALPHA} (n ≥ 2 on both sides). {}.",
+        scope.std_ddof,
         scope.describe(),
     );
     if show_iqm {
@@ -223,12 +237,13 @@ pub fn comparison_table(
         });
         for (i, (method, s)) in stats.iter().enumerate() {
             let ours = s.as_ref().map(|s| s.max_average);
+            let shown = |pair: Option<(f64, f64)>| pair.zip(s.as_ref()).map(|(p, s)| scope.shown(p, s.seeds));
             let theirs = paper::mean_std(published, task, scope.method_of(method));
             let mut row = vec![
                 Entry::text(*task),
                 Entry::text(*method),
                 Entry::text(s.as_ref().map_or(0, |s| s.seeds).to_string()),
-                Entry::mean_std(ours).bold(bold.is_some_and(|(b, _)| b == i)),
+                Entry::mean_std(shown(ours)).bold(bold.is_some_and(|(b, _)| b == i)),
                 Entry::mean_std(theirs),
             ];
             if scope.paper_profile {
@@ -238,11 +253,13 @@ pub fn comparison_table(
                 row.push(Entry::number(ours.zip(theirs).map(|(o, p)| o.0 - p.0), 0));
                 row.push(Entry::number(test.map(|w| w.p), 3));
             }
-            row.push(Entry::mean_std(s.as_ref().map(|s| s.final_return)));
+            row.push(Entry::mean_std(shown(s.as_ref().map(|s| s.final_return))));
             if show_iqm {
                 row.push(Entry::interval(s.as_ref().map(|s| s.iqm)));
             }
-            row.push(Entry::mean_std(s.as_ref().map(|s| s.max_of_mean_curve).filter(|m| m.0.is_finite())));
+            row.push(Entry::mean_std(shown(
+                s.as_ref().map(|s| s.max_of_mean_curve).filter(|m| m.0.is_finite()),
+            )));
             rows.push(row);
         }
     }
