@@ -284,8 +284,18 @@ impl ReplayMemory {
     /// If an index is out of range or `indices` and `batch` differ in size.
     pub fn gather(&self, indices: &[usize], batch: &mut Batch) {
         assert_eq!(indices.len(), batch.size(), "replay: gather size mismatch");
+        self.gather_at(indices, batch, 0);
+    }
+
+    /// Copies the transitions at `indices` into `batch`'s columns from `first` on (a batch
+    /// drawn from two memories, D-19's `hm.mix = fraction`).
+    ///
+    /// # Panics
+    /// If an index is out of range or the columns run past the batch.
+    pub fn gather_at(&self, indices: &[usize], batch: &mut Batch, first: usize) {
+        assert!(first + indices.len() <= batch.size(), "replay: gather past the batch");
         let (s, a) = (self.obs_dim, self.action_dim);
-        for (column, &index) in indices.iter().enumerate() {
+        for (column, &index) in (first..).zip(indices) {
             assert!(index < self.len, "replay: index {index} out of {} transitions", self.len);
             let slot = self.slot(index);
             let frame = self.start_frame[slot];

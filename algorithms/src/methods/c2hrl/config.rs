@@ -17,6 +17,16 @@ pub enum HmThreshold {
     None,
 }
 
+/// How a minibatch uses HM (`hm.mix`, D-19).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HmMix {
+    /// The whole minibatch from HM with probability q, else from M: one coin per batch.
+    WholeBatch,
+    /// round(q·B) samples from HM and the rest from M, in every batch.
+    Fraction,
+}
+
 /// F_i before an agent's first iteration (`c2hrl.init_fitness`, D-6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -89,6 +99,8 @@ pub struct HmConfig {
     pub ea_margin: f64,
     /// θ, the fitness an episode must reach (D-16).
     pub threshold: HmThreshold,
+    /// How minibatches use HM (D-19).
+    pub mix: HmMix,
 }
 
 impl Default for HmConfig {
@@ -101,6 +113,7 @@ impl Default for HmConfig {
             sample_prob_sac: 0.3,
             ea_margin: 10.0,
             threshold: HmThreshold::MinFitness,
+            mix: HmMix::WholeBatch,
         }
     }
 }

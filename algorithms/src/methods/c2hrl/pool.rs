@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::C2hrlConfig;
-use super::config::HmThreshold;
+use super::config::{HmMix, HmThreshold};
 use super::selection::{Competitors, IterationOutcome};
 use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner, Sac, Td3};
@@ -103,28 +103,49 @@ impl PoolAgent {
     }
 }
 
-/// Minibatches for one RL agent: from HM with probability q while HM holds more than h_t
-/// transitions, otherwise from M; the whole batch from one memory (D-19).
+/// Minibatches for one RL agent while HM holds more than h_t transitions: the whole batch
+/// from HM with probability q, else from M (D-19), or round(q·B) samples from HM and the
+/// rest from M (`hm.mix = fraction`). Counted in samples, so the logged fraction is the share
+/// of samples from HM under either rule.
 struct PoolBatches<'a> {
     shared: &'a ReplayMemory,
     high_value: Option<&'a ReplayMemory>,
     min_size: usize,
     prob: f64,
+    mix: HmMix,
     coins: &'a mut ChaCha8Rng,
     from_high_value: usize,
     drawn: usize,
+    indices: Vec<usize>,
 }
 
 impl BatchSource for PoolBatches<'_> {
     fn fill(&mut self, rng: &mut dyn RngCore, batch: &mut Batch) {
-        let u: f64 = self.coins.random();
-        self.drawn += 1;
-        match self.high_value {
-            Some(hm) if hm.len() > self.min_size && u < self.prob => {
-                self.from_high_value += 1;
-                hm.sample(rng, true, batch);
+        let size = batch.size();
+        self.drawn += size;
+        let hm = self.high_value.filter(|hm| hm.len() > self.min_size);
+        match (self.mix, hm) {
+            (HmMix::WholeBatch, hm) => {
+                let u: f64 = self.coins.random();
+                match hm {
+                    Some(hm) if u < self.prob => {
+                        self.from_high_value += size;
+                        hm.sample(rng, true, batch);
+                    }
+                    _ => self.shared.sample(rng, true, batch),
+                }
             }
-            _ => self.shared.sample(rng, true, batch),
+            (HmMix::Fraction, None) => self.shared.sample(rng, true, batch),
+            (HmMix::Fraction, Some(hm)) => {
+                let from_hm = ((self.prob * size as f64).round() as usize).min(size);
+                self.from_high_value += from_hm;
+                self.indices.clear();
+                self.indices.extend((0..from_hm).map(|_| rng.random_range(0..hm.len())));
+                hm.gather_at(&self.indices, batch, 0);
+                self.indices.clear();
+                self.indices.extend((from_hm..size).map(|_| rng.random_range(0..self.shared.len())));
+                self.shared.gather_at(&self.indices, batch, from_hm);
+            }
         }
     }
 
@@ -151,8 +172,11 @@ struct IterationCounters {
     #[serde(default)]
     return_max: Option<f64>,
     admitted: usize,
-    batches: usize,
-    batches_from_high_value: usize,
+    /// Minibatch samples drawn, and those from HM.
+    #[serde(alias = "batches")]
+    samples: usize,
+    #[serde(alias = "batches_from_high_value")]
+    samples_from_high_value: usize,
 }
 
 /// The pool's state: agents, memories, the training environment's stream, and the iteration
@@ -324,13 +348,15 @@ impl Pool<'_> {
             high_value: state.high_value.as_ref(),
             min_size: self.config.hm.min_size,
             prob: *hm_prob,
+            mix: self.config.hm.mix,
             coins: &mut state.coins,
             from_high_value: 0,
             drawn: 0,
+            indices: Vec::new(),
         };
         learner.learner_mut().train(iterations, &mut source)?;
-        counters.batches += source.drawn;
-        counters.batches_from_high_value += source.from_high_value;
+        counters.samples += source.drawn;
+        counters.samples_from_high_value += source.from_high_value;
         Ok(())
     }
 }
@@ -396,10 +422,10 @@ impl Competitors for Pool<'_> {
             shared_len: self.state.shared.len(),
             high_value_len: self.state.high_value.as_ref().map_or(0, ReplayMemory::len),
             admitted_to_high_value: counters.admitted,
-            high_value_batch_fraction: if counters.batches == 0 {
+            high_value_batch_fraction: if counters.samples == 0 {
                 0.0
             } else {
-                counters.batches_from_high_value as f64 / counters.batches as f64
+                counters.samples_from_high_value as f64 / counters.samples as f64
             },
         }))
     }
@@ -453,17 +479,51 @@ mod tests {
                 high_value: Some(&hm),
                 min_size,
                 prob,
+                mix: HmMix::WholeBatch,
                 coins,
                 from_high_value: 0,
                 drawn: 0,
+                indices: Vec::new(),
             };
             for _ in 0..200 {
                 source.fill(rng, &mut batch);
             }
-            source.from_high_value
+            source.from_high_value / 4
         };
         assert_eq!(draw(10, 1.0, &mut rng, &mut coins), 0, "|HM| = h_t: never sampled");
         let from_hm = draw(9, 0.4, &mut rng, &mut coins);
         assert!((50..110).contains(&from_hm), "about 40% of 200 batches, got {from_hm}");
+    }
+
+    /// D-19's alternative: every batch holds round(q·B) HM samples, first, and M fills the rest;
+    /// while HM is too small it is all M. (HM's rewards are 1, M's 0.)
+    #[test]
+    fn a_fraction_mix_puts_q_b_hm_samples_in_every_batch() {
+        let (mut shared, mut hm) = (ReplayMemory::new(1, 1, 100), ReplayMemory::new(1, 1, 100));
+        for _ in 0..10 {
+            shared.push(&[0.0], &[0.0], 0.0, &[0.0], false);
+            hm.push(&[1.0], &[0.0], 1.0, &[0.0], false);
+        }
+        let (mut coins, mut rng) = (stream(0, "coins"), stream(0, "sample"));
+        let mut batch = Batch::new(1, 1, 10);
+        let mut source = PoolBatches {
+            shared: &shared,
+            high_value: Some(&hm),
+            min_size: 5,
+            prob: 0.3,
+            mix: HmMix::Fraction,
+            coins: &mut coins,
+            from_high_value: 0,
+            drawn: 0,
+            indices: Vec::new(),
+        };
+        for _ in 0..5 {
+            source.fill(&mut rng, &mut batch);
+            assert_eq!(batch.rewards, [1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        }
+        assert_eq!((source.from_high_value, source.drawn), (15, 50));
+        source.min_size = 10;
+        source.fill(&mut rng, &mut batch);
+        assert!(batch.rewards.iter().all(|&r| r == 0.0), "|HM| = h_t: all from M");
     }
 }

@@ -40,7 +40,8 @@ pub struct IterationRecord {
     pub shared_len: usize,
     pub high_value_len: usize,
     pub admitted_to_high_value: usize,
-    /// Fraction of this iteration's minibatches drawn from HM.
+    /// Fraction of this iteration's minibatch samples drawn from HM (of its minibatches,
+    /// under the default `hm.mix = whole_batch`).
     pub high_value_batch_fraction: f64,
     /// Wall-clock seconds (informational: the only field that differs between reruns; an
     /// iteration resumed from a checkpoint counts its time since the resume).
