@@ -17,6 +17,17 @@ pub enum HmThreshold {
     None,
 }
 
+/// Which transitions leave a full HM (`hm.eviction`, D-18).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HmEviction {
+    /// The oldest transitions (a FIFO ring of transitions, like M).
+    Fifo,
+    /// Whole episodes, the lowest return first (the oldest among equals), until the
+    /// admitted episode fits.
+    LowestReturn,
+}
+
 /// How a minibatch uses HM (`hm.mix`, D-19).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -101,6 +112,8 @@ pub struct HmConfig {
     pub threshold: HmThreshold,
     /// How minibatches use HM (D-19).
     pub mix: HmMix,
+    /// What leaves a full HM (D-18).
+    pub eviction: HmEviction,
 }
 
 impl Default for HmConfig {
@@ -114,6 +127,7 @@ impl Default for HmConfig {
             ea_margin: 10.0,
             threshold: HmThreshold::MinFitness,
             mix: HmMix::WholeBatch,
+            eviction: HmEviction::Fifo,
         }
     }
 }

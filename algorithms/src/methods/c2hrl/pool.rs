@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::C2hrlConfig;
-use super::config::{HmMix, HmThreshold};
+use super::config::{HmEviction, HmMix, HmThreshold};
 use super::selection::{Competitors, IterationOutcome};
 use crate::agents::ea::Ea;
 use crate::agents::{BatchSource, Learner, Sac, Td3};
@@ -188,6 +188,10 @@ pub(super) struct PoolState {
     hm_threshold: f64,
     shared: ReplayMemory,
     high_value: Option<ReplayMemory>,
+    /// HM's episodes with their returns, in admission order (`hm.eviction = lowest_return`
+    /// only: HM is rebuilt from them after each admission).
+    #[serde(default)]
+    high_value_episodes: Vec<(f64, Trajectory)>,
     pub(super) total: usize,
     reset_rng: ChaCha8Rng,
     /// The HM/M coins of every minibatch (D-19); the run's other streams share its key.
@@ -216,6 +220,7 @@ impl PoolState {
                 .hm
                 .enabled
                 .then(|| ReplayMemory::new(obs_dim, action_dim, config.hm.capacity.max(1))),
+            high_value_episodes: Vec::new(),
             total: 0,
             reset_rng,
             coins: hm_coins,
@@ -248,11 +253,23 @@ pub(super) struct Pool<'a> {
 impl Pool<'_> {
     /// STORE_EPISODE (§7.11): every transition is already in M; maybe copy the episode to HM.
     fn store(&mut self, episode: &Episode, ea_previous_max: Option<f64>) -> usize {
-        let Some(hm) = self.state.high_value.as_mut() else { return 0 };
-        if !admits(episode.total, self.state.hm_threshold, ea_previous_max, self.config.hm.ea_margin) {
+        let state = &mut *self.state;
+        let Some(hm) = state.high_value.as_mut() else { return 0 };
+        if !admits(episode.total, state.hm_threshold, ea_previous_max, self.config.hm.ea_margin) {
             return 0;
         }
-        episode.transitions.push_into(hm);
+        match self.config.hm.eviction {
+            HmEviction::Fifo => episode.transitions.push_into(hm),
+            HmEviction::LowestReturn => {
+                let kept = &mut state.high_value_episodes;
+                kept.push((episode.total, episode.transitions.clone()));
+                keep_highest_returns(kept, hm.capacity());
+                *hm = ReplayMemory::new(hm.obs_dim(), hm.action_dim(), hm.capacity());
+                for (_, transitions) in kept.iter() {
+                    transitions.push_into(hm);
+                }
+            }
+        }
         episode.transitions.len()
     }
 
@@ -370,6 +387,17 @@ pub fn hm_threshold(status: &[AgentStatus], rule: HmThreshold) -> f64 {
         HmThreshold::MinFitness => defined.fold(f64::INFINITY, f64::min),
         HmThreshold::MaxFitness => defined.fold(f64::NEG_INFINITY, f64::max),
         HmThreshold::None => f64::NEG_INFINITY,
+    }
+}
+
+/// D-18's `lowest_return`: drops whole episodes, the lowest return first (the oldest among
+/// equals), while they hold more than `capacity` transitions; the last episode always stays
+/// (a ring of `capacity` then keeps its end).
+fn keep_highest_returns(kept: &mut Vec<(f64, Trajectory)>, capacity: usize) {
+    let mut held: usize = kept.iter().map(|(_, t)| t.len()).sum();
+    while held > capacity && kept.len() > 1 {
+        let lowest = kept.iter().enumerate().min_by(|a, b| a.1.0.total_cmp(&b.1.0)).map_or(0, |(i, _)| i);
+        held -= kept.remove(lowest).1.len();
     }
 }
 
@@ -493,6 +521,32 @@ mod tests {
         assert_eq!(draw(10, 1.0, &mut rng, &mut coins), 0, "|HM| = h_t: never sampled");
         let from_hm = draw(9, 0.4, &mut rng, &mut coins);
         assert!((50..110).contains(&from_hm), "about 40% of 200 batches, got {from_hm}");
+    }
+
+    /// D-18's alternative: a full HM loses its lowest-return episodes, not its oldest
+    /// transitions. Episodes of 4 transitions, capacity 10: returns 5, 1, 9 hold 12, so the
+    /// return-1 episode goes; then an 8 makes 12 again and the 5 goes.
+    #[test]
+    fn lowest_return_eviction_drops_whole_episodes_lowest_first() {
+        let episode = || {
+            let mut t = Trajectory::new(1, 1);
+            for _ in 0..4 {
+                t.push(&[0.0], &[0.0], 0.0, &[0.0], false);
+            }
+            t
+        };
+        let mut kept = Vec::new();
+        for r in [5.0, 1.0, 9.0] {
+            kept.push((r, episode()));
+            keep_highest_returns(&mut kept, 10);
+        }
+        assert_eq!(kept.iter().map(|e| e.0).collect::<Vec<_>>(), [5.0, 9.0]);
+        kept.push((8.0, episode()));
+        keep_highest_returns(&mut kept, 10);
+        assert_eq!(kept.iter().map(|e| e.0).collect::<Vec<_>>(), [9.0, 8.0], "admission order kept");
+        let mut tie = vec![(3.0, episode()), (3.0, episode()), (3.0, episode())];
+        keep_highest_returns(&mut tie, 10);
+        assert_eq!(tie.len(), 2, "the oldest of equals goes first");
     }
 
     /// D-19's alternative: every batch holds round(q·B) HM samples, first, and M fills the rest;
