@@ -344,3 +344,40 @@ fn the_random_policys_return_is_measured_the_same_way_every_time() {
     assert_eq!(n.score("hopper", first), Some(0.0));
     assert!(Normaliser::measure(NormaliseTo::BestBaseline, &["pendulum"]).unwrap_err().contains("pendulum"));
 }
+
+#[test]
+fn a_sweep_s_sensitivity_figure_renders_every_task_and_setting() {
+    use harness::output::report::aggregate::Interval;
+    use harness::output::report::figures::sensitivity::{Sensitivity, Series};
+    let dir = tempfile::tempdir().unwrap();
+    let dir =
+        std::env::var_os("KEEP_FIGURES").map_or_else(|| dir.path().to_owned(), std::path::PathBuf::from);
+    std::fs::create_dir_all(&dir).unwrap();
+    let line = |label: &str, shift: f64| Series {
+        label: label.into(),
+        points: (0..4)
+            .map(|i| {
+                let point = 1000.0 + 300.0 * f64::from(i) + shift;
+                (i != 2 || shift == 0.0).then_some(Interval {
+                    point,
+                    low: point - 150.0,
+                    high: point + 120.0,
+                })
+            })
+            .collect(),
+    };
+    let figure = Sensitivity {
+        key: "c2hrl.selection.mu".into(),
+        values: ["0.001", "0.01", "0.1", "1"].map(String::from).to_vec(),
+        tasks: vec![
+            ("hopper".into(), vec![line("c=0.5", 0.0), line("c=0.9", 200.0)]),
+            ("halfcheetah".into(), vec![line("c=0.5", 500.0), line("c=0.9", -100.0)]),
+        ],
+    };
+    check_figure(&dir, "sensitivity", &figure, "Sensitivity to c2hrl.selection.mu");
+    let svg = std::fs::read_to_string(dir.join("sensitivity.svg")).unwrap();
+    assert!(
+        svg.contains("halfcheetah") && svg.contains("c=0.9") && svg.contains("0.001"),
+        "tasks, legend and values"
+    );
+}

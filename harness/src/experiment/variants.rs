@@ -221,7 +221,8 @@ fn swept_keys(table: &Table, prefix: &str, out: &mut Vec<(String, Vec<Value>)>) 
 
 /// How a swept value appears in a variant's name: numbers and booleans as written, strings
 /// without quotes, lists joined by `x` (`hidden=400x300`).
-fn short(value: &Value) -> String {
+#[must_use]
+pub fn short(value: &Value) -> String {
     match value {
         Value::String(s) => s.clone(),
         Value::Array(items) => items.iter().map(short).collect::<Vec<_>>().join("x"),

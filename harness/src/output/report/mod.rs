@@ -318,6 +318,7 @@ pub fn render(
     }
     let (comparisons, normaliser) = tables_section(experiment, &runs, dir, &mut readme)?;
     let mut figures = report_figures::per_task(experiment, &runs, dir, &mut readme)?;
+    figures.extend(report_figures::sensitivity(experiment, &runs, dir, &mut readme)?);
     if let Some(normaliser) = &normaliser {
         for &id in &comparisons {
             let (scope, title) = (scope(experiment, id), id.title());

@@ -12,10 +12,11 @@ use super::aggregate_tables::{ScoreKind, improvement_pairs, normalised_strata};
 use super::figures::aggregates::{Bands, Improvements, IntervalEstimates};
 use super::figures::curves::{Panel, TaskCurves, grid};
 use super::figures::selection::Timeline;
+use super::figures::sensitivity::{Sensitivity, Series};
 use super::figures::{Figure, render};
 use super::normalise::Normaliser;
 use super::runs::Runs;
-use super::stats::on_grid;
+use super::stats::{max_average_return, on_grid};
 use super::tables::Scope;
 use crate::experiment::Experiment;
 
@@ -93,6 +94,94 @@ pub fn per_task(
         for t in &timelines {
             add(dir, &format!("selection-{}", t.task), &t.task, t, readme, &mut files)?;
         }
+    }
+    Ok(files)
+}
+
+/// A sensitivity figure per swept key of the experiment's `[sweep]` (none without one): per
+/// task, the mean of the runs' max average returns at each value of the key, with a 95%
+/// bootstrap interval over runs, one line per setting of the other swept keys.
+pub fn sensitivity(
+    experiment: &Experiment,
+    runs: &Runs,
+    dir: &Path,
+    readme: &mut String,
+) -> Result<Vec<PathBuf>, String> {
+    use crate::experiment::variants::short;
+    let points: Vec<&crate::experiment::VariantSpec> =
+        experiment.variants.iter().filter(|v| !v.swept.is_empty()).collect();
+    let Some(first) = points.first() else { return Ok(Vec::new()) };
+    let keys: Vec<String> = first.swept.iter().map(|(k, _)| k.clone()).collect();
+    let mut files = Vec::new();
+    let _ = writeln!(
+        readme,
+        "## Sensitivity
+
+Each swept key against the score: per task, the mean over runs of each run's max          average return, with a 95% bootstrap interval over runs ({RESAMPLES} resamples).
+"
+    );
+    for (k, key) in keys.iter().enumerate() {
+        let mut values: Vec<String> = Vec::new();
+        let mut lines: Vec<String> = Vec::new();
+        let setting = |v: &crate::experiment::VariantSpec| {
+            let others: Vec<String> = v
+                .swept
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != k)
+                .map(|(_, (key, value))| {
+                    format!("{}={}", key.rsplit('.').next().unwrap_or(key), short(value))
+                })
+                .collect();
+            if others.is_empty() { v.method.to_string() } else { others.join(",") }
+        };
+        for v in &points {
+            let value = short(&v.swept[k].1);
+            if !values.contains(&value) {
+                values.push(value);
+            }
+            if !lines.contains(&setting(v)) {
+                lines.push(setting(v));
+            }
+        }
+        let tasks = experiment
+            .tasks()
+            .iter()
+            .map(|task| {
+                let task = task.name();
+                let series = lines
+                    .iter()
+                    .map(|line| {
+                        let points = values
+                            .iter()
+                            .map(|value| {
+                                let v = points
+                                    .iter()
+                                    .find(|v| short(&v.swept[k].1) == *value && setting(v) == *line)?;
+                                let maxima: Vec<f64> = runs
+                                    .of(task, v.name.as_str())
+                                    .filter_map(|(_, c)| max_average_return(c))
+                                    .collect();
+                                if maxima.is_empty() {
+                                    return None;
+                                }
+                                let mut rng = stream(0, &format!("report/sensitivity/{task}/{}", v.name));
+                                let interval =
+                                    aggregate::stratified_bootstrap(&[maxima], RESAMPLES, &mut rng, |s| {
+                                        vec![super::stats::mean(&s[0])]
+                                    });
+                                interval.first().copied()
+                            })
+                            .collect();
+                        Series { label: line.clone(), points }
+                    })
+                    .collect();
+                (task.to_owned(), series)
+            })
+            .collect();
+        let figure = Sensitivity { key: key.clone(), values, tasks };
+        let stem = format!("sensitivity-{}", key.rsplit('.').next().unwrap_or(key));
+        add(dir, &stem, &format!("sensitivity to {key}"), &figure, readme, &mut files)?;
     }
     Ok(files)
 }
