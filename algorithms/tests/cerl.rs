@@ -74,3 +74,20 @@ fn the_same_seed_gives_the_same_run_and_another_seed_does_not() {
     assert_eq!(a, b);
     assert_ne!(a.generations[0].fitness, c.generations[0].fitness);
 }
+
+/// D-32's quirk: the reference clips a learner's noisy [0, 1]-unit action to the
+/// environment's bounds ([-1, 1] for the MuJoCo tasks), so a unit action can leave [0, 1];
+/// the default clips it to [0, 1].
+#[test]
+fn noisy_unit_actions_are_clipped_to_0_1_or_to_the_env_bounds() {
+    use algorithms::methods::cerl::noisy_unit;
+    assert_eq!(noisy_unit(0.95, 0.2, None), 1.0);
+    assert_eq!(noisy_unit(0.05, -0.2, None), 0.0);
+    assert!((noisy_unit(0.95, 0.2, Some((-1.0, 1.0))) - 1.0).abs() < 1e-15);
+    assert!(
+        (noisy_unit(0.05, -0.2, Some((-1.0, 1.0))) + 0.15).abs() < 1e-12,
+        "below 0 inside the env bounds"
+    );
+    assert_eq!(noisy_unit(0.5, -3.0, Some((-1.0, 1.0))), -1.0);
+    assert_eq!(noisy_unit(0.5, 0.1, None), noisy_unit(0.5, 0.1, Some((-1.0, 1.0))), "inside both: unchanged");
+}

@@ -29,6 +29,16 @@ use crate::evaluation::{EvalPoint, Evaluator};
 use crate::replay::{Batch, ReplayMemory};
 use crate::select::{Normalize, roulette_probabilities, ucb_scores};
 
+/// Which constants CERL's SSNE runs with (`cerl.ea_constants`, D-32).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EaConstants {
+    /// The ICML release (3f6909f), which the C2HRL experiments predate the changes of.
+    Icml2019,
+    /// The repository's constants from 2019-11-17 on (§6.5).
+    Late2019,
+}
+
 /// CERL's hyper-parameters (`cerl.*`, §6, §12).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -51,6 +61,12 @@ pub struct CerlConfig {
     pub grad_per_step: f64,
     /// Store the time-limit end as terminal, as the reference does (D-32).
     pub timelimit_is_terminal: bool,
+    /// Clip a learner's noisy [0, 1]-unit action to the environment's bounds, the
+    /// reference's quirk, instead of to [0, 1] (D-32); the mapped action may then leave the
+    /// bounds (MuJoCo clamps the force, the control cost counts the excess).
+    pub noise_clip_env_bounds: bool,
+    /// The population's SSNE constants (D-32).
+    pub ea_constants: EaConstants,
     /// Shared buffer capacity. 1e6.
     pub buffer: usize,
     /// Environment-step budget (population and learner rollouts both count).
@@ -69,10 +85,21 @@ impl Default for CerlConfig {
             value_alpha: 0.2,
             grad_per_step: 1.0,
             timelimit_is_terminal: true,
+            noise_clip_env_bounds: false,
+            ea_constants: EaConstants::Icml2019,
             buffer: 1_000_000,
             total_steps: 1_000_000,
         }
     }
+}
+
+/// A learner's exploring action in [0, 1] units: `u + noise`, clipped to [0, 1], or to the
+/// environment's bounds `(low, high)` as the reference does (`cerl.noise_clip_env_bounds`,
+/// D-32).
+#[must_use]
+pub fn noisy_unit(u: f64, noise: f64, env_bounds: Option<(f64, f64)>) -> f64 {
+    let (low, high) = env_bounds.unwrap_or((0.0, 1.0));
+    (u + noise).clamp(low, high)
 }
 
 /// What one generation did (for logs and tests).
@@ -423,10 +450,10 @@ impl Rollout<'_> {
                 Actor::Individual(population, slot) => population.raw_action(*slot, &obs, &mut unit),
                 Actor::Learner(learner) => {
                     learner.unit_action(&obs, &mut unit);
-                    for u in &mut unit {
+                    for (i, u) in unit.iter_mut().enumerate() {
                         let n: f64 = self.noise.sample(StandardNormal);
-                        // Clipped to [0, 1], not to the env bounds (D-32, `cerl.noise_clip_env_bounds = false`).
-                        *u = (*u + self.config.expl_noise * n).clamp(0.0, 1.0);
+                        let clip = self.config.noise_clip_env_bounds.then(|| (bounds.low[i], bounds.high[i]));
+                        *u = noisy_unit(*u, self.config.expl_noise * n, clip);
                     }
                 }
             }

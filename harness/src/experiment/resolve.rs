@@ -13,7 +13,7 @@ use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset};
 use algorithms::evaluation::EvalConfig;
 use algorithms::methods::MethodName;
 use algorithms::methods::c2hrl::{C2hrlConfig, Variant};
-use algorithms::methods::cerl::CerlConfig;
+use algorithms::methods::cerl::{CerlConfig, EaConstants};
 use serde::{Deserialize, Serialize};
 
 use super::env_options::EnvOptions;
@@ -211,7 +211,11 @@ pub fn resolve(
         MethodName::Cerl => {
             let cerl = cerl_config(total_steps, overrides, scale)?;
             let learners = cerl.gammas.iter().map(|&gamma| Td3Config::cerl(gamma)).collect();
-            MethodConfig::Cerl { cerl, learners, population: EaConfig::cerl() }
+            let population = match cerl.ea_constants {
+                EaConstants::Icml2019 => EaConfig::cerl(),
+                EaConstants::Late2019 => EaConfig::cerl_late2019(),
+            };
+            MethodConfig::Cerl { cerl, learners, population }
         }
         MethodName::C2hrl => c2hrl(Variant::Full)?,
         MethodName::C2hrlHm => c2hrl(Variant::NoHighValueMemory)?,

@@ -460,3 +460,26 @@ fn metrics_std_ddof_is_0_or_1() {
     let error = error(&format!("{GOOD}\n[metrics]\nstd_ddof = 2\n"));
     assert!(error.contains("metrics.std_ddof") && error.contains("0 (the population std) or 1"), "{error}");
 }
+
+/// D-32's alternative constants reach CERL's population and nothing else.
+#[test]
+fn cerl_ea_constants_late2019_change_the_population_s_operators() {
+    let text = GOOD.replace("methods = [\"td3\", \"c2hrl\"]", "methods = [\"cerl\"]");
+    let population = |text: &str| {
+        let e = parse(text, PAPER_PROFILE).unwrap();
+        let MethodConfig::Cerl { population, .. } = &e.resolved(&e.cells[0]).config else { panic!() };
+        population.clone()
+    };
+    let icml = population(&text);
+    let late = population(&format!("{text}\n[cerl]\nea_constants = \"late2019\"\n"));
+    assert_eq!((icml.crossover_prob, icml.mutation_prob, icml.mut_frac), (0.15, 0.9, 0.05));
+    assert_eq!(
+        (late.crossover_prob, late.mutation_prob, late.mut_strength, late.mut_frac),
+        (0.01, 0.2, 0.02, 0.03)
+    );
+    assert_eq!((late.super_mut_strength, late.super_mut_prob, late.reset_prob), (1.0, 0.1, 0.1));
+    assert_eq!(
+        (late.pop_size, late.hidden.clone(), late.elites()),
+        (icml.pop_size, icml.hidden.clone(), icml.elites())
+    );
+}

@@ -94,6 +94,23 @@ impl EaConfig {
         }
     }
 
+    /// CERL's population with the repository's later constants (`cerl.ea_constants =
+    /// late2019`, §6.5): crossover 0.01, mutation probability 0.2, strength 0.02, fraction
+    /// 0.03, super-mutation strength 1.0 and probability 0.1, reset window 0.1.
+    #[must_use]
+    pub fn cerl_late2019() -> Self {
+        Self {
+            crossover_prob: 0.01,
+            mutation_prob: 0.2,
+            mut_strength: 0.02,
+            mut_frac: 0.03,
+            super_mut_strength: 1.0,
+            super_mut_prob: 0.1,
+            reset_prob: 0.1,
+            ..Self::cerl()
+        }
+    }
+
     /// Number of elites e = max(min_elites, ⌊elite_fraction · N⌋).
     #[must_use]
     pub fn elites(&self) -> usize {
