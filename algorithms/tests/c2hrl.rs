@@ -174,12 +174,18 @@ fn pendulum_pool(seed: u64, td3_steps: usize) -> Vec<PoolAgent> {
 }
 
 fn pendulum_run(config: &C2hrlConfig, seed: u64) -> C2hrlResult {
+    pendulum_run_with_updates(config, seed).0
+}
+
+/// A pendulum run, and each pool agent's gradient iterations at its end (`None`: the EA).
+fn pendulum_run_with_updates(config: &C2hrlConfig, seed: u64) -> (C2hrlResult, Vec<Option<u64>>) {
     let mut env = Pendulum::new();
     let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, seed);
     let agents = pendulum_pool(seed, 1_000);
     let mut run =
         C2hrl::new(config, agents, (3, 1), stream(seed, "env/reset"), stream(seed, "c2hrl/hm-coins"));
-    run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap()
+    let result = run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap();
+    (result, run.agents().iter().map(PoolAgent::gradient_iterations).collect())
 }
 
 fn small(variant: Variant) -> C2hrlConfig {
@@ -377,4 +383,109 @@ fn a_pool_of_two_runs_a_forced_generation_of_two() {
     let order: Vec<(usize, bool)> = result.iterations.iter().map(|r| (r.agent, r.forced)).collect();
     assert_eq!(order[..2], [(0, true), (1, true)]);
     assert!(result.iterations.iter().all(|r| r.agent < 2 && r.scores.len() == 2));
+}
+
+/// D-4's `end_of_iteration`: the running agent learns only at its iteration's end, as many
+/// updates as its native schedule made due, so the update counts match the native run's
+/// while the learning (and so the run) differs.
+#[test]
+fn learning_at_the_iteration_s_end_keeps_the_update_count_and_changes_the_run() {
+    use algorithms::methods::c2hrl::LearnSchedule;
+    let native = small(Variant::Full);
+    let deferred = C2hrlConfig { learn_schedule: LearnSchedule::EndOfIteration, ..small(Variant::Full) };
+    let (a, a_updates) = pendulum_run_with_updates(&native, 4);
+    let (b, b_updates) = pendulum_run_with_updates(&deferred, 4);
+    assert_eq!(a_updates, b_updates);
+    assert!(a_updates[0].is_some_and(|n| n > 0) && a_updates[1].is_some_and(|n| n > 0), "{a_updates:?}");
+    assert_ne!(a.curve, b.curve, "the same updates at other times learn something else");
+}
+
+/// D-1's alternative: idle RL agents learn too, as many updates as the running agent's
+/// iteration collected. Alone, an RL agent makes at most one update per step it ran itself;
+/// with idle learning it makes at least one per step the others ran, and the less-chosen
+/// agent ends with more updates than it ran steps.
+#[test]
+fn idle_agents_learn_when_learn_non_chosen() {
+    let run = |learn_non_chosen| {
+        let (result, updates) =
+            pendulum_run_with_updates(&C2hrlConfig { learn_non_chosen, ..small(Variant::Full) }, 5);
+        let steps = |agent: usize, own: bool| -> u64 {
+            result.iterations.iter().filter(|r| (r.agent == agent) == own).map(|r| r.steps as u64).sum()
+        };
+        let own: Vec<u64> = (0..2).map(|a| steps(a, true)).collect();
+        let idle: Vec<u64> = (0..2).map(|a| steps(a, false)).collect();
+        (updates, own, idle)
+    };
+    let (alone, own, _) = run(false);
+    assert!((0..2).all(|a| alone[a].unwrap() <= own[a]), "{alone:?} vs own steps {own:?}");
+    let (together, own, idle) = run(true);
+    assert!(
+        (0..2).all(|a| together[a].unwrap() >= idle[a] && idle[a] >= 400),
+        "{together:?} vs idle {idle:?}"
+    );
+    assert!((0..2).any(|a| together[a].unwrap() > own[a]), "{together:?} vs own steps {own:?}");
+    assert_eq!(together[2], None, "the EA has no gradient updates");
+}
+
+/// D-3's `truncate`: every RL iteration takes exactly its budget (pendulum episodes are 200
+/// steps, T = 300), while complete episodes overshoot to 400; the EA's fitness episodes still
+/// run to their end.
+#[test]
+fn truncated_iterations_end_at_the_budget_for_rl_agents() {
+    use algorithms::methods::c2hrl::IterationBoundary;
+    let steps = |iteration_boundary| {
+        let config = C2hrlConfig {
+            iteration_steps: 300,
+            total_steps: 3_000,
+            iteration_boundary,
+            ..small(Variant::Full)
+        };
+        let result = pendulum_run(&config, 6);
+        result.iterations.iter().map(|r| (r.agent_name.clone(), r.steps)).collect::<Vec<_>>()
+    };
+    let whole = steps(IterationBoundary::CompleteEpisodes);
+    let cut = steps(IterationBoundary::Truncate);
+    assert!(whole.iter().filter(|(a, _)| a != "ea").all(|(_, s)| s % 200 == 0 && *s >= 300), "{whole:?}");
+    let budget = |total_before: usize| 300.min(3_000 - total_before);
+    let mut total = 0;
+    for (agent, s) in &cut {
+        if agent == "ea" {
+            assert!(s % 200 == 0, "{cut:?}");
+        } else {
+            assert_eq!(*s, budget(total), "{cut:?}");
+        }
+        total += s;
+    }
+}
+
+/// D-2's `whole_generations`: the EA's iteration ends only at a generation's end (10
+/// individuals × 1 episode × 200 steps on the pendulum), not at the first episode past T.
+#[test]
+fn whole_generation_iterations_end_the_ea_s_iteration_at_a_generation() {
+    use algorithms::agents::ea::IterationMode;
+    let ea_steps = |mode| {
+        let mut config = small(Variant::Full);
+        config.iteration_steps = 300;
+        config.total_steps = 2_000;
+        let mut env = Pendulum::new();
+        let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, 7);
+        let mut agents = pendulum_pool(7, 1_000);
+        if let PoolAgent::Ea(ea) = &mut agents[2] {
+            let mut ea_config = ea.config().clone();
+            ea_config.iteration_mode = mode;
+            **ea = Ea::new(
+                ea_config,
+                3,
+                Pendulum::new().action_bounds().clone(),
+                &mut stream(7, "ea/init"),
+                stream(7, "ea/ops"),
+            );
+        }
+        let mut run =
+            C2hrl::new(&config, agents, (3, 1), stream(7, "env/reset"), stream(7, "c2hrl/hm-coins"));
+        let result = run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap();
+        result.iterations.iter().find(|r| r.agent_name == "ea").map(|r| r.steps).unwrap()
+    };
+    assert_eq!(ea_steps(IterationMode::StepBudget), 400, "two episodes reach T = 300");
+    assert_eq!(ea_steps(IterationMode::WholeGenerations), 2_000, "a whole generation of 10 episodes");
 }

@@ -5,6 +5,17 @@ use serde::{Deserialize, Serialize};
 
 use super::ssne::SsneVariant;
 
+/// Where a C2HRL iteration of the EA ends (`ea.iteration_mode`, D-2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IterationMode {
+    /// At the step budget T (after the running episode), like an RL agent's; a generation may
+    /// span iterations.
+    StepBudget,
+    /// Only at a generation's end, once the budget is spent.
+    WholeGenerations,
+}
+
 /// SSNE's hyper-parameters (`ea.*` keys, §5.2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -39,6 +50,8 @@ pub struct EaConfig {
     pub min_elites: usize,
     /// ERL's SSNE, or CERL's (architecture, operators, migration; §6.5).
     pub variant: SsneVariant,
+    /// Where its C2HRL iterations end (D-2; standalone and in CERL it has no effect).
+    pub iteration_mode: IterationMode,
 }
 
 impl EaConfig {
@@ -67,6 +80,7 @@ impl EaConfig {
             hidden: vec![128, 128],
             min_elites: 1,
             variant: SsneVariant::Erl,
+            iteration_mode: IterationMode::StepBudget,
         }
     }
 
@@ -91,6 +105,7 @@ impl EaConfig {
             hidden: vec![400, 300],
             min_elites: 2,
             variant: SsneVariant::Cerl,
+            iteration_mode: IterationMode::StepBudget,
         }
     }
 

@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 use super::{AgentError, ensure_finite_action};
 use crate::env::ActionBounds;
 use crate::nn::{Activation, Init, Mlp, Norm};
-pub use config::EaConfig;
+pub use config::{EaConfig, IterationMode};
 use ssne::SsneVariant;
 
 /// What the last SSNE epoch's step 7 did (§5.5): the selected pairs, and how many of them
@@ -209,6 +209,12 @@ impl Ea {
     pub fn policy_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError> {
         self.act_with(self.champion, obs, action);
         ensure_finite_action("ea", self.env_steps, action)
+    }
+
+    /// Whether a generation's fitness episodes have started and not all finished.
+    #[must_use]
+    pub fn mid_generation(&self) -> bool {
+        self.pending > 0 || self.pending_episodes > 0
     }
 
     /// Records the return of the fitness episode just finished. When it completes a

@@ -50,6 +50,31 @@ pub enum InitFitness {
     Undefined,
 }
 
+/// When the running RL agent learns (`c2hrl.learn_schedule`, D-4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LearnSchedule {
+    /// On its own standalone schedule (TD3 paper2018 and SAC spinup2018: after each episode,
+    /// one update per step of it).
+    Native,
+    /// Alg. 1 literally: explore the whole iteration, then learn; the same number of updates
+    /// as the native schedule would have made, all at the iteration's end.
+    EndOfIteration,
+}
+
+/// Where an iteration ends (`c2hrl.iteration_boundary`, D-3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IterationBoundary {
+    /// After the episode running at the budget (an iteration may overshoot by < 1,000 steps).
+    CompleteEpisodes,
+    /// At exactly the budget: an RL agent's running episode is cut there (its transitions
+    /// stay in M; a cut episode is not offered to HM, has no return, and the agent's next
+    /// iteration starts a new one). The EA's fitness episodes still run to their end: a cut
+    /// one would have no fitness.
+    Truncate,
+}
+
 /// A member of C2HRL's pool (`c2hrl.agents`, D-35).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -155,6 +180,13 @@ pub struct C2hrlConfig {
     pub fitness_source: FitnessSource,
     /// F_i before the first iteration (D-6).
     pub init_fitness: InitFitness,
+    /// When the running RL agent learns (D-4).
+    pub learn_schedule: LearnSchedule,
+    /// Whether the RL agents that did not run an iteration learn too, from M and HM, as many
+    /// updates as the running agent collected steps (D-1's alternative).
+    pub learn_non_chosen: bool,
+    /// Where an iteration ends (D-3).
+    pub iteration_boundary: IterationBoundary,
     /// The spec's `eval.c2hrl_policy`: whose score the curve reports (D-24). It lives here
     /// because only C2HRL's cells have it.
     pub eval_policy: ReportedPolicy,
@@ -173,6 +205,9 @@ impl Default for C2hrlConfig {
             shared_capacity: 1_000_000,
             fitness_eval_episodes: 5,
             fitness_source: FitnessSource::Eval,
+            learn_schedule: LearnSchedule::Native,
+            learn_non_chosen: false,
+            iteration_boundary: IterationBoundary::CompleteEpisodes,
             init_fitness: InitFitness::EvalUntrained,
             eval_policy: ReportedPolicy::BestAgent,
             selection: SelectionParams::default(),

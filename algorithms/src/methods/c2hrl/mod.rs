@@ -16,7 +16,8 @@ mod pool;
 mod selection;
 
 pub use config::{
-    C2hrlConfig, FitnessSource, HmConfig, HmThreshold, InitFitness, PoolMember, ReportedPolicy, Variant,
+    C2hrlConfig, FitnessSource, HmConfig, HmEviction, HmMix, HmThreshold, InitFitness, IterationBoundary,
+    LearnSchedule, PoolMember, ReportedPolicy, Variant,
 };
 pub use pool::{PoolAgent, RlAgent, admits, hm_threshold};
 pub use selection::{Competitors, IterationOutcome, IterationRecord, Selection};

@@ -7,9 +7,10 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::C2hrlConfig;
-use super::config::{HmEviction, HmMix, HmThreshold};
+use super::config::{HmEviction, HmMix, HmThreshold, IterationBoundary, LearnSchedule};
 use super::selection::{Competitors, IterationOutcome};
 use crate::agents::ea::Ea;
+use crate::agents::ea::IterationMode;
 use crate::agents::{BatchSource, Learner, Sac, Td3};
 use crate::env::Env;
 use crate::evaluation::Evaluator;
@@ -79,6 +80,15 @@ impl PoolAgent {
         match self {
             Self::Learner { learner, .. } => learner.learner().name(),
             Self::Ea(_) => "ea",
+        }
+    }
+
+    /// Gradient iterations an RL agent has done (`None` for the EA).
+    #[must_use]
+    pub fn gradient_iterations(&self) -> Option<u64> {
+        match self {
+            Self::Learner { learner, .. } => Some(learner.learner().iterations()),
+            Self::Ea(_) => None,
         }
     }
 
@@ -177,6 +187,10 @@ struct IterationCounters {
     samples: usize,
     #[serde(alias = "batches_from_high_value")]
     samples_from_high_value: usize,
+    /// Updates the native schedule made due, held for the iteration's end
+    /// (`learn_schedule = end_of_iteration`).
+    #[serde(default)]
+    deferred_updates: usize,
 }
 
 /// The pool's state: agents, memories, the training environment's stream, and the iteration
@@ -279,9 +293,12 @@ impl Pool<'_> {
     fn run_episode(
         &mut self,
         index: usize,
+        budget: usize,
         counters: &mut IterationCounters,
         pause: &mut dyn Pause,
     ) -> Result<bool, MethodError> {
+        let truncate = self.config.iteration_boundary == IterationBoundary::Truncate
+            && matches!(self.state.agents[index], PoolAgent::Learner { .. });
         let mut episode = if let Some(episode) = self.state.episode.take() {
             episode
         } else {
@@ -309,12 +326,15 @@ impl Pool<'_> {
             episode.transitions.push(&obs, &action, outcome.reward, next, outcome.terminated);
             self.state.total += 1;
             counters.steps += 1;
+            // D-3's `truncate`: the episode ends here for the agent (its episode-end learning
+            // included), though not for the task.
+            let cut = truncate && !outcome.done() && counters.steps >= budget;
             let due = match &self.state.agents[index] {
                 PoolAgent::Learner { learner, .. } => {
                     let learner = learner.learner();
                     learner.schedule().iterations_due(
                         learner.env_steps() - 1,
-                        outcome.done(),
+                        outcome.done() || cut,
                         episode.transitions.len(),
                     )
                 }
@@ -339,13 +359,15 @@ impl Pool<'_> {
                 counters.return_max =
                     Some(counters.return_max.map_or(episode.total, |m| m.max(episode.total)));
             }
-            if due > 0 {
-                self.learn(index, due, counters)?;
+            match self.config.learn_schedule {
+                LearnSchedule::Native if due > 0 => self.learn(index, due, counters)?,
+                LearnSchedule::EndOfIteration => counters.deferred_updates += due,
+                LearnSchedule::Native => {}
             }
             if self.state.diagnostics.window_ends(self.state.total) {
                 self.state.close_update_windows();
             }
-            if outcome.done() {
+            if outcome.done() || cut {
                 return Ok(true);
             }
         }
@@ -390,6 +412,15 @@ pub fn hm_threshold(status: &[AgentStatus], rule: HmThreshold) -> f64 {
     }
 }
 
+impl Pool<'_> {
+    /// Whether agent `index` is the EA in the middle of a generation it must finish before
+    /// its iteration ends (`ea.iteration_mode = whole_generations`, D-2).
+    fn ea_finishes_generation(&self, index: usize) -> bool {
+        matches!(&self.state.agents[index], PoolAgent::Ea(ea)
+            if ea.config().iteration_mode == IterationMode::WholeGenerations && ea.mid_generation())
+    }
+}
+
 /// D-18's `lowest_return`: drops whole episodes, the lowest return first (the oldest among
 /// equals), while they hold more than `capacity` transitions; the last episode always stays
 /// (a ring of `capacity` then keeps its end).
@@ -431,11 +462,24 @@ impl Competitors for Pool<'_> {
             self.state.hm_threshold = hm_threshold(status, self.config.hm.threshold);
             IterationCounters::default()
         };
-        // An episode paused at the budget still runs to its end (D-3: complete episodes).
-        while counters.steps < budget || self.state.episode.is_some() {
-            if !self.run_episode(index, &mut counters, pause)? {
+        // An episode running at the budget still runs to its end (D-3: complete episodes), unless
+        // `iteration_boundary = truncate` cuts an RL agent's there; with `ea.iteration_mode =
+        // whole_generations` the EA also finishes its generation (D-2).
+        while counters.steps < budget || self.state.episode.is_some() || self.ea_finishes_generation(index) {
+            if !self.run_episode(index, budget, &mut counters, pause)? {
                 self.state.iteration = Some(counters);
                 return Ok(None);
+            }
+        }
+        // D-4's `end_of_iteration`: the updates the native schedule made due, now; D-1's
+        // alternative: the idle RL agents learn as many updates as this iteration collected.
+        if counters.deferred_updates > 0 {
+            let updates = std::mem::take(&mut counters.deferred_updates);
+            self.learn(index, updates, &mut counters)?;
+        }
+        if self.config.learn_non_chosen {
+            for other in (0..self.state.agents.len()).filter(|&j| j != index) {
+                self.learn(other, counters.steps, &mut IterationCounters::default())?;
             }
         }
         let steps = self.state.total;
