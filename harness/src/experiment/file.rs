@@ -69,13 +69,23 @@ pub struct MetricsSection {
 
 /// Which policies a cell saves (`policies.*` keys). Part of a cell's configuration: it
 /// decides which files the cell holds.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PoliciesSection {
     /// Besides the final policy, the policy of every evaluation of the curve
     /// (`policies/step-<N>.safetensors`). Off by default: a paper-scale cell has 101
     /// evaluations, up to 50 MB of policies.
     pub every_evaluation: bool,
+    /// The final policies (`policy.safetensors`, and C2HRL's pool members'). On by default;
+    /// off for experiments whose cell folders are kept as data (half a megabyte a cell).
+    #[serde(rename = "final")]
+    pub final_policies: bool,
+}
+
+impl Default for PoliciesSection {
+    fn default() -> Self {
+        Self { every_evaluation: false, final_policies: true }
+    }
 }
 
 /// The default of `diagnostics.every_steps`. At 1,000 a 1M-step cell's update log has 1,000

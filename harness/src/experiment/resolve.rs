@@ -54,6 +54,10 @@ pub struct ResolvedCell {
     pub diagnostics_every_steps: usize,
     /// Whether the policy of every evaluation is saved (`policies.every_evaluation`).
     pub policies_every_evaluation: bool,
+    /// Whether the final policies are saved (`policies.final`; recorded only when off, so
+    /// that the configurations of cells that save them are unchanged).
+    #[serde(default = "saves", skip_serializing_if = "is_true")]
+    pub policies_final: bool,
     /// The agents' and the method's configurations.
     pub config: MethodConfig,
 }
@@ -156,6 +160,16 @@ pub fn first_difference(stored: &serde_json::Value, now: &serde_json::Value) -> 
 #[error("{0}")]
 pub struct ResolveError(pub String);
 
+fn saves() -> bool {
+    true
+}
+
+// serde's `skip_serializing_if` passes a reference.
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_true(value: &bool) -> bool {
+    *value
+}
+
 /// What a cell is resolved from: the experiment's cell-independent settings.
 #[derive(Debug, Clone, Copy)]
 pub struct Settings<'a> {
@@ -166,6 +180,7 @@ pub struct Settings<'a> {
     /// `diagnostics.every_steps`, already scaled.
     pub diagnostics_every_steps: usize,
     pub policies_every_evaluation: bool,
+    pub policies_final: bool,
     pub scale: StepScale,
     pub overrides: &'a MethodOverrides,
     /// The variant's name, if it is not the method's own.
@@ -187,6 +202,7 @@ pub fn resolve(
         iteration_steps,
         diagnostics_every_steps,
         policies_every_evaluation,
+        policies_final,
         scale,
         overrides,
         variant,
@@ -232,6 +248,7 @@ pub fn resolve(
         eval: eval.clone(),
         diagnostics_every_steps,
         policies_every_evaluation,
+        policies_final,
         config,
     })
 }

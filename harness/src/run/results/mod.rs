@@ -285,7 +285,11 @@ pub fn write_done(
             logged.push(name);
         }
     }
-    let policies = policy_file::save_all(dir, keys, cell, result)?;
+    let policies = if cell.policies_final {
+        policy_file::save_all(dir, keys, cell, result)?
+    } else {
+        policy_file::evaluated_files(dir)?
+    };
     write_meta(dir, meta)?;
     // A process killed while writing this folder's files (before a resume) left its partial
     // files behind; a complete cell holds only its results.

@@ -117,7 +117,7 @@ pub fn save_evaluated(
 }
 
 /// The policies saved at each evaluation so far, as paths relative to `dir`, in step order.
-fn evaluated_files(dir: &Path) -> std::io::Result<Vec<String>> {
+pub fn evaluated_files(dir: &Path) -> std::io::Result<Vec<String>> {
     let folder = dir.join(EVALUATED_DIR);
     if !folder.exists() {
         return Ok(Vec::new());
