@@ -257,6 +257,10 @@ fn insert_dotted(table: &mut Table, path: &str, value: Value) {
     }
 }
 
+/// More sweep points than this is a mistake (a list pasted twice, a typo in a range), not an
+/// experiment: each point is a configuration with its own cells.
+pub const MAX_SWEEP_POINTS: usize = 1_000;
+
 /// The points of `[sweep]`: one variant per element of the cartesian product of its lists,
 /// the first key varying slowest.
 fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
@@ -269,6 +273,22 @@ fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
     swept_keys(&keys, "", &mut lists)?;
     if lists.is_empty() {
         return Err(("sweep".into(), "lists no key to sweep (write `section.key = [a, b]`)".into()));
+    }
+    for (key, values) in &lists {
+        if let Some(i) = (1..values.len()).find(|&i| values[..i].contains(&values[i])) {
+            return Err((format!("sweep.{key}"), format!("lists {} twice", values[i])));
+        }
+    }
+    let points = lists.iter().try_fold(1_usize, |n, (_, values)| n.checked_mul(values.len()));
+    if points.is_none_or(|n| n > MAX_SWEEP_POINTS) {
+        let sizes: Vec<String> = lists.iter().map(|(k, v)| format!("{k}: {}", v.len())).collect();
+        return Err((
+            "sweep".into(),
+            format!(
+                "expands to more than {MAX_SWEEP_POINTS} configurations ({}); sweep fewer values",
+                sizes.join(" × ")
+            ),
+        ));
     }
     let method = if let Some(m) = sweep.get("method") {
         parse_method(Some(m), "sweep.method")?
@@ -406,6 +426,12 @@ mod tests {
         let names: Vec<String> =
             declared(&[], &[], Some(&lists)).unwrap().iter().map(|p| p.name.to_string()).collect();
         assert_eq!(names, ["td3[hidden=64x64]", "td3[hidden=400x300]"]);
+        let twice = declared(&[], &[], Some(&table("td3.tau = [0.01, 0.01]"))).unwrap_err();
+        assert!(twice.0 == "sweep.td3.tau" && twice.1.contains("twice"), "{twice:?}");
+        let values: Vec<String> = (0..40).map(|i| i.to_string()).collect();
+        let huge = table(&format!("td3.tau = [{0}]\ntd3.gamma = [{0}]", values.join(", ")));
+        let huge = declared(&[], &[], Some(&huge)).unwrap_err();
+        assert!(huge.1.contains("more than 1000 configurations") && huge.1.contains("40 × "), "{huge:?}");
         let scalar = declared(&[], &[], Some(&table("td3.tau = 0.01"))).unwrap_err();
         assert!(scalar.0 == "sweep.td3.tau" && scalar.1.contains("list"), "{scalar:?}");
     }
