@@ -445,8 +445,14 @@ fn truncated_iterations_end_at_the_budget_for_rl_agents() {
     };
     let whole = steps(IterationBoundary::CompleteEpisodes);
     let cut = steps(IterationBoundary::Truncate);
-    assert!(whole.iter().filter(|(a, _)| a != "ea").all(|(_, s)| s % 200 == 0 && *s >= 300), "{whole:?}");
     let budget = |total_before: usize| 300.min(3_000 - total_before);
+    let mut total = 0;
+    for (agent, s) in &whole {
+        let b = budget(total);
+        assert!(agent == "ea" || (s % 200 == 0 && *s >= b && *s < b + 200), "{whole:?}");
+        total += s;
+    }
+    assert!(whole.iter().any(|(a, s)| a != "ea" && *s > budget(0)), "complete episodes overshoot: {whole:?}");
     let mut total = 0;
     for (agent, s) in &cut {
         if agent == "ea" {
