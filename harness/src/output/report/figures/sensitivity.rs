@@ -96,9 +96,13 @@ impl Sensitivity {
                 .enumerate()
                 .filter_map(|(x, p)| p.as_ref().map(|p| (x as f64, p)))
                 .collect();
-            chart
-                .draw_series(LineSeries::new(points.iter().map(|(x, p)| (*x, p.point)), c.stroke_width(3)))
-                .map_err(plot_error)?;
+            // Lines join neighbouring values only: a missing configuration leaves a gap.
+            for pair in points.windows(2).filter(|w| w[1].0 - w[0].0 == 1.0) {
+                let segment = [(pair[0].0, pair[0].1.point), (pair[1].0, pair[1].1.point)];
+                chart
+                    .draw_series(std::iter::once(PathElement::new(segment, c.stroke_width(3))))
+                    .map_err(plot_error)?;
+            }
             for (x, p) in &points {
                 let cap = 0.08;
                 let bar = [(*x, p.low), (*x, p.high)];
