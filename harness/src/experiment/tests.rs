@@ -102,7 +102,10 @@ fn only_and_seeds_select_a_subset_of_cells() {
     let mut e = parse(GOOD, PAPER_PROFILE).unwrap();
     assert!(e.select(Some("task=ant"), None).unwrap_err().to_string().contains("selects no cell"));
     assert!(
-        e.select(Some("colour=red"), None).unwrap_err().to_string().contains("known: task, method, seed")
+        e.select(Some("colour=red"), None)
+            .unwrap_err()
+            .to_string()
+            .contains("known: task, method (or variant), seed")
     );
 }
 
@@ -397,16 +400,13 @@ fn variants_and_sweep_points_become_cells_with_their_names_and_overrides() {
 #[test]
 fn a_plain_method_among_variants_keeps_its_configuration_hash_and_folder() {
     let with = parse(VARIANTS, PAPER_PROFILE).unwrap();
-    let without = parse(&GOOD.replace("Walker2d-v4", "ant"), PAPER_PROFILE).unwrap();
+    // The same file without its variants and sweep (its [td3] section reaches C2HRL's pool).
+    let plain_text = VARIANTS.split("[[variants]]").next().unwrap();
+    let without = parse(plain_text, PAPER_PROFILE).unwrap();
     for cell in without.cells.iter().filter(|c| c.seed < 2) {
         let (a, b) = (with.resolved(cell), without.resolved(cell));
-        if cell.method == MethodName::C2hrl {
-            assert_eq!(a.hash(), b.hash(), "{cell}");
-            assert!(
-                !a.to_json().to_string().contains("variant"),
-                "a plain method's configuration names no variant"
-            );
-        }
+        assert_eq!(a.hash(), b.hash(), "{cell}");
+        assert!(a.to_json().get("variant").is_none(), "a plain method's configuration names no variant");
     }
     let dir = crate::run::results::cell_dir(
         Path::new("runs"),

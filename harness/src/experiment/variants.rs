@@ -230,14 +230,16 @@ pub fn short(value: &Value) -> String {
     }
 }
 
-/// The label of each swept key in a name: its last segment, or the whole path where two
-/// swept keys share a last segment.
-fn labels(keys: &[String]) -> Vec<String> {
+/// The label of each swept key in a name: its last segment, or, where two swept keys share
+/// a last segment, the whole path without the method's own section (`td3.tau`,
+/// `selection.c`).
+fn labels(keys: &[String], method: MethodName) -> Vec<String> {
     let last = |k: &str| k.rsplit('.').next().unwrap_or(k).to_owned();
+    let own = format!("{}.", if method.c2hrl_variant().is_some() { "c2hrl" } else { method.name() });
     keys.iter()
         .map(|k| {
             let clash = keys.iter().filter(|o| last(o) == last(k)).count() > 1;
-            if clash { k.split_once('.').map_or(k.clone(), |(_, rest)| rest.to_owned()) } else { last(k) }
+            if clash { k.strip_prefix(&own).unwrap_or(k).to_owned() } else { last(k) }
         })
         .collect()
 }
@@ -316,7 +318,7 @@ fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
         None => method.name().to_owned(),
     };
     let names: Vec<String> = lists.iter().map(|(k, _)| k.clone()).collect();
-    let labels = labels(&names);
+    let labels = labels(&names, method);
     let mut points: Vec<Vec<(String, Value)>> = vec![Vec::new()];
     for (key, values) in &lists {
         points = points

@@ -205,7 +205,7 @@ fn scores(experiment: &Experiment, runs: &Runs) -> PolarsResult<DataFrame> {
     let (mut evaluations, mut last, mut best, mut finals, mut areas) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for cell in &experiment.cells {
-        let key = RunKey::new(cell.task.name(), &cell.method.to_string(), cell.seed);
+        let key = RunKey::new(cell.task.name(), cell.variant.as_str(), cell.seed);
         let Some(curve) = runs.curves.get(&key) else { continue };
         keys.push(CellKeys::of(experiment, cell));
         evaluations.push(curve.len() as u64);

@@ -38,8 +38,9 @@ impl StatusReport {
         let text = |name: &str| -> PolarsResult<Vec<Option<String>>> {
             Ok(cells.column(name)?.str()?.iter().map(|v| v.map(str::to_owned)).collect())
         };
-        let (tasks, variants, statuses, failures) =
-            (text("task")?, text("variant")?, text("status")?, text("failure")?);
+        // A frame from before variants has only the method, which was then the variant.
+        let variants = text("variant").or_else(|_| text("method"))?;
+        let (tasks, statuses, failures) = (text("task")?, text("status")?, text("failure")?);
         let seeds = cells.column("seed")?.u64()?;
         let done = cells.column("env_steps_done")?.u64()?;
         let total = cells.column("total_steps")?.u64()?;

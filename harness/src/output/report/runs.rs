@@ -77,7 +77,9 @@ fn strings(frame: &DataFrame, name: &str) -> PolarsResult<Vec<String>> {
 }
 
 fn keys(frame: &DataFrame) -> PolarsResult<Vec<RunKey>> {
-    let (tasks, variants) = (strings(frame, "task")?, strings(frame, "variant")?);
+    // A frame from before variants has only the method, which was then the variant.
+    let variants = strings(frame, "variant").or_else(|_| strings(frame, "method"))?;
+    let tasks = strings(frame, "task")?;
     let seeds = frame.column("seed")?.u64()?;
     Ok(tasks
         .into_iter()
