@@ -32,16 +32,19 @@ reproduce-table4 profile="paper" jobs="": (_reproduce "table4" profile jobs)
 alias ablation := reproduce-table4
 
 # Our TD3 and SAC presets against published curves at 100k steps (Hopper, Walker2d,
-# HalfCheetah, 5 seeds; about 6 core-hours, resumable), with a verdict per preset and task.
+# HalfCheetah, 5 seeds; resumable; `c2hrl estimate experiments/fidelity.toml` prices it on this
+# machine), with a verdict per preset and task.
 [group('reproduce')]
 fidelity profile="paper" jobs="": (_reproduce "fidelity" profile jobs)
 
 # Run an experiment, then report it even if some cells failed (the report names them), and
-# exit non-zero if any did.
+# exit non-zero if any did. A run its estimate stopped (exit 3: a paper-profile run past a
+# day here, which `run` explains) is not reported.
 _reproduce experiment profile jobs: setup
     cargo build --release --quiet
     status=0; target/release/c2hrl run experiments/{{experiment}}.toml --profile {{profile}} \
       {{ if jobs == "" { "" } else { "--jobs " + jobs } }} || status=$?; \
+    if [ $status -eq 3 ]; then exit 3; fi; \
     target/release/c2hrl report experiments/{{experiment}}.toml --profile {{profile}}; \
     exit $status
 
@@ -85,7 +88,7 @@ test: setup
 [group('test')]
 test-latex:
     bash scripts/setup.sh --latex
-    cargo test --package harness --test report table2_renders -- --nocapture
+    cargo test --package harness --test integration report::table2_renders -- --nocapture
 
 # Environment throughput against a bare mj_step loop (figures go to reports/benchmarks.md).
 [group('bench')]

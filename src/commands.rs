@@ -4,7 +4,7 @@ mod experiments;
 mod tools;
 
 pub use experiments::{
-    Cells, diagnostics, export, regression, report, run, run_cell, status, submit, validate,
+    Cells, diagnostics, estimate, export, regression, report, run, run_cell, status, submit, validate,
 };
 pub use tools::{
     bench_checkpoint, bench_env, bench_learner, curves_summary, demo, env_conformance, env_list, eval,

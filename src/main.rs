@@ -47,6 +47,25 @@ enum Command {
         seeds: Option<String>,
         #[command(flatten)]
         checkpoints: CheckpointArgs,
+        /// Start even if the estimate says the paper profile takes more than a day here.
+        #[arg(long)]
+        yes: bool,
+    },
+    /// What an experiment will cost: each cell's work priced at unit costs timed here (a few
+    /// seconds per task and agent), in core-hours per configuration and in all, and wall time
+    /// here and on a cluster.
+    Estimate {
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        /// Cells run in parallel here (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Cores of the cluster to project onto (one cell per core).
+        #[arg(long, default_value_t = 64)]
+        cluster_cores: usize,
+        /// Only the work left in this results folder (complete cells none, a checkpointed cell what lies past its checkpoint).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Run one cell of an experiment (by its index in the file's task × method × seed order)
     /// into the same results layout as `run`: what each task of a cluster job array executes.
@@ -398,13 +417,16 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
         Command::Validate { experiment: e, cells } => commands::validate(&e.file, &e.profile, cells),
-        Command::Run { experiment: e, jobs, results, force, only, seeds, checkpoints } => {
+        Command::Run { experiment: e, jobs, results, force, only, seeds, checkpoints, yes } => {
             let cells = commands::Cells {
                 only: only.as_deref(),
                 seeds: seeds.as_deref(),
                 checkpoint_every_steps: checkpoints.checkpoint_every_steps,
             };
-            commands::run(&e.file, &e.profile, jobs, &results.out, force, &cells)
+            commands::run(&e.file, &e.profile, jobs, &results.out, (force, yes), &cells)
+        }
+        Command::Estimate { experiment: e, jobs, cluster_cores, out } => {
+            commands::estimate(&e.file, &e.profile, jobs, cluster_cores, out.as_deref())
         }
         Command::Submit(args) => commands::submit(&args),
         Command::RunCell { experiment: e, cell, results, force, checkpoints } => commands::run_cell(

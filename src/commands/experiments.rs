@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use harness::experiment::Experiment;
+use harness::run::estimate;
 use harness::run::grid::{CellEnd, RunOptions};
 
 /// The exit status of a run stopped by SIGTERM/SIGINT after checkpointing: EX_TEMPFAIL
@@ -72,12 +73,19 @@ pub struct Cells<'a> {
     pub checkpoint_every_steps: Option<usize>,
 }
 
+/// The exit status of a run that did not start because its estimate needs `--yes`.
+const NEEDS_CONSENT: u8 = 3;
+
+/// Runs this small (environment steps still to take, in all) start without an estimate: they
+/// take minutes, and calibrating would take a noticeable share of that.
+const ESTIMATE_FROM_STEPS: f64 = 200_000.0;
+
 pub fn run(
     file: &Path,
     profile: &str,
     jobs: Option<usize>,
     out: &Path,
-    force: bool,
+    (force, yes): (bool, bool),
     cells: &Cells<'_>,
 ) -> Result<ExitCode> {
     let mut experiment = Experiment::load(file, profile)?;
@@ -91,13 +99,16 @@ pub fn run(
     harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
     let jobs = jobs.unwrap_or_else(default_jobs);
     println!(
-        "{}: {} cells, {} workers, results in {}",
+        "{}: {} cells, {jobs} worker{}, results in {}",
         experiment.name,
         experiment.cells.len(),
-        jobs,
+        if jobs == 1 { "" } else { "s" },
         out.display()
     );
     println!("  {}", experiment.scaling_summary());
+    if !estimate_allows(&experiment, file, profile, out, jobs, yes)? {
+        return Ok(ExitCode::from(NEEDS_CONSENT));
+    }
     let options = RunOptions { jobs, out: out.to_owned(), force };
     let summary = harness::run::grid::run_experiment(&experiment, &options)?;
     println!(
@@ -121,6 +132,71 @@ pub fn run(
         return Ok(ExitCode::from(INTERRUPTED));
     }
     Ok(if summary.failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
+
+/// Prints the estimate of what `experiment` has left in `out` (for runs large enough to need
+/// one) and says whether to go on: a paper-profile run projected past a day here stops unless
+/// `yes`, naming the cluster command instead.
+fn estimate_allows(
+    experiment: &Experiment,
+    file: &Path,
+    profile: &str,
+    out: &Path,
+    jobs: usize,
+    yes: bool,
+) -> Result<bool> {
+    let steps_left: f64 = experiment
+        .cells
+        .iter()
+        .filter(|cell| {
+            let dir = harness::run::results::cell_dir(out, &experiment.results_name, cell);
+            !harness::run::results::cell_state(&dir).complete_for(experiment.resolved(cell))
+        })
+        .map(|cell| experiment.resolved(cell).total_steps as f64)
+        .sum();
+    if steps_left < ESTIMATE_FROM_STEPS {
+        return Ok(true);
+    }
+    let estimate = estimate::of_experiment(experiment, Some(out))?;
+    println!("{}", estimate.render(jobs, CLUSTER_CORES));
+    let hours = estimate.wall_hours(jobs).1;
+    if profile != "paper" || hours <= estimate::LONG_RUN_HOURS || yes {
+        return Ok(true);
+    }
+    println!(
+        "not starting: at up to {hours:.0} h of wall time on this machine's {jobs} worker{}, this run is meant for a cluster:\n  \
+         c2hrl submit --slurm {} --profile {profile} --out {}\n\
+         or a reduced profile here (`--profile NAME`, one of the file's [profiles]); to run it here anyway, add --yes",
+        if jobs == 1 { "" } else { "s" },
+        file.display(),
+        out.display(),
+    );
+    Ok(false)
+}
+
+/// The cluster size `run`'s estimate projects onto.
+const CLUSTER_CORES: usize = 64;
+
+/// `c2hrl estimate`: the projected cost of an experiment (or of what is left in `out`).
+pub fn estimate(
+    file: &Path,
+    profile: &str,
+    jobs: Option<usize>,
+    cluster_cores: usize,
+    out: Option<&Path>,
+) -> Result<ExitCode> {
+    let experiment = Experiment::load(file, profile)?;
+    let jobs = jobs.unwrap_or_else(default_jobs);
+    println!(
+        "{}: {} cells, profile {profile}{}",
+        experiment.name,
+        experiment.cells.len(),
+        out.map_or(String::new(), |o| format!(", work left in {}", o.display()))
+    );
+    println!("  {}", experiment.scaling_summary());
+    let estimate = estimate::of_experiment(&experiment, out)?;
+    println!("{}", estimate.render(jobs, cluster_cores.max(1)));
+    Ok(ExitCode::SUCCESS)
 }
 
 pub fn submit(args: &crate::SubmitArgs) -> Result<ExitCode> {

@@ -16,7 +16,7 @@ use super::overrides::overlay;
 use crate::world::tasks::{self, Compat, TaskId, TaskOptions};
 
 /// The options of one task as an experiment sets them; the default is Gymnasium v4's.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvOptions {
     /// Ant: observe the 84 clipped contact forces and pay their cost (v4's kwarg, also Ant-v2

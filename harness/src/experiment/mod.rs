@@ -56,6 +56,7 @@ use algorithms::methods::MethodName;
 use algorithms::methods::c2hrl::C2hrlConfig;
 use algorithms::named::Named as _;
 
+pub use env_options::EnvOptions;
 pub use file::{ExperimentFile, Profile};
 use overrides::MethodOverrides;
 pub use resolve::{MethodConfig, ResolveError, ResolvedCell, StepScale};

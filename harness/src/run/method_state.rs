@@ -100,17 +100,17 @@ impl Dims {
 }
 
 /// TD3 with `config`, its streams named `name/…`.
-fn td3(config: &Td3Config, dims: &Dims, seed: u64, name: &str) -> Td3 {
+pub(crate) fn td3(config: &Td3Config, dims: &Dims, seed: u64, name: &str) -> Td3 {
     Td3::new(config.clone(), dims.obs, dims.bounds.clone(), AgentStreams::new(seed, name))
 }
 
 /// SAC with `config`, its streams named `name/…`.
-fn sac(config: &SacConfig, dims: &Dims, seed: u64, name: &str) -> Sac {
+pub(crate) fn sac(config: &SacConfig, dims: &Dims, seed: u64, name: &str) -> Sac {
     Sac::new(config.clone(), dims.obs, dims.bounds.clone(), AgentStreams::new(seed, name))
 }
 
 /// The EA with `config`, its streams `name/init` and `name/operators`.
-fn ea(config: &EaConfig, dims: &Dims, seed: u64, name: &str) -> Ea {
+pub(crate) fn ea(config: &EaConfig, dims: &Dims, seed: u64, name: &str) -> Ea {
     let mut init = stream(seed, &format!("{name}/init"));
     Ea::new(
         config.clone(),

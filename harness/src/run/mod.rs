@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod checkpoint;
 pub mod claim;
+pub mod estimate;
 pub mod evaluation_taps;
 pub mod grid;
 pub mod method_state;

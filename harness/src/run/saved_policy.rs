@@ -43,12 +43,14 @@ pub struct Loaded {
     pub env: LocomotionEnv,
 }
 
-/// Loads the policy at `path` and makes the task it acts in: `task` if given, else its own;
-/// a task of other observation or action sizes is an error naming both.
+/// Loads the policy at `path` and makes the task it acts in: `task` if given, else its own,
+/// with the task options it was trained with (another task gets Gymnasium v4's defaults); a
+/// task of other observation or action sizes is an error naming both.
 pub fn load(path: &Path, task: Option<&str>) -> Result<Loaded, String> {
     let (policy, header) = policy_file::load(path)?;
     let task = TaskId::from_str(task.unwrap_or(&header.task)).map_err(|e| e.to_string())?;
-    let env = tasks::make(task, TaskOptions::default()).map_err(|e| e.to_string())?;
+    let options = if task.name() == header.task { header.env.task_options() } else { TaskOptions::default() };
+    let env = tasks::make(task, options).map_err(|e| e.to_string())?;
     let dims = (env.observation_dim(), env.action_dim());
     if dims != (header.observation_dim, header.action_dim) {
         return Err(format!(

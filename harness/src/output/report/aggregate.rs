@@ -7,7 +7,7 @@
 //!
 //! Scores are given per task (a stratum), runs within it, so tasks may have different numbers
 //! of runs; on a rectangular runs × tasks matrix every function here equals rliable's
-//! (`tests/rliable.rs` checks that against values rliable computed).
+//! (`tests/end_to_end/rliable.rs` checks that against values rliable computed).
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;

@@ -21,9 +21,9 @@ use algorithms::agents::{SacPreset, Td3Preset};
 use algorithms::named::Named as _;
 
 use super::runs::Runs;
-use super::stats::{ALPHA, Summary, mean, on_grid, std_ddof0, welch};
+use super::stats::{ALPHA, Summary, mean, std_ddof0, welch};
 use super::table::{ColumnSpec, Entry, Table};
-use super::tables::{Scope, completeness};
+use super::tables::{Scope, best_mean_point, completeness, scores_on_grid};
 
 /// Seeds of every reference curve set.
 const REFERENCE_RUNS: usize = 10;
@@ -148,12 +148,9 @@ fn our_statistics(
     budget: usize,
     freq: usize,
 ) -> Option<(Summary, Summary)> {
-    let grid: Vec<usize> = (1..=budget / freq.max(1)).map(|k| k * freq.max(1)).collect();
-    let curves: Vec<Vec<Option<f64>>> = runs.of(task, variant).map(|(_, c)| on_grid(c, &grid)).collect();
-    let n = curves.len();
-    let points: Vec<Vec<f64>> =
-        (0..grid.len()).filter_map(|i| curves.iter().map(|c| c[i]).collect::<Option<Vec<f64>>>()).collect();
-    let best = points.iter().max_by(|a, b| mean(a).total_cmp(&mean(b)))?;
+    let n = runs.of(task, variant).count();
+    let points = scores_on_grid(runs, task, variant, (budget, freq));
+    let best = best_mean_point(&points)?;
     let last = points.last()?;
     let summary = |v: &[f64]| Summary { mean: mean(v), std_ddof0: std_ddof0(v), n };
     Some((summary(best), summary(last)))

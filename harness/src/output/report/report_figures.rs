@@ -18,7 +18,8 @@ use super::normalise::Normaliser;
 use super::runs::Runs;
 use super::stats::{max_average_return, on_grid};
 use super::tables::Scope;
-use crate::experiment::Experiment;
+use crate::experiment::variants::short;
+use crate::experiment::{Experiment, VariantSpec};
 
 /// Thresholds of a performance profile.
 const PROFILE_POINTS: usize = 101;
@@ -107,41 +108,27 @@ pub fn sensitivity(
     dir: &Path,
     readme: &mut String,
 ) -> Result<Vec<PathBuf>, String> {
-    use crate::experiment::variants::short;
-    let points: Vec<&crate::experiment::VariantSpec> =
-        experiment.variants.iter().filter(|v| !v.swept.is_empty()).collect();
+    let points: Vec<&VariantSpec> = experiment.variants.iter().filter(|v| !v.swept.is_empty()).collect();
     let Some(first) = points.first() else { return Ok(Vec::new()) };
     let keys: Vec<String> = first.swept.iter().map(|(k, _)| k.clone()).collect();
     let mut files = Vec::new();
     let _ = writeln!(
         readme,
-        "## Sensitivity
-
-Each swept key against the score: per task, the mean over runs of each run's max          average return, with a 95% bootstrap interval over runs ({RESAMPLES} resamples).
-"
+        "## Sensitivity\n\nEach swept key against the score: per task, the mean over runs of each run's max \
+         average return, with a 95% bootstrap interval over runs ({RESAMPLES} resamples).\n"
     );
     for (k, key) in keys.iter().enumerate() {
+        // Each configuration as (its value of `key`, its setting of the other keys).
+        let labelled: Vec<(String, String, &VariantSpec)> =
+            points.iter().map(|v| (short(&v.swept[k].1), setting_of_others(v, k), *v)).collect();
         let mut values: Vec<String> = Vec::new();
         let mut lines: Vec<String> = Vec::new();
-        let setting = |v: &crate::experiment::VariantSpec| {
-            let others: Vec<String> = v
-                .swept
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| *j != k)
-                .map(|(_, (key, value))| {
-                    format!("{}={}", key.rsplit('.').next().unwrap_or(key), short(value))
-                })
-                .collect();
-            if others.is_empty() { v.method.to_string() } else { others.join(",") }
-        };
-        for v in &points {
-            let value = short(&v.swept[k].1);
-            if !values.contains(&value) {
-                values.push(value);
+        for (value, line, _) in &labelled {
+            if !values.contains(value) {
+                values.push(value.clone());
             }
-            if !lines.contains(&setting(v)) {
-                lines.push(setting(v));
+            if !lines.contains(line) {
+                lines.push(line.clone());
             }
         }
         let tasks = experiment
@@ -151,29 +138,15 @@ Each swept key against the score: per task, the mean over runs of each run's max
                 let task = task.name();
                 let series = lines
                     .iter()
-                    .map(|line| {
-                        let points = values
+                    .map(|line| Series {
+                        label: line.clone(),
+                        points: values
                             .iter()
                             .map(|value| {
-                                let v = points
-                                    .iter()
-                                    .find(|v| short(&v.swept[k].1) == *value && setting(v) == *line)?;
-                                let maxima: Vec<f64> = runs
-                                    .of(task, v.name.as_str())
-                                    .filter_map(|(_, c)| max_average_return(c))
-                                    .collect();
-                                if maxima.is_empty() {
-                                    return None;
-                                }
-                                let mut rng = stream(0, &format!("report/sensitivity/{task}/{}", v.name));
-                                let interval =
-                                    aggregate::stratified_bootstrap(&[maxima], RESAMPLES, &mut rng, |s| {
-                                        vec![super::stats::mean(&s[0])]
-                                    });
-                                interval.first().copied()
+                                let (_, _, v) = labelled.iter().find(|(x, l, _)| x == value && l == line)?;
+                                mean_interval_of_maxima(runs, task, v.name.as_str())
                             })
-                            .collect();
-                        Series { label: line.clone(), points }
+                            .collect(),
                     })
                     .collect();
                 (task.to_owned(), series)
@@ -184,6 +157,32 @@ Each swept key against the score: per task, the mean over runs of each run's max
         add(dir, &stem, &format!("sensitivity to {key}"), &figure, readme, &mut files)?;
     }
     Ok(files)
+}
+
+/// A sweep point's values of every swept key but the `k`-th, as `mu=0.1,c=0.5` (the method
+/// when it sweeps one key only): the label of its line in `k`'s figure.
+fn setting_of_others(v: &VariantSpec, k: usize) -> String {
+    let others: Vec<String> = v
+        .swept
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| *j != k)
+        .map(|(_, (key, value))| format!("{}={}", key.rsplit('.').next().unwrap_or(key), short(value)))
+        .collect();
+    if others.is_empty() { v.method.to_string() } else { others.join(",") }
+}
+
+/// The mean over `variant`'s runs on `task` of their max average returns, with its 95%
+/// bootstrap interval, on a stream named after the cell; `None` without runs.
+fn mean_interval_of_maxima(runs: &Runs, task: &str, variant: &str) -> Option<Interval> {
+    let maxima: Vec<f64> = runs.of(task, variant).filter_map(|(_, c)| max_average_return(c)).collect();
+    if maxima.is_empty() {
+        return None;
+    }
+    let mut rng = stream(0, &format!("report/sensitivity/{task}/{variant}"));
+    let interval =
+        aggregate::stratified_bootstrap(&[maxima], RESAMPLES, &mut rng, |s| vec![super::stats::mean(&s[0])]);
+    interval.first().copied()
 }
 
 /// The aggregate figures of a comparison table (Table 2 or 4) over `scope`'s tasks.

@@ -30,21 +30,28 @@ pub struct Comparison {
     pub max_of_mean_curve: (f64, f64),
 }
 
-/// D-26: the seeds' curves on the grid 0, freq, 2·freq, … ≤ total (step function, §8), their
-/// mean at each point where every seed has a score, the maximum of that mean after step 0,
-/// and the std over seeds there.
-fn max_of_mean_curve(
+/// D-26: the seeds' curves on the grid freq, 2·freq, … ≤ total (step function, §8): the
+/// seeds' scores at each point where every seed has one, in step order.
+pub(super) fn scores_on_grid(
     runs: &Runs,
     task: &str,
-    method: &str,
+    variant: &str,
     (total, freq): (usize, usize),
-) -> Option<(f64, f64)> {
+) -> Vec<Vec<f64>> {
     let grid: Vec<usize> = (1..=total / freq.max(1)).map(|k| k * freq.max(1)).collect();
-    let curves: Vec<Vec<Option<f64>>> = runs.of(task, method).map(|(_, c)| on_grid(c, &grid)).collect();
-    (0..grid.len())
-        .filter_map(|i| curves.iter().map(|c| c[i]).collect::<Option<Vec<f64>>>())
-        .map(|values| (mean(&values), std_ddof0(&values)))
-        .reduce(|best, next| if next.0 > best.0 { next } else { best })
+    let curves: Vec<Vec<Option<f64>>> = runs.of(task, variant).map(|(_, c)| on_grid(c, &grid)).collect();
+    (0..grid.len()).filter_map(|i| curves.iter().map(|c| c[i]).collect::<Option<Vec<f64>>>()).collect()
+}
+
+/// The grid point of [`scores_on_grid`] whose mean over seeds is largest (the first of
+/// equal ones): D-26's max of the mean curve, after step 0.
+pub(super) fn best_mean_point(points: &[Vec<f64>]) -> Option<&[f64]> {
+    points.iter().map(Vec::as_slice).reduce(|best, next| if mean(next) > mean(best) { next } else { best })
+}
+
+/// D-26's maximum of the mean curve and the std over seeds there.
+fn max_of_mean_curve(runs: &Runs, task: &str, method: &str, grid: (usize, usize)) -> Option<(f64, f64)> {
+    best_mean_point(&scores_on_grid(runs, task, method, grid)).map(|values| (mean(values), std_ddof0(values)))
 }
 
 /// The statistics of `method` on `task` (grid `(total_steps, freq_steps)`), if it has runs.

@@ -88,7 +88,7 @@ pub fn bench_learner(
         benchmark_learner(cell, &Dims::of(&env)).ok_or(BenchError::NotALearner(method))?;
     let mut memory =
         ReplayMemory::new(env.observation_dim(), env.action_dim(), FILL_STEPS + (updates + 1) * trials);
-    fill_randomly(&mut env, &mut memory)?;
+    fill_randomly(&mut env, &mut memory, FILL_STEPS)?;
 
     let (mut update_rates, mut loop_rates, mut gemm_rates) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..trials {
@@ -113,21 +113,25 @@ fn run_error(method: MethodName, task: TaskId, source: algorithms::methods::Meth
     TrainError::Run { task, method, seed: 0, source }
 }
 
-/// Random-policy transitions of the task itself.
-fn fill_randomly(env: &mut tasks::LocomotionEnv, memory: &mut ReplayMemory) -> Result<(), BenchError> {
+/// Pushes `steps` random-policy transitions of the task itself into `memory`.
+pub(crate) fn fill_randomly(
+    env: &mut tasks::LocomotionEnv,
+    memory: &mut ReplayMemory,
+    steps: usize,
+) -> Result<(), tasks::TaskError> {
     let mut rng = stream(0, "bench/fill");
     let bounds = env.action_bounds().clone();
     let mut action = vec![0.0; env.action_dim()];
-    env.reset(&mut rng).map_err(tasks::TaskError::from)?;
-    for _ in 0..FILL_STEPS {
+    env.reset(&mut rng)?;
+    for _ in 0..steps {
         let obs = env.observation().to_vec();
         for (a, (lo, hi)) in action.iter_mut().zip(bounds.low.iter().zip(&bounds.high)) {
             *a = rng.random_range(*lo..*hi);
         }
-        let outcome = env.step(&action).map_err(tasks::TaskError::from)?;
+        let outcome = env.step(&action)?;
         memory.push(&obs, &action, outcome.reward, env.observation(), outcome.terminated);
         if outcome.done() {
-            env.reset(&mut rng).map_err(tasks::TaskError::from)?;
+            env.reset(&mut rng)?;
         }
     }
     Ok(())

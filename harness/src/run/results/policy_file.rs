@@ -18,7 +18,7 @@ use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 
 use super::keys::CellKeys;
-use crate::experiment::ResolvedCell;
+use crate::experiment::{EnvOptions, ResolvedCell};
 use crate::files::write_atomically;
 use crate::run::method_state::FinalPolicy;
 use crate::run::session::TrainResult;
@@ -64,6 +64,10 @@ pub struct PolicyHeader {
     /// the start-state stream of seed + 100 (only then is an evaluation reproducible alone).
     pub eval_episodes: usize,
     pub reseed_each_eval: bool,
+    /// The task options it was trained and evaluated with (contact forces, a v2-era
+    /// observation, the impact cost); absent when they are Gymnasium v4's defaults.
+    #[serde(default, skip_serializing_if = "EnvOptions::is_default")]
+    pub env: EnvOptions,
     /// The evaluation this policy gave in the cell, when it is the one the curve reports last.
     pub recorded: Option<EvalPoint>,
 }
@@ -158,6 +162,7 @@ fn header(
         action_map: policy.map.clone(),
         eval_episodes: cell.eval_episodes(),
         reseed_each_eval: cell.eval.reseed_each_eval,
+        env: cell.env,
         recorded: recorded.cloned(),
     }
 }

@@ -55,7 +55,9 @@ pub struct TaskOptions {
 }
 
 /// The Gym version a task reproduces (spec/ENVIRONMENTS.md §5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, serde::Serialize, serde::Deserialize,
+)]
 pub enum Compat {
     /// Gymnasium v4, as specified (the default).
     #[default]

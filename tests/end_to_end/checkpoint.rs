@@ -11,8 +11,7 @@ use std::time::{Duration, Instant};
 
 use rand::{Rng, SeedableRng};
 
-mod common;
-use common::{METHODS, c2hrl, names, result_files, spawn, text};
+use crate::common::{METHODS, c2hrl, names, result_files, spawn, text};
 
 /// Every method on Hopper, 2,000 steps with small networks (about 25 s for all seven cells
 /// on two cores): past the warm-ups, into C2HRL's UCB selection and several CERL generations.

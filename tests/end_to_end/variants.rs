@@ -2,8 +2,7 @@
 //! columns, table rows and export rows under its name; a sweep's report has its sensitivity
 //! figure; `policies.final = false` keeps the policies out of the cell folders.
 
-mod common;
-use common::{c2hrl, text};
+use crate::common::{c2hrl, text};
 
 const VARIED: &str = r#"
 name = "varied"

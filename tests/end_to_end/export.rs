@@ -6,8 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
-use common::{c2hrl, text};
+use crate::common::{c2hrl, text};
 
 const SMALL: &str = r#"
 name = "small"

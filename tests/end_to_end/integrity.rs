@@ -7,8 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Child;
 use std::time::{Duration, Instant};
 
-mod common;
-use common::{c2hrl, spawn, text};
+use crate::common::{c2hrl, spawn, text};
 
 /// A TD3 cell and a C2HRL cell (which also writes an iteration log), a few seconds each.
 const TWO_CELLS: &str = r#"

@@ -6,8 +6,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-mod common;
-use common::{c2hrl, names, result_files};
+use crate::common::{c2hrl, names, result_files};
 
 const TINY: &str = r#"
 name = "tiny"

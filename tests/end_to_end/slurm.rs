@@ -8,8 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-mod common;
-use common::{result_files, text};
+use crate::common::{result_files, text};
 
 const TINY: &str = r#"
 name = "tiny"

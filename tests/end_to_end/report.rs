@@ -3,8 +3,7 @@
 
 use std::path::Path;
 
-mod common;
-use common::{c2hrl, text};
+use crate::common::{c2hrl, text};
 
 #[test]
 fn the_table2_smoke_run_renders_every_table_and_figure() {

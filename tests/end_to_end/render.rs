@@ -4,8 +4,7 @@
 
 use std::path::Path;
 
-mod common;
-use common::{c2hrl, text};
+use crate::common::{c2hrl, text};
 
 /// The frames of a GIF file, as RGBA buffers, and its size.
 fn decode(path: &Path) -> ((u16, u16), Vec<Vec<u8>>) {

@@ -9,8 +9,7 @@ use std::path::Path;
 use harness::polars::prelude::DataFrame;
 use harness::run::results::parquet::{EA_GENERATIONS_FILE, EPISODES_FILE, UPDATES_FILE, read_parquet};
 
-mod common;
-use common::{METHODS, c2hrl, text};
+use crate::common::{METHODS, c2hrl, text};
 
 const ALL_METHODS: &str = r#"
 name = "policies"
@@ -206,4 +205,25 @@ fn the_policy_of_every_evaluation_reproduces_its_point() {
             );
         }
     }
+}
+
+/// A policy trained on a task with other options (here Ant as it ran under mujoco-py 2.x,
+/// whose 84 contact-force observations were zeros) carries them in its header, so that
+/// `c2hrl eval` rebuilds that task and reproduces the recorded evaluation.
+#[test]
+fn a_policy_of_a_task_with_options_replays_in_that_task() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("v2era.toml");
+    std::fs::write(
+        &file,
+        "name = \"v2era\"\ntasks = [\"ant\"]\nmethods = [\"td3\"]\nseeds = [0]\ntotal_steps = 200\n\
+         [eval]\nepisodes = 1\nfreq_steps = 100\n[env.ant]\ncompat = \"v2-mujoco-py-2.x\"\n",
+    )
+    .unwrap();
+    let out = dir.path().join("runs");
+    let run = c2hrl(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", text(&run));
+    let policy = out.join("v2era/ant/td3/seed0/policy.safetensors");
+    let eval = c2hrl(&["eval", policy.to_str().unwrap()]);
+    assert!(text(&eval).contains("equal, to the bit"), "{}", text(&eval));
 }

@@ -1,0 +1,9 @@
+//! The harness's integration tests, in one test crate (one link of the harness and polars
+//! instead of one per file): the tasks against Gymnasium's rollouts, their behaviour, the
+//! reports against hand-computed values and snapshots, and bit-identical resume.
+
+mod conformance;
+mod estimate;
+mod report;
+mod resume;
+mod tasks;
