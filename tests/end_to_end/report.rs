@@ -96,7 +96,7 @@ fn the_regression_check_passes_on_the_golden_file_and_names_the_first_difference
     let lines: Vec<String> = std::fs::read_to_string(golden).unwrap().lines().map(str::to_owned).collect();
     let target = lines
         .iter()
-        .position(|l| l.contains("\"cell\":\"hopper/sac/seed1\"") && l.contains("\"env_steps\":500"))
+        .position(|l| l.contains("\"cell\":\"hopper/sac/seed0\"") && l.contains("\"env_steps\":500"))
         .unwrap();
     let mut record: serde_json::Value = serde_json::from_str(&lines[target]).unwrap();
     let mean = record["mean_return"].as_f64().unwrap();
@@ -108,7 +108,7 @@ fn the_regression_check_passes_on_the_golden_file_and_names_the_first_difference
     let fail = c2hrl(&[&args[..], &["--golden", copy.to_str().unwrap()]].concat());
     assert!(!fail.status.success());
     assert!(
-        text(&fail).contains("hopper/sac/seed1: the golden file has evaluation at step 500"),
+        text(&fail).contains("hopper/sac/seed0: the golden file has evaluation at step 500"),
         "{}",
         text(&fail)
     );

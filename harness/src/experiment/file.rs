@@ -153,4 +153,7 @@ pub struct Profile {
     pub seeds: Option<Vec<u64>>,
     /// Evaluation episodes instead of the experiment's (a smoke test's shortcut).
     pub eval_episodes: Option<usize>,
+    /// Evaluate every this many steps instead of every scaled `eval.freq_steps` (a smoke
+    /// test's shortcut: at a tiny scale, evaluations would outweigh the training).
+    pub eval_freq_steps: Option<usize>,
 }

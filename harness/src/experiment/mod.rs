@@ -18,6 +18,7 @@
 //! scale = 0.05
 //! seeds = [0, 1]             # optional: fewer seeds
 //! eval_episodes = 2          # optional: fewer evaluation episodes
+//! eval_freq_steps = 50       # optional: evaluate every 50 steps instead of the scaled frequency
 //!
 //! [report]
 //! tables = ["table2"]        # optional: default, every table whose methods are run
@@ -191,6 +192,10 @@ impl Experiment {
         if eval_episodes == 0 {
             return Err(invalid(&format!("profiles.{profile}.eval_episodes"), "must be positive".into()));
         }
+        let eval_freq_steps = file.profiles.get(profile).and_then(|p| p.eval_freq_steps);
+        if eval_freq_steps == Some(0) {
+            return Err(invalid(&format!("profiles.{profile}.eval_freq_steps"), "must be positive".into()));
+        }
         let key =
             if profile == PAPER_PROFILE { "seeds".to_owned() } else { format!("profiles.{profile}.seeds") };
         check_unique(&seeds, &key, &invalid)?;
@@ -208,7 +213,7 @@ impl Experiment {
         }
         let (total_steps, iteration_steps) = (scaled(file.total_steps), scaled(iteration_steps));
         let scale_eval = |eval: &EvalConfig| EvalConfig {
-            freq_steps: scaled(eval.freq_steps),
+            freq_steps: eval_freq_steps.unwrap_or_else(|| scaled(eval.freq_steps)),
             episodes: eval_episodes,
             ..eval.clone()
         };
