@@ -79,10 +79,12 @@ fn errors_name_the_file_the_key_and_what_is_allowed() {
 fn a_profile_may_set_the_evaluation_frequency_instead_of_scaling_it() {
     let scaled = parse(GOOD, "quick").unwrap();
     assert_eq!(scaled.eval.freq_steps, 500, "10,000 × 0.05");
-    let set = parse(&GOOD.replace("seeds = [0]\n", "seeds = [0]\neval_freq_steps = 2000\n"), "quick").unwrap();
+    let set =
+        parse(&GOOD.replace("seeds = [0]\n", "seeds = [0]\neval_freq_steps = 2000\n"), "quick").unwrap();
     assert_eq!(set.eval.freq_steps, 2_000);
     assert_eq!(set.resolved(&set.cells[0]).eval.freq_steps, 2_000, "and so do the cells");
-    let zero = parse(&GOOD.replace("seeds = [0]\n", "seeds = [0]\neval_freq_steps = 0\n"), "quick").unwrap_err();
+    let zero =
+        parse(&GOOD.replace("seeds = [0]\n", "seeds = [0]\neval_freq_steps = 0\n"), "quick").unwrap_err();
     assert!(zero.to_string().contains("profiles.quick.eval_freq_steps"), "{zero}");
 }
 
