@@ -187,15 +187,7 @@ impl Experiment {
             })?;
             (p.scale, p.seeds.clone().unwrap_or_else(|| file.seeds.clone()))
         };
-        let eval_episodes =
-            file.profiles.get(profile).and_then(|p| p.eval_episodes).unwrap_or(file.eval.episodes);
-        if eval_episodes == 0 {
-            return Err(invalid(&format!("profiles.{profile}.eval_episodes"), "must be positive".into()));
-        }
-        let eval_freq_steps = file.profiles.get(profile).and_then(|p| p.eval_freq_steps);
-        if eval_freq_steps == Some(0) {
-            return Err(invalid(&format!("profiles.{profile}.eval_freq_steps"), "must be positive".into()));
-        }
+        let (eval_episodes, eval_freq_steps) = profile_evaluation(&file, profile, &invalid)?;
         let key =
             if profile == PAPER_PROFILE { "seeds".to_owned() } else { format!("profiles.{profile}.seeds") };
         check_unique(&seeds, &key, &invalid)?;
@@ -460,6 +452,25 @@ fn check_overrides<E: Fn(&str, String) -> ConfigError>(
 }
 
 /// Profiles other than the built-in `paper`, with scales in (0, 1].
+/// The profile's evaluation episodes (else the file's) and frequency (else the scaled one),
+/// each checked positive.
+fn profile_evaluation<E: Fn(&str, String) -> ConfigError>(
+    file: &ExperimentFile,
+    profile: &str,
+    invalid: &E,
+) -> Result<(usize, Option<usize>), ConfigError> {
+    let chosen = file.profiles.get(profile);
+    let episodes = chosen.and_then(|p| p.eval_episodes).unwrap_or(file.eval.episodes);
+    if episodes == 0 {
+        return Err(invalid(&format!("profiles.{profile}.eval_episodes"), "must be positive".into()));
+    }
+    let freq_steps = chosen.and_then(|p| p.eval_freq_steps);
+    if freq_steps == Some(0) {
+        return Err(invalid(&format!("profiles.{profile}.eval_freq_steps"), "must be positive".into()));
+    }
+    Ok((episodes, freq_steps))
+}
+
 fn check_profiles<E: Fn(&str, String) -> ConfigError>(
     profiles: &BTreeMap<String, Profile>,
     invalid: &E,
