@@ -31,9 +31,9 @@ reproduce-table4 profile="paper" jobs="": (_reproduce "table4" profile jobs)
 
 alias ablation := reproduce-table4
 
-# Our TD3 and SAC presets against published curves at 100k steps (Hopper, Walker2d,
-# HalfCheetah, 5 seeds; resumable; `c2hrl estimate experiments/fidelity.toml` prices it on this
-# machine), with a verdict per preset and task.
+# Hopper, Walker2d, HalfCheetah, 5 seeds, resumable; `c2hrl estimate experiments/fidelity.toml`
+# prices it on this machine.
+# Our TD3 and SAC presets against published curves at 100k steps, with a verdict per preset and task.
 [group('reproduce')]
 fidelity profile="paper" jobs="": (_reproduce "fidelity" profile jobs)
 
