@@ -4,9 +4,10 @@
 
 use crate::common::{c2hrl, text};
 
-/// Far past a day on any machine: 50M steps of TD3 and of C2HRL on Hopper.
+/// Far past a day on any machine: 500M steps of TD3 and of C2HRL on Hopper (TD3 alone at 10× the
+/// fastest rate measured here, 300 updates/s, would still take 46 h).
 const LONG: &str = "name = \"long\"\ntasks = [\"hopper\"]\nmethods = [\"td3\", \"c2hrl\"]\nseeds = [0]\n\
-                    total_steps = 50_000_000\n";
+                    total_steps = 500_000_000\n";
 
 #[test]
 fn estimate_prices_each_configuration_and_c2hrl_as_a_range() {
@@ -20,7 +21,7 @@ fn estimate_prices_each_configuration_and_c2hrl_as_a_range() {
         |name: &str| shown.lines().find(|l| l.trim_start().starts_with(name)).unwrap_or_default().to_owned();
     let td3: f64 =
         row("td3").split_whitespace().last().unwrap().parse().expect("td3's core-hours are one number");
-    assert!(td3 > 24.0, "50M TD3 steps take more than a day of one core: {shown}");
+    assert!(td3 > 24.0, "500M TD3 steps take more than a day of one core: {shown}");
     assert!(row("c2hrl").contains('–'), "C2HRL's cost depends on its selections: {shown}");
     assert!(
         row("all").contains('–')
