@@ -145,19 +145,12 @@ fn estimate_allows(
     jobs: usize,
     yes: bool,
 ) -> Result<bool> {
-    let steps_left: f64 = experiment
-        .cells
-        .iter()
-        .filter(|cell| {
-            let dir = harness::run::results::cell_dir(out, &experiment.results_name, cell);
-            !harness::run::results::cell_state(&dir).complete_for(experiment.resolved(cell))
-        })
-        .map(|cell| experiment.resolved(cell).total_steps as f64)
-        .sum();
+    let left = estimate::work_left(experiment, Some(out));
+    let steps_left: f64 = left.iter().map(|(cell, _)| cell.total_steps as f64).sum();
     if steps_left < ESTIMATE_FROM_STEPS {
         return Ok(true);
     }
-    let estimate = estimate::of_experiment(experiment, Some(out))?;
+    let estimate = estimate::estimate(&left)?;
     println!("{}", estimate.render(jobs, CLUSTER_CORES));
     let hours = estimate.wall_hours(jobs).1;
     if profile != "paper" || hours <= estimate::LONG_RUN_HOURS || yes {
@@ -194,7 +187,7 @@ pub fn estimate(
         out.map_or(String::new(), |o| format!(", work left in {}", o.display()))
     );
     println!("  {}", experiment.scaling_summary());
-    let estimate = estimate::of_experiment(&experiment, out)?;
+    let estimate = estimate::estimate(&estimate::work_left(&experiment, out))?;
     println!("{}", estimate.render(jobs, cluster_cores.max(1)));
     Ok(ExitCode::SUCCESS)
 }

@@ -68,10 +68,12 @@ pub fn estimate(cells: &[(&ResolvedCell, f64)]) -> Result<Estimate, CalibrationE
     Ok(Estimate { cells: costs, calibration })
 }
 
-/// The estimate of `experiment`'s cells: all of them without `out`, else the work left in
-/// `out` (complete cells none, a cell with a checkpoint what lies past it).
-pub fn of_experiment(experiment: &Experiment, out: Option<&Path>) -> Result<Estimate, CalibrationError> {
-    let cells: Vec<(&ResolvedCell, f64)> = experiment
+/// `experiment`'s cells with the fraction of their work left: all of it without `out`, else
+/// what is left in `out` (complete cells are left out, a cell with a checkpoint keeps what
+/// lies past it).
+#[must_use]
+pub fn work_left<'e>(experiment: &'e Experiment, out: Option<&Path>) -> Vec<(&'e ResolvedCell, f64)> {
+    experiment
         .cells
         .iter()
         .map(|cell| {
@@ -88,8 +90,7 @@ pub fn of_experiment(experiment: &Experiment, out: Option<&Path>) -> Result<Esti
             (resolved, left)
         })
         .filter(|(_, left)| *left > 0.0)
-        .collect();
-    estimate(&cells)
+        .collect()
 }
 
 /// Core-seconds of `work` on `task` at the calibrated unit costs.
