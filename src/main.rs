@@ -31,7 +31,7 @@ enum Command {
     Run {
         #[command(flatten)]
         experiment: ExperimentArgs,
-        /// Cells run in parallel (each is single-threaded; results do not depend on this).
+        /// Cells run in parallel (results do not depend on this).
         #[arg(long)]
         jobs: Option<usize>,
         #[command(flatten)]
@@ -47,6 +47,8 @@ enum Command {
         seeds: Option<String>,
         #[command(flatten)]
         checkpoints: CheckpointArgs,
+        #[command(flatten)]
+        threads: ThreadArgs,
         /// Start even if the estimate says the paper profile takes more than a day here.
         #[arg(long)]
         yes: bool,
@@ -60,9 +62,11 @@ enum Command {
         /// Cells run in parallel here (default: one per core).
         #[arg(long)]
         jobs: Option<usize>,
-        /// Cores of the cluster to project onto (one cell per core).
+        /// Cores of the cluster to project onto.
         #[arg(long, default_value_t = 64)]
         cluster_cores: usize,
+        #[command(flatten)]
+        threads: ThreadArgs,
         /// Only the work left in this results folder (complete cells none, a checkpointed cell what lies past its checkpoint).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -82,6 +86,8 @@ enum Command {
         force: bool,
         #[command(flatten)]
         checkpoints: CheckpointArgs,
+        #[command(flatten)]
+        threads: ThreadArgs,
     },
     /// Submit the cells of an experiment that are not complete as a SLURM job array, and a
     /// report job that runs after it.
@@ -248,6 +254,22 @@ struct CheckpointArgs {
     checkpoint_every_steps: Option<usize>,
 }
 
+/// Threads inside each cell.
+#[derive(Debug, clap::Args)]
+struct ThreadArgs {
+    /// Threads inside each cell, instead of the file's `run.threads_per_cell` (default 1):
+    /// CERL's four learners train side by side. Results are byte-identical for any count.
+    #[arg(long, value_parser = threads_per_cell)]
+    threads_per_cell: Option<usize>,
+}
+
+/// A thread count from 1 to the maximum a cell may use.
+fn threads_per_cell(text: &str) -> Result<usize, String> {
+    let threads: usize = text.parse().map_err(|_| format!("{text:?} is not a whole number"))?;
+    harness::experiment::check_threads_per_cell(threads)?;
+    Ok(threads)
+}
+
 #[derive(Debug, clap::Args)]
 struct SubmitArgs {
     #[command(flatten)]
@@ -267,9 +289,10 @@ struct SubmitArgs {
     /// Memory per cell (e.g. 4G).
     #[arg(long)]
     mem: Option<String>,
-    /// CPUs per cell (a cell is single-threaded).
-    #[arg(long, default_value_t = 1)]
-    cpus_per_task: usize,
+    /// Threads per cell, and so SLURM's `--cpus-per-task` (default: the file's
+    /// `run.threads_per_cell`, else 1).
+    #[command(flatten)]
+    threads: ThreadArgs,
     /// At most this many cells at once.
     #[arg(long)]
     max_parallel: Option<usize>,
@@ -311,6 +334,9 @@ struct TrainArgs {
     /// method's log (C2HRL: iterations.parquet), meta.json and DONE.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Threads inside the cell (CERL's learners train side by side); results do not depend on it.
+    #[arg(long, default_value_t = 1, value_parser = threads_per_cell)]
+    threads_per_cell: usize,
 }
 
 #[derive(Debug, Subcommand)]
@@ -368,6 +394,25 @@ enum BenchCommand {
         #[arg(long, default_value = ".")]
         dir: PathBuf,
     },
+    /// A short cell's wall time on each thread count, against one thread, with a check that
+    /// the learning curves are identical.
+    Cell {
+        /// Method: td3, sac, ea, cerl, c2hrl, c2hrl-hm, c2hrl-gc.
+        #[arg(long)]
+        method: String,
+        /// Task.
+        #[arg(long, default_value = "hopper")]
+        task: String,
+        /// Environment steps of the cell (CERL trains from its burn-in, 2,560 frames, on).
+        #[arg(long, default_value_t = 5_000)]
+        steps: usize,
+        /// Thread counts to time, the first being the reference: `1,2`.
+        #[arg(long, default_value = "1,2", value_delimiter = ',', value_parser = threads_per_cell)]
+        threads: Vec<usize>,
+        /// Interleaved trials (medians are reported).
+        #[arg(long, default_value_t = 1)]
+        trials: usize,
+    },
     /// Gradient updates/s and the GFLOP/s they imply, against this CPU's GEMM rate.
     Learner {
         /// Method: td3 or sac (gradient updates), cerl (one of its four learners), or c2hrl
@@ -417,25 +462,34 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
         Command::Validate { experiment: e, cells } => commands::validate(&e.file, &e.profile, cells),
-        Command::Run { experiment: e, jobs, results, force, only, seeds, checkpoints, yes } => {
+        Command::Run { experiment: e, jobs, results, force, only, seeds, checkpoints, threads, yes } => {
             let cells = commands::Cells {
                 only: only.as_deref(),
                 seeds: seeds.as_deref(),
                 checkpoint_every_steps: checkpoints.checkpoint_every_steps,
+                threads_per_cell: threads.threads_per_cell,
             };
             commands::run(&e.file, &e.profile, jobs, &results.out, (force, yes), &cells)
         }
-        Command::Estimate { experiment: e, jobs, cluster_cores, out } => {
-            commands::estimate(&e.file, &e.profile, jobs, cluster_cores, out.as_deref())
-        }
+        Command::Estimate { experiment: e, jobs, cluster_cores, threads, out } => commands::estimate(
+            &e.file,
+            &e.profile,
+            (jobs, threads.threads_per_cell),
+            cluster_cores,
+            out.as_deref(),
+        ),
         Command::Submit(args) => commands::submit(&args),
-        Command::RunCell { experiment: e, cell, results, force, checkpoints } => commands::run_cell(
+        Command::RunCell { experiment: e, cell, results, force, checkpoints, threads } => commands::run_cell(
             &e.file,
             &e.profile,
             cell,
             &results.out,
             force,
-            checkpoints.checkpoint_every_steps,
+            &commands::Cells {
+                checkpoint_every_steps: checkpoints.checkpoint_every_steps,
+                threads_per_cell: threads.threads_per_cell,
+                ..commands::Cells::default()
+            },
         ),
         Command::Status { experiment: e, results, jobs } => {
             commands::status(&e.file, &e.profile, &results.out, jobs)
@@ -476,6 +530,9 @@ fn main() -> ExitCode {
             trials,
             dir,
         }) => commands::bench_checkpoint(task.as_deref(), transitions, checkpoint_every_steps, trials, &dir),
+        Command::Bench(BenchCommand::Cell { method, task, steps, threads, trials }) => {
+            commands::bench_cell(&method, &task, steps, &threads, trials)
+        }
         Command::Bench(BenchCommand::Learner { method, preset, task, updates, trials }) => {
             commands::bench_learner(&method, preset.as_deref(), &task, updates, trials)
         }

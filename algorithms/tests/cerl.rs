@@ -75,6 +75,21 @@ fn the_same_seed_gives_the_same_run_and_another_seed_does_not() {
     assert_ne!(a.generations[0].fitness, c.generations[0].fitness);
 }
 
+/// The four learners train side by side on however many threads the pool has; the run is
+/// the same whatever that number.
+#[test]
+fn the_run_does_not_depend_on_the_threads_its_learners_train_on() {
+    let config = CerlConfig { total_steps: 8_000, ..config() };
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| run(&config, 3))
+    };
+    let one = on(1);
+    assert!(one.generations[1].iterations > 0, "the learners trained");
+    assert_eq!(on(3), one);
+    assert_eq!(on(4), one);
+}
+
 /// D-32's quirk: the reference clips a learner's noisy [0, 1]-unit action to the
 /// environment's bounds ([-1, 1] for the MuJoCo tasks), so a unit action can leave [0, 1];
 /// the default clips it to [0, 1].

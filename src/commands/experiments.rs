@@ -22,6 +22,12 @@ pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
 }
 
+/// Cells in parallel unless told otherwise when each has `threads` threads: as many as the
+/// cores hold, at least one.
+fn default_jobs_for(threads: usize) -> usize {
+    (default_jobs() / threads.max(1)).max(1)
+}
+
 pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode> {
     let e = Experiment::load(file, profile)?;
     let tasks: Vec<String> = e.tasks().iter().map(ToString::to_string).collect();
@@ -65,12 +71,25 @@ pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode
     Ok(ExitCode::SUCCESS)
 }
 
-/// Which cells `run` runs, and how often they checkpoint.
+/// Which cells `run` runs, how often they checkpoint and on how many threads each.
 #[derive(Debug, Default)]
 pub struct Cells<'a> {
     pub only: Option<&'a str>,
     pub seeds: Option<&'a str>,
     pub checkpoint_every_steps: Option<usize>,
+    pub threads_per_cell: Option<usize>,
+}
+
+impl Cells<'_> {
+    /// The command line's execution settings, over the file's.
+    fn apply_to(&self, experiment: &mut Experiment) {
+        if let Some(every) = self.checkpoint_every_steps {
+            experiment.checkpoint_every = every;
+        }
+        if let Some(threads) = self.threads_per_cell {
+            experiment.threads_per_cell = threads;
+        }
+    }
 }
 
 /// The exit status of a run that did not start because its estimate needs `--yes`.
@@ -90,19 +109,21 @@ pub fn run(
 ) -> Result<ExitCode> {
     let mut experiment = Experiment::load(file, profile)?;
     experiment.select(cells.only, cells.seeds)?;
-    if let Some(every) = cells.checkpoint_every_steps {
-        experiment.checkpoint_every = every;
-    }
+    cells.apply_to(&mut experiment);
     for warning in &experiment.warnings {
         eprintln!("warning: {warning}");
     }
     harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
-    let jobs = jobs.unwrap_or_else(default_jobs);
+    let jobs = jobs.unwrap_or_else(|| default_jobs_for(experiment.threads_per_cell));
     println!(
-        "{}: {} cells, {jobs} worker{}, results in {}",
+        "{}: {} cells, {jobs} worker{}{}, results in {}",
         experiment.name,
         experiment.cells.len(),
         if jobs == 1 { "" } else { "s" },
+        match experiment.threads_per_cell {
+            1 => String::new(),
+            k => format!(" of {k} threads each"),
+        },
         out.display()
     );
     println!("  {}", experiment.scaling_summary());
@@ -150,7 +171,7 @@ fn estimate_allows(
     if steps_left < ESTIMATE_FROM_STEPS {
         return Ok(true);
     }
-    let estimate = estimate::estimate(&left)?;
+    let estimate = estimate::estimate(&left, experiment.threads_per_cell)?;
     println!("{}", estimate.render(jobs, CLUSTER_CORES));
     let hours = estimate.wall_hours(jobs).1;
     if profile != "paper" || hours <= estimate::LONG_RUN_HOURS || yes {
@@ -174,12 +195,15 @@ const CLUSTER_CORES: usize = 64;
 pub fn estimate(
     file: &Path,
     profile: &str,
-    jobs: Option<usize>,
+    (jobs, threads_per_cell): (Option<usize>, Option<usize>),
     cluster_cores: usize,
     out: Option<&Path>,
 ) -> Result<ExitCode> {
-    let experiment = Experiment::load(file, profile)?;
-    let jobs = jobs.unwrap_or_else(default_jobs);
+    let mut experiment = Experiment::load(file, profile)?;
+    if let Some(threads) = threads_per_cell {
+        experiment.threads_per_cell = threads;
+    }
+    let jobs = jobs.unwrap_or_else(|| default_jobs_for(experiment.threads_per_cell));
     println!(
         "{}: {} cells, profile {profile}{}",
         experiment.name,
@@ -187,7 +211,7 @@ pub fn estimate(
         out.map_or(String::new(), |o| format!(", work left in {}", o.display()))
     );
     println!("  {}", experiment.scaling_summary());
-    let estimate = estimate::estimate(&estimate::work_left(&experiment, out))?;
+    let estimate = estimate::estimate(&estimate::work_left(&experiment, out), experiment.threads_per_cell)?;
     println!("{}", estimate.render(jobs, cluster_cores.max(1)));
     Ok(ExitCode::SUCCESS)
 }
@@ -195,12 +219,15 @@ pub fn estimate(
 pub fn submit(args: &crate::SubmitArgs) -> Result<ExitCode> {
     use harness::run::slurm::SlurmOptions;
     use harness::run::slurm::submit::{self, Submission};
-    let experiment = Experiment::load(&args.experiment.file, &args.experiment.profile)?;
+    let mut experiment = Experiment::load(&args.experiment.file, &args.experiment.profile)?;
+    if let Some(threads) = args.threads.threads_per_cell {
+        experiment.threads_per_cell = threads;
+    }
     let options = SlurmOptions {
         partition: args.partition.clone(),
         time: args.time.clone(),
         mem: args.mem.clone(),
-        cpus_per_task: args.cpus_per_task,
+        cpus_per_task: experiment.threads_per_cell,
         max_parallel: args.max_parallel,
         sbatch_args: args.sbatch_arg.clone(),
     };
@@ -234,12 +261,10 @@ pub fn run_cell(
     index: usize,
     out: &Path,
     force: bool,
-    checkpoint_every_steps: Option<usize>,
+    cells: &Cells<'_>,
 ) -> Result<ExitCode> {
     let mut experiment = Experiment::load(file, profile)?;
-    if let Some(every) = checkpoint_every_steps {
-        experiment.checkpoint_every = every;
-    }
+    cells.apply_to(&mut experiment);
     harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
     let outcome = harness::run::grid::run_one(&experiment, index, out, force)?;
     let cell = &experiment.cells[index];

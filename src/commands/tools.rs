@@ -62,7 +62,9 @@ pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
     );
     let mut observer = ProgressObserver::new(&label, resolved.total_steps);
     let (start, started) = (Instant::now(), std::time::SystemTime::now());
-    let result = Session::run_to_end(resolved, &mut observer);
+    let pool = harness::run::grid::cell_pool(args.threads_per_cell)
+        .with_context(|| format!("cannot start {} threads for the cell", args.threads_per_cell))?;
+    let result = pool.install(|| Session::run_to_end(resolved, &mut observer));
     observer.finish();
     let result = result?;
     let seconds = start.elapsed().as_secs_f64();
@@ -272,6 +274,36 @@ pub fn bench_checkpoint(
     }
     println!("(cost full: with the memory full, at the end of a run; over a run from empty, about half)");
     Ok(ExitCode::SUCCESS)
+}
+
+pub fn bench_cell(
+    method: &str,
+    task: &str,
+    steps: usize,
+    threads: &[usize],
+    trials: usize,
+) -> Result<ExitCode> {
+    anyhow::ensure!(steps > 0 && trials > 0, "--steps and --trials must be positive");
+    anyhow::ensure!(!threads.is_empty(), "--threads needs at least one thread count, as in 1,2");
+    // One evaluation of one episode at the start and at the end: the cell's own work.
+    let one = OneCell {
+        total_steps: steps,
+        eval_episodes: 1,
+        eval_freq_steps: steps,
+        ..OneCell::with_defaults(task, method, None)
+    };
+    let cell = Experiment::resolve_one(&one)?;
+    let r = bench::cell::bench_cell(&cell, threads, trials)?;
+    println!("{} on {} for {steps} env steps ({trials} interleaved trials, medians)", cell.method, cell.task);
+    for ((count, seconds), (_, speedup)) in r.seconds.iter().zip(r.speedups()) {
+        println!(
+            "  {count:>2} thread{}: {seconds:>8.1} s, {:>7.1} env steps/s, {speedup:.2}x the first",
+            if *count == 1 { " " } else { "s" },
+            steps as f64 / seconds
+        );
+    }
+    println!("  learning curves identical on every thread count: {}", if r.identical { "yes" } else { "NO" });
+    Ok(if r.identical { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
 pub fn bench_learner(

@@ -15,4 +15,5 @@ mod render;
 mod report;
 mod rliable;
 mod slurm;
+mod threads;
 mod variants;

@@ -16,6 +16,7 @@ use rand::Rng;
 use rand::RngCore;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::diagnostics::Diagnostics;
@@ -23,7 +24,7 @@ use super::{
     Advance, Every, MethodError, Observer, Pause, Record, Resumable, Trajectory, evaluate_and_report,
 };
 use crate::agents::ea::Ea;
-use crate::agents::{BatchSource, Learner, Td3};
+use crate::agents::{AgentError, BatchSource, Learner, Td3};
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
 use crate::replay::{Batch, ReplayMemory};
@@ -310,9 +311,16 @@ impl Cerl {
         let mut iterations = 0;
         if buffer.len() > config.burn_in {
             iterations = (self.frames_since_update as f64 * config.grad_per_step).floor() as usize;
-            for learner in &mut self.learners {
-                learner.train(iterations, &mut WithoutReplacement(buffer))?;
-            }
+            // The learners are independent (each samples with its own stream from the same
+            // read-only buffer), so they train side by side on the cell's threads; errors are
+            // taken in learner order, so the outcome does not depend on the thread count.
+            let buffer = &*buffer;
+            let outcomes: Vec<Result<(), AgentError>> = self
+                .learners
+                .par_iter_mut()
+                .map(|learner| learner.train(iterations, &mut WithoutReplacement(buffer)))
+                .collect();
+            outcomes.into_iter().collect::<Result<(), AgentError>>()?;
             self.frames_since_update = 0;
         }
         // 4. The generation's frames join the buffer and the counts.

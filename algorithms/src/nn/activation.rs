@@ -86,6 +86,15 @@ impl Activation {
         }
     }
 
+    /// `values[i] = apply(values[i])`, with the match outside the loop.
+    pub fn apply_in_place<T: Float>(self, values: &mut [T]) {
+        match self {
+            Self::Identity => {}
+            Self::Relu => values.iter_mut().for_each(|v| *v = if *v > T::zero() { *v } else { T::zero() }),
+            Self::Tanh | Self::Elu | Self::Sigmoid => values.iter_mut().for_each(|v| *v = self.apply(*v)),
+        }
+    }
+
     /// `grad[i] *= derivative_from_output(output[i])`, with the match outside the loop.
     pub fn backpropagate<T: Float>(self, grad: &mut [T], output: &[T]) {
         let pairs = grad.iter_mut().zip(output);

@@ -50,6 +50,8 @@ pub struct ExperimentFile {
     #[serde(default)]
     pub checkpoint: CheckpointSection,
     #[serde(default)]
+    pub run: RunSection,
+    #[serde(default)]
     pub diagnostics: DiagnosticsSection,
     #[serde(default)]
     pub policies: PoliciesSection,
@@ -127,6 +129,25 @@ impl Default for CheckpointSection {
         Self { every_steps: DEFAULT_CHECKPOINT_EVERY_STEPS }
     }
 }
+
+/// How cells execute (`run.*` keys). Not part of a cell's configuration: a cell's result
+/// files are byte-identical for any number of threads.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunSection {
+    /// Threads inside each cell, for the parts of a method that are independent of each
+    /// other (CERL's four learners train side by side); `--threads-per-cell` overrides it.
+    pub threads_per_cell: usize,
+}
+
+impl Default for RunSection {
+    fn default() -> Self {
+        Self { threads_per_cell: 1 }
+    }
+}
+
+/// The most threads a cell may use: more than any cell has independent parts to give them.
+pub const MAX_THREADS_PER_CELL: usize = 64;
 
 /// What `c2hrl report` renders (`report.*` keys).
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]

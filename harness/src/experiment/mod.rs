@@ -20,6 +20,9 @@
 //! eval_episodes = 2          # optional: fewer evaluation episodes
 //! eval_freq_steps = 50       # optional: evaluate every 50 steps instead of the scaled frequency
 //!
+//! [run]
+//! threads_per_cell = 2       # optional: threads inside each cell (results do not depend on it)
+//!
 //! [report]
 //! tables = ["table2"]        # optional: default, every table whose methods are run
 //! normalise_to = "best-baseline"  # optional: 1 on the aggregates' scale (or "paper-c2hrl")
@@ -121,6 +124,9 @@ pub struct Experiment {
     pub std_ddof: usize,
     /// Environment steps between a cell's checkpoints (0 = only on a stop request).
     pub checkpoint_every: usize,
+    /// Threads inside each cell (`run.threads_per_cell`, or `--threads-per-cell`); results do
+    /// not depend on it.
+    pub threads_per_cell: usize,
     /// Every cell with all its hyper-parameters ([`Self::resolved`]).
     resolved: BTreeMap<Cell, ResolvedCell>,
     /// Values that are allowed but probably not meant (`validate` and `run` print them).
@@ -136,6 +142,21 @@ pub enum ConfigError {
     Syntax { path: PathBuf, message: String },
     #[error("{}: `{key}`: {message}", path.display())]
     Invalid { path: PathBuf, key: String, message: String },
+}
+
+/// Why `threads` cannot be a cell's thread count, if it cannot.
+///
+/// # Errors
+/// If it is 0 or above [`file::MAX_THREADS_PER_CELL`].
+pub fn check_threads_per_cell(threads: usize) -> Result<(), String> {
+    if (1..=file::MAX_THREADS_PER_CELL).contains(&threads) {
+        Ok(())
+    } else {
+        Err(format!(
+            "must be a number of threads from 1 to {} (1 runs each cell on one core), not {threads}",
+            file::MAX_THREADS_PER_CELL
+        ))
+    }
 }
 
 /// The built-in full-scale profile.
@@ -177,6 +198,8 @@ impl Experiment {
         let (iteration_steps, overrides) = parse_overrides(&Sections::of_file(&file), &invalid)?;
         check_overrides(&overrides, tasks[0], &invalid)?;
         check_profiles(&file.profiles, &invalid)?;
+        check_threads_per_cell(file.run.threads_per_cell)
+            .map_err(|message| invalid("run.threads_per_cell", message))?;
         let (scale, seeds) = if profile == PAPER_PROFILE {
             (1.0, file.seeds.clone())
         } else {
@@ -241,6 +264,7 @@ impl Experiment {
             normalise_to,
             std_ddof: file.metrics.std_ddof,
             checkpoint_every: file.checkpoint.every_steps,
+            threads_per_cell: file.run.threads_per_cell,
             resolved,
             warnings,
         })

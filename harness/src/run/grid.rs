@@ -1,5 +1,6 @@
-//! Running an experiment: its cells on a rayon pool, one single-threaded cell per worker, so
-//! results are bit-identical whatever the number of workers. Complete cells are skipped on a
+//! Running an experiment: its cells on a rayon pool, one cell per worker, each cell on its own
+//! pool of `threads_per_cell` threads, so results are bit-identical whatever the number of
+//! workers or threads. Complete cells are skipped on a
 //! rerun; a complete cell whose configuration changed is refused unless forced; a cell that
 //! fails (an error or a panic) is recorded with its reason and the others go on. A cell writes
 //! checkpoints as it runs and resumes from its newest one ([`crate::run::checkpoint`]); on SIGTERM
@@ -27,7 +28,7 @@ use crate::run::session::{History, Session, TrainResult};
 /// How to run an experiment.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RunOptions {
-    /// Worker threads (cells in parallel).
+    /// Worker threads (cells in parallel); each cell has its own threads besides.
     pub jobs: usize,
     /// Where cell folders go.
     pub out: PathBuf,
@@ -204,6 +205,19 @@ fn off_the_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     std::thread::scope(|scope| scope.spawn(f).join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
 }
 
+/// The threads one cell's parallel parts run on (CERL's learners' training, side by side).
+/// Each cell has its own, even with one thread, so that its parallel parts never spread onto
+/// the workers running other cells.
+///
+/// # Errors
+/// If the operating system refuses the threads.
+pub fn cell_pool(threads: usize) -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .thread_name(|index| format!("cell-thread-{index}"))
+        .build()
+}
+
 /// Whether a cell another process has claimed is skipped or waited for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Claiming {
@@ -259,8 +273,17 @@ fn run_cell(
     let keys = results::keys::CellKeys::of(experiment, cell);
     let training =
         CellTraining { cell: resolved, keys, dir: &dir, every: experiment.checkpoint_every, force };
-    // A panic inside one cell must not take the other cells down.
-    let outcome = catch_unwind(AssertUnwindSafe(|| training.drive(&label, bars, stop, &mut warn)));
+    let threads = experiment.threads_per_cell;
+    let cell_pool = match cell_pool(threads) {
+        Ok(pool) => pool,
+        Err(e) => return CellEnd::Failed(format!("cannot start the cell's {threads} threads: {e}")),
+    };
+    // A panic inside one cell must not take the other cells down. The cell runs on its own
+    // pool, entered from a plain thread: a worker of the grid's pool waiting for it would run
+    // other cells meanwhile (see `off_the_pool`).
+    let outcome = off_the_pool(|| {
+        cell_pool.install(|| catch_unwind(AssertUnwindSafe(|| training.drive(&label, bars, stop, &mut warn))))
+    });
     let failure = match outcome {
         Ok(Ok(Some(Finished { result, agents_sha256, history, seconds }))) => {
             let mut meta = results::meta(experiment, cell, None, started);

@@ -4,6 +4,7 @@
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut, Dyn};
 
 use super::{Layer, LayerSpec, LayerTape, Mlp, Tape, is_narrow, uses_matrixmultiply};
+use crate::nn::layer_norm::LANES;
 use crate::nn::{Float, Norm, narrow};
 
 impl<T: Float> Mlp<T> {
@@ -57,7 +58,7 @@ impl<T: Float> Mlp<T> {
         &tape.layers[self.layers.len() - 1].out
     }
 
-    /// Bias, norm and activation on `here.out` (which holds `W·x`), in one pass per column.
+    /// Bias, norm and activation on `here.out` (which holds `W·x`).
     fn finish_layer(&self, layer: &Layer, here: &mut LayerTape<T>) {
         let LayerSpec { outputs, norm, activation, .. } = layer.spec;
         let bias = &self.params[layer.bias..layer.bias + outputs];
@@ -68,29 +69,27 @@ impl<T: Float> Mlp<T> {
         let gain = &self.params[layer.gain..layer.gain + outputs];
         let shift = &self.params[layer.shift..layer.shift + outputs];
         here.stats.clear();
-        if layer.spec.norm_after_activation {
+        // Blocks of LANES columns, each normalised with its sums interleaved while in cache.
+        let block_len = outputs * LANES;
+        let after = layer.spec.norm_after_activation;
+        if after {
             activation.apply_with_bias(here.out.as_mut_slice(), bias);
             here.activated.copy_from(&here.out);
-            let columns = here.out.as_mut_slice().chunks_exact_mut(outputs);
-            for (column, normalised) in columns.zip(here.normalised.as_mut_slice().chunks_exact_mut(outputs))
-            {
-                here.stats.push(norm.normalise(column));
-                normalised.copy_from_slice(column);
-                for ((v, &g), &s) in column.iter_mut().zip(gain).zip(shift) {
-                    *v = g * *v + s;
+        }
+        let blocks = here.out.as_mut_slice().chunks_mut(block_len);
+        for (block, normalised) in blocks.zip(here.normalised.as_mut_slice().chunks_mut(block_len)) {
+            if !after {
+                for column in block.chunks_exact_mut(outputs) {
+                    column.iter_mut().zip(bias).for_each(|(v, &b)| *v += b);
                 }
             }
-            return;
-        }
-        let columns = here.out.as_mut_slice().chunks_exact_mut(outputs);
-        for (column, normalised) in columns.zip(here.normalised.as_mut_slice().chunks_exact_mut(outputs)) {
-            for (v, &b) in column.iter_mut().zip(bias) {
-                *v += b;
+            norm.normalise_block(block, outputs, &mut here.stats);
+            normalised.copy_from_slice(block);
+            for column in block.chunks_exact_mut(outputs) {
+                column.iter_mut().zip(gain).zip(shift).for_each(|((v, &g), &s)| *v = g * *v + s);
             }
-            here.stats.push(norm.normalise(column));
-            normalised.copy_from_slice(column);
-            for ((v, &g), &s) in column.iter_mut().zip(gain).zip(shift) {
-                *v = activation.apply(g * *v + s);
+            if !after {
+                activation.apply_in_place(block);
             }
         }
     }
@@ -197,13 +196,14 @@ impl<T: Float> Mlp<T> {
             }
         }
         let gain = &self.params[layer.gain..layer.gain + outputs];
-        let columns = here.grad.as_mut_slice().chunks_exact_mut(outputs);
-        let normalised = here.normalised.as_slice().chunks_exact(outputs);
-        for ((column, normalised), &stats) in columns.zip(normalised).zip(&here.stats) {
-            for (g, &gamma) in column.iter_mut().zip(gain) {
-                *g *= gamma;
+        let block_len = outputs * LANES;
+        let blocks = here.grad.as_mut_slice().chunks_mut(block_len);
+        let normalised = here.normalised.as_slice().chunks(block_len);
+        for ((block, normalised), stats) in blocks.zip(normalised).zip(here.stats.chunks(LANES)) {
+            for column in block.chunks_exact_mut(outputs) {
+                column.iter_mut().zip(gain).for_each(|(g, &gamma)| *g *= gamma);
             }
-            Norm::backward(stats, normalised, column);
+            Norm::backward_block(stats, normalised, block, outputs);
         }
         if norm_after_activation {
             activation.backpropagate(here.grad.as_mut_slice(), here.activated.as_slice());
@@ -232,9 +232,7 @@ impl<T: Float> Mlp<T> {
             }
             let after = layer.spec.norm_after_activation;
             if after {
-                for v in out.iter_mut() {
-                    *v = activation.apply(*v);
-                }
+                activation.apply_in_place(out);
             }
             if norm != Norm::None {
                 norm.normalise(out);
@@ -245,9 +243,7 @@ impl<T: Float> Mlp<T> {
                 }
             }
             if !after {
-                for v in out.iter_mut() {
-                    *v = activation.apply(*v);
-                }
+                activation.apply_in_place(out);
             }
         }
         &scratch[self.layers.len() - 1]

@@ -1,6 +1,7 @@
 //! Throughput benchmarks. Each prints its figure next to a reference measured in the same
 //! run on the same machine, so that the ratio means something on a noisy machine.
 
+pub mod cell;
 pub mod checkpoint;
 pub mod env;
 pub mod learner;
@@ -22,6 +23,8 @@ pub enum BenchError {
         "{0} is not a single gradient learner; the learner benchmark takes td3, sac or cerl (one of its learners)"
     )]
     NotALearner(algorithms::methods::MethodName),
+    #[error("cannot start {threads} threads for the cell: {message}")]
+    Threads { threads: usize, message: String },
 }
 
 /// The median of `values` (mean of the middle two for an even count).

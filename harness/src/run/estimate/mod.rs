@@ -1,7 +1,9 @@
 //! What a run will cost before it starts: each cell's work counted from its configuration
 //! ([`work`]), priced with unit costs timed on this machine ([`calibrate`]), summed per
 //! configuration and in all, and laid out on workers as the grid runs cells (each worker takes
-//! the next cell when it is free) for the wall time here and on a cluster.
+//! the next cell when it is free) for the wall time here and on a cluster. A cell on K threads
+//! holds K cores for its whole run; only its concurrent parts (CERL's learners' updates) go
+//! faster.
 //!
 //! The figure is a projection, not a measurement: evaluation episodes are counted at their
 //! full 1,000 steps, C2HRL's at both ends of what its selection can do, and bookkeeping
@@ -23,7 +25,8 @@ use crate::run::{checkpoint, results};
 /// A run's wall time on this machine above which `run --profile paper` asks for `--yes`.
 pub const LONG_RUN_HOURS: f64 = 24.0;
 
-/// A cell's projected cost in core-seconds, as the range the run's own decisions allow.
+/// A cell's projected wall time on its threads, in seconds, as the range the run's own
+/// decisions allow.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellCost {
     pub variant: VariantName,
@@ -36,12 +39,19 @@ pub struct CellCost {
 pub struct Estimate {
     /// In the order the grid starts them.
     pub cells: Vec<CellCost>,
+    /// Threads (and so cores) per cell.
+    pub threads_per_cell: usize,
     pub calibration: Calibration,
 }
 
-/// Projects the cost of `cells`, each with the fraction of its work still to do (1 for a
-/// fresh cell, less for one resuming from a checkpoint, 0 for a complete one).
-pub fn estimate(cells: &[(&ResolvedCell, f64)]) -> Result<Estimate, CalibrationError> {
+/// Projects the cost of `cells` on `threads_per_cell` threads each, each cell with the
+/// fraction of its work still to do (1 for a fresh cell, less for one resuming from a
+/// checkpoint, 0 for a complete one).
+pub fn estimate(
+    cells: &[(&ResolvedCell, f64)],
+    threads_per_cell: usize,
+) -> Result<Estimate, CalibrationError> {
+    let threads = threads_per_cell.max(1);
     let works: Vec<Vec<Work>> = cells.iter().map(|(cell, _)| work::of_cell(cell)).collect();
     let mut needed = Vec::new();
     for ((cell, _), alternatives) in cells.iter().zip(&works) {
@@ -57,7 +67,7 @@ pub fn estimate(cells: &[(&ResolvedCell, f64)]) -> Result<Estimate, CalibrationE
         .map(|((cell, left), alternatives)| {
             let task = (cell.task, cell.env);
             let seconds: Vec<f64> =
-                alternatives.iter().map(|w| price(w, task, &calibration) * left).collect();
+                alternatives.iter().map(|w| price(w, task, &calibration, threads) * left).collect();
             CellCost {
                 variant: cell.cell().variant,
                 low: seconds.iter().copied().fold(f64::INFINITY, f64::min),
@@ -65,7 +75,7 @@ pub fn estimate(cells: &[(&ResolvedCell, f64)]) -> Result<Estimate, CalibrationE
             }
         })
         .collect();
-    Ok(Estimate { cells: costs, calibration })
+    Ok(Estimate { cells: costs, threads_per_cell: threads, calibration })
 }
 
 /// `experiment`'s cells with the fraction of their work left: all of it without `out`, else
@@ -93,15 +103,15 @@ pub fn work_left<'e>(experiment: &'e Experiment, out: Option<&Path>) -> Vec<(&'e
         .collect()
 }
 
-/// Core-seconds of `work` on `task` at the calibrated unit costs.
-fn price(work: &Work, task: TaskKey, calibration: &Calibration) -> f64 {
+/// Wall seconds of `work` on `task` on `threads` threads at the calibrated unit costs.
+fn price(work: &Work, task: TaskKey, calibration: &Calibration, threads: usize) -> f64 {
     let unit = |table: &BTreeMap<(TaskKey, String), f64>, part: usize| {
         table.get(&(task, work.parts[part].key())).copied().unwrap_or(0.0)
     };
     let acting: f64 =
         work.acting.iter().map(|&(part, steps)| steps * unit(&calibration.act_seconds, part)).sum();
-    let updates: f64 =
-        work.updates.iter().map(|&(part, count)| count * unit(&calibration.update_seconds, part)).sum();
+    let learners = work.updates.iter().map(|&(part, count)| count * unit(&calibration.update_seconds, part));
+    let updates = if work.concurrent_updates { wall_seconds(learners, threads) } else { learners.sum() };
     acting + updates
 }
 
@@ -119,20 +129,26 @@ pub fn wall_seconds(durations: impl Iterator<Item = f64>, workers: usize) -> f64
 }
 
 impl Estimate {
-    /// Core-hours in all, (low, high).
+    /// Core-hours in all, (low, high): every cell holds its threads' cores to its end.
     #[must_use]
     pub fn core_hours(&self) -> (f64, f64) {
         let sum = |f: fn(&CellCost) -> f64| self.cells.iter().map(f).sum::<f64>() / 3600.0;
-        (sum(|c| c.low), sum(|c| c.high))
+        let cores = self.threads_per_cell as f64;
+        (sum(|c| c.low) * cores, sum(|c| c.high) * cores)
     }
 
-    /// Wall hours on `workers` workers, (low, high).
+    /// Wall hours with `workers` cells at a time, (low, high).
     #[must_use]
     pub fn wall_hours(&self, workers: usize) -> (f64, f64) {
         (
             wall_seconds(self.cells.iter().map(|c| c.low), workers) / 3600.0,
             wall_seconds(self.cells.iter().map(|c| c.high), workers) / 3600.0,
         )
+    }
+
+    /// Cells a cluster of `cores` cores runs at once.
+    fn cells_on(&self, cores: usize) -> usize {
+        (cores / self.threads_per_cell).max(1)
     }
 
     /// Per configuration, in the order they first appear: cells, core-hours (low, high).
@@ -146,8 +162,8 @@ impl Estimate {
             });
             let row = &mut rows[index];
             row.1 += 1;
-            row.2.0 += cell.low / 3600.0;
-            row.2.1 += cell.high / 3600.0;
+            row.2.0 += cell.low / 3600.0 * self.threads_per_cell as f64;
+            row.2.1 += cell.high / 3600.0 * self.threads_per_cell as f64;
         }
         rows
     }
@@ -167,12 +183,17 @@ impl Estimate {
         }
         let _ =
             writeln!(text, "  {:<width$}  {:>6}  {:>22}", "all", self.cells.len(), range(self.core_hours()));
+        let threads = match self.threads_per_cell {
+            1 => String::new(),
+            k => format!(" of {k} threads each"),
+        };
         let _ = write!(
             text,
-            "  wall time: {} h on {jobs} worker{} here, {} h on a cluster of {cluster} cores",
+            "  wall time: {} h on {jobs} worker{}{threads} here, {} h on a cluster of {cluster} cores ({} cells at once)",
             range(self.wall_hours(jobs)),
             if jobs == 1 { "" } else { "s" },
-            range(self.wall_hours(cluster))
+            range(self.wall_hours(self.cells_on(cluster))),
+            self.cells_on(cluster)
         );
         if self.cells.iter().any(|c| c.high > 1.01 * c.low) {
             text.push_str(
@@ -215,6 +236,40 @@ mod tests {
         assert_eq!(wall_seconds([3.0, 1.0, 1.0, 1.0].into_iter(), 2), 3.0);
         assert_eq!(wall_seconds([1.0, 1.0, 4.0].into_iter(), 2), 5.0);
         assert_eq!(wall_seconds([2.0, 2.0].into_iter(), 8), 2.0);
+    }
+
+    /// CERL's learners share the cell's threads; everything else runs on one of them.
+    #[test]
+    fn only_concurrent_updates_get_faster_with_threads() {
+        use crate::world::tasks::TaskId;
+        let task = (TaskId::Hopper, crate::experiment::EnvOptions::default());
+        let part = work::Part::Ea(algorithms::agents::ea::EaConfig::cerl());
+        let mut calibration = Calibration::default();
+        calibration.act_seconds.insert((task, part.key()), 1e-3);
+        calibration.update_seconds.insert((task, part.key()), 1e-2);
+        let learners = |concurrent_updates| Work {
+            parts: vec![part.clone()],
+            acting: vec![(0, 2_000.0)],
+            updates: vec![(0, 100.0); 4],
+            concurrent_updates,
+        };
+        // 2 s of acting, then four learners of 1 s each.
+        let on = |threads, concurrent| price(&learners(concurrent), task, &calibration, threads);
+        assert_eq!([on(1, true), on(2, true), on(3, true), on(4, true)], [6.0, 4.0, 4.0, 3.0]);
+        assert_eq!(on(4, false), 6.0);
+        let held = |threads| Estimate {
+            cells: vec![CellCost {
+                variant: VariantName::of_method(algorithms::methods::MethodName::Cerl),
+                low: 3.0 * 3600.0,
+                high: 3.0 * 3600.0,
+            }],
+            threads_per_cell: threads,
+            calibration: Calibration::default(),
+        };
+        // A cell holds every core of its threads to its end.
+        assert_eq!(held(4).core_hours(), (12.0, 12.0));
+        assert_eq!(held(4).wall_hours(1), (3.0, 3.0));
+        assert_eq!(held(4).cells_on(64), 16);
     }
 
     #[test]

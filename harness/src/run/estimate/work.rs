@@ -62,6 +62,9 @@ pub struct Work {
     pub acting: Vec<(usize, f64)>,
     /// (index into `parts`, gradient iterations of that learner).
     pub updates: Vec<(usize, f64)>,
+    /// The learners' updates run side by side on the cell's threads (CERL's portfolio);
+    /// otherwise one after another.
+    pub concurrent_updates: bool,
 }
 
 impl Work {
@@ -123,6 +126,7 @@ pub fn of_cell(cell: &ResolvedCell) -> Vec<Work> {
             let actors = work.part(Part::Ea(population.clone()));
             work.acting.push((actors, total + eval_steps));
             let trained = (total - cerl.burn_in as f64).max(0.0) * cerl.grad_per_step;
+            work.concurrent_updates = true;
             for learner in learners {
                 let me = work.part(Part::Td3(learner.clone()));
                 work.updates.push((me, trained));

@@ -19,6 +19,7 @@ pub struct SlurmOptions {
     /// `HH:MM:SS` (or any form sbatch accepts); the partition's default if `None`.
     pub time: Option<String>,
     pub mem: Option<String>,
+    /// Also each cell's `--threads-per-cell`: a cell uses the cores it is given.
     pub cpus_per_task: usize,
     /// At most this many array tasks at once (`--array=…%N`).
     pub max_parallel: Option<usize>,
@@ -132,11 +133,12 @@ pub fn array_script(
     );
     let _ = writeln!(
         text,
-        "exec {} run-cell {} --profile {} --out {} --cell \"$SLURM_ARRAY_TASK_ID\"",
+        "exec {} run-cell {} --profile {} --out {} --threads-per-cell {} --cell \"$SLURM_ARRAY_TASK_ID\"",
         quote(&paths.binary.display().to_string()),
         quote(&paths.experiment.display().to_string()),
         quote(&experiment.profile),
-        quote(&paths.out.display().to_string())
+        quote(&paths.out.display().to_string()),
+        options.cpus_per_task.max(1)
     );
     text
 }
@@ -272,7 +274,7 @@ mod tests {
             "#SBATCH --account=lab",
             "#SBATCH --output=/home/me/runs/t-smoke/slurm/cell-%a.log",
             "export C2HRL_ASSETS_DIR=/home/me/c2hrl/assets/mujoco",
-            "exec /opt/c2hrl/bin/c2hrl run-cell '/home/me/exp'\\''s/t.toml' --profile smoke --out /home/me/runs --cell \"$SLURM_ARRAY_TASK_ID\"",
+            "exec /opt/c2hrl/bin/c2hrl run-cell '/home/me/exp'\\''s/t.toml' --profile smoke --out /home/me/runs --threads-per-cell 1 --cell \"$SLURM_ARRAY_TASK_ID\"",
         ] {
             assert!(script.lines().any(|l| l == line), "missing {line:?} in\n{script}");
         }
