@@ -258,7 +258,8 @@ struct CheckpointArgs {
 #[derive(Debug, clap::Args)]
 struct ThreadArgs {
     /// Threads inside each cell, instead of the file's `run.threads_per_cell` (default 1):
-    /// CERL's four learners train side by side. Results are byte-identical for any count.
+    /// CERL's four learners train side by side, the EA's fitness episodes run side by side.
+    /// Results are byte-identical for any count.
     #[arg(long, value_parser = threads_per_cell)]
     threads_per_cell: Option<usize>,
 }
@@ -334,7 +335,7 @@ struct TrainArgs {
     /// method's log (C2HRL: iterations.parquet), meta.json and DONE.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Threads inside the cell (CERL's learners train side by side); results do not depend on it.
+    /// Threads inside the cell (CERL's learners, the EA's fitness episodes); results do not depend on it.
     #[arg(long, default_value_t = 1, value_parser = threads_per_cell)]
     threads_per_cell: usize,
 }

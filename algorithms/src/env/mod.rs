@@ -61,7 +61,7 @@ impl ActionBounds {
 }
 
 /// Why a step could not be taken.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error, serde::Serialize, serde::Deserialize)]
 pub enum EnvError {
     #[error("{env}: action has {got} values, but the action space has {expected}")]
     ActionLength { env: String, expected: usize, got: usize },
@@ -96,6 +96,12 @@ pub trait Env {
     /// Simulator warnings raised so far, as human-readable lines (empty when none).
     fn warnings(&self) -> Vec<String> {
         Vec::new()
+    }
+    /// Another instance of the same task, not yet reset, that another thread can step: what
+    /// episodes run side by side on. `None` if this environment cannot make one; its episodes
+    /// then run one after another on it.
+    fn fork(&self) -> Option<Box<dyn Env + Send>> {
+        None
     }
 }
 

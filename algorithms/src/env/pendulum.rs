@@ -111,6 +111,10 @@ impl Env for Pendulum {
     fn observation(&self) -> &[f64] {
         &self.observation
     }
+
+    fn fork(&self) -> Option<Box<dyn Env + Send>> {
+        Some(Box::new(Self::new()))
+    }
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@ pub mod c2hrl;
 pub mod cerl;
 pub mod diagnostics;
 mod evolution;
+mod side_by_side;
 mod standalone;
 mod trajectory;
 

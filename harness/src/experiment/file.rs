@@ -136,7 +136,8 @@ impl Default for CheckpointSection {
 #[serde(deny_unknown_fields, default)]
 pub struct RunSection {
     /// Threads inside each cell, for the parts of a method that are independent of each
-    /// other (CERL's four learners train side by side); `--threads-per-cell` overrides it.
+    /// other (CERL's four learners train side by side, the EA's fitness episodes run side by
+    /// side); `--threads-per-cell` overrides it.
     pub threads_per_cell: usize,
 }
 

@@ -205,7 +205,8 @@ fn off_the_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     std::thread::scope(|scope| scope.spawn(f).join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
 }
 
-/// The threads one cell's parallel parts run on (CERL's learners' training, side by side).
+/// The threads one cell's parallel parts run on (CERL's learners' training, the EA's fitness
+/// episodes).
 /// Each cell has its own, even with one thread, so that its parallel parts never spread onto
 /// the workers running other cells.
 ///

@@ -46,6 +46,13 @@ pub struct GenerationSummary {
     pub max_fitness: f64,
 }
 
+/// What acting for a slot needs besides the network: one per episode acting at once.
+#[derive(Debug, Clone, Default)]
+pub struct ActScratch {
+    obs32: Vec<f32>,
+    layers: Vec<Vec<f32>>,
+}
+
 /// The EA agent; serialises with its population, the generation in progress and its
 /// operator stream's position.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -177,11 +184,44 @@ impl Ea {
     /// [low, high] (D-36).
     pub fn act_with(&mut self, slot: usize, obs: &[f64], action: &mut [f64]) {
         self.raw_action(slot, obs, action);
+        self.to_bounds(action);
+    }
+
+    /// [`Self::act_with`], computed in `scratch` instead of the agent's own buffers, so that
+    /// episodes of several slots can act at once (each with its own scratch).
+    pub fn act_in(&self, slot: usize, obs: &[f64], action: &mut [f64], scratch: &mut ActScratch) {
+        scratch.obs32.clear();
+        scratch.obs32.extend(obs.iter().map(|&o| o as f32));
+        let out = self.population[slot].forward_one(&scratch.obs32, &mut scratch.layers);
+        for (a, &y) in action.iter_mut().zip(out) {
+            *a = f64::from(y);
+        }
+        self.to_bounds(action);
+    }
+
+    /// Raw outputs to environment units (D-36).
+    fn to_bounds(&self, action: &mut [f64]) {
         let erl = self.config.variant == SsneVariant::Erl;
         for (a, (lo, hi)) in action.iter_mut().zip(self.bounds.low.iter().zip(&self.bounds.high)) {
             let unit = if erl { (*a + 1.0) * 0.5 } else { *a };
             *a = lo + unit * (hi - lo);
         }
+    }
+
+    /// The slot of each fitness episode the current generation has still to run, in order.
+    #[must_use]
+    pub fn episodes_left(&self) -> Vec<usize> {
+        let evals = self.config.num_evals;
+        let mut slots = vec![self.pending; evals.saturating_sub(self.pending_episodes)];
+        for slot in self.pending + 1..self.config.pop_size {
+            slots.extend(std::iter::repeat_n(slot, evals));
+        }
+        slots
+    }
+
+    /// Counts `steps` fitness-episode steps acted elsewhere (by [`Self::act_in`]).
+    pub fn count_steps(&mut self, steps: usize) {
+        self.env_steps += steps;
     }
 
     /// The pending individual's noise-free action (a fitness-episode step); counts the step.

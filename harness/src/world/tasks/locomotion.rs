@@ -457,6 +457,13 @@ impl Env for LocomotionEnv {
         &self.observation
     }
 
+    /// A fresh data on the same compiled model, with the same options (MuJoCo's model is
+    /// read-only while stepping, so instances on one model step independently).
+    fn fork(&self) -> Option<Box<dyn Env + Send>> {
+        let fork = Self::new(self.spec.id, self.options, Arc::clone(self.data.model())).ok()?;
+        Some(Box::new(fork))
+    }
+
     fn warnings(&self) -> Vec<String> {
         merge_warnings(&self.past_warnings, &self.data.warnings()).iter().map(ToString::to_string).collect()
     }
