@@ -28,6 +28,20 @@ fn default_jobs_for(threads: usize) -> usize {
     (default_jobs() / threads.max(1)).max(1)
 }
 
+/// Warns when `jobs` cells of `threads` threads each want more cores than this machine has:
+/// they then share cores, and every wall time stretches.
+fn warn_if_oversubscribed(jobs: usize, threads: usize) {
+    let cores = default_jobs();
+    if jobs * threads > cores {
+        eprintln!(
+            "warning: {jobs} workers of {threads} threads each need {} cores and this machine has {cores}; \
+             cells will share cores (times here assume they do not): use --jobs {}",
+            jobs * threads,
+            default_jobs_for(threads)
+        );
+    }
+}
+
 pub fn validate(file: &Path, profile: &str, list_cells: bool) -> Result<ExitCode> {
     let e = Experiment::load(file, profile)?;
     let tasks: Vec<String> = e.tasks().iter().map(ToString::to_string).collect();
@@ -115,6 +129,7 @@ pub fn run(
     }
     harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
     let jobs = jobs.unwrap_or_else(|| default_jobs_for(experiment.threads_per_cell));
+    warn_if_oversubscribed(jobs, experiment.threads_per_cell);
     println!(
         "{}: {} cells, {jobs} worker{}{}, results in {}",
         experiment.name,
@@ -204,6 +219,7 @@ pub fn estimate(
         experiment.threads_per_cell = threads;
     }
     let jobs = jobs.unwrap_or_else(|| default_jobs_for(experiment.threads_per_cell));
+    warn_if_oversubscribed(jobs, experiment.threads_per_cell);
     println!(
         "{}: {} cells, profile {profile}{}",
         experiment.name,
