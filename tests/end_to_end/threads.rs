@@ -87,3 +87,12 @@ fn a_thread_count_out_of_range_is_refused_with_the_range() {
     assert!(message.contains("run.threads_per_cell") && message.contains("not 65"), "{message}");
     assert!(!out.exists(), "a refused run wrote nothing");
 }
+
+#[test]
+fn bench_cell_times_each_thread_count_and_checks_the_curves() {
+    let output = c2hrl(&["bench", "cell", "--method", "ea", "--steps", "400", "--threads", "1,2"]);
+    assert!(output.status.success(), "{}", text(&output));
+    let report = text(&output);
+    assert!(report.contains(" 1 thread :") && report.contains(" 2 threads:"), "{report}");
+    assert!(report.contains("learning curves identical on every thread count: yes"), "{report}");
+}

@@ -79,11 +79,13 @@ impl LocomotionEnv {
             return Err(mismatch("the task"));
         }
         let d = &self.data;
+        // A task never reset (the EA's episodes all run on forks of it) has no observation yet.
+        let never_reset = snapshot.episode == 0 && snapshot.observation.is_empty();
         if snapshot.qpos.len() != d.qpos().len()
             || snapshot.qvel.len() != d.qvel().len()
             || snapshot.act.len() != d.act().len()
             || snapshot.ctrl.len() != d.ctrl().len()
-            || snapshot.observation.len() != self.observation_dim
+            || (snapshot.observation.len() != self.observation_dim && !never_reset)
         {
             return Err(mismatch("a dimension"));
         }
@@ -164,6 +166,19 @@ mod tests {
             let resumed = run(&mut restored, 300, &mut actions2, &mut resets2);
             assert!(resumed == expected, "{task}: the restored task diverged");
         }
+    }
+
+    /// The standalone EA steps only forks of its training task, whose checkpoints then hold a
+    /// task never reset: it restores as one, which still refuses a step before a reset.
+    #[test]
+    fn a_task_never_reset_restores_as_never_reset() {
+        let assets = crate::world::assets::assets_dir();
+        let model = load_model(TaskId::Hopper, &assets).unwrap();
+        let fresh = LocomotionEnv::new(TaskId::Hopper, TaskOptions::default(), model.clone()).unwrap();
+        let mut restored = LocomotionEnv::new(TaskId::Hopper, TaskOptions::default(), model).unwrap();
+        restored.restore(&fresh.snapshot()).unwrap();
+        let error = restored.step(&[0.0; 3]).unwrap_err();
+        assert!(matches!(error, EnvError::NotReset { .. }), "{error}");
     }
 
     #[test]
