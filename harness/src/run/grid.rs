@@ -1,7 +1,7 @@
 //! Running an experiment: its cells on a rayon pool, one cell per worker, each cell on its own
 //! pool of `threads_per_cell` threads, so results are bit-identical whatever the number of
-//! workers or threads. Complete cells are skipped on a
-//! rerun; a complete cell whose configuration changed is refused unless forced; a cell that
+//! workers or threads. Complete cells are skipped on a rerun; a complete cell whose
+//! configuration changed is refused unless forced; a cell that
 //! fails (an error or a panic) is recorded with its reason and the others go on. A cell writes
 //! checkpoints as it runs and resumes from its newest one ([`crate::run::checkpoint`]); on SIGTERM
 //! or SIGINT every running cell checkpoints and the run stops, starting no new cell.
@@ -206,9 +206,8 @@ fn off_the_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
 }
 
 /// The threads one cell's parallel parts run on (CERL's learners' training, the EA's fitness
-/// episodes).
-/// Each cell has its own, even with one thread, so that its parallel parts never spread onto
-/// the workers running other cells.
+/// episodes). Each cell has its own, even with one thread, so that its parallel parts never
+/// spread onto the workers running other cells.
 ///
 /// # Errors
 /// If the operating system refuses the threads.
