@@ -2,8 +2,9 @@
 //! ([`work`]), priced with unit costs timed on this machine ([`calibrate`]), summed per
 //! configuration and in all, and laid out on workers as the grid runs cells (each worker takes
 //! the next cell when it is free) for the wall time here and on a cluster. A cell on K threads
-//! holds K cores for its whole run; only its concurrent parts (CERL's learners' updates) go
-//! faster.
+//! holds K cores for its whole run; only CERL's learners' updates are priced as going faster.
+//! The standalone EA's episodes, which also run side by side, are priced one after another:
+//! an upper bound for its cells, which cost little beside the learners' anyway.
 //!
 //! The figure is a projection, not a measurement: evaluation episodes are counted at their
 //! full 1,000 steps, C2HRL's at both ends of what its selection can do, and bookkeeping
