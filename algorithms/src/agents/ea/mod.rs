@@ -53,6 +53,24 @@ pub struct ActScratch {
     layers: Vec<Vec<f32>>,
 }
 
+/// `network`'s output for `obs`, computed in f32 through `obs32` (one slot per observation
+/// entry) and `layers`.
+fn forward_slot(
+    network: &Mlp<f32>,
+    obs: &[f64],
+    output: &mut [f64],
+    obs32: &mut [f32],
+    layers: &mut Vec<Vec<f32>>,
+) {
+    for (o32, &o) in obs32.iter_mut().zip(obs) {
+        *o32 = o as f32;
+    }
+    let out = network.forward_one(obs32, layers);
+    for (a, &y) in output.iter_mut().zip(out) {
+        *a = f64::from(y);
+    }
+}
+
 /// The EA agent; serialises with its population, the generation in progress and its
 /// operator stream's position.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -171,13 +189,7 @@ impl Ea {
     /// Slot `slot`'s raw output: tanh in [−1, 1] (ERL) or sigmoid in [0, 1] (CERL, whose
     /// memory stores these unit actions).
     pub fn raw_action(&mut self, slot: usize, obs: &[f64], output: &mut [f64]) {
-        for (o32, &o) in self.obs32.iter_mut().zip(obs) {
-            *o32 = o as f32;
-        }
-        let out = self.population[slot].forward_one(&self.obs32, &mut self.scratch);
-        for (a, &y) in output.iter_mut().zip(out) {
-            *a = f64::from(y);
-        }
+        forward_slot(&self.population[slot], obs, output, &mut self.obs32, &mut self.scratch);
     }
 
     /// Slot `slot`'s noise-free action in environment units: the output mapped affinely onto
@@ -190,12 +202,8 @@ impl Ea {
     /// [`Self::act_with`], computed in `scratch` instead of the agent's own buffers, so that
     /// episodes of several slots can act at once (each with its own scratch).
     pub fn act_in(&self, slot: usize, obs: &[f64], action: &mut [f64], scratch: &mut ActScratch) {
-        scratch.obs32.clear();
-        scratch.obs32.extend(obs.iter().map(|&o| o as f32));
-        let out = self.population[slot].forward_one(&scratch.obs32, &mut scratch.layers);
-        for (a, &y) in action.iter_mut().zip(out) {
-            *a = f64::from(y);
-        }
+        scratch.obs32.resize(obs.len(), 0.0);
+        forward_slot(&self.population[slot], obs, action, &mut scratch.obs32, &mut scratch.layers);
         self.to_bounds(action);
     }
 
