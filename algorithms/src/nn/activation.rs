@@ -35,10 +35,10 @@ impl Activation {
                 if z > T::zero() {
                     z
                 } else {
-                    z.exp() - T::one()
+                    z.exp_of() - T::one()
                 }
             }
-            Self::Sigmoid => T::one() / (T::one() + (-z).exp()),
+            Self::Sigmoid => T::one() / (T::one() + (-z).exp_of()),
         }
     }
 
@@ -80,8 +80,12 @@ impl Activation {
                     *v = if z > T::zero() { z } else { T::zero() };
                 });
             }),
-            Self::Tanh | Self::Elu | Self::Sigmoid => {
+            Self::Tanh => {
                 columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v = self.apply(*v + b)));
+            }
+            Self::Elu | Self::Sigmoid => {
+                columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v += b));
+                self.apply_in_place(values);
             }
         }
     }
@@ -91,7 +95,9 @@ impl Activation {
         match self {
             Self::Identity => {}
             Self::Relu => values.iter_mut().for_each(|v| *v = if *v > T::zero() { *v } else { T::zero() }),
-            Self::Tanh | Self::Elu | Self::Sigmoid => values.iter_mut().for_each(|v| *v = self.apply(*v)),
+            Self::Tanh => values.iter_mut().for_each(|v| *v = self.apply(*v)),
+            Self::Elu => T::elu_in_place(values),
+            Self::Sigmoid => T::sigmoid_in_place(values),
         }
     }
 

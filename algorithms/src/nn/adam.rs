@@ -45,13 +45,41 @@ impl<T: Float> Adam<T> {
         let (one_minus_b1, one_minus_b2) = (T::one() - b1, T::one() - b2);
         let step_size = T::lit(self.lr / (1.0 - self.beta1.powi(t)));
         let inv_sqrt_bias2 = T::lit(1.0 / (1.0 - self.beta2.powi(t)).sqrt());
-        let eps = T::lit(self.eps);
-        let tiny = T::smallest_normal();
-        for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(&mut self.m).zip(&mut self.v) {
-            *m = flush_subnormal(b1 * *m + one_minus_b1 * g, tiny);
-            *v = flush_subnormal(b2 * *v + one_minus_b2 * g * g, tiny);
-            *p -= step_size * *m / (v.sqrt() * inv_sqrt_bias2 + eps);
-        }
+        let constants = StepConstants {
+            b1,
+            b2,
+            one_minus_b1,
+            one_minus_b2,
+            step_size,
+            inv_sqrt_bias2,
+            eps: T::lit(self.eps),
+            tiny: T::smallest_normal(),
+        };
+        update(params, grads, &mut self.m, &mut self.v, &constants);
+    }
+}
+
+/// What one step's element-wise update needs, computed once per step.
+struct StepConstants<T> {
+    b1: T,
+    b2: T,
+    one_minus_b1: T,
+    one_minus_b2: T,
+    step_size: T,
+    inv_sqrt_bias2: T,
+    eps: T,
+    tiny: T,
+}
+
+/// The element-wise update. It is bound by the division and square root per parameter, so
+/// the AVX2 copy (eight lanes instead of SSE's four) is chosen at run time where the CPU has
+/// it; both copies do the same IEEE operations in the same order, hence the same bits.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn update<T: Float>(params: &mut [T], grads: &[T], m: &mut [T], v: &mut [T], c: &StepConstants<T>) {
+    for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(m).zip(v) {
+        *m = flush_subnormal(c.b1 * *m + c.one_minus_b1 * g, c.tiny);
+        *v = flush_subnormal(c.b2 * *v + c.one_minus_b2 * g * g, c.tiny);
+        *p -= c.step_size * *m / (v.sqrt() * c.inv_sqrt_bias2 + c.eps);
     }
 }
 
@@ -60,7 +88,8 @@ impl<T: Float> Adam<T> {
 /// the subnormal range within about 800 steps, and x86 arithmetic on subnormals is about
 /// 100× slower: without this, Adam took 40% of a TD3 update. The parameter change it
 /// drops is below lr · 1e-38 / ε ≈ 1e-33.
-#[inline]
+#[allow(clippy::inline_always, reason = "it must inline into the AVX2 copy of `update`")]
+#[inline(always)]
 fn flush_subnormal<T: Float>(x: T, tiny: T) -> T {
     if x.abs() < tiny { T::zero() } else { x }
 }

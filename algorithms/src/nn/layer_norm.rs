@@ -35,7 +35,9 @@ pub(super) struct ColumnStats<T> {
 /// Columns whose sums run side by side. A sum over one column is a chain of dependent
 /// additions, each waiting for the last; eight independent chains keep the adder busy. Every
 /// column is still summed in row order from zero, so each sum is bit for bit the sequential
-/// fold's, and results do not depend on how columns are grouped.
+/// fold's, and results do not depend on how columns are grouped. The loops that hold these
+/// sums, and the element-wise backward loop, also have an AVX2 copy chosen at run time
+/// (eight lanes in one register rather than two): the same operations, the same bits.
 pub(super) const LANES: usize = 8;
 
 impl Norm {
@@ -93,7 +95,7 @@ impl Norm {
         let n = T::lit(grad.len() as f64);
         let mean_g = grad.iter().fold(T::zero(), |a, &g| a + g) / n;
         let dot = grad.iter().zip(normalised).fold(T::zero(), |a, (&g, &x)| a + g * x);
-        Self::backward_from_sums(stats, normalised, grad, mean_g, dot);
+        backward_from_sums(stats, normalised, grad, mean_g, dot);
     }
 
     /// [`Norm::backward`] on each `rows`-long column of a block (at most [`LANES`] columns,
@@ -114,25 +116,22 @@ impl Norm {
         let dots = lane_dots(grad, normalised, rows);
         let columns = grad.chunks_exact_mut(rows).zip(normalised.chunks_exact(rows)).zip(stats);
         for ((((grad, normalised), &stats), mean_g), dot) in columns.zip(mean_g).zip(dots) {
-            Self::backward_from_sums(stats, normalised, grad, mean_g, dot);
+            backward_from_sums(stats, normalised, grad, mean_g, dot);
         }
     }
+}
 
-    fn backward_from_sums<T: Float>(
-        stats: ColumnStats<T>,
-        normalised: &[T],
-        grad: &mut [T],
-        mean_g: T,
-        dot: T,
-    ) {
-        for (g, &x) in grad.iter_mut().zip(normalised) {
-            *g = stats.inv_divisor * (*g - mean_g - x * stats.k * dot);
-        }
+/// `dL/dx` of one column from `g`, its mean and `Σᵢ gᵢ x̂ᵢ` (the module's formula).
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn backward_from_sums<T: Float>(stats: ColumnStats<T>, normalised: &[T], grad: &mut [T], mean_g: T, dot: T) {
+    for (g, &x) in grad.iter_mut().zip(normalised) {
+        *g = stats.inv_divisor * (*g - mean_g - x * stats.k * dot);
     }
 }
 
 /// `Σ_row term(lane, block[lane][row])` for each of the [`LANES`] columns of `block`, each in
 /// row order from zero.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn lane_sums<T: Float>(block: &[T], rows: usize, term: impl Fn(usize, T) -> T) -> [T; LANES] {
     let columns: [&[T]; LANES] = std::array::from_fn(|lane| &block[lane * rows..(lane + 1) * rows]);
     let mut sums = [T::zero(); LANES];
@@ -145,6 +144,7 @@ fn lane_sums<T: Float>(block: &[T], rows: usize, term: impl Fn(usize, T) -> T) -
 }
 
 /// `Σ_row a[lane][row] · b[lane][row]` for each of the [`LANES`] columns, in row order from zero.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn lane_dots<T: Float>(a: &[T], b: &[T], rows: usize) -> [T; LANES] {
     let a: [&[T]; LANES] = std::array::from_fn(|lane| &a[lane * rows..(lane + 1) * rows]);
     let b: [&[T]; LANES] = std::array::from_fn(|lane| &b[lane * rows..(lane + 1) * rows]);

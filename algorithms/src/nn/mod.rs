@@ -12,6 +12,7 @@
 
 mod activation;
 mod adam;
+pub mod exp;
 mod init;
 mod layer_norm;
 mod mlp;
@@ -33,6 +34,14 @@ pub trait Float:
     fn as_f64(self) -> f64;
     /// The smallest positive normal value.
     fn smallest_normal() -> Self;
+    /// `eˣ`; for `f32` the crate's own, bit for bit glibc's `expf` on every platform
+    /// ([`exp`]).
+    #[must_use]
+    fn exp_of(self) -> Self;
+    /// `values[i] = ELU(values[i])` (α = 1), vectorised for `f32`.
+    fn elu_in_place(values: &mut [Self]);
+    /// `values[i] = 1 / (1 + e^(−values[i]))`, vectorised for `f32`.
+    fn sigmoid_in_place(values: &mut [Self]);
 }
 
 impl Float for f32 {
@@ -44,6 +53,15 @@ impl Float for f32 {
     }
     fn smallest_normal() -> Self {
         f32::MIN_POSITIVE
+    }
+    fn exp_of(self) -> Self {
+        exp::exp(self)
+    }
+    fn elu_in_place(values: &mut [Self]) {
+        exp::elu_in_place(values);
+    }
+    fn sigmoid_in_place(values: &mut [Self]) {
+        exp::sigmoid_in_place(values);
     }
 }
 
@@ -57,6 +75,19 @@ impl Float for f64 {
     fn smallest_normal() -> Self {
         f64::MIN_POSITIVE
     }
+    fn exp_of(self) -> Self {
+        self.exp()
+    }
+    fn elu_in_place(values: &mut [Self]) {
+        for v in values {
+            *v = Activation::Elu.apply(*v);
+        }
+    }
+    fn sigmoid_in_place(values: &mut [Self]) {
+        for v in values {
+            *v = Activation::Sigmoid.apply(*v);
+        }
+    }
 }
 
 /// Soft target update `θ_targ ← τ·θ + (1 − τ)·θ_targ` (§1.5).
@@ -65,7 +96,12 @@ impl Float for f64 {
 /// If the two networks have different parameter counts.
 pub fn polyak_update<T: Float>(target: &mut [T], online: &[T], tau: T) {
     assert_eq!(target.len(), online.len(), "polyak: networks of different shapes");
-    let keep = T::one() - tau;
+    polyak_loop(target, online, tau, T::one() - tau);
+}
+
+/// Eight lanes a step where the CPU has AVX2 (chosen at run time); the same bits either way.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn polyak_loop<T: Float>(target: &mut [T], online: &[T], tau: T, keep: T) {
     for (t, &o) in target.iter_mut().zip(online) {
         *t = tau * o + keep * *t;
     }
