@@ -396,7 +396,8 @@ enum BenchCommand {
         dir: PathBuf,
     },
     /// A short cell's wall time on each thread count, against one thread, with a check that
-    /// the learning curves are identical.
+    /// the learning curves are identical; and, for each count k above one, k independent
+    /// one-thread copies run at once, the most this machine gives k workers.
     Cell {
         /// Method: td3, sac, ea, cerl, c2hrl, c2hrl-hm, c2hrl-gc.
         #[arg(long)]

@@ -302,6 +302,17 @@ pub fn bench_cell(
             steps as f64 / seconds
         );
     }
+    if let Some(scaling) = r.machine_scaling() {
+        for ((count, seconds), (_, ceiling)) in r.copies_seconds.iter().zip(scaling) {
+            let speedup =
+                r.speedups().iter().find(|&&(threads, _)| threads == *count).map_or(f64::NAN, |s| s.1);
+            println!(
+                "  {count:>2} one-thread copies at once: {seconds:>8.1} s, {ceiling:.2}x one alone: \
+                 the machine's own ceiling for {count} threads ({:.0}% of it reached)",
+                100.0 * speedup / ceiling
+            );
+        }
+    }
     println!("  learning curves identical on every thread count: {}", if r.identical { "yes" } else { "NO" });
     Ok(if r.identical { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }

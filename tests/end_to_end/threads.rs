@@ -94,5 +94,9 @@ fn bench_cell_times_each_thread_count_and_checks_the_curves() {
     assert!(output.status.success(), "{}", text(&output));
     let report = text(&output);
     assert!(report.contains(" 1 thread :") && report.contains(" 2 threads:"), "{report}");
+    assert!(
+        report.contains(" 2 one-thread copies at once:") && report.contains("ceiling for 2 threads"),
+        "{report}"
+    );
     assert!(report.contains("learning curves identical on every thread count: yes"), "{report}");
 }

@@ -86,9 +86,14 @@ pub(crate) fn episodes<A: Send>(
     for fork in forks.iter_mut() {
         fork.reset(reset_rng)?;
     }
+    // One episode per task: rayon would otherwise cut the list into one fixed share per
+    // thread, and episodes' lengths vary so much that on Hopper the longer half of a
+    // generation took the EA's two-thread speed-up to 1.65× where free threads taking the
+    // next episode allow 1.97×.
     Ok(forks
         .par_iter_mut()
         .zip(actors)
+        .with_max_len(1)
         .map(|(fork, mut actor)| episode(&mut **fork, &mut actor, act))
         .collect())
 }

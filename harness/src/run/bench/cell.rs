@@ -4,6 +4,11 @@
 //! a noisy machine slows every thread count alike. Each run's learning curve is compared
 //! with the one-thread run's, bit for bit, so the figure comes with the check that the
 //! threads changed nothing but the time.
+//!
+//! A second reference says what the machine itself allows: for each count `k` above one,
+//! `k` independent one-thread copies of the cell run at once. If they take longer than one
+//! copy alone (shared caches, memory bandwidth, a virtual machine's neighbours), no thread
+//! count can reach `k`×; `k · t₁ / t_copies` is the ceiling a cell's speed-up is held to.
 
 use std::time::Instant;
 
@@ -19,6 +24,9 @@ use crate::run::session::Session;
 pub struct CellBenchResult {
     /// Thread counts, as asked, with the median wall time of the cell on each, in seconds.
     pub seconds: Vec<(usize, f64)>,
+    /// For each thread count above one, the median wall time of that many independent
+    /// one-thread copies of the cell run at once, in seconds.
+    pub copies_seconds: Vec<(usize, f64)>,
     /// Every run's learning curve equals the first thread count's, bit for bit.
     pub identical: bool,
 }
@@ -29,6 +37,15 @@ impl CellBenchResult {
     pub fn speedups(&self) -> Vec<(usize, f64)> {
         let reference = self.seconds.first().map_or(f64::NAN, |&(_, s)| s);
         self.seconds.iter().map(|&(threads, s)| (threads, reference / s)).collect()
+    }
+
+    /// For each thread count above one, the throughput of that many independent one-thread
+    /// copies at once against one copy alone: the most the machine gave to `k` workers.
+    /// `None` without a one-thread time to compare with.
+    #[must_use]
+    pub fn machine_scaling(&self) -> Option<Vec<(usize, f64)>> {
+        let alone = self.seconds.iter().find(|&&(threads, _)| threads == 1)?.1;
+        Some(self.copies_seconds.iter().map(|&(copies, s)| (copies, copies as f64 * alone / s)).collect())
     }
 }
 
@@ -42,6 +59,8 @@ pub fn bench_cell(
     trials: usize,
 ) -> Result<CellBenchResult, BenchError> {
     let mut times = vec![Vec::with_capacity(trials); threads.len()];
+    let copies: Vec<usize> = threads.iter().copied().filter(|&count| count > 1).collect();
+    let mut copy_times = vec![Vec::with_capacity(trials); copies.len()];
     let mut reference = None;
     let mut identical = true;
     for _ in 0..trials {
@@ -58,7 +77,36 @@ pub fn bench_cell(
                 Some(first) => identical &= *first == curve,
             }
         }
+        for (k, &count) in copies.iter().enumerate() {
+            copy_times[k].push(time_copies(cell, count)?);
+        }
     }
     let seconds = threads.iter().zip(&times).map(|(&count, t)| (count, median(t))).collect();
-    Ok(CellBenchResult { seconds, identical })
+    let copies_seconds = copies.iter().zip(&copy_times).map(|(&count, t)| (count, median(t))).collect();
+    Ok(CellBenchResult { seconds, copies_seconds, identical })
+}
+
+/// Runs `copies` one-thread copies of `cell` at once, each on a thread of its own, and
+/// returns the wall time until the last one finished.
+fn time_copies(cell: &ResolvedCell, copies: usize) -> Result<f64, BenchError> {
+    let start = Instant::now();
+    std::thread::scope(|scope| {
+        let runs: Vec<_> = (0..copies)
+            .map(|_| {
+                scope.spawn(|| -> Result<(), BenchError> {
+                    let pool = cell_pool(1)
+                        .map_err(|e| BenchError::Threads { threads: 1, message: e.to_string() })?;
+                    pool.install(|| Session::run_to_end(cell, &mut Silent))?;
+                    Ok(())
+                })
+            })
+            .collect();
+        runs.into_iter().try_for_each(|run| {
+            run.join().map_err(|_| BenchError::Threads {
+                threads: 1,
+                message: "a copy of the cell panicked".into(),
+            })?
+        })
+    })?;
+    Ok(start.elapsed().as_secs_f64())
 }

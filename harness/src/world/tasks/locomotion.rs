@@ -39,7 +39,12 @@ pub struct StepInfo {
 }
 
 /// A Gymnasium v4 locomotion task on MuJoCo 2.2.2.
+///
+/// Aligned to a cache line, which also rounds its size up to whole lines: the EA runs forks of
+/// a task side by side on threads, each writing its own task's fields every step, and forks
+/// made one after another would otherwise share the line where one ends and the next begins.
 #[derive(Debug)]
+#[repr(align(64))]
 pub struct LocomotionEnv {
     spec: &'static TaskSpec,
     options: TaskOptions,
