@@ -100,9 +100,7 @@ impl Cells<'_> {
         if let Some(every) = self.checkpoint_every_steps {
             experiment.checkpoint_every = every;
         }
-        if let Some(threads) = self.threads_per_cell {
-            experiment.threads_per_cell = threads;
-        }
+        experiment.override_threads_per_cell(self.threads_per_cell);
     }
 }
 
@@ -215,9 +213,7 @@ pub fn estimate(
     out: Option<&Path>,
 ) -> Result<ExitCode> {
     let mut experiment = Experiment::load(file, profile)?;
-    if let Some(threads) = threads_per_cell {
-        experiment.threads_per_cell = threads;
-    }
+    experiment.override_threads_per_cell(threads_per_cell);
     let jobs = jobs.unwrap_or_else(|| default_jobs_for(experiment.threads_per_cell));
     warn_if_oversubscribed(jobs, experiment.threads_per_cell);
     println!(
@@ -236,9 +232,7 @@ pub fn submit(args: &crate::SubmitArgs) -> Result<ExitCode> {
     use harness::run::slurm::SlurmOptions;
     use harness::run::slurm::submit::{self, Submission};
     let mut experiment = Experiment::load(&args.experiment.file, &args.experiment.profile)?;
-    if let Some(threads) = args.threads.threads_per_cell {
-        experiment.threads_per_cell = threads;
-    }
+    experiment.override_threads_per_cell(args.threads.threads_per_cell);
     let options = SlurmOptions {
         partition: args.partition.clone(),
         time: args.time.clone(),

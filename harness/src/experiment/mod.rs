@@ -163,6 +163,14 @@ pub fn check_threads_per_cell(threads: usize) -> Result<(), String> {
 pub const PAPER_PROFILE: &str = "paper";
 
 impl Experiment {
+    /// `--threads-per-cell`, when the command line gives it, over the file's
+    /// `run.threads_per_cell` (already checked by the argument parser).
+    pub fn override_threads_per_cell(&mut self, threads: Option<usize>) {
+        if let Some(threads) = threads {
+            self.threads_per_cell = threads;
+        }
+    }
+
     /// Reads, parses and validates `path` with profile `profile` (`paper` = as written).
     pub fn load(path: &Path, profile: &str) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path)
