@@ -122,8 +122,9 @@ fn map_with_exp(values: &mut [f32], argument: impl Fn(f32) -> f32, output: impl 
     }
 }
 
-/// The method of the module's documentation on eight lanes, written as separate passes over
-/// small arrays so that each pass is one vector instruction per four lanes.
+/// The method of the module's documentation on eight lanes, written as passes over small
+/// arrays, which the compiler turns largely into vector instructions (the table look-ups stay
+/// scalar): about twice glibc's speed per value in a loop, measured.
 #[allow(clippy::inline_always, reason = "it must inline into each AVX2 copy that calls it")]
 #[inline(always)]
 fn exp_lanes(x: [f32; LANES]) -> [f32; LANES] {
@@ -196,8 +197,8 @@ mod tests {
         }
     }
 
-    /// Every `stride`-th bit pattern from `start`, through the slice path, against the C
-    /// library's `expf` (glibc's algorithm; other C libraries round differently).
+    /// Every `stride`-th bit pattern from 0, through the slice path, against the C library's
+    /// `expf` (glibc's algorithm; other C libraries round differently).
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     fn differences_from_the_c_library(stride: usize) -> u64 {
         let mut differences = 0;
