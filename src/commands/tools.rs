@@ -303,13 +303,12 @@ pub fn bench_cell(
         );
     }
     if let Some(scaling) = r.machine_scaling() {
-        for ((count, seconds), (_, ceiling)) in r.copies_seconds.iter().zip(scaling) {
-            let speedup =
-                r.speedups().iter().find(|&&(threads, _)| threads == *count).map_or(f64::NAN, |s| s.1);
+        let rows = r.copies_seconds.iter().zip(scaling).zip(r.share_of_ceiling());
+        for (((count, seconds), (_, ceiling)), (_, share)) in rows {
             println!(
                 "  {count:>2} one-thread copies at once: {seconds:>8.1} s, {ceiling:.2}x one alone: \
                  the machine's own ceiling for {count} threads ({:.0}% of it reached)",
-                100.0 * speedup / ceiling
+                100.0 * share
             );
         }
     }

@@ -73,7 +73,6 @@ impl Activation {
     pub fn apply_with_bias<T: Float>(self, values: &mut [T], bias: &[T]) {
         let columns = values.chunks_exact_mut(bias.len());
         match self {
-            Self::Identity => columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v += b)),
             Self::Relu => columns.for_each(|c| {
                 c.iter_mut().zip(bias).for_each(|(v, &b)| {
                     let z = *v + b;
@@ -83,7 +82,7 @@ impl Activation {
             Self::Tanh => {
                 columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v = self.apply(*v + b)));
             }
-            Self::Elu | Self::Sigmoid => {
+            Self::Identity | Self::Elu | Self::Sigmoid => {
                 columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v += b));
                 self.apply_in_place(values);
             }

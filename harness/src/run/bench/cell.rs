@@ -47,6 +47,20 @@ impl CellBenchResult {
         let alone = self.seconds.iter().find(|&&(threads, _)| threads == 1)?.1;
         Some(self.copies_seconds.iter().map(|&(copies, s)| (copies, copies as f64 * alone / s)).collect())
     }
+
+    /// For each thread count above one, its speed-up over one thread as a share of the
+    /// machine's ceiling: `(t₁ / t_k) / (k · t₁ / t_copies) = t_copies / (k · t_k)`, which
+    /// needs no one-thread time.
+    #[must_use]
+    pub fn share_of_ceiling(&self) -> Vec<(usize, f64)> {
+        self.copies_seconds
+            .iter()
+            .filter_map(|&(copies, s)| {
+                let threaded = self.seconds.iter().find(|&&(threads, _)| threads == copies)?.1;
+                Some((copies, s / (copies as f64 * threaded)))
+            })
+            .collect()
+    }
 }
 
 /// Runs `cell` to its end `trials` times on each of `threads` (interleaved).
@@ -109,4 +123,25 @@ fn time_copies(cell: &ResolvedCell, copies: usize) -> Result<f64, BenchError> {
         })
     })?;
     Ok(start.elapsed().as_secs_f64())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ceiling_and_its_share_come_from_the_copies_and_the_thread_times() {
+        // One thread 10 s, two threads 8 s; two copies at once 12.5 s: the machine gave two
+        // workers 2 · 10 / 12.5 = 1.6×, and the cell's 10 / 8 = 1.25× is 78.125% of that.
+        let r = CellBenchResult {
+            seconds: vec![(1, 10.0), (2, 8.0)],
+            copies_seconds: vec![(2, 12.5)],
+            identical: true,
+        };
+        assert_eq!(r.machine_scaling(), Some(vec![(2, 1.6)]));
+        assert_eq!(r.share_of_ceiling(), vec![(2, 0.781_25)]);
+        let without_one = CellBenchResult { seconds: vec![(2, 8.0)], ..r };
+        assert_eq!(without_one.machine_scaling(), None);
+        assert_eq!(without_one.share_of_ceiling(), vec![(2, 0.781_25)]);
+    }
 }
