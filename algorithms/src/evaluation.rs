@@ -2,13 +2,18 @@
 //! deterministic policy, on a separate evaluation environment whose start states come from
 //! their own stream (seed s + 100, reseeded at every evaluation by default, so every
 //! evaluation sees the same start states). Evaluation steps are never stored or counted.
+//!
+//! An evaluation's episodes run side by side on the cell's threads, each on its own fork of
+//! the evaluation environment, the forks reset in episode order from that one stream: the
+//! returns are the ones the episodes give one after another, whatever the thread count.
 
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::agents::AgentError;
 use crate::env::{Env, EnvError};
+use crate::policy::{DeterministicPolicy, PolicyScratch};
 use crate::seeding::stream;
+use crate::side_by_side::{self, Failure, Forks};
 
 /// The evaluation protocol (`eval.*` keys).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -47,12 +52,13 @@ pub struct EvalPoint {
 pub enum EvalError {
     #[error("evaluation: {0}")]
     Env(#[from] EnvError),
-    #[error("evaluation: {0}")]
-    Agent(#[from] AgentError),
+    #[error(
+        "evaluation at environment step {env_steps}: the {agent} policy's action became {value} at \
+         step {step} of evaluation episode {episode}; the run diverged (lower the learning rate, or \
+         check the rewards and observations for extreme values)"
+    )]
+    NonFiniteAction { agent: String, env_steps: usize, episode: usize, step: usize, value: f64 },
 }
-
-/// A deterministic policy: observation in, action out.
-pub type Policy<'a> = dyn FnMut(&[f64], &mut [f64]) -> Result<(), AgentError> + 'a;
 
 /// The offset of the evaluation seed from the run seed (TD3's `seed + 100`).
 pub const EVAL_SEED_OFFSET: u64 = 100;
@@ -67,7 +73,8 @@ pub struct Evaluator {
     reseed_each_eval: bool,
     seed: u64,
     rng: ChaCha8Rng,
-    action: Vec<f64>,
+    /// What the episodes run on (not state: each starts from a reset).
+    forks: Forks,
 }
 
 impl std::fmt::Debug for Evaluator {
@@ -87,7 +94,7 @@ impl Evaluator {
     pub fn new(env: Box<dyn Env + Send>, episodes: usize, reseed_each_eval: bool, run_seed: u64) -> Self {
         let seed = run_seed + EVAL_SEED_OFFSET;
         let rng = stream(seed, "eval/reset");
-        Self { action: vec![0.0; env.action_dim()], rng, env, episodes, reseed_each_eval, seed }
+        Self { rng, env, episodes, reseed_each_eval, seed, forks: Forks::default() }
     }
 
     /// The start-state stream at its current position (a checkpoint keeps it; evaluations
@@ -102,29 +109,116 @@ impl Evaluator {
         self.rng = rng;
     }
 
-    /// Runs `episodes` deterministic episodes of `policy` and returns the curve point.
-    pub fn evaluate(&mut self, env_steps: usize, policy: &mut Policy<'_>) -> Result<EvalPoint, EvalError> {
+    /// Runs `episodes` deterministic episodes of `policy`, side by side on the cell's
+    /// threads, and returns the curve point.
+    ///
+    /// # Errors
+    /// If an episode's action is not finite or the environment fails; the first such episode
+    /// in order is the one reported, as if they had run one after another.
+    pub fn evaluate(
+        &mut self,
+        env_steps: usize,
+        policy: &DeterministicPolicy,
+    ) -> Result<EvalPoint, EvalError> {
         if self.reseed_each_eval {
             self.rng = stream(self.seed, "eval/reset");
         }
-        let mut returns = Vec::with_capacity(self.episodes);
-        let mut lengths = Vec::with_capacity(self.episodes);
-        for _ in 0..self.episodes {
-            self.env.reset(&mut self.rng)?;
-            let (mut total, mut length) = (0.0, 0);
+        let scratches = (0..self.episodes).map(|_| PolicyScratch::default()).collect();
+        let act = |scratch: &mut PolicyScratch, obs: &[f64], action: &mut [f64]| {
+            policy.write_action(obs, action, scratch);
+        };
+        let ran = side_by_side::episodes(&mut *self.env, &mut self.forks, &mut self.rng, scratches, &act)?;
+        let mut returns = Vec::with_capacity(ran.len());
+        let mut lengths = Vec::with_capacity(ran.len());
+        for (episode, ran) in ran.into_iter().enumerate() {
+            match ran.failure {
+                None => {}
+                Some(Failure::Env(error)) => return Err(error.into()),
+                Some(Failure::Action { step, value }) => {
+                    let agent = policy.agent.clone();
+                    return Err(EvalError::NonFiniteAction { agent, env_steps, episode, step, value });
+                }
+            }
+            returns.push(ran.episode_return);
+            lengths.push(ran.length);
+        }
+        let mean_return = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
+        Ok(EvalPoint { env_steps, mean_return, episode_returns: returns, episode_lengths: lengths })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::Pendulum;
+    use crate::nn::{Activation, Init, Mlp, Norm};
+    use crate::policy::ActionMap;
+
+    fn policy() -> DeterministicPolicy {
+        let network = Mlp::with_sizes(
+            &[3, 16, 1],
+            Activation::Relu,
+            Norm::None,
+            Activation::Tanh,
+            Init::Torch,
+            &mut stream(5, "init"),
+        );
+        DeterministicPolicy {
+            agent: "td3".into(),
+            networks: vec![network],
+            map: ActionMap::Scaled { scale: 2.0, onto: None },
+        }
+    }
+
+    fn evaluate_on(threads: usize, policy: &DeterministicPolicy) -> Result<EvalPoint, EvalError> {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 4, true, 9);
+        pool.install(|| evaluator.evaluate(3_000, policy))
+    }
+
+    /// Side by side, the episodes start where they would one after another and return what
+    /// they would: the reference here is that loop, written out on one environment.
+    #[test]
+    fn episodes_side_by_side_return_what_they_return_one_after_another() {
+        let policy = policy();
+        let mut env = Pendulum::new();
+        let mut rng = stream(9 + EVAL_SEED_OFFSET, "eval/reset");
+        let (mut scratch, mut action) = (PolicyScratch::default(), vec![0.0]);
+        let mut expected = Vec::new();
+        for _ in 0..4 {
+            env.reset(&mut rng).unwrap();
+            let mut total = 0.0;
             loop {
-                policy(self.env.observation(), &mut self.action)?;
-                let outcome = self.env.step(&self.action)?;
+                policy.act(env.observation(), &mut action, &mut scratch).unwrap();
+                let outcome = env.step(&action).unwrap();
                 total += outcome.reward;
-                length += 1;
                 if outcome.done() {
                     break;
                 }
             }
-            returns.push(total);
-            lengths.push(length);
+            expected.push(total.to_bits());
         }
-        let mean_return = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
-        Ok(EvalPoint { env_steps, mean_return, episode_returns: returns, episode_lengths: lengths })
+        for threads in [1, 2, 4] {
+            let point = evaluate_on(threads, &policy).unwrap();
+            let got: Vec<u64> = point.episode_returns.iter().map(|r| r.to_bits()).collect();
+            assert_eq!(got, expected, "{threads} threads");
+            assert_eq!(point.env_steps, 3_000);
+        }
+    }
+
+    #[test]
+    fn a_non_finite_action_names_the_policy_the_episode_and_the_step() {
+        let mut policy = policy();
+        policy.networks[0].params_mut().fill(f32::NAN);
+        let error = evaluate_on(2, &policy).unwrap_err();
+        assert!(
+            matches!(error, EvalError::NonFiniteAction { env_steps: 3_000, episode: 0, step: 0, .. }),
+            "{error}"
+        );
+        let message = error.to_string();
+        assert!(
+            message.contains("the td3 policy's action became NaN at step 0 of evaluation episode 0"),
+            "{message}"
+        );
     }
 }

@@ -15,3 +15,4 @@ pub mod replay;
 pub mod scratch;
 pub mod seeding;
 pub mod select;
+mod side_by_side;

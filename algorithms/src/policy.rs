@@ -62,6 +62,16 @@ impl DeterministicPolicy {
         action: &mut [f64],
         scratch: &mut PolicyScratch,
     ) -> Result<(), AgentError> {
+        self.write_action(obs, action, scratch);
+        if let Some(&bad) = action.iter().find(|a| !a.is_finite()) {
+            return Err(AgentError::NonFiniteAction { agent: "saved policy", step: 0, value: bad });
+        }
+        Ok(())
+    }
+
+    /// The action for `obs`, into `action`, finite or not: for callers that check it
+    /// themselves (episodes side by side report the step it failed at).
+    pub fn write_action(&self, obs: &[f64], action: &mut [f64], scratch: &mut PolicyScratch) {
         scratch.obs.clear();
         scratch.obs.extend(obs.iter().map(|&o| o as f32));
         scratch.layers.resize_with(self.networks.len(), Vec::new);
@@ -70,10 +80,6 @@ impl DeterministicPolicy {
             input = network.forward_one(input, buffers);
         }
         self.map.apply(input, action);
-        if let Some(&bad) = action.iter().find(|a| !a.is_finite()) {
-            return Err(AgentError::NonFiniteAction { agent: "saved policy", step: 0, value: bad });
-        }
-        Ok(())
     }
 }
 

@@ -127,7 +127,8 @@ pub trait Learner: std::fmt::Debug {
     /// Its behaviour policy for its next own environment step (uniform during warm-up,
     /// then noisy or sampled), written into `action`; counts the step.
     fn behaviour_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError>;
-    /// Its deterministic policy, for evaluation.
+    /// Its deterministic policy's action: what evaluation computes with
+    /// [`Self::deterministic_policy`], here on the agent's own buffers.
     fn policy_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError>;
     /// Environment steps this agent has taken with its behaviour policy.
     fn env_steps(&self) -> usize;

@@ -387,8 +387,7 @@ impl Resumable for Cerl {
     ) -> Result<Advance<CerlResult>, MethodError> {
         let config = self.config.clone();
         if self.curve.is_empty() {
-            let point =
-                evaluate_and_report(evaluator, 0, &mut |o, a| self.population.policy_action(o, a), observer)?;
+            let point = evaluate_and_report(evaluator, 0, &self.population.deterministic_policy(), observer)?;
             self.curve.push(point);
         }
         while self.total < config.total_steps || self.current.is_some() {
@@ -412,8 +411,7 @@ impl Resumable for Cerl {
             self.finish_generation(&config, generation, observer)?;
             // The schedule is asked first, so that it moves on even at the budget's end.
             if self.eval_at.now(self.total) || self.total >= config.total_steps {
-                let point =
-                    evaluator.evaluate(self.total, &mut |o, a| self.population.policy_action(o, a))?;
+                let point = evaluator.evaluate(self.total, &self.population.deterministic_policy())?;
                 observer.evaluation(&point);
                 self.curve.push(point);
             }

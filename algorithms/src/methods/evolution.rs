@@ -6,7 +6,7 @@
 //! last episode may run past the budget.
 //!
 //! A generation's fitness episodes are independent of each other, so they run side by side
-//! on the cell's threads ([`super::side_by_side`]) and are then counted one by one in order,
+//! on the cell's threads ([`crate::side_by_side`]) and are then counted one by one in order,
 //! exactly as if they had run one after another: the budget, the evaluations and the
 //! generation's end fall on the same episodes. Episodes past the budget are dropped uncounted.
 
@@ -16,12 +16,12 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::diagnostics::Diagnostics;
-use super::side_by_side::{self, Failure, Forks, Ran};
 use super::{Advance, Every, MethodError, Observer, Pause, Record, Resumable, evaluate_and_report};
 use crate::agents::AgentError;
 use crate::agents::ea::{ActScratch, Ea};
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
+use crate::side_by_side::{self, Failure, Forks, Ran};
 
 /// A standalone EA run's whole state between two environment steps.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -145,8 +145,7 @@ impl Evolution {
         evaluator: &mut Evaluator,
         observer: &mut dyn Observer,
     ) -> Result<EvalPoint, MethodError> {
-        let ea = &mut self.ea;
-        evaluate_and_report(evaluator, steps, &mut |obs, action| ea.policy_action(obs, action), observer)
+        evaluate_and_report(evaluator, steps, &self.ea.deterministic_policy(), observer)
     }
 
     /// Counts a finished fitness episode: its diagnostics, the EA's bookkeeping (a generation

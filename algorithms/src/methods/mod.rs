@@ -5,7 +5,6 @@ pub mod c2hrl;
 pub mod cerl;
 pub mod diagnostics;
 mod evolution;
-mod side_by_side;
 mod standalone;
 mod trajectory;
 
@@ -19,8 +18,9 @@ pub(crate) use trajectory::Trajectory;
 use crate::agents::AgentError;
 use crate::env::Env;
 use crate::env::EnvError;
-use crate::evaluation::{EvalError, EvalPoint, Evaluator, Policy};
+use crate::evaluation::{EvalError, EvalPoint, Evaluator};
 use crate::named::{Named, parse_named};
+use crate::policy::DeterministicPolicy;
 
 /// Receives what a running method reports.
 pub trait Observer {
@@ -133,7 +133,7 @@ pub fn run_to_end<R: Resumable + ?Sized>(
 pub(crate) fn evaluate_and_report(
     evaluator: &mut Evaluator,
     env_steps: usize,
-    policy: &mut Policy<'_>,
+    policy: &DeterministicPolicy,
     observer: &mut dyn Observer,
 ) -> Result<EvalPoint, MethodError> {
     let point = evaluator.evaluate(env_steps, policy)?;

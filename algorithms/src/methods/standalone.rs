@@ -86,12 +86,7 @@ impl<L: Learner> Resumable for Standalone<L> {
     ) -> Result<Advance<Vec<EvalPoint>>, MethodError> {
         let learner = &mut self.learner;
         let mut evaluate = |steps: usize, learner: &mut L, observer: &mut dyn Observer| {
-            evaluate_and_report(
-                evaluator,
-                steps,
-                &mut |obs, action| learner.policy_action(obs, action),
-                observer,
-            )
+            evaluate_and_report(evaluator, steps, &learner.deterministic_policy(), observer)
         };
         if !self.started {
             self.curve.push(evaluate(0, learner, observer)?);

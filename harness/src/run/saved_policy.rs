@@ -8,7 +8,7 @@ use std::str::FromStr;
 
 use algorithms::env::Env;
 use algorithms::evaluation::{EvalPoint, Evaluator};
-use algorithms::policy::{DeterministicPolicy, PolicyScratch};
+use algorithms::policy::DeterministicPolicy;
 
 use crate::run::results::policy_file::{self, PolicyHeader};
 use crate::world::tasks::{self, LocomotionEnv, TaskId, TaskOptions};
@@ -75,10 +75,7 @@ pub fn evaluate(path: &Path, request: &EvalRequest) -> Result<PolicyEvaluation, 
     }
     let seed = request.seed.unwrap_or(header.seed);
     let mut evaluator = Evaluator::new(Box::new(env), episodes, true, seed);
-    let mut scratch = PolicyScratch::default();
-    let point = evaluator
-        .evaluate(header.env_steps, &mut |obs, action| policy.act(obs, action, &mut scratch))
-        .map_err(|e| e.to_string())?;
+    let point = evaluator.evaluate(header.env_steps, &policy).map_err(|e| e.to_string())?;
     let same_settings = task.name() == header.task
         && episodes == header.eval_episodes
         && seed == header.seed

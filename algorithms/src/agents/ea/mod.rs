@@ -253,7 +253,7 @@ impl Ea {
         }
     }
 
-    /// The representative's action, for evaluation (not counted).
+    /// The representative's action: what evaluation computes with [`Self::deterministic_policy`].
     pub fn policy_action(&mut self, obs: &[f64], action: &mut [f64]) -> Result<(), AgentError> {
         self.act_with(self.champion, obs, action);
         ensure_finite_action("ea", self.env_steps, action)

@@ -110,8 +110,8 @@ impl Resumable for C2hrl {
         } else {
             // §7.4: every agent's untrained representative is evaluated once (D-6); not counted.
             let mut initial = Vec::new();
-            for agent in &mut self.pool.agents {
-                initial.push(evaluator.evaluate(0, &mut |obs, action| agent.policy_action(obs, action))?);
+            for agent in &self.pool.agents {
+                initial.push(evaluator.evaluate(0, &agent.deterministic_policy())?);
             }
             let tie_break = crate::seeding::sibling(&self.pool.coins, "c2hrl/tie-break");
             self.selection.insert(Selection::new(&self.config, initial, tie_break, observer))

@@ -100,17 +100,6 @@ impl PoolAgent {
             Self::Ea(ea) => ea.deterministic_policy(),
         }
     }
-
-    pub(super) fn policy_action(
-        &mut self,
-        obs: &[f64],
-        action: &mut [f64],
-    ) -> Result<(), crate::agents::AgentError> {
-        match self {
-            Self::Learner { learner, .. } => learner.learner_mut().policy_action(obs, action),
-            Self::Ea(ea) => ea.policy_action(obs, action),
-        }
-    }
 }
 
 /// Minibatches for one RL agent while HM holds more than h_t transitions: the whole batch
@@ -483,8 +472,7 @@ impl Competitors for Pool<'_> {
             }
         }
         let steps = self.state.total;
-        let agent = &mut self.state.agents[index];
-        let fitness = self.evaluator.evaluate(steps, &mut |obs, action| agent.policy_action(obs, action))?;
+        let fitness = self.evaluator.evaluate(steps, &self.state.agents[index].deterministic_policy())?;
         Ok(Some(IterationOutcome {
             steps: counters.steps,
             episodes: counters.episodes,

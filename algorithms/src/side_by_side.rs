@@ -1,5 +1,5 @@
-//! Episodes side by side, for the threads of a cell: each episode on its own fork of the
-//! training environment, the forks reset in episode order from the one stream of start
+//! Episodes side by side, for the threads of a cell (the EA's fitness episodes, every
+//! evaluation's episodes): each episode on its own fork of the environment, the forks reset in episode order from the one stream of start
 //! states before any of them steps. Episodes draw nothing else from that stream, so each one
 //! starts exactly where it would have started one after another, and its outcome is taken
 //! back in episode order: which thread ran which episode changes nothing.
@@ -34,7 +34,7 @@ pub(crate) enum Failure {
     Env(EnvError),
 }
 
-/// Forks of the training environment, kept from one batch of episodes to the next (making
+/// Forks of an environment, kept from one batch of episodes to the next (making
 /// one allocates and clears a whole simulation). Not state: every episode starts from a
 /// reset, so a checkpoint leaves them out and a resumed run makes new ones.
 #[derive(Default)]
