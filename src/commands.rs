@@ -7,6 +7,6 @@ pub use experiments::{
     Cells, diagnostics, estimate, export, regression, report, run, run_cell, status, submit, validate,
 };
 pub use tools::{
-    bench_cell, bench_checkpoint, bench_env, bench_learner, curves_summary, demo, env_conformance, env_list,
-    eval, render, train,
+    BenchEval, bench_cell, bench_checkpoint, bench_env, bench_learner, curves_summary, demo, env_conformance,
+    env_list, eval, render, train,
 };

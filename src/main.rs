@@ -414,6 +414,14 @@ enum BenchCommand {
         /// Interleaved trials (medians are reported).
         #[arg(long, default_value_t = 1)]
         trials: usize,
+        /// Episodes per evaluation (Table 2's protocol: 5).
+        #[arg(long, default_value_t = 1)]
+        eval_episodes: usize,
+        /// Evaluate every this many environment steps besides the start and the end
+        /// (Table 2's protocol: 10000); without it, only at the start and the end, so that
+        /// the time is the cell's own work.
+        #[arg(long)]
+        eval_every: Option<usize>,
     },
     /// Gradient updates/s and the GFLOP/s they imply, against this CPU's GEMM rate.
     Learner {
@@ -532,8 +540,17 @@ fn main() -> ExitCode {
             trials,
             dir,
         }) => commands::bench_checkpoint(task.as_deref(), transitions, checkpoint_every_steps, trials, &dir),
-        Command::Bench(BenchCommand::Cell { method, task, steps, threads, trials }) => {
-            commands::bench_cell(&method, &task, steps, &threads, trials)
+        Command::Bench(BenchCommand::Cell {
+            method,
+            task,
+            steps,
+            threads,
+            trials,
+            eval_episodes,
+            eval_every,
+        }) => {
+            let eval = commands::BenchEval { episodes: eval_episodes, every_steps: eval_every };
+            commands::bench_cell(&method, &task, steps, &threads, trials, eval)
         }
         Command::Bench(BenchCommand::Learner { method, preset, task, updates, trials }) => {
             commands::bench_learner(&method, preset.as_deref(), &task, updates, trials)

@@ -276,25 +276,44 @@ pub fn bench_checkpoint(
     Ok(ExitCode::SUCCESS)
 }
 
+/// The evaluations of a benchmarked cell.
+#[derive(Debug, Clone, Copy)]
+pub struct BenchEval {
+    pub episodes: usize,
+    /// `None`: at the start and the end only.
+    pub every_steps: Option<usize>,
+}
+
 pub fn bench_cell(
     method: &str,
     task: &str,
     steps: usize,
     threads: &[usize],
     trials: usize,
+    eval: BenchEval,
 ) -> Result<ExitCode> {
     anyhow::ensure!(steps > 0 && trials > 0, "--steps and --trials must be positive");
     anyhow::ensure!(!threads.is_empty(), "--threads needs at least one thread count, as in 1,2");
-    // One evaluation of one episode at the start and at the end: the cell's own work.
+    anyhow::ensure!(
+        eval.episodes > 0 && eval.every_steps != Some(0),
+        "--eval-episodes and --eval-every must be positive"
+    );
     let one = OneCell {
         total_steps: steps,
-        eval_episodes: 1,
-        eval_freq_steps: steps,
+        eval_episodes: eval.episodes,
+        eval_freq_steps: eval.every_steps.unwrap_or(steps),
         ..OneCell::with_defaults(task, method, None)
     };
     let cell = Experiment::resolve_one(&one)?;
     let r = bench::cell::bench_cell(&cell, threads, trials)?;
-    println!("{} on {} for {steps} env steps ({trials} interleaved trials, medians)", cell.method, cell.task);
+    let evaluations = match eval.every_steps {
+        Some(every) => format!("{} episodes every {every} steps", eval.episodes),
+        None => format!("{} episode(s) at the start and the end", eval.episodes),
+    };
+    println!(
+        "{} on {} for {steps} env steps, evaluations of {evaluations} ({trials} interleaved trials, medians)",
+        cell.method, cell.task
+    );
     for ((count, seconds), (_, speedup)) in r.seconds.iter().zip(r.speedups()) {
         println!(
             "  {count:>2} thread{}: {seconds:>8.1} s, {:>7.1} env steps/s, {speedup:.2}x the first",

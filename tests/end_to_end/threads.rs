@@ -90,9 +90,12 @@ fn a_thread_count_out_of_range_is_refused_with_the_range() {
 
 #[test]
 fn bench_cell_times_each_thread_count_and_checks_the_curves() {
-    let output = c2hrl(&["bench", "cell", "--method", "ea", "--steps", "400", "--threads", "1,2"]);
+    // Evaluations of three episodes, side by side on the two threads, in the timed cell.
+    let args = ["--steps", "400", "--threads", "1,2", "--eval-episodes", "3", "--eval-every", "100"];
+    let output = c2hrl(&[&["bench", "cell", "--method", "ea"][..], &args].concat());
     assert!(output.status.success(), "{}", text(&output));
     let report = text(&output);
+    assert!(report.contains("evaluations of 3 episodes every 100 steps"), "{report}");
     assert!(report.contains(" 1 thread :") && report.contains(" 2 threads:"), "{report}");
     assert!(
         report.contains(" 2 one-thread copies at once:") && report.contains("ceiling for 2 threads"),
