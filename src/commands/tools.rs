@@ -363,13 +363,22 @@ pub fn bench_learner(
         "{} {} on {task} ({updates} updates per trial, {trials} interleaved trials, medians)",
         r.method, r.preset
     );
-    println!("  GEMM 256x256x256 f32, one thread: {:>7.1} GFLOP/s", r.gemm_gflops);
     println!(
-        "  gradient updates:                 {:>7.1} updates/s x {:.3} GFLOP = {:.1} GFLOP/s, ratio to GEMM {:.2}",
+        "  GEMM 256x256x256 f32, one thread: {:>7.1} GFLOP/s (faer, the networks' kernel)",
+        r.gemm_gflops
+    );
+    println!(
+        "                                    {:>7.1} GFLOP/s (matrixmultiply, the kernel before results version 2)",
+        r.matrixmultiply_gflops
+    );
+    println!(
+        "  gradient updates:                 {:>7.1} updates/s x {:.3} GFLOP = {:.1} GFLOP/s, ratio to GEMM {:.2} \
+         (to matrixmultiply's {:.2})",
         r.updates_per_sec,
         r.gflop_per_update,
         r.update_gflops(),
-        r.ratio()
+        r.ratio(),
+        r.ratio_to_matrixmultiply()
     );
     println!(
         "  training loop (act, step, store, train on its schedule): {:.1} env steps/s",

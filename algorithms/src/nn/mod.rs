@@ -3,7 +3,7 @@
 //!
 //! Layout: a batch is a column-major matrix with one **column per sample** (features ×
 //! batch), so gathering a minibatch copies contiguous samples and every layer is one GEMM
-//! `Z = W·X` (matrixmultiply's kernel, through nalgebra). Each network keeps all its
+//! `Z = W·X` (faer's kernel, on nalgebra's storage). Each network keeps all its
 //! parameters in one flat vector ([`Mlp::params`]); weight matrices are views into it. That
 //! makes Adam, Polyak averaging, serialisation and checkpoints a loop over one slice.
 //!
@@ -17,6 +17,8 @@ mod init;
 mod layer_norm;
 mod mlp;
 mod narrow;
+
+use nalgebra::DMatrix;
 
 pub use activation::Activation;
 pub use adam::Adam;
@@ -42,6 +44,19 @@ pub trait Float:
     fn elu_in_place(values: &mut [Self]);
     /// `values[i] = 1 / (1 + e^(−values[i]))`, vectorised for `f32`.
     fn sigmoid_in_place(values: &mut [Self]);
+    /// `dst = lhs·rhs`, overwriting `dst`, on one thread: the passes' matrix products.
+    fn product(dst: faer::MatMut<'_, Self>, lhs: faer::MatRef<'_, Self>, rhs: faer::MatRef<'_, Self>);
+}
+
+/// faer's product, one thread (the cell's threads run whole learners and episodes, not parts
+/// of one product). faer picks its kernels by the CPU's instruction sets at run time, as
+/// matrixmultiply did: results are identical run to run on one kind of CPU.
+macro_rules! faer_product {
+    () => {
+        fn product(dst: faer::MatMut<'_, Self>, lhs: faer::MatRef<'_, Self>, rhs: faer::MatRef<'_, Self>) {
+            faer::linalg::matmul::matmul(dst, faer::Accum::Replace, lhs, rhs, 1.0, faer::Par::Seq);
+        }
+    };
 }
 
 impl Float for f32 {
@@ -63,6 +78,7 @@ impl Float for f32 {
     fn sigmoid_in_place(values: &mut [Self]) {
         exp::sigmoid_in_place(values);
     }
+    faer_product!();
 }
 
 impl Float for f64 {
@@ -88,6 +104,24 @@ impl Float for f64 {
             *v = Activation::Sigmoid.apply(*v);
         }
     }
+    faer_product!();
+}
+
+/// `dst = lhs·rhs` with the product the networks' passes use (for benchmarks that compare a
+/// learner with its own kernel).
+///
+/// # Panics
+/// If the shapes do not chain.
+pub fn product<T: Float>(dst: &mut DMatrix<T>, lhs: &DMatrix<T>, rhs: &DMatrix<T>) {
+    use faer_ext::IntoFaer;
+    assert!(
+        lhs.ncols() == rhs.nrows() && dst.shape() == (lhs.nrows(), rhs.ncols()),
+        "product: shapes do not chain"
+    );
+    let (rows, cols) = dst.shape();
+    let lhs = lhs.view((0, 0), lhs.shape()).into_faer();
+    let rhs = rhs.view((0, 0), rhs.shape()).into_faer();
+    T::product(dst.view_mut((0, 0), (rows, cols)).into_faer(), lhs, rhs);
 }
 
 /// Soft target update `θ_targ ← τ·θ + (1 − τ)·θ_targ` (§1.5).

@@ -27,7 +27,11 @@ use crate::world::tasks::TaskId;
 /// and rewriting the golden file with moved numbers under the version it already has is
 /// refused, so neither can move without the other. It is part of every cell's configuration
 /// (and so of its hash), so results of another version are stale.
-pub const RESULTS_VERSION: u32 = 1;
+///
+/// 1: the first release. 2: the networks' matrix products on faer's kernels instead of
+/// matrixmultiply's, 1.5× faster learners; the same maths, other roundings (returns moved in
+/// their seventh significant digit in the golden file's first steps).
+pub const RESULTS_VERSION: u32 = 2;
 
 /// One cell with every hyper-parameter it runs with: what a run is built from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,7 +1,7 @@
 //! The MLP: `linear → [layer norm] → activation` per layer, forward and backward on
 //! batches (one column per sample), and a matrix–vector path for acting on one observation.
 
-use nalgebra::{DMatrix, DMatrixView, Dyn};
+use nalgebra::{DMatrix, DMatrixView};
 use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
@@ -10,20 +10,13 @@ use super::{Activation, Float, Init, Norm};
 
 mod passes;
 
-/// Whether nalgebra's `gemm` of an (m × k)·(k × n) product goes to matrixmultiply, which
-/// handles any strides. Below that size nalgebra falls back to column-by-column `axpy`, which
-/// in 0.34 reads and writes out of bounds when the left operand's columns are strided
-/// (dimforge/nalgebra#1616, open): strided left operands must stay on the fast path.
-fn uses_matrixmultiply(m: usize, k: usize, n: usize) -> bool {
-    m > NALGEBRA_SMALL_DIM && k > NALGEBRA_SMALL_DIM && n > NALGEBRA_SMALL_DIM
-}
+/// The widest layer [`narrow`]'s kernels take (a critic's Q, an actor's few actions): one
+/// row or a few, where a general product's packing costs more than the product.
+const NARROW_OUTPUTS: usize = 5;
 
-/// nalgebra's `gemm` threshold for its small-matrix fallback.
-const NALGEBRA_SMALL_DIM: usize = 5;
-
-/// Layers this narrow go through [`narrow`]'s kernels instead of nalgebra.
+/// Layers this narrow go through [`narrow`]'s kernels instead of a general product.
 fn is_narrow(outputs: usize) -> bool {
-    outputs <= NALGEBRA_SMALL_DIM
+    outputs <= NARROW_OUTPUTS
 }
 
 /// One layer: `outputs` units fed by `inputs`, then an optional norm, then an activation.
@@ -323,19 +316,5 @@ impl<T: Float> Mlp<T> {
     fn weight(&self, layer: &Layer) -> DMatrixView<'_, T> {
         let LayerSpec { inputs, outputs, .. } = layer.spec;
         DMatrixView::from_slice(&self.params[layer.weight..layer.weight + inputs * outputs], outputs, inputs)
-    }
-
-    /// Wᵀ as a strided view of W's storage, for `dX = Wᵀ·dZ` through `gemm`: nalgebra's
-    /// `gemm_tr` is a loop of dot products, about 10× slower here, while `gemm` hands any
-    /// strides to matrixmultiply's kernel. Only valid where [`uses_matrixmultiply`] holds.
-    fn weight_transposed(&self, layer: &Layer) -> DMatrixView<'_, T, Dyn, Dyn> {
-        let LayerSpec { inputs, outputs, .. } = layer.spec;
-        DMatrixView::from_slice_with_strides_generic(
-            &self.params[layer.weight..layer.weight + inputs * outputs],
-            Dyn(inputs),
-            Dyn(outputs),
-            Dyn(outputs),
-            Dyn(1),
-        )
     }
 }

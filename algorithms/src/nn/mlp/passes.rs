@@ -1,9 +1,10 @@
 //! The MLP's passes: forward on batches into a tape, backward from a tape into parameter
 //! gradients and input gradients, and the matrix–vector path for one observation.
 
+use faer_ext::IntoFaer;
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut, Dyn};
 
-use super::{Layer, LayerSpec, LayerTape, Mlp, Tape, is_narrow, uses_matrixmultiply};
+use super::{Layer, LayerSpec, LayerTape, Mlp, Tape, is_narrow};
 use crate::nn::layer_norm::LANES;
 use crate::nn::{Float, Norm, narrow};
 
@@ -51,7 +52,7 @@ impl<T: Float> Mlp<T> {
                     &mut tape.row,
                 );
             } else {
-                here.out.gemm(T::one(), &self.weight(layer), &input, T::zero());
+                T::product(whole(&mut here.out), self.weight(layer).into_faer(), input.into_faer());
             }
             self.finish_layer(layer, here);
         }
@@ -137,14 +138,14 @@ impl<T: Float> Mlp<T> {
                     narrow::weight_grad(&here.grad, input, dw, &mut tape.row);
                 } else {
                     // dW = dZ·Xᵀ, computed as dWᵀ = X·dZᵀ into a transposed view of dW's storage.
-                    let mut dw_t = DMatrixViewMut::from_slice_with_strides_generic(
+                    let dw_t = DMatrixViewMut::from_slice_with_strides_generic(
                         dw,
                         Dyn(inputs),
                         Dyn(outputs),
                         Dyn(outputs),
                         Dyn(1),
                     );
-                    dw_t.gemm(T::one(), &input, &dz_t, T::zero());
+                    T::product(dw_t.into_faer(), input.into_faer(), dz_t.into_faer());
                 }
                 let db = &mut grads[layer.bias..layer.bias + outputs];
                 db.fill(T::zero());
@@ -162,10 +163,9 @@ impl<T: Float> Mlp<T> {
             if let Some(d) = target {
                 if is_narrow(outputs) {
                     narrow::input_grad(self.weight_slice(layer), outputs, &here.grad, d, &mut tape.row);
-                } else if uses_matrixmultiply(inputs, outputs, batch) {
-                    d.gemm(T::one(), &self.weight_transposed(layer), &here.grad, T::zero());
                 } else {
-                    d.gemm_tr(T::one(), &self.weight(layer), &here.grad, T::zero());
+                    let w_t = self.weight(layer).into_faer().transpose();
+                    T::product(whole(d), w_t, whole_ref(&here.grad));
                 }
             }
         }
@@ -248,4 +248,15 @@ impl<T: Float> Mlp<T> {
         }
         &scratch[self.layers.len() - 1]
     }
+}
+
+/// All of `matrix` as faer's view.
+fn whole_ref<T: Float>(matrix: &DMatrix<T>) -> faer::MatRef<'_, T> {
+    matrix.view((0, 0), matrix.shape()).into_faer()
+}
+
+/// All of `matrix` as faer's mutable view.
+fn whole<T: Float>(matrix: &mut DMatrix<T>) -> faer::MatMut<'_, T> {
+    let shape = matrix.shape();
+    matrix.view_mut((0, 0), shape).into_faer()
 }

@@ -1,7 +1,9 @@
 //! Learner throughput against this CPU's GEMM rate, measured in the same run.
 //!
-//! Reference: nalgebra's single-thread f32 product of two 256×256 matrices (matrixmultiply's
-//! kernel), 2·256³ FLOPs. Learner: gradient iterations on a memory filled with real
+//! Reference: the single-thread f32 product of two 256×256 matrices, 2·256³ FLOPs, on the
+//! kernel the networks use (faer's); and on matrixmultiply's (through nalgebra), the kernel
+//! and reference of results version 1, so that figures stay comparable across the change.
+//! Learner: gradient iterations on a memory filled with real
 //! random-policy transitions of the task, FLOPs counted as spec/ALGORITHMS.md §10 does; and
 //! the training loop's rate, one env step plus one iteration at a time, acting with the
 //! policy network. Trials of the two are interleaved; medians are reported.
@@ -35,7 +37,10 @@ pub struct LearnerBenchResult {
     pub task: TaskId,
     pub updates_per_sec: f64,
     pub gflop_per_update: f64,
+    /// The 256³ product on the networks' own kernel (faer).
     pub gemm_gflops: f64,
+    /// The 256³ product on matrixmultiply's kernel, the reference before faer.
+    pub matrixmultiply_gflops: f64,
     /// Environment steps per second with one gradient iteration per step.
     pub env_steps_per_sec: f64,
 }
@@ -47,16 +52,31 @@ impl LearnerBenchResult {
         self.updates_per_sec * self.gflop_per_update
     }
 
-    /// Achieved update GFLOP/s as a fraction of the GEMM rate.
+    /// Achieved update GFLOP/s as a fraction of the GEMM rate of the networks' own kernel.
     #[must_use]
     pub fn ratio(&self) -> f64 {
         self.update_gflops() / self.gemm_gflops
     }
+
+    /// Achieved update GFLOP/s as a fraction of matrixmultiply's GEMM rate.
+    #[must_use]
+    pub fn ratio_to_matrixmultiply(&self) -> f64 {
+        self.update_gflops() / self.matrixmultiply_gflops
+    }
 }
 
-/// GFLOP/s of one 256×256×256 f32 product (median of a few repetitions).
+/// Which kernel a GEMM reference times.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GemmKernel {
+    /// The networks' own product ([`algorithms::nn::product`], faer's kernel).
+    Networks,
+    /// nalgebra's `gemm`, matrixmultiply's kernel.
+    Matrixmultiply,
+}
+
+/// GFLOP/s of one 256×256×256 f32 product on `kernel` (median of a few repetitions).
 #[must_use]
-pub fn gemm_gflops() -> f64 {
+pub fn gemm_gflops(kernel: GemmKernel) -> f64 {
     const N: usize = 256;
     let a = DMatrix::<f32>::from_fn(N, N, |i, j| ((i * 7 + j * 3) % 17) as f32 * 0.05 - 0.4);
     let b = DMatrix::<f32>::from_fn(N, N, |i, j| ((i * 5 + j * 11) % 13) as f32 * 0.05 - 0.3);
@@ -66,7 +86,10 @@ pub fn gemm_gflops() -> f64 {
         .map(|_| {
             let start = Instant::now();
             for _ in 0..reps {
-                c.gemm(1.0, &a, &b, 0.0);
+                match kernel {
+                    GemmKernel::Networks => algorithms::nn::product(&mut c, &a, &b),
+                    GemmKernel::Matrixmultiply => c.gemm(1.0, &a, &b, 0.0),
+                }
             }
             2.0 * (N * N * N) as f64 * f64::from(reps) / start.elapsed().as_secs_f64() / 1e9
         })
@@ -90,9 +113,11 @@ pub fn bench_learner(
         ReplayMemory::new(env.observation_dim(), env.action_dim(), FILL_STEPS + (updates + 1) * trials);
     fill_randomly(&mut env, &mut memory, FILL_STEPS)?;
 
-    let (mut update_rates, mut loop_rates, mut gemm_rates) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut update_rates, mut loop_rates) = (Vec::new(), Vec::new());
+    let (mut gemm_rates, mut matrixmultiply_rates) = (Vec::new(), Vec::new());
     for _ in 0..trials {
-        gemm_rates.push(gemm_gflops());
+        gemm_rates.push(gemm_gflops(GemmKernel::Networks));
+        matrixmultiply_rates.push(gemm_gflops(GemmKernel::Matrixmultiply));
         let start = Instant::now();
         learner.train(updates, &mut &memory).map_err(|e| run_error(method, task, e.into()))?;
         update_rates.push(updates as f64 / start.elapsed().as_secs_f64());
@@ -105,6 +130,7 @@ pub fn bench_learner(
         updates_per_sec: median(&update_rates),
         gflop_per_update: learner.flops_per_iteration() / 1e9,
         gemm_gflops: median(&gemm_rates),
+        matrixmultiply_gflops: median(&matrixmultiply_rates),
         env_steps_per_sec: median(&loop_rates),
     })
 }
