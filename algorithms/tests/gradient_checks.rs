@@ -24,8 +24,8 @@ fn relative_error(analytic: f64, numeric: f64) -> f64 {
 
 /// Checks all parameter and input gradients of `net`; returns the worst relative error.
 fn check(net: Mlp<f64>, rng: &mut ChaCha8Rng) -> f64 {
-    // Batch 8 > 5: products of layers wider than 5 take nalgebra's matrixmultiply path
-    // (strided views), the narrow ones its fallback; both are checked.
+    // Layers wider than five outputs take the general product (faer, on strided views), the
+    // narrow ones the narrow kernels; both are checked.
     check_with_batch(net, rng, 8)
 }
 
