@@ -72,9 +72,10 @@ struct StepConstants<T> {
 }
 
 /// The element-wise update. It is bound by the division and square root per parameter, so
-/// the AVX2 copy (eight lanes instead of SSE's four) is chosen at run time where the CPU has
-/// it; both copies do the same IEEE operations in the same order, hence the same bits.
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+/// an AVX-512 copy (sixteen lanes) or an AVX2 copy (eight instead of SSE's four) is chosen at
+/// run time where the CPU has it; every copy does the same IEEE operations in the same order,
+/// hence the same bits.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 fn update<T: Float>(params: &mut [T], grads: &[T], m: &mut [T], v: &mut [T], c: &StepConstants<T>) {
     for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(m).zip(v) {
         *m = flush_subnormal(c.b1 * *m + c.one_minus_b1 * g, c.tiny);
@@ -88,7 +89,7 @@ fn update<T: Float>(params: &mut [T], grads: &[T], m: &mut [T], v: &mut [T], c: 
 /// the subnormal range within about 800 steps, and x86 arithmetic on subnormals is about
 /// 100× slower: without this, Adam took 40% of a TD3 update. The parameter change it
 /// drops is below lr · 1e-38 / ε ≈ 1e-33.
-#[allow(clippy::inline_always, reason = "it must inline into the AVX2 copy of `update`")]
+#[allow(clippy::inline_always, reason = "it must inline into the vector copies of `update`")]
 #[inline(always)]
 fn flush_subnormal<T: Float>(x: T, tiny: T) -> T {
     if x.abs() < tiny { T::zero() } else { x }

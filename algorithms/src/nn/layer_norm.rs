@@ -36,8 +36,8 @@ pub(super) struct ColumnStats<T> {
 /// additions, each waiting for the last; eight independent chains keep the adder busy. Every
 /// column is still summed in row order from zero, so each sum is bit for bit the sequential
 /// fold's, and results do not depend on how columns are grouped. The loops that hold these
-/// sums, and the element-wise backward loop, also have an AVX2 copy chosen at run time
-/// (eight lanes in one register rather than two): the same operations, the same bits.
+/// sums, and the element-wise backward loop, also have AVX-512 and AVX2 copies chosen at run
+/// time (eight lanes in one register rather than two): the same operations, the same bits.
 pub(super) const LANES: usize = 8;
 
 impl Norm {
@@ -122,7 +122,7 @@ impl Norm {
 }
 
 /// `dL/dx` of one column from `g`, its mean and `Σᵢ gᵢ x̂ᵢ` (the module's formula).
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 fn backward_from_sums<T: Float>(stats: ColumnStats<T>, normalised: &[T], grad: &mut [T], mean_g: T, dot: T) {
     for (g, &x) in grad.iter_mut().zip(normalised) {
         *g = stats.inv_divisor * (*g - mean_g - x * stats.k * dot);
@@ -131,7 +131,7 @@ fn backward_from_sums<T: Float>(stats: ColumnStats<T>, normalised: &[T], grad: &
 
 /// `Σ_row term(lane, block[lane][row])` for each of the [`LANES`] columns of `block`, each in
 /// row order from zero.
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 fn lane_sums<T: Float>(block: &[T], rows: usize, term: impl Fn(usize, T) -> T) -> [T; LANES] {
     let columns: [&[T]; LANES] = std::array::from_fn(|lane| &block[lane * rows..(lane + 1) * rows]);
     let mut sums = [T::zero(); LANES];
@@ -144,7 +144,7 @@ fn lane_sums<T: Float>(block: &[T], rows: usize, term: impl Fn(usize, T) -> T) -
 }
 
 /// `Σ_row a[lane][row] · b[lane][row]` for each of the [`LANES`] columns, in row order from zero.
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 fn lane_dots<T: Float>(a: &[T], b: &[T], rows: usize) -> [T; LANES] {
     let a: [&[T]; LANES] = std::array::from_fn(|lane| &a[lane * rows..(lane + 1) * rows]);
     let b: [&[T]; LANES] = std::array::from_fn(|lane| &b[lane * rows..(lane + 1) * rows]);

@@ -133,8 +133,9 @@ pub fn polyak_update<T: Float>(target: &mut [T], online: &[T], tau: T) {
     polyak_loop(target, online, tau, T::one() - tau);
 }
 
-/// Eight lanes a step where the CPU has AVX2 (chosen at run time); the same bits either way.
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+/// Sixteen or eight lanes a step where the CPU has AVX-512 or AVX2 (chosen at run time); the
+/// same bits either way.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 fn polyak_loop<T: Float>(target: &mut [T], online: &[T], tau: T, keep: T) {
     for (t, &o) in target.iter_mut().zip(online) {
         *t = tau * o + keep * *t;
