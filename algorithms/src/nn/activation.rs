@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Float;
+use super::elementwise::{columns_with, zip_with};
 
 /// An element-wise non-linearity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -71,19 +72,14 @@ impl Activation {
     /// columns of `bias.len()` rows. The match is outside the loops so that each variant's
     /// loop vectorises (a match per element costs more than the arithmetic).
     pub fn apply_with_bias<T: Float>(self, values: &mut [T], bias: &[T]) {
-        let columns = values.chunks_exact_mut(bias.len());
         match self {
-            Self::Relu => columns.for_each(|c| {
-                c.iter_mut().zip(bias).for_each(|(v, &b)| {
-                    let z = *v + b;
-                    *v = if z > T::zero() { z } else { T::zero() };
-                });
+            Self::Relu => columns_with(values, bias, |v, b| {
+                let z = v + b;
+                if z > T::zero() { z } else { T::zero() }
             }),
-            Self::Tanh => {
-                columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v = self.apply(*v + b)));
-            }
+            Self::Tanh => columns_with(values, bias, |v, b| self.apply(v + b)),
             Self::Identity | Self::Elu | Self::Sigmoid => {
-                columns.for_each(|c| c.iter_mut().zip(bias).for_each(|(v, &b)| *v += b));
+                columns_with(values, bias, |v, b| v + b);
                 self.apply_in_place(values);
             }
         }
@@ -102,13 +98,16 @@ impl Activation {
 
     /// `grad[i] *= derivative_from_output(output[i])`, with the match outside the loop.
     pub fn backpropagate<T: Float>(self, grad: &mut [T], output: &[T]) {
-        let pairs = grad.iter_mut().zip(output);
         match self {
             Self::Identity => {}
-            Self::Relu => pairs.for_each(|(g, &y)| *g = if y > T::zero() { *g } else { T::zero() }),
-            Self::Tanh => pairs.for_each(|(g, &y)| *g *= T::one() - y * y),
-            Self::Elu => pairs.for_each(|(g, &y)| *g *= if y > T::zero() { T::one() } else { y + T::one() }),
-            Self::Sigmoid => pairs.for_each(|(g, &y)| *g *= y * (T::one() - y)),
+            Self::Relu => zip_with(grad, output, |g, y| if y > T::zero() { g } else { T::zero() }),
+            Self::Tanh => zip_with(grad, output, |g, y| g * (T::one() - y * y)),
+            // y > 0 ⇔ z > 0; otherwise dy/dz = y + 1 (as in `derivative_from_output`).
+            Self::Elu => {
+                let derivative = |y: T| if y > T::zero() { T::one() } else { y + T::one() };
+                zip_with(grad, output, |g, y| g * derivative(y));
+            }
+            Self::Sigmoid => zip_with(grad, output, |g, y| g * (y * (T::one() - y))),
         }
     }
 }

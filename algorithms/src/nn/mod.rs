@@ -12,6 +12,7 @@
 
 mod activation;
 mod adam;
+mod elementwise;
 pub mod exp;
 mod init;
 mod layer_norm;

@@ -5,6 +5,7 @@ use faer_ext::IntoFaer;
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut, Dyn};
 
 use super::{Layer, LayerSpec, LayerTape, Mlp, Tape, is_narrow};
+use crate::nn::elementwise::{columns_with, sum_columns};
 use crate::nn::layer_norm::LANES;
 use crate::nn::{Float, Norm, narrow};
 
@@ -80,15 +81,12 @@ impl<T: Float> Mlp<T> {
         let blocks = here.out.as_mut_slice().chunks_mut(block_len);
         for (block, normalised) in blocks.zip(here.normalised.as_mut_slice().chunks_mut(block_len)) {
             if !after {
-                for column in block.chunks_exact_mut(outputs) {
-                    column.iter_mut().zip(bias).for_each(|(v, &b)| *v += b);
-                }
+                columns_with(block, bias, |v, b| v + b);
             }
             norm.normalise_block(block, outputs, &mut here.stats);
             normalised.copy_from_slice(block);
-            for column in block.chunks_exact_mut(outputs) {
-                column.iter_mut().zip(gain).zip(shift).for_each(|((v, &g), &s)| *v = g * *v + s);
-            }
+            columns_with(block, gain, |v, g| g * v);
+            columns_with(block, shift, |v, s| v + s);
             if !after {
                 activation.apply_in_place(block);
             }
@@ -147,13 +145,7 @@ impl<T: Float> Mlp<T> {
                     );
                     T::product(dw_t.into_faer(), input.into_faer(), dz_t.into_faer());
                 }
-                let db = &mut grads[layer.bias..layer.bias + outputs];
-                db.fill(T::zero());
-                for column in here.grad.as_slice().chunks_exact(outputs) {
-                    for (d, &g) in db.iter_mut().zip(column) {
-                        *d += g;
-                    }
-                }
+                sum_columns(&mut grads[layer.bias..layer.bias + outputs], here.grad.as_slice(), T::zero());
             }
             // dX = Wᵀ·dZ: into the previous layer's gradient, or the caller's buffer.
             let target = match (done.last_mut(), d_input.as_deref_mut()) {
@@ -200,9 +192,7 @@ impl<T: Float> Mlp<T> {
         let blocks = here.grad.as_mut_slice().chunks_mut(block_len);
         let normalised = here.normalised.as_slice().chunks(block_len);
         for ((block, normalised), stats) in blocks.zip(normalised).zip(here.stats.chunks(LANES)) {
-            for column in block.chunks_exact_mut(outputs) {
-                column.iter_mut().zip(gain).for_each(|(g, &gamma)| *g *= gamma);
-            }
+            columns_with(block, gain, |g, gamma| g * gamma);
             Norm::backward_block(stats, normalised, block, outputs);
         }
         if norm_after_activation {
