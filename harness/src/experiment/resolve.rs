@@ -30,7 +30,7 @@ use crate::world::tasks::TaskId;
 ///
 /// 1: the first release. 2: the networks' matrix products on faer's kernels instead of
 /// matrixmultiply's, 1.5× faster learners; the same maths, other roundings (returns moved in
-/// their seventh significant digit in the golden file's first steps).
+/// their eighth significant digit in the golden file's first steps).
 pub const RESULTS_VERSION: u32 = 2;
 
 /// One cell with every hyper-parameter it runs with: what a run is built from.
