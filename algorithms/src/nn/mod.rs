@@ -114,15 +114,24 @@ impl Float for f64 {
 /// # Panics
 /// If the shapes do not chain.
 pub fn product<T: Float>(dst: &mut DMatrix<T>, lhs: &DMatrix<T>, rhs: &DMatrix<T>) {
-    use faer_ext::IntoFaer;
     assert!(
         lhs.ncols() == rhs.nrows() && dst.shape() == (lhs.nrows(), rhs.ncols()),
         "product: shapes do not chain"
     );
-    let (rows, cols) = dst.shape();
-    let lhs = lhs.view((0, 0), lhs.shape()).into_faer();
-    let rhs = rhs.view((0, 0), rhs.shape()).into_faer();
-    T::product(dst.view_mut((0, 0), (rows, cols)).into_faer(), lhs, rhs);
+    T::product(whole_mut(dst), whole(lhs), whole(rhs));
+}
+
+/// All of `matrix` as faer's view (no copy).
+pub(crate) fn whole<T: Float>(matrix: &DMatrix<T>) -> faer::MatRef<'_, T> {
+    use faer_ext::IntoFaer;
+    matrix.view((0, 0), matrix.shape()).into_faer()
+}
+
+/// All of `matrix` as faer's mutable view (no copy).
+pub(crate) fn whole_mut<T: Float>(matrix: &mut DMatrix<T>) -> faer::MatMut<'_, T> {
+    use faer_ext::IntoFaer;
+    let shape = matrix.shape();
+    matrix.view_mut((0, 0), shape).into_faer()
 }
 
 /// Soft target update `θ_targ ← τ·θ + (1 − τ)·θ_targ` (§1.5).

@@ -10,8 +10,9 @@ use super::{Activation, Float, Init, Norm};
 
 mod passes;
 
-/// The widest layer [`narrow`]'s kernels take (a critic's Q, an actor's few actions): one
-/// row or a few, where a general product's packing costs more than the product.
+/// The widest layer [`narrow`]'s kernels take (a critic's Q, an actor's few actions). They
+/// were written for nalgebra's slow and unsound fallback at these sizes (see [`narrow`]);
+/// against faer's product they have not been measured again.
 const NARROW_OUTPUTS: usize = 5;
 
 /// Layers this narrow go through [`narrow`]'s kernels instead of a general product.

@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut
 use super::{Layer, LayerSpec, LayerTape, Mlp, Tape, is_narrow};
 use crate::nn::elementwise::{columns_with, sum_columns};
 use crate::nn::layer_norm::LANES;
-use crate::nn::{Float, Norm, narrow};
+use crate::nn::{Float, Norm, narrow, whole, whole_mut};
 
 impl<T: Float> Mlp<T> {
     /// A tape for batches of `batch` samples.
@@ -53,7 +53,7 @@ impl<T: Float> Mlp<T> {
                     &mut tape.row,
                 );
             } else {
-                T::product(whole(&mut here.out), self.weight(layer).into_faer(), input.into_faer());
+                T::product(whole_mut(&mut here.out), self.weight(layer).into_faer(), input.into_faer());
             }
             self.finish_layer(layer, here);
         }
@@ -157,7 +157,7 @@ impl<T: Float> Mlp<T> {
                     narrow::input_grad(self.weight_slice(layer), outputs, &here.grad, d, &mut tape.row);
                 } else {
                     let w_t = self.weight(layer).into_faer().transpose();
-                    T::product(whole(d), w_t, whole_ref(&here.grad));
+                    T::product(whole_mut(d), w_t, whole(&here.grad));
                 }
             }
         }
@@ -238,15 +238,4 @@ impl<T: Float> Mlp<T> {
         }
         &scratch[self.layers.len() - 1]
     }
-}
-
-/// All of `matrix` as faer's view.
-fn whole_ref<T: Float>(matrix: &DMatrix<T>) -> faer::MatRef<'_, T> {
-    matrix.view((0, 0), matrix.shape()).into_faer()
-}
-
-/// All of `matrix` as faer's mutable view.
-fn whole<T: Float>(matrix: &mut DMatrix<T>) -> faer::MatMut<'_, T> {
-    let shape = matrix.shape();
-    matrix.view_mut((0, 0), shape).into_faer()
 }
