@@ -384,6 +384,7 @@ pub fn bench_learner(
         "  training loop (act, step, store, train on its schedule): {:.1} env steps/s",
         r.env_steps_per_sec
     );
+    print_products(&r);
     if let MethodConfig::Cerl { learners, .. } = &cell.config {
         // CERL's learners each take one gradient iteration per env step (§10.4).
         let n = learners.len() as f64;
@@ -394,4 +395,39 @@ pub fn bench_learner(
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// An update's products, each timed alone, and what they bound.
+fn print_products(r: &bench::learner::LearnerBenchResult) {
+    let p = &r.products;
+    println!("  the update's matrix products on faer, one thread, each timed alone (the rest of its FLOPs are the narrow layers'):");
+    println!("    {:<22} {:>6} {:>10} {:>8} {:>13}", "m x k . k x n", "layout", "per update", "GFLOP/s", "share of time");
+    let total = p.seconds_per_update();
+    for t in &p.products {
+        let s = t.shape;
+        println!(
+            "    {:<22} {}{}{}    {:>10.2} {:>8.1} {:>12.1}%",
+            format!("{}x{} . {}x{}", s.m, s.k, s.k, s.n),
+            s.dst.letter(),
+            s.lhs.letter(),
+            s.rhs.letter(),
+            t.per_update,
+            t.gflops,
+            100.0 * t.seconds_per_update() / total
+        );
+    }
+    println!(
+        "  products: {:.3} of the update's {:.3} GFLOP in {:.2} ms at {:.1} GFLOP/s ({:.2} of GEMM), {:.0}% of the update's {:.2} ms",
+        p.gflop_per_update(),
+        r.gflop_per_update,
+        1e3 * total,
+        p.gflops(),
+        p.gflops() / r.gemm_gflops,
+        100.0 * r.products_share(),
+        1e3 / r.updates_per_sec
+    );
+    println!(
+        "  if nothing but the products took time, the ratio to GEMM would be {:.2} (the layout letters: dst, lhs, rhs; T = a transposed view)",
+        r.ratio_ceiling()
+    );
 }

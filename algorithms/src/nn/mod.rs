@@ -18,6 +18,7 @@ mod init;
 mod layer_norm;
 mod mlp;
 mod narrow;
+pub mod product_census;
 
 use nalgebra::DMatrix;
 
@@ -55,6 +56,7 @@ pub trait Float:
 macro_rules! faer_product {
     () => {
         fn product(dst: faer::MatMut<'_, Self>, lhs: faer::MatRef<'_, Self>, rhs: faer::MatRef<'_, Self>) {
+            product_census::note(&dst, &lhs, &rhs);
             faer::linalg::matmul::matmul(dst, faer::Accum::Replace, lhs, rhs, 1.0, faer::Par::Seq);
         }
     };

@@ -6,7 +6,9 @@
 //! Learner: gradient iterations on a memory filled with real
 //! random-policy transitions of the task, FLOPs counted as spec/ALGORITHMS.md §10 does; and
 //! the training loop's rate, one env step plus one iteration at a time, acting with the
-//! policy network. Trials of the two are interleaved; medians are reported.
+//! policy network. Trials of the two are interleaved; medians are reported. Then the
+//! products of one more trial's updates are counted by shape and each timed alone
+//! ([`super::products`]).
 
 use std::time::Instant;
 
@@ -14,11 +16,13 @@ use algorithms::agents::Learner;
 use algorithms::env::Env;
 use algorithms::methods::MethodName;
 use algorithms::named::Named as _;
+use algorithms::nn::product_census::census;
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 use nalgebra::DMatrix;
 use rand::Rng;
 
+use super::products::ProductBreakdown;
 use super::{BenchError, median};
 use crate::experiment::ResolvedCell;
 use crate::run::method_state::{Dims, benchmark_learner};
@@ -43,6 +47,8 @@ pub struct LearnerBenchResult {
     pub matrixmultiply_gflops: f64,
     /// Environment steps per second with one gradient iteration per step.
     pub env_steps_per_sec: f64,
+    /// The update's matrix products, each timed alone.
+    pub products: ProductBreakdown,
 }
 
 impl LearnerBenchResult {
@@ -62,6 +68,19 @@ impl LearnerBenchResult {
     #[must_use]
     pub fn ratio_to_matrixmultiply(&self) -> f64 {
         self.update_gflops() / self.matrixmultiply_gflops
+    }
+
+    /// The share of an update's time its products would take at their rates alone.
+    #[must_use]
+    pub fn products_share(&self) -> f64 {
+        self.products.seconds_per_update() * self.updates_per_sec
+    }
+
+    /// The ratio to GEMM an update would reach if everything but its products took no time:
+    /// the bound on what work outside the products can gain.
+    #[must_use]
+    pub fn ratio_ceiling(&self) -> f64 {
+        self.gflop_per_update / self.products.seconds_per_update() / self.gemm_gflops
     }
 }
 
@@ -123,6 +142,8 @@ pub fn bench_learner(
         update_rates.push(updates as f64 / start.elapsed().as_secs_f64());
         loop_rates.push(time_training_loop(learner.as_mut(), &mut env, &mut memory, updates, method, task)?);
     }
+    let (trained, counts) = census(|| learner.train(updates, &mut &memory));
+    trained.map_err(|e| run_error(method, task, e.into()))?;
     Ok(LearnerBenchResult {
         method,
         preset,
@@ -132,6 +153,7 @@ pub fn bench_learner(
         gemm_gflops: median(&gemm_rates),
         matrixmultiply_gflops: median(&matrixmultiply_rates),
         env_steps_per_sec: median(&loop_rates),
+        products: ProductBreakdown::measure(&counts, updates),
     })
 }
 

@@ -5,6 +5,7 @@ pub mod cell;
 pub mod checkpoint;
 pub mod env;
 pub mod learner;
+pub mod products;
 
 /// Why a benchmark could not run.
 #[derive(Debug, thiserror::Error)]
