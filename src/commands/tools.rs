@@ -400,8 +400,13 @@ pub fn bench_learner(
 /// An update's products, each timed alone, and what they bound.
 fn print_products(r: &bench::learner::LearnerBenchResult) {
     let p = &r.products;
-    println!("  the update's matrix products on faer, one thread, each timed alone (the rest of its FLOPs are the narrow layers'):");
-    println!("    {:<22} {:>6} {:>10} {:>8} {:>13}", "m x k . k x n", "layout", "per update", "GFLOP/s", "share of time");
+    println!(
+        "  the update's matrix products on faer, one thread, each timed alone (the rest of its FLOPs are the narrow layers'):"
+    );
+    println!(
+        "    {:<22} {:>6} {:>10} {:>8} {:>13}",
+        "m x k . k x n", "layout", "per update", "GFLOP/s", "share of time"
+    );
     let total = p.seconds_per_update();
     for t in &p.products {
         let s = t.shape;

@@ -56,6 +56,7 @@ impl ProductShape {
     /// Computes this product `repetitions` times on operands of its shape and layouts (to time
     /// it alone) and returns the last result. The operands' values are fixed and do not change
     /// the rate.
+    #[must_use]
     pub fn run_alone<T: Float>(&self, repetitions: usize) -> DMatrix<T> {
         let operand = |rows: usize, cols: usize, layout: Layout| match layout {
             Layout::ColumnMajor => faer::Mat::<T>::from_fn(rows, cols, filler),
@@ -84,6 +85,7 @@ fn view<T: Float>(matrix: &faer::Mat<T>, layout: Layout) -> faer::MatRef<'_, T> 
 }
 
 /// The operands' entries, a function of the position only.
+#[must_use]
 pub fn filler<T: Float>(i: usize, j: usize) -> T {
     T::lit(((i * 7 + j * 3) % 17) as f64 * 0.05 - 0.4)
 }
@@ -96,7 +98,8 @@ thread_local! {
 pub fn census<R>(work: impl FnOnce() -> R) -> (R, BTreeMap<ProductShape, u64>) {
     let outer = COUNTS.with(|counts| counts.borrow_mut().replace(BTreeMap::new()));
     let result = work();
-    let counted = COUNTS.with(|counts| std::mem::replace(&mut *counts.borrow_mut(), outer)).unwrap_or_default();
+    let counted =
+        COUNTS.with(|counts| std::mem::replace(&mut *counts.borrow_mut(), outer)).unwrap_or_default();
     (result, counted)
 }
 
@@ -127,8 +130,14 @@ mod tests {
         // 14 → 400 → 300 → 1: the last layer is narrow and has its own kernel, not a product.
         let mut rng = crate::seeding::stream(0, "census-test");
         let sizes = [14, 400, 300, 1];
-        let net =
-            Mlp::<f32>::with_sizes(&sizes, Activation::Relu, Norm::None, Activation::Identity, Init::Torch, &mut rng);
+        let net = Mlp::<f32>::with_sizes(
+            &sizes,
+            Activation::Relu,
+            Norm::None,
+            Activation::Identity,
+            Init::Torch,
+            &mut rng,
+        );
         let batch = 100;
         let mut tape = net.tape(batch);
         let x = DMatrix::<f32>::from_element(14, batch, 0.1);
@@ -162,9 +171,10 @@ mod tests {
         let rhs = DMatrix::<f64>::from_fn(k, n, filler);
         let expected = &lhs * &rhs;
         let layouts = [Layout::ColumnMajor, Layout::RowMajor];
-        for (dst, lhs_layout, rhs_layout) in layouts.iter().flat_map(|&d| {
-            layouts.iter().flat_map(move |&l| layouts.iter().map(move |&r| (d, l, r)))
-        }) {
+        let combinations = layouts
+            .into_iter()
+            .flat_map(|d| layouts.into_iter().flat_map(move |l| layouts.map(|r| (d, l, r))));
+        for (dst, lhs_layout, rhs_layout) in combinations {
             let shape = ProductShape { m, k, n, dst, lhs: lhs_layout, rhs: rhs_layout };
             let got = shape.run_alone::<f64>(2);
             assert!((got - &expected).abs().max() < 1e-12, "{shape:?}");

@@ -112,7 +112,9 @@ mod tests {
         let gflop = (2.0 * 64f64.powi(3) + 2.0 * 2.0 * 8f64.powi(3)) / 1e9;
         assert!((breakdown.gflop_per_update() - gflop).abs() < 1e-15);
         let seconds: f64 = breakdown.products.iter().map(ProductTiming::seconds_per_update).sum();
-        assert!(breakdown.seconds_per_update() > 0.0 && (breakdown.seconds_per_update() - seconds).abs() < 1e-15);
+        assert!(
+            breakdown.seconds_per_update() > 0.0 && (breakdown.seconds_per_update() - seconds).abs() < 1e-15
+        );
         assert!(breakdown.gflops() > 0.0 && breakdown.gflops().is_finite());
     }
 }
