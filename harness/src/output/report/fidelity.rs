@@ -21,7 +21,7 @@ use algorithms::agents::{SacPreset, Td3Preset};
 use algorithms::named::Named as _;
 
 use super::runs::Runs;
-use super::stats::{ALPHA, Summary, mean, std_ddof0, welch};
+use super::stats::{ALPHA, Summary, Welch, mean, std_ddof0, welch};
 use super::table::{ColumnSpec, Entry, Table};
 use super::tables::{Scope, best_mean_point, completeness, scores_on_grid};
 
@@ -128,14 +128,29 @@ impl Learner {
     }
 }
 
-/// A row's verdict: Welch's two-sided test at α on max ≤ budget.
+/// A row's verdict: Welch's two-sided test at α on max ≤ budget, with the test itself.
 #[must_use]
-pub fn verdict(ours: Summary, theirs: Summary) -> (&'static str, Option<f64>) {
-    match welch(ours, theirs) {
-        None => ("—", None),
-        Some(w) if w.p >= ALPHA => ("consistent", Some(w.p)),
-        Some(w) if w.t < 0.0 => ("below", Some(w.p)),
-        Some(w) => ("above", Some(w.p)),
+pub fn verdict(ours: Summary, theirs: Summary) -> (&'static str, Option<Welch>) {
+    let test = welch(ours, theirs);
+    let verdict = match test {
+        None => "—",
+        Some(w) if w.p >= ALPHA => "consistent",
+        Some(w) if w.t < 0.0 => "below",
+        Some(_) => "above",
+    };
+    (verdict, test)
+}
+
+/// `mean ± std` of a sample; one run has no spread to show, and no runs no value.
+fn sample_entry(sample: Option<Summary>) -> Entry {
+    match sample {
+        Some(s) if s.n == 1 => Entry {
+            display: format!("{:.0} (one run)", s.mean),
+            raw: vec![format!("{:?}", s.mean), String::new()],
+            bold: false,
+        },
+        Some(s) if s.n > 1 => Entry::mean_std(Some((s.mean, s.std_ddof0))),
+        _ => Entry::missing(2),
     }
 }
 
@@ -149,6 +164,9 @@ fn our_statistics(
     freq: usize,
 ) -> Option<(Summary, Summary)> {
     let n = runs.of(task, variant).count();
+    if n == 0 {
+        return None;
+    }
     let points = scores_on_grid(runs, task, variant, (budget, freq));
     let best = best_mean_point(&points)?;
     let last = points.last()?;
@@ -172,7 +190,8 @@ pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> O
          to its preset (10 seeds each). max ≤ {budget}: the largest mean over seeds of the evaluations up to {budget} steps \
          (step 0 excluded), ± the std over seeds at that evaluation, as the references define max average return; at {budget}: \
          the evaluation at the budget. Test: Welch's two-sided t-test on max ≤ {budget} from both sides' mean, std and n, \
-         α = {ALPHA}; verdict consistent where p ≥ α, else below or above. {}.",
+         α = {ALPHA}, with the 95% confidence interval of the difference of the two means it implies; verdict consistent where \
+         p ≥ α (the interval holds 0), else below or above. {}.",
         scope.describe()
     );
     if !ANCHORS.iter().any(|a| a.2 == budget) {
@@ -191,6 +210,7 @@ pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> O
         ColumnSpec::new("reference", &["reference"]),
         ColumnSpec::new("ref. max ≤", &["reference_max_mean", "reference_max_std"]),
         ColumnSpec::new("p (Welch)", &["p"]),
+        ColumnSpec::new("ours − ref. [95% CI]", &["difference", "difference_low", "difference_high"]),
         ColumnSpec::new("verdict", &["verdict"]),
         ColumnSpec::new("ours at budget", &["ours_at_mean", "ours_at_std"]),
         ColumnSpec::new("ref. at budget", &["reference_at_mean", "reference_at_std"]),
@@ -203,22 +223,27 @@ pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> O
         for &task in &scope.tasks {
             let ours = our_statistics(runs, task, variant, budget, scope.freq_steps);
             let theirs = anchor(reference, task, budget);
-            let (verdict, p) = match (ours, theirs) {
+            let (verdict, test) = match (ours, theirs) {
                 (Some(o), Some(t)) => verdict(o.0, t.0),
                 _ => ("—", None),
             };
             let pair = |s: Option<Summary>| s.map(|s| (s.mean, s.std_ddof0));
+            let difference = test.map(|w| {
+                let (low, high) = w.interval(ALPHA);
+                (w.difference, low, high)
+            });
             rows.push(vec![
                 Entry::text(variant),
                 Entry::text(learner.name()),
                 Entry::text(task),
                 Entry::text(ours.map_or(0, |o| o.0.n).to_string()),
-                Entry::mean_std(pair(ours.map(|o| o.0))),
+                sample_entry(ours.map(|o| o.0)),
                 Entry::text(reference.describe()),
                 Entry::mean_std(pair(theirs.map(|t| t.0))),
-                Entry::number(p, 3),
+                Entry::number(test.map(|w| w.p), 3),
+                Entry::interval(difference),
                 Entry::text(verdict),
-                Entry::mean_std(pair(ours.map(|o| o.1))),
+                sample_entry(ours.map(|o| o.1)),
                 Entry::mean_std(pair(theirs.map(|t| t.1))),
                 Entry::text(settings),
             ]);
@@ -288,14 +313,31 @@ mod tests {
         let row: Vec<&str> = table.rows[0].iter().map(|e| e.display.as_str()).collect();
         // Our max ≤ 100k is the last evaluation: mean 100 + 20, std over seeds √200.
         assert_eq!(row[..5], ["td3-paper2018", "td3 paper2018", "hopper", "5", "120 ± 14"]);
-        assert_eq!((row[5], row[6], row[8]), ("TD3 paper curves (gym v1)", "827 ± 621", "below"));
+        assert_eq!((row[5], row[6], row[9]), ("TD3 paper curves (gym v1)", "827 ± 621", "below"));
+        // Welch's interval of 120 − 827 excludes 0, as "below" says.
+        let difference = &table.rows[0][8].raw;
+        let (low, high) = (difference[1].parse::<f64>().unwrap(), difference[2].parse::<f64>().unwrap());
+        assert!(low < -707.0 && -707.0 < high && high < 0.0, "{difference:?}");
         let consistent =
             fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 100_000), &learner);
-        assert_eq!(consistent.rows[0][8].display, "consistent");
+        assert_eq!(consistent.rows[0][9].display, "consistent");
         let elsewhere =
             fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 50_000), &learner);
-        assert_eq!(elsewhere.rows[0][8].display, "—");
+        assert_eq!(elsewhere.rows[0][9].display, "—");
         assert!(elsewhere.caption.contains("No reference exists at 50000 steps"), "{}", elsewhere.caption);
+        // A configuration with one run so far, and a task with none: no spread, no value.
+        let mut one = runs("td3-paper2018", 800.0);
+        one.curves.retain(|key, _| key.seed == 0);
+        let mut two_tasks = scope("td3-paper2018", 100_000);
+        two_tasks.tasks.push("walker2d");
+        let partial = fidelity_table(&one, &two_tasks, &learner);
+        let cells =
+            |row: usize| -> Vec<String> { partial.rows[row].iter().map(|e| e.display.clone()).collect() };
+        assert_eq!(
+            (cells(0)[3].as_str(), cells(0)[4].as_str(), cells(0)[9].as_str()),
+            ("1", "800 (one run)", "—")
+        );
+        assert_eq!((cells(1)[3].as_str(), cells(1)[4].as_str(), cells(1)[10].as_str()), ("0", "–", "–"));
         let none = fidelity_table(&runs("cerl", 800.0), &scope("cerl", 100_000), &|_| None);
         assert!(none.rows.is_empty(), "only TD3 and SAC configurations have references");
     }

@@ -112,6 +112,21 @@ pub struct Welch {
     pub df: f64,
     /// Two-sided p-value.
     pub p: f64,
+    /// mean a − mean b.
+    pub difference: f64,
+    /// The difference's standard error, √(s²a/na + s²b/nb).
+    pub standard_error: f64,
+}
+
+impl Welch {
+    /// The two-sided `1 − alpha` confidence interval of the difference of means: the
+    /// differences this test would not reject at `alpha`.
+    #[must_use]
+    pub fn interval(&self, alpha: f64) -> (f64, f64) {
+        use statrs::distribution::{ContinuousCDF, StudentsT};
+        let q = StudentsT::new(0.0, 1.0, self.df).map_or(f64::NAN, |t| t.inverse_cdf(1.0 - alpha / 2.0));
+        (self.difference - q * self.standard_error, self.difference + q * self.standard_error)
+    }
 }
 
 /// Welch's t-test of `a` against `b` from their summaries alone (so that a published
@@ -127,10 +142,11 @@ pub fn welch(a: Summary, b: Summary) -> Option<Welch> {
     if va + vb <= 0.0 {
         return None;
     }
-    let t = (a.mean - b.mean) / (va + vb).sqrt();
+    let (difference, standard_error) = (a.mean - b.mean, (va + vb).sqrt());
+    let t = difference / standard_error;
     let df = (va + vb).powi(2) / (va * va / (a.n as f64 - 1.0) + vb * vb / (b.n as f64 - 1.0));
     let p = 2.0 * StudentsT::new(0.0, 1.0, df).ok()?.sf(t.abs());
-    Some(Welch { t, df, p })
+    Some(Welch { t, df, p, difference, standard_error })
 }
 
 /// The significance level of every test in the reports.
@@ -212,6 +228,26 @@ mod tests {
         assert!((w.p - 0.049_284_338_206_730_53).abs() < 1e-9, "{w:?}");
         assert!(welch(a, Summary { n: 1, ..b }).is_none(), "one run has no variance");
         assert!(welch(Summary { std_ddof0: 0.0, ..a }, Summary { std_ddof0: 0.0, ..b }).is_none());
+    }
+
+    #[test]
+    fn welchs_interval_holds_the_differences_the_test_does_not_reject() {
+        let a = Summary::of(&[1.0, 2.0, 3.0, 4.0, 5.0]);
+        let b = Summary::of(&[2.0, 4.0, 6.0, 8.0, 10.0, 12.0]);
+        let w = welch(a, b).unwrap();
+        let (low, high) = w.interval(ALPHA);
+        // Difference −4, standard error √(2.5/5 + 14/6), df 6.97: t₀.₉₇₅ lies just above
+        // the table's 2.3646 for 7 degrees of freedom.
+        assert_eq!(w.difference, -4.0);
+        let q = (high - w.difference) / w.standard_error;
+        assert!((w.difference - low - (high - w.difference)).abs() < 1e-12, "symmetric");
+        assert!(q > 2.3646 && q < 2.367, "{q}");
+        // Testing the difference against either end instead of 0 gives p = α exactly.
+        for edge in [low, high] {
+            let shifted = Summary { mean: b.mean + edge, ..b };
+            let p = welch(a, shifted).unwrap().p;
+            assert!((p - ALPHA).abs() < 1e-9, "{edge}: p = {p}");
+        }
     }
 
     #[test]
