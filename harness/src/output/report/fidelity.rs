@@ -7,7 +7,7 @@
 //! - TD3's paper curves (Fujimoto et al. 2018, gym v1): the paper's own code, as the
 //!   `paper2018` preset runs it;
 //! - Tianshou's TD3 (gym v3): 256-256, Adam 3e-4, batch 256, 25,000 random steps, as the
-//!   `repo2019` and `repo2023` presets;
+//!   `repo2023` preset (`repo2019` differs in acting randomly for 10,000 steps);
 //! - Tianshou's SAC (gym v3): 256-256, lr 1e-3, fixed α = 0.2, batch 256, 10,000 random
 //!   steps, one update per step.
 //!
@@ -17,7 +17,7 @@
 
 use std::fmt::Write as _;
 
-use algorithms::agents::{SacPreset, Td3Preset};
+use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset};
 use algorithms::named::Named as _;
 
 use super::runs::Runs;
@@ -88,43 +88,96 @@ const ANCHORS: &[Anchor] = &[
     (Reference::TianshouSac, "swimmer", 300_000, (41.0, 2.0), (43.0, 1.0)),
 ];
 
-/// The learner configuration of a row: which preset, hence which reference.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The learner configuration of a row, as its cells resolved it.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Learner {
-    Td3(Td3Preset),
-    Sac(SacPreset),
+    Td3(Td3Config),
+    Sac(SacConfig),
 }
 
 impl Learner {
-    /// The reference whose settings are closest to the preset's, and how they still differ.
+    /// The reference whose settings are closest to the preset's.
     #[must_use]
-    pub fn reference(self) -> (Reference, &'static str) {
+    pub fn reference(&self) -> Reference {
         match self {
-            Self::Td3(Td3Preset::Paper2018) => (
-                Reference::Td3Paper,
-                "same code and settings; gym v1 and MuJoCo 1.50 there, v4 and 2.2.2 here",
-            ),
-            Self::Td3(_) => (
-                Reference::TianshouTd3,
-                "same settings (256-256, 3e-4, batch 256, 25k random steps); v3 there",
-            ),
-            Self::Sac(SacPreset::Spinup2018) => (
-                Reference::TianshouSac,
-                "differs: ours 400-300 with a V network, batch 100, one update per step after each episode; theirs 256-256 twin-Q only, batch 256",
-            ),
-            Self::Sac(SacPreset::Spinup2020) => (
-                Reference::TianshouSac,
-                "differs: ours batch 100, 50 updates every 50 steps from step 1,000; theirs batch 256, one update per step",
-            ),
+            Self::Td3(c) if c.preset == Td3Preset::Paper2018 => Reference::Td3Paper,
+            Self::Td3(_) => Reference::TianshouTd3,
+            Self::Sac(_) => Reference::TianshouSac,
         }
     }
 
+    /// How the row's settings differ from its reference's, both in our configuration keys,
+    /// and which environment versions each ran.
     #[must_use]
-    pub fn name(self) -> String {
-        match self {
-            Self::Td3(p) => format!("td3 {}", p.name()),
-            Self::Sac(p) => format!("sac {}", p.name()),
+    pub fn settings_against_reference(&self, task: &str) -> String {
+        let (environments, theirs) = match self.reference() {
+            Reference::Td3Paper => {
+                ("gym v1 and MuJoCo 1.50 there", Self::Td3(Td3Config::preset(Td3Preset::Paper2018, task)))
+            }
+            // Tianshou's TD3 (C.5): 256-256, lr 3e-4, batch 256, 25k random steps, noise
+            // 0.1/0.2/0.5, delay 2: the current repository's settings, our repo2023.
+            Reference::TianshouTd3 => {
+                ("gym v3 there", Self::Td3(Td3Config::preset(Td3Preset::Repo2023, task)))
+            }
+            Reference::TianshouSac => ("gym v3 there", Self::Sac(tianshou_sac())),
+        };
+        let differences = self.differences(&theirs);
+        if differences.is_empty() {
+            format!("same settings; {environments}, v4 and MuJoCo 2.2.2 here")
+        } else {
+            format!("differs: {} (ours vs theirs); {environments}, v4 here", differences.join(", "))
         }
+    }
+
+    /// `key ours vs theirs` for every configuration key whose value differs.
+    fn differences(&self, theirs: &Self) -> Vec<String> {
+        let (prefix, ours, theirs) = match (self, theirs) {
+            (Self::Td3(a), Self::Td3(b)) => ("td3", serde_json::to_value(a), serde_json::to_value(b)),
+            (Self::Sac(a), Self::Sac(b)) => ("sac", serde_json::to_value(a), serde_json::to_value(b)),
+            _ => return vec!["another algorithm".into()],
+        };
+        let (Ok(serde_json::Value::Object(ours)), Ok(serde_json::Value::Object(theirs))) = (ours, theirs)
+        else {
+            return vec!["settings that could not be compared".into()];
+        };
+        ours.iter()
+            .filter(|(key, value)| theirs.get(*key) != Some(value))
+            .map(|(key, value)| {
+                let other = theirs.get(key).map_or_else(|| "unset".to_owned(), setting);
+                format!("{prefix}.{key} {} vs {other}", setting(value))
+            })
+            .collect()
+    }
+
+    #[must_use]
+    pub fn name(&self) -> String {
+        match self {
+            Self::Td3(c) => format!("td3 {}", c.preset.name()),
+            Self::Sac(c) => format!("sac {}", c.preset.name()),
+        }
+    }
+}
+
+/// Tianshou's SAC (REFERENCE_RESULTS C.5: 256-256, lr 1e-3, fixed α = 0.2, 10k random
+/// steps, batch 256, one update per environment step once the random steps are done) in our
+/// terms: spinup2020's twin-Q form with its batch and schedule.
+fn tianshou_sac() -> SacConfig {
+    SacConfig {
+        batch_size: 256,
+        update_after: 10_000,
+        update_every: 1,
+        ..SacConfig::preset(SacPreset::Spinup2020)
+    }
+}
+
+/// A setting's value as the table prints it: strings bare, lists with commas.
+fn setting(value: &serde_json::Value) -> String {
+    match value {
+        serde_json::Value::String(text) => text.clone(),
+        serde_json::Value::Array(items) => {
+            format!("[{}]", items.iter().map(setting).collect::<Vec<_>>().join(", "))
+        }
+        other => other.to_string(),
     }
 }
 
@@ -191,7 +244,9 @@ pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> O
          (step 0 excluded), ± the std over seeds at that evaluation, as the references define max average return; at {budget}: \
          the evaluation at the budget. Test: Welch's two-sided t-test on max ≤ {budget} from both sides' mean, std and n, \
          α = {ALPHA}, with the 95% confidence interval of the difference of the two means it implies; verdict consistent where \
-         p ≥ α (the interval holds 0), else below or above. {}.",
+         p ≥ α (the interval holds 0), else below or above. Settings vs reference: every configuration key whose value \
+         differs from the reference's settings written in our keys (the TD3 paper's code is our td3 paper2018, Tianshou's TD3 \
+         our td3 repo2023, Tianshou's SAC our sac spinup2020 with batch_size 256, update_after 10000 and update_every 1). {}.",
         scope.describe()
     );
     if !ANCHORS.iter().any(|a| a.2 == budget) {
@@ -219,8 +274,9 @@ pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> O
     let mut rows = Vec::new();
     for &variant in &scope.methods {
         let Some(learner) = learner_of(variant) else { continue };
-        let (reference, settings) = learner.reference();
+        let reference = learner.reference();
         for &task in &scope.tasks {
+            let settings = learner.settings_against_reference(task);
             let ours = our_statistics(runs, task, variant, budget, scope.freq_steps);
             let theirs = anchor(reference, task, budget);
             let (verdict, test) = match (ours, theirs) {
@@ -308,7 +364,7 @@ mod tests {
 
     #[test]
     fn a_row_holds_our_statistic_the_preset_s_reference_and_the_verdict() {
-        let learner = |_: &str| Some(Learner::Td3(Td3Preset::Paper2018));
+        let learner = |_: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, "hopper")));
         let table = fidelity_table(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner);
         let row: Vec<&str> = table.rows[0].iter().map(|e| e.display.as_str()).collect();
         // Our max ≤ 100k is the last evaluation: mean 100 + 20, std over seeds √200.
@@ -345,15 +401,15 @@ mod tests {
     #[test]
     fn every_preset_has_a_reference_at_both_budgets_on_the_fidelity_tasks() {
         for learner in [
-            Learner::Td3(Td3Preset::Paper2018),
-            Learner::Td3(Td3Preset::Repo2019),
-            Learner::Sac(SacPreset::Spinup2018),
-            Learner::Sac(SacPreset::Spinup2020),
+            Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, "hopper")),
+            Learner::Td3(Td3Config::preset(Td3Preset::Repo2019, "hopper")),
+            Learner::Sac(SacConfig::preset(SacPreset::Spinup2018)),
+            Learner::Sac(SacConfig::preset(SacPreset::Spinup2020)),
         ] {
             for task in ["hopper", "walker2d", "halfcheetah"] {
                 for budget in [100_000, 300_000] {
                     assert!(
-                        anchor(learner.reference().0, task, budget).is_some(),
+                        anchor(learner.reference(), task, budget).is_some(),
                         "{learner:?} {task} {budget}"
                     );
                 }
@@ -361,5 +417,41 @@ mod tests {
         }
         let (max, at) = anchor(Reference::TianshouSac, "hopper", 100_000).unwrap();
         assert_eq!((max.mean, at.mean, max.n), (2613.0, 2613.0, 10));
+    }
+
+    #[test]
+    fn the_settings_column_lists_every_key_that_differs_from_the_reference_s() {
+        let paper = Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, "hopper"));
+        assert_eq!(
+            paper.settings_against_reference("hopper"),
+            "same settings; gym v1 and MuJoCo 1.50 there, v4 and MuJoCo 2.2.2 here"
+        );
+        // repo2019 acts randomly for 10,000 steps, Tianshou's TD3 for 25,000 (REFERENCE_RESULTS
+        // C.5): at 100k steps that is a difference to state.
+        let repo = Learner::Td3(Td3Config::preset(Td3Preset::Repo2019, "hopper"));
+        assert_eq!(
+            repo.settings_against_reference("hopper"),
+            "differs: td3.preset repo2019 vs repo2023, td3.start_steps 10000 vs 25000 (ours vs theirs); gym v3 there, v4 here"
+        );
+        let spinup2018 = Learner::Sac(SacConfig::preset(SacPreset::Spinup2018));
+        let text = spinup2018.settings_against_reference("hopper");
+        for difference in [
+            "sac.preset spinup2018 vs spinup2020",
+            "sac.hidden [400, 300] vs [256, 256]",
+            "sac.batch_size 100 vs 256",
+            "sac.update_after 1000 vs 10000",
+            "sac.update_every 50 vs 1",
+        ] {
+            assert!(text.contains(difference), "{difference} in {text}");
+        }
+        // A variant with Tianshou's batch and schedule is "same settings".
+        let matched = Learner::Sac(tianshou_sac());
+        assert!(matched.settings_against_reference("walker2d").starts_with("same settings"));
+        let overridden = Learner::Sac(SacConfig { lr: 3e-4, ..tianshou_sac() });
+        assert!(
+            overridden
+                .settings_against_reference("hopper")
+                .starts_with("differs: sac.lr 0.0003 vs 0.001 (ours")
+        );
     }
 }

@@ -102,12 +102,12 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Str
     })
 }
 
-/// The TD3 or SAC preset a variant's cells run, from their resolved configuration.
+/// The TD3 or SAC configuration a variant's cells run, as they resolved it.
 fn learner_of(experiment: &Experiment, variant: &str) -> Option<fidelity::Learner> {
     let cell = experiment.cells.iter().find(|c| c.variant.as_str() == variant)?;
     match &experiment.resolved(cell).config {
-        MethodConfig::Td3(td3) => Some(fidelity::Learner::Td3(td3.preset)),
-        MethodConfig::Sac(sac) => Some(fidelity::Learner::Sac(sac.preset)),
+        MethodConfig::Td3(td3) => Some(fidelity::Learner::Td3(td3.clone())),
+        MethodConfig::Sac(sac) => Some(fidelity::Learner::Sac(sac.clone())),
         _ => None,
     }
 }
