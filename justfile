@@ -37,6 +37,11 @@ alias ablation := reproduce-table4
 [group('reproduce')]
 fidelity profile="paper" jobs="": (_reproduce "fidelity" profile jobs)
 
+# Hopper, 5 seeds: TD3 repo2023, and SAC with batch 256 and one update per step after 10k random steps.
+# The fidelity run's Tianshou comparisons again, with every setting equal to Tianshou's.
+[group('reproduce')]
+fidelity-matched profile="paper" jobs="": (_reproduce "fidelity-matched" profile jobs)
+
 # Run an experiment, then report it even if some cells failed (the report names them), and
 # exit non-zero if any did. A run its estimate stopped (exit 3: a paper-profile run past a
 # day here, which `run` explains) is not reported.
