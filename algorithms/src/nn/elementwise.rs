@@ -34,6 +34,29 @@ pub(super) fn sum_columns<T: Copy + std::ops::Add<Output = T>>(sums: &mut [T], m
     }
 }
 
+/// A layer norm's gain and shift gradients: `d_gain[r] = Σ_columns grad[r, c] · normalised[r, c]`
+/// and `d_shift[r] = Σ_columns grad[r, c]`, each sum from zero in column order.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub(super) fn gain_and_shift_gradients<T>(
+    d_gain: &mut [T],
+    d_shift: &mut [T],
+    grad: &[T],
+    normalised: &[T],
+    zero: T,
+) where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
+{
+    d_gain.fill(zero);
+    d_shift.fill(zero);
+    let rows = d_gain.len();
+    for (column, normalised) in grad.chunks_exact(rows).zip(normalised.chunks_exact(rows)) {
+        for (((dg, ds), &g), &x) in d_gain.iter_mut().zip(d_shift.iter_mut()).zip(column).zip(normalised) {
+            *dg = *dg + g * x;
+            *ds = *ds + g;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -48,5 +71,9 @@ mod tests {
         let mut sums = vec![9.0_f32; 3];
         sum_columns(&mut sums, &values, 0.0);
         assert_eq!(sums, vec![39.0, 12.5, -33.0]);
+        let (mut d_gain, mut d_shift) = (vec![7.0_f32; 3], vec![7.0_f32; 3]);
+        gain_and_shift_gradients(&mut d_gain, &mut d_shift, &values, &[1.0, 2.0, 3.0, -1.0, 0.0, 1.0], 0.0);
+        assert_eq!(d_gain, vec![11.0 - 28.0, 0.0, -99.0]);
+        assert_eq!(d_shift, vec![39.0, 12.5, -33.0]);
     }
 }

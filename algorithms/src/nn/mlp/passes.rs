@@ -5,7 +5,7 @@ use faer_ext::IntoFaer;
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut, Dyn};
 
 use super::{Layer, LayerSpec, LayerTape, Mlp, Tape, is_narrow};
-use crate::nn::elementwise::{columns_with, sum_columns};
+use crate::nn::elementwise::{columns_with, gain_and_shift_gradients, sum_columns};
 use crate::nn::layer_norm::LANES;
 use crate::nn::{Float, Norm, narrow, whole, whole_mut};
 
@@ -76,7 +76,7 @@ impl<T: Float> Mlp<T> {
         let after = layer.spec.norm_after_activation;
         if after {
             activation.apply_with_bias(here.out.as_mut_slice(), bias);
-            here.activated.copy_from(&here.out);
+            here.activated.as_mut_slice().copy_from_slice(here.out.as_slice());
         }
         let blocks = here.out.as_mut_slice().chunks_mut(block_len);
         for (block, normalised) in blocks.zip(here.normalised.as_mut_slice().chunks_mut(block_len)) {
@@ -175,17 +175,13 @@ impl<T: Float> Mlp<T> {
         }
         if let Some(grads) = grads {
             let (d_gain, d_shift) = grads[layer.gain..layer.shift + outputs].split_at_mut(outputs);
-            d_gain.fill(T::zero());
-            d_shift.fill(T::zero());
-            let columns = here.grad.as_slice().chunks_exact(outputs);
-            for (column, normalised) in columns.zip(here.normalised.as_slice().chunks_exact(outputs)) {
-                for (((dg, ds), &g), &x) in
-                    d_gain.iter_mut().zip(d_shift.iter_mut()).zip(column).zip(normalised)
-                {
-                    *dg += g * x;
-                    *ds += g;
-                }
-            }
+            gain_and_shift_gradients(
+                d_gain,
+                d_shift,
+                here.grad.as_slice(),
+                here.normalised.as_slice(),
+                T::zero(),
+            );
         }
         let gain = &self.params[layer.gain..layer.gain + outputs];
         let block_len = outputs * LANES;
