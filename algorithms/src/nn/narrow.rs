@@ -4,7 +4,9 @@
 //! input column per sample (about 14% of a TD3 update on Hopper), and that fallback is
 //! unsound on strided operands (dimforge/nalgebra#1616). These three loops work on slices
 //! instead: dot products with sixteen running sums, and `axpy`s, which the compiler turns
-//! into vector code. Every sum runs in a fixed order, so results are deterministic.
+//! into vector code. Every sum runs in a fixed order, so results are deterministic; AVX-512
+//! and AVX2 copies are chosen at run time, which hold more lanes of the same sums (the same
+//! bits).
 
 use nalgebra::{DMatrix, DMatrixView};
 
@@ -14,6 +16,8 @@ use super::Float;
 const LANES: usize = 16;
 
 /// `Σ a_i·b_i` with `LANES` interleaved partial sums, combined in order.
+#[allow(clippy::inline_always, reason = "it must inline into the vector copies of its callers")]
+#[inline(always)]
 fn dot<T: Float>(a: &[T], b: &[T]) -> T {
     let mut partial = [T::zero(); LANES];
     let (a_blocks, b_blocks) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
@@ -34,6 +38,7 @@ fn copy_row<T: Float>(w: &[T], outputs: usize, o: usize, row: &mut Vec<T>) {
 }
 
 /// `y = W·x` (outputs × batch), W column-major `outputs × inputs`.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 pub(super) fn forward<T: Float>(
     w: &[T],
     outputs: usize,
@@ -50,6 +55,7 @@ pub(super) fn forward<T: Float>(
 }
 
 /// `dx = Wᵀ·dz` (inputs × batch).
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 pub(super) fn input_grad<T: Float>(
     w: &[T],
     outputs: usize,
@@ -57,7 +63,8 @@ pub(super) fn input_grad<T: Float>(
     dx: &mut DMatrix<T>,
     row: &mut Vec<T>,
 ) {
-    dx.fill(T::zero());
+    // The slice's fill is one `memset`; nalgebra's walks the matrix element by element.
+    dx.as_mut_slice().fill(T::zero());
     for o in 0..outputs {
         copy_row(w, outputs, o, row);
         for j in 0..dz.ncols() {
@@ -70,6 +77,7 @@ pub(super) fn input_grad<T: Float>(
 }
 
 /// `dW = dz·xᵀ` into the column-major `outputs × inputs` slice `dw`.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 pub(super) fn weight_grad<T: Float>(dz: &DMatrix<T>, x: DMatrixView<'_, T>, dw: &mut [T], row: &mut Vec<T>) {
     let outputs = dz.nrows();
     for o in 0..outputs {
