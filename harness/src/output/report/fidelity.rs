@@ -20,6 +20,7 @@ use std::fmt::Write as _;
 use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset};
 use algorithms::named::Named as _;
 
+use super::aggregate::Interval;
 use super::runs::Runs;
 use super::stats::{ALPHA, Summary, Welch, mean, std_ddof0, welch};
 use super::table::{ColumnSpec, Entry, Table};
@@ -209,13 +210,7 @@ fn sample_entry(sample: Option<Summary>) -> Entry {
 
 /// The seeds' grid curves up to `budget` (step `freq`): the maximum over evaluations after
 /// step 0 of their mean, with the std there; and the mean ± std of the evaluation at the budget.
-fn our_statistics(
-    runs: &Runs,
-    task: &str,
-    variant: &str,
-    budget: usize,
-    freq: usize,
-) -> Option<(Summary, Summary)> {
+fn our_statistics(runs: &Runs, task: &str, variant: &str, budget: usize, freq: usize) -> Option<Statistics> {
     let n = runs.of(task, variant).count();
     if n == 0 {
         return None;
@@ -224,14 +219,82 @@ fn our_statistics(
     let best = best_mean_point(&points)?;
     let last = points.last()?;
     let summary = |v: &[f64]| Summary { mean: mean(v), std_ddof0: std_ddof0(v), n };
-    Some((summary(best), summary(last)))
+    Some(Statistics { max: summary(best), at_budget: summary(last) })
 }
 
-fn anchor(reference: Reference, task: &str, budget: usize) -> Option<(Summary, Summary)> {
+fn anchor(reference: Reference, task: &str, budget: usize) -> Option<Statistics> {
     ANCHORS.iter().find(|a| a.0 == reference && a.1 == task && a.2 == budget).map(|a| {
         let s = |(mean, std_ddof0): (f64, f64)| Summary { mean, std_ddof0, n: REFERENCE_RUNS };
-        (s(a.4), s(a.3))
+        Statistics { max: s(a.4), at_budget: s(a.3) }
     })
+}
+
+/// A sample's two statistics: max ≤ budget and the evaluation at the budget.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Statistics {
+    pub max: Summary,
+    pub at_budget: Summary,
+}
+
+/// One configuration on one task against its reference: what the table and the figure show.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FidelityRow {
+    pub variant: String,
+    pub learner: Learner,
+    pub task: String,
+    pub reference: Reference,
+    /// `None` without a finished run.
+    pub ours: Option<Statistics>,
+    /// `None` where the reference has no number at this budget.
+    pub theirs: Option<Statistics>,
+    /// Welch's test of max ≤ budget, where both sides allow one.
+    pub test: Option<Welch>,
+    pub verdict: &'static str,
+}
+
+impl FidelityRow {
+    /// Ours − theirs on max ≤ budget, with its 95% confidence interval.
+    #[must_use]
+    pub fn difference(&self) -> Option<Interval> {
+        self.test.map(|w| {
+            let (low, high) = w.interval(ALPHA);
+            Interval { point: w.difference, low, high }
+        })
+    }
+}
+
+/// Every TD3 and SAC configuration of `scope` on each of its tasks, in the scope's order.
+#[must_use]
+pub fn fidelity_rows(
+    runs: &Runs,
+    scope: &Scope,
+    learner_of: &dyn Fn(&str) -> Option<Learner>,
+) -> Vec<FidelityRow> {
+    let budget = scope.total_steps;
+    let mut rows = Vec::new();
+    for &variant in &scope.methods {
+        let Some(learner) = learner_of(variant) else { continue };
+        let reference = learner.reference();
+        for &task in &scope.tasks {
+            let ours = our_statistics(runs, task, variant, budget, scope.freq_steps);
+            let theirs = anchor(reference, task, budget);
+            let (verdict, test) = match (ours, theirs) {
+                (Some(o), Some(t)) => verdict(o.max, t.max),
+                _ => ("—", None),
+            };
+            rows.push(FidelityRow {
+                variant: variant.to_owned(),
+                learner: learner.clone(),
+                task: task.to_owned(),
+                reference,
+                ours,
+                theirs,
+                test,
+                verdict,
+            });
+        }
+    }
+    rows
 }
 
 /// The fidelity table of `scope`, with each row's learner from `learner_of`.
@@ -271,40 +334,27 @@ pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> O
         ColumnSpec::new("ref. at budget", &["reference_at_mean", "reference_at_std"]),
         ColumnSpec::new("settings vs reference", &["settings"]),
     ];
-    let mut rows = Vec::new();
-    for &variant in &scope.methods {
-        let Some(learner) = learner_of(variant) else { continue };
-        let reference = learner.reference();
-        for &task in &scope.tasks {
-            let settings = learner.settings_against_reference(task);
-            let ours = our_statistics(runs, task, variant, budget, scope.freq_steps);
-            let theirs = anchor(reference, task, budget);
-            let (verdict, test) = match (ours, theirs) {
-                (Some(o), Some(t)) => verdict(o.0, t.0),
-                _ => ("—", None),
-            };
+    let rows = fidelity_rows(runs, scope, learner_of)
+        .into_iter()
+        .map(|row| {
             let pair = |s: Option<Summary>| s.map(|s| (s.mean, s.std_ddof0));
-            let difference = test.map(|w| {
-                let (low, high) = w.interval(ALPHA);
-                (w.difference, low, high)
-            });
-            rows.push(vec![
-                Entry::text(variant),
-                Entry::text(learner.name()),
-                Entry::text(task),
-                Entry::text(ours.map_or(0, |o| o.0.n).to_string()),
-                sample_entry(ours.map(|o| o.0)),
-                Entry::text(reference.describe()),
-                Entry::mean_std(pair(theirs.map(|t| t.0))),
-                Entry::number(test.map(|w| w.p), 3),
-                Entry::interval(difference),
-                Entry::text(verdict),
-                sample_entry(ours.map(|o| o.1)),
-                Entry::mean_std(pair(theirs.map(|t| t.1))),
-                Entry::text(settings),
-            ]);
-        }
-    }
+            vec![
+                Entry::text(&row.variant),
+                Entry::text(row.learner.name()),
+                Entry::text(&row.task),
+                Entry::text(row.ours.map_or(0, |o| o.max.n).to_string()),
+                sample_entry(row.ours.map(|o| o.max)),
+                Entry::text(row.reference.describe()),
+                Entry::mean_std(pair(row.theirs.map(|t| t.max))),
+                Entry::number(row.test.map(|w| w.p), 3),
+                Entry::interval(row.difference().map(|i| (i.point, i.low, i.high))),
+                Entry::text(row.verdict),
+                sample_entry(row.ours.map(|o| o.at_budget)),
+                Entry::mean_std(pair(row.theirs.map(|t| t.at_budget))),
+                Entry::text(row.learner.settings_against_reference(&row.task)),
+            ]
+        })
+        .collect();
     Table { caption, columns, rows }
 }
 
@@ -415,8 +465,8 @@ mod tests {
                 }
             }
         }
-        let (max, at) = anchor(Reference::TianshouSac, "hopper", 100_000).unwrap();
-        assert_eq!((max.mean, at.mean, max.n), (2613.0, 2613.0, 10));
+        let reference = anchor(Reference::TianshouSac, "hopper", 100_000).unwrap();
+        assert_eq!((reference.max.mean, reference.at_budget.mean, reference.max.n), (2613.0, 2613.0, 10));
     }
 
     #[test]
@@ -453,5 +503,31 @@ mod tests {
                 .settings_against_reference("hopper")
                 .starts_with("differs: sac.lr 0.0003 vs 0.001 (ours")
         );
+    }
+
+    #[test]
+    fn the_report_draws_the_rows_with_a_test_and_says_how_to_read_them() {
+        let learner = |_: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, "hopper")));
+        let mut two_tasks = scope("td3-paper2018", 100_000);
+        two_tasks.tasks.push("walker2d");
+        let rows = fidelity_rows(&runs("td3-paper2018", 100.0), &two_tasks, &learner);
+        assert_eq!(rows.len(), 2);
+        assert!(rows[0].difference().is_some() && rows[1].difference().is_none(), "no walker2d runs");
+        let dir = std::env::temp_dir().join(format!("c2hrl-fidelity-report-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut readme = String::new();
+        let files = super::super::report_figures::fidelity(&rows, 100_000, &dir, &mut readme).unwrap();
+        assert_eq!(files.len(), 2, "PNG and SVG");
+        assert!(
+            readme.contains("## Ours against the references") && readme.contains("fidelity-differences.png")
+        );
+        let svg = std::fs::read_to_string(dir.join("fidelity-differences.svg")).unwrap();
+        assert!(svg.contains("hopper · td3-paper2018") && !svg.contains("walker2d"), "only rows with a test");
+        let mut none = String::new();
+        assert!(
+            super::super::report_figures::fidelity(&rows[1..], 100_000, &dir, &mut none).unwrap().is_empty()
+        );
+        assert!(none.is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

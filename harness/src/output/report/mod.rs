@@ -319,6 +319,11 @@ pub fn render(
     let (comparisons, normaliser) = tables_section(experiment, &runs, dir, &mut readme)?;
     let mut figures = report_figures::per_task(experiment, &runs, dir, &mut readme)?;
     figures.extend(report_figures::sensitivity(experiment, &runs, dir, &mut readme)?);
+    if experiment.tables.contains(&TableId::Fidelity) {
+        let scope = scope(experiment, TableId::Fidelity);
+        let rows = fidelity::fidelity_rows(&runs, &scope, &|variant| learner_of(experiment, variant));
+        figures.extend(report_figures::fidelity(&rows, experiment.total_steps, dir, &mut readme)?);
+    }
     if let Some(normaliser) = &normaliser {
         for &id in &comparisons {
             let (scope, title) = (scope(experiment, id), id.title());

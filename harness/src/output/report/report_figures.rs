@@ -9,8 +9,10 @@ use algorithms::seeding::stream;
 
 use super::aggregate::{self, Interval, RESAMPLES};
 use super::aggregate_tables::{ScoreKind, improvement_pairs, normalised_strata};
+use super::fidelity::FidelityRow;
 use super::figures::aggregates::{Bands, Improvements, IntervalEstimates};
 use super::figures::curves::{Panel, TaskCurves, grid};
+use super::figures::fidelity::{DifferenceRow, Differences};
 use super::figures::selection::Timeline;
 use super::figures::sensitivity::{Sensitivity, Series};
 use super::figures::{Figure, render};
@@ -96,6 +98,43 @@ pub fn per_task(
             add(dir, &format!("selection-{}", t.task), &t.task, t, readme, &mut files)?;
         }
     }
+    Ok(files)
+}
+
+/// The fidelity table's differences as one figure (none if no row has a test yet).
+pub fn fidelity(
+    rows: &[FidelityRow],
+    budget: usize,
+    dir: &Path,
+    readme: &mut String,
+) -> Result<Vec<PathBuf>, String> {
+    let rows: Vec<DifferenceRow> = rows
+        .iter()
+        .filter_map(|row| {
+            let reference_mean = row.theirs?.max.mean;
+            let label = format!("{} · {}", row.task, row.variant);
+            DifferenceRow::new(label, row.variant.clone(), row.difference()?, reference_mean)
+        })
+        .collect();
+    if rows.is_empty() {
+        return Ok(Vec::new());
+    }
+    let _ = writeln!(
+        readme,
+        "## Ours against the references\n\nEach configuration's max ≤ {budget} minus its reference's, with the 95% \
+         confidence interval of Welch's test, in percent of the reference's mean (so that tasks share one axis). An \
+         interval across 0 is the table's \"consistent\"; its width is how large a difference the seeds could have \
+         shown.\n"
+    );
+    let figure = Differences {
+        title: format!(
+            "ours − reference, max ≤ {}, % of the reference's mean (95% CI)",
+            super::figures::steps_label(budget as f64)
+        ),
+        rows,
+    };
+    let mut files = Vec::new();
+    add(dir, "fidelity-differences", "ours against the references", &figure, readme, &mut files)?;
     Ok(files)
 }
 

@@ -23,7 +23,7 @@ fn decimals(span: f64) -> usize {
 }
 
 /// A value range covering `intervals`, with a margin.
-fn range(intervals: impl Iterator<Item = Interval>) -> (f64, f64) {
+pub(super) fn range(intervals: impl Iterator<Item = Interval>) -> (f64, f64) {
     let (lo, hi) = intervals
         .filter(|i| i.low.is_finite() && i.high.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| (lo.min(i.low), hi.max(i.high)));
@@ -41,7 +41,7 @@ fn method_entries<'a>(methods: impl Iterator<Item = &'a String>) -> Vec<LegendEn
 }
 
 /// Rows of horizontal intervals in `area`, labelled by `labels`, coloured by `colours`.
-fn interval_rows<DB: DrawingBackend>(
+pub(super) fn interval_rows<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     labels: &[String],
@@ -97,7 +97,7 @@ fn interval_rows<DB: DrawingBackend>(
 }
 
 /// The label column's width for `labels`.
-fn label_width(labels: &[String]) -> u32 {
+pub(super) fn label_width(labels: &[String]) -> u32 {
     let px = text_px();
     labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as u32 * px * 3 / 5 + px
 }

@@ -7,6 +7,7 @@
 //! - `curves`: Figures 3 and 4 of the paper (training curves per task, and the 2×3 panel);
 //! - `selection`: Table 3's picture, the agent each C2HRL run ran at each point;
 //! - `sensitivity`: a sweep's score against each swept value;
+//! - `fidelity`: our score minus a published reference's, with its interval, per configuration;
 //! - `aggregates`: rliable's figures (interval estimates, performance profiles,
 //!   probability of improvement, sample-efficiency curves).
 
@@ -21,6 +22,7 @@ use super::style::colour;
 
 pub mod aggregates;
 pub mod curves;
+pub mod fidelity;
 pub mod selection;
 pub mod sensitivity;
 
