@@ -401,7 +401,8 @@ pub fn bench_learner(
 fn print_products(r: &bench::learner::LearnerBenchResult) {
     let p = &r.products;
     println!(
-        "  the update's matrix products on faer, one thread, each timed alone (the rest of its FLOPs are the narrow layers'):"
+        "  the update's matrix products on faer, one thread, each timed alone (the FLOP count also has the narrow layers \
+         and the first layers' input gradients, which the passes skip):"
     );
     println!(
         "    {:<22} {:>6} {:>10} {:>8} {:>13}",

@@ -104,6 +104,38 @@ fn bench_env_prints_both_rates_and_their_ratio() {
 }
 
 #[test]
+fn bench_learner_splits_an_update_into_its_products_and_the_rest() {
+    let output = c2hrl(&[
+        "bench",
+        "learner",
+        "--method",
+        "td3",
+        "--task",
+        "hopper",
+        "--updates",
+        "20",
+        "--trials",
+        "1",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    // TD3 paper2018 on Hopper: 14 → 400 → 300 → 1 critics and an 11 → 400 → 300 → 3 actor.
+    for shape in ["300x400 . 400x100      NNN", "400x14 . 14x100        NNN", "11x100 . 100x400       TNT"] {
+        assert!(text.contains(shape), "{shape} in {text}");
+    }
+    let number_after = |label: &str| -> f64 {
+        let rest = &text[text.find(label).unwrap_or_else(|| panic!("{label} in {text}")) + label.len()..];
+        rest.split(|c: char| !(c.is_ascii_digit() || c == '.')).next().unwrap().parse().unwrap()
+    };
+    let share = number_after("GEMM), ");
+    let ceiling = number_after("the ratio to GEMM would be ");
+    let ratio = number_after("ratio to GEMM ");
+    assert!(share > 0.0 && ceiling > 0.0, "{text}");
+    // The update's ratio is the ceiling times the products' share (to the printed rounding).
+    assert!((ceiling * share / 100.0 - ratio).abs() < 0.02, "{ceiling} × {share}% against {ratio}: {text}");
+}
+
+#[test]
 fn demo_runs_an_episode_of_every_task() {
     let output = c2hrl(&["demo", "--episodes", "1", "--seed", "3"]);
     assert!(output.status.success(), "{}", stderr(&output));
