@@ -411,6 +411,37 @@ fn video(
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    /// The shipped experiments whose point is a comparison at equal settings keep them equal
+    /// (a preset's defaults may change; this says when the experiment must follow), and the
+    /// fidelity run's own configurations say how theirs differ.
+    #[test]
+    fn the_shipped_fidelity_experiments_state_their_settings_against_the_references() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+        let settings = |file: &str| -> Vec<(String, String)> {
+            let experiment = Experiment::load(&dir.join(file), "paper").unwrap();
+            experiment
+                .variant_names()
+                .iter()
+                .map(|v| {
+                    let learner = learner_of(&experiment, v.as_str()).unwrap();
+                    (v.to_string(), learner.settings_against_reference("hopper"))
+                })
+                .collect()
+        };
+        for (variant, text) in settings("fidelity-matched.toml") {
+            assert!(text.starts_with("same settings"), "{variant}: {text}");
+        }
+        let fidelity = settings("fidelity.toml");
+        assert_eq!(fidelity.len(), 4);
+        assert!(
+            fidelity[0].1.starts_with("same settings"),
+            "td3 paper2018 is the TD3 paper's code: {fidelity:?}"
+        );
+        assert!(fidelity[1..].iter().all(|(_, text)| text.starts_with("differs: ")), "{fidelity:?}");
+    }
+
     #[test]
     fn unix_times_print_as_utc_dates() {
         assert_eq!(super::utc(0), "1970-01-01 00:00 UTC");
