@@ -1,0 +1,248 @@
+//! The published references the fidelity table holds our learners against, their numbers at
+//! 100k and 300k steps, and their settings written in our configuration keys.
+//!
+//! The references (10 seeds each; their numbers below were computed from the published
+//! per-seed evaluation curves, every 5,000 steps, 10 deterministic episodes each):
+//! - TD3's paper curves (Fujimoto et al. 2018, gym v1): the paper's own code, as the
+//!   `paper2018` preset runs it;
+//! - Tianshou's TD3 (gym v3): 256-256, Adam 3e-4, batch 256, 25,000 random steps, as the
+//!   `repo2023` preset (`repo2019` differs in acting randomly for 10,000 steps);
+//! - Tianshou's SAC (gym v3): 256-256, lr 1e-3, fixed α = 0.2, batch 256, 10,000 random
+//!   steps, one update per step.
+//!
+//! Their statistics: "max ≤ budget" is the largest mean over seeds of the evaluations up to
+//! the budget, with the std over seeds at that evaluation (TD3's definition of max average
+//! return); "at budget" is the mean ± std of the evaluation at the budget.
+
+use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset};
+use algorithms::named::Named as _;
+
+use super::Statistics;
+use crate::output::report::stats::Summary;
+
+/// Seeds of every reference curve set.
+const REFERENCE_RUNS: usize = 10;
+
+/// A published reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reference {
+    Td3Paper,
+    TianshouTd3,
+    TianshouSac,
+}
+
+impl Reference {
+    #[must_use]
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Td3Paper => "TD3 paper curves (gym v1)",
+            Self::TianshouTd3 => "Tianshou TD3 (gym v3)",
+            Self::TianshouSac => "Tianshou SAC (gym v3)",
+        }
+    }
+}
+
+/// A reference's numbers on one task at one budget: (at budget, max ≤ budget), each mean
+/// and std over its 10 seeds.
+type Anchor = (Reference, &'static str, usize, (f64, f64), (f64, f64));
+
+/// The published anchors at 100k and 300k steps (mean ± std over 10 seeds), as computed
+/// from the TD3 repository's `learning_curves` and Tianshou's per-seed benchmark CSVs.
+pub(super) const ANCHORS: &[Anchor] = &[
+    (Reference::Td3Paper, "hopper", 100_000, (659.0, 752.0), (827.0, 621.0)),
+    (Reference::Td3Paper, "walker2d", 100_000, (770.0, 586.0), (860.0, 671.0)),
+    (Reference::Td3Paper, "halfcheetah", 100_000, (5514.0, 554.0), (5514.0, 554.0)),
+    (Reference::Td3Paper, "ant", 100_000, (586.0, 185.0), (586.0, 185.0)),
+    (Reference::Td3Paper, "hopper", 300_000, (2410.0, 900.0), (2710.0, 682.0)),
+    (Reference::Td3Paper, "walker2d", 300_000, (3335.0, 957.0), (3343.0, 545.0)),
+    (Reference::Td3Paper, "halfcheetah", 300_000, (7697.0, 727.0), (7697.0, 727.0)),
+    (Reference::Td3Paper, "ant", 300_000, (1953.0, 1014.0), (1953.0, 1014.0)),
+    (Reference::TianshouTd3, "hopper", 100_000, (597.0, 288.0), (711.0, 550.0)),
+    (Reference::TianshouTd3, "walker2d", 100_000, (483.0, 174.0), (483.0, 174.0)),
+    (Reference::TianshouTd3, "halfcheetah", 100_000, (5336.0, 376.0), (5336.0, 376.0)),
+    (Reference::TianshouTd3, "ant", 100_000, (828.0, 224.0), (919.0, 227.0)),
+    (Reference::TianshouTd3, "humanoid", 100_000, (503.0, 43.0), (503.0, 43.0)),
+    (Reference::TianshouTd3, "swimmer", 100_000, (45.0, 7.0), (45.0, 6.0)),
+    (Reference::TianshouTd3, "hopper", 300_000, (1583.0, 639.0), (1697.0, 968.0)),
+    (Reference::TianshouTd3, "walker2d", 300_000, (1663.0, 445.0), (1663.0, 445.0)),
+    (Reference::TianshouTd3, "halfcheetah", 300_000, (7546.0, 717.0), (7652.0, 744.0)),
+    (Reference::TianshouTd3, "ant", 300_000, (2836.0, 523.0), (2978.0, 827.0)),
+    (Reference::TianshouTd3, "humanoid", 300_000, (2311.0, 776.0), (2311.0, 776.0)),
+    (Reference::TianshouTd3, "swimmer", 300_000, (59.0, 17.0), (59.0, 17.0)),
+    (Reference::TianshouSac, "hopper", 100_000, (2613.0, 991.0), (2613.0, 991.0)),
+    (Reference::TianshouSac, "walker2d", 100_000, (1305.0, 795.0), (1305.0, 795.0)),
+    (Reference::TianshouSac, "halfcheetah", 100_000, (6515.0, 514.0), (6515.0, 514.0)),
+    (Reference::TianshouSac, "ant", 100_000, (1020.0, 450.0), (1020.0, 450.0)),
+    (Reference::TianshouSac, "humanoid", 100_000, (629.0, 106.0), (644.0, 102.0)),
+    (Reference::TianshouSac, "swimmer", 100_000, (40.0, 1.0), (40.0, 1.0)),
+    (Reference::TianshouSac, "hopper", 300_000, (3388.0, 115.0), (3403.0, 95.0)),
+    (Reference::TianshouSac, "walker2d", 300_000, (3387.0, 1182.0), (3583.0, 1225.0)),
+    (Reference::TianshouSac, "halfcheetah", 300_000, (9059.0, 1051.0), (9150.0, 1051.0)),
+    (Reference::TianshouSac, "ant", 300_000, (3561.0, 780.0), (3599.0, 707.0)),
+    (Reference::TianshouSac, "humanoid", 300_000, (2045.0, 1311.0), (2045.0, 1311.0)),
+    (Reference::TianshouSac, "swimmer", 300_000, (41.0, 2.0), (43.0, 1.0)),
+];
+
+/// The learner configuration of a row, as its cells resolved it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Learner {
+    Td3(Td3Config),
+    Sac(SacConfig),
+}
+
+impl Learner {
+    /// The reference whose settings are closest to the preset's.
+    #[must_use]
+    pub fn reference(&self) -> Reference {
+        match self {
+            Self::Td3(c) if c.preset == Td3Preset::Paper2018 => Reference::Td3Paper,
+            Self::Td3(_) => Reference::TianshouTd3,
+            Self::Sac(_) => Reference::TianshouSac,
+        }
+    }
+
+    /// How the row's settings differ from its reference's, both in our configuration keys,
+    /// and which environment versions each ran.
+    #[must_use]
+    pub fn settings_against_reference(&self, task: &str) -> String {
+        let (environments, theirs) = match self.reference() {
+            Reference::Td3Paper => {
+                ("gym v1 and MuJoCo 1.50 there", Self::Td3(Td3Config::preset(Td3Preset::Paper2018, task)))
+            }
+            // Tianshou's TD3 (C.5): 256-256, lr 3e-4, batch 256, 25k random steps, noise
+            // 0.1/0.2/0.5, delay 2: the current repository's settings, our repo2023.
+            Reference::TianshouTd3 => {
+                ("gym v3 there", Self::Td3(Td3Config::preset(Td3Preset::Repo2023, task)))
+            }
+            Reference::TianshouSac => ("gym v3 there", Self::Sac(tianshou_sac())),
+        };
+        let differences = self.differences(&theirs);
+        if differences.is_empty() {
+            format!("same settings; {environments}, v4 and MuJoCo 2.2.2 here")
+        } else {
+            format!("differs: {} (ours vs theirs); {environments}, v4 here", differences.join(", "))
+        }
+    }
+
+    /// `key ours vs theirs` for every configuration key whose value differs.
+    fn differences(&self, theirs: &Self) -> Vec<String> {
+        let (prefix, ours, theirs) = match (self, theirs) {
+            (Self::Td3(a), Self::Td3(b)) => ("td3", serde_json::to_value(a), serde_json::to_value(b)),
+            (Self::Sac(a), Self::Sac(b)) => ("sac", serde_json::to_value(a), serde_json::to_value(b)),
+            _ => return vec!["another algorithm".into()],
+        };
+        let (Ok(serde_json::Value::Object(ours)), Ok(serde_json::Value::Object(theirs))) = (ours, theirs)
+        else {
+            return vec!["settings that could not be compared".into()];
+        };
+        ours.iter()
+            .filter(|(key, value)| theirs.get(*key) != Some(value))
+            .map(|(key, value)| {
+                let other = theirs.get(key).map_or_else(|| "unset".to_owned(), setting);
+                format!("{prefix}.{key} {} vs {other}", setting(value))
+            })
+            .collect()
+    }
+
+    #[must_use]
+    pub fn name(&self) -> String {
+        match self {
+            Self::Td3(c) => format!("td3 {}", c.preset.name()),
+            Self::Sac(c) => format!("sac {}", c.preset.name()),
+        }
+    }
+}
+
+/// Tianshou's SAC (REFERENCE_RESULTS C.5: 256-256, lr 1e-3, fixed α = 0.2, 10k random
+/// steps, batch 256, one update per environment step once the random steps are done) in our
+/// terms: spinup2020's twin-Q form with its batch and schedule.
+fn tianshou_sac() -> SacConfig {
+    SacConfig {
+        batch_size: 256,
+        update_after: 10_000,
+        update_every: 1,
+        ..SacConfig::preset(SacPreset::Spinup2020)
+    }
+}
+
+/// A setting's value as the table prints it: strings bare, lists with commas.
+fn setting(value: &serde_json::Value) -> String {
+    match value {
+        serde_json::Value::String(text) => text.clone(),
+        serde_json::Value::Array(items) => {
+            format!("[{}]", items.iter().map(setting).collect::<Vec<_>>().join(", "))
+        }
+        other => other.to_string(),
+    }
+}
+
+/// A reference's numbers on `task` at `budget`, if it published any there.
+#[must_use]
+pub fn anchor(reference: Reference, task: &str, budget: usize) -> Option<Statistics> {
+    ANCHORS.iter().find(|a| a.0 == reference && a.1 == task && a.2 == budget).map(|a| {
+        let s = |(mean, std_ddof0): (f64, f64)| Summary { mean, std_ddof0, n: REFERENCE_RUNS };
+        Statistics { max: s(a.4), at_budget: s(a.3) }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_has_a_reference_at_both_budgets_on_the_fidelity_tasks() {
+        for learner in [
+            Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, "hopper")),
+            Learner::Td3(Td3Config::preset(Td3Preset::Repo2019, "hopper")),
+            Learner::Sac(SacConfig::preset(SacPreset::Spinup2018)),
+            Learner::Sac(SacConfig::preset(SacPreset::Spinup2020)),
+        ] {
+            for task in ["hopper", "walker2d", "halfcheetah"] {
+                for budget in [100_000, 300_000] {
+                    assert!(
+                        anchor(learner.reference(), task, budget).is_some(),
+                        "{learner:?} {task} {budget}"
+                    );
+                }
+            }
+        }
+        let reference = anchor(Reference::TianshouSac, "hopper", 100_000).unwrap();
+        assert_eq!((reference.max.mean, reference.at_budget.mean, reference.max.n), (2613.0, 2613.0, 10));
+    }
+
+    #[test]
+    fn the_settings_column_lists_every_key_that_differs_from_the_reference_s() {
+        let paper = Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, "hopper"));
+        assert_eq!(
+            paper.settings_against_reference("hopper"),
+            "same settings; gym v1 and MuJoCo 1.50 there, v4 and MuJoCo 2.2.2 here"
+        );
+        // repo2019 acts randomly for 10,000 steps, Tianshou's TD3 for 25,000 (REFERENCE_RESULTS
+        // C.5): at 100k steps that is a difference to state.
+        let repo = Learner::Td3(Td3Config::preset(Td3Preset::Repo2019, "hopper"));
+        assert_eq!(
+            repo.settings_against_reference("hopper"),
+            "differs: td3.preset repo2019 vs repo2023, td3.start_steps 10000 vs 25000 (ours vs theirs); gym v3 there, v4 here"
+        );
+        let spinup2018 = Learner::Sac(SacConfig::preset(SacPreset::Spinup2018));
+        let text = spinup2018.settings_against_reference("hopper");
+        for difference in [
+            "sac.preset spinup2018 vs spinup2020",
+            "sac.hidden [400, 300] vs [256, 256]",
+            "sac.batch_size 100 vs 256",
+            "sac.update_after 1000 vs 10000",
+            "sac.update_every 50 vs 1",
+        ] {
+            assert!(text.contains(difference), "{difference} in {text}");
+        }
+        // A variant with Tianshou's batch and schedule is "same settings".
+        let matched = Learner::Sac(tianshou_sac());
+        assert!(matched.settings_against_reference("walker2d").starts_with("same settings"));
+        let overridden = Learner::Sac(SacConfig { lr: 3e-4, ..tianshou_sac() });
+        assert!(
+            overridden
+                .settings_against_reference("hopper")
+                .starts_with("differs: sac.lr 0.0003 vs 0.001 (ours")
+        );
+    }
+}
