@@ -21,6 +21,8 @@ pub enum Layout {
 }
 
 impl Layout {
+    /// The layout of an operand with `rows` rows `row_stride` apart (a single row reads the
+    /// same either way, and counts as column-major).
     fn of(row_stride: isize, rows: usize) -> Self {
         if row_stride == 1 || rows == 1 { Self::ColumnMajor } else { Self::RowMajor }
     }
