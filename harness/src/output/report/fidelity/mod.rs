@@ -15,17 +15,15 @@ use super::stats::{ALPHA, Summary, Welch, mean, std_ddof0, welch};
 use super::table::{ColumnSpec, Entry, Table};
 use super::tables::{Scope, best_mean_point, completeness, scores_on_grid};
 
-/// A row's verdict: Welch's two-sided test at α on max ≤ budget, with the test itself.
+/// The verdict of Welch's two-sided test at α on max ≤ budget (`—` where there is no test).
 #[must_use]
-pub fn verdict(ours: Summary, theirs: Summary) -> (&'static str, Option<Welch>) {
-    let test = welch(ours, theirs);
-    let verdict = match test {
+pub fn verdict(test: Option<Welch>) -> &'static str {
+    match test {
         None => "—",
         Some(w) if w.p >= ALPHA => "consistent",
         Some(w) if w.t < 0.0 => "below",
         Some(_) => "above",
-    };
-    (verdict, test)
+    }
 }
 
 /// `mean ± std` of a sample; one run has no spread to show, and no runs no value.
@@ -75,10 +73,15 @@ pub struct FidelityRow {
     pub theirs: Option<Statistics>,
     /// Welch's test of max ≤ budget, where both sides allow one.
     pub test: Option<Welch>,
-    pub verdict: &'static str,
 }
 
 impl FidelityRow {
+    /// consistent, below, above, or `—` without a test.
+    #[must_use]
+    pub fn verdict(&self) -> &'static str {
+        verdict(self.test)
+    }
+
     /// Ours − theirs on max ≤ budget, with its 95% confidence interval.
     #[must_use]
     pub fn difference(&self) -> Option<Interval> {
@@ -104,10 +107,7 @@ pub fn fidelity_rows(
         for &task in &scope.tasks {
             let ours = our_statistics(runs, task, variant, budget, scope.freq_steps);
             let theirs = anchor(reference, task, budget);
-            let (verdict, test) = match (ours, theirs) {
-                (Some(o), Some(t)) => verdict(o.max, t.max),
-                _ => ("—", None),
-            };
+            let test = ours.zip(theirs).and_then(|(o, t)| welch(o.max, t.max));
             rows.push(FidelityRow {
                 variant: variant.to_owned(),
                 learner: learner.clone(),
@@ -116,7 +116,6 @@ pub fn fidelity_rows(
                 ours,
                 theirs,
                 test,
-                verdict,
             });
         }
     }
@@ -174,7 +173,7 @@ pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> O
                 Entry::mean_std(pair(row.theirs.map(|t| t.max))),
                 Entry::number(row.test.map(|w| w.p), 3),
                 Entry::interval(row.difference().map(|i| (i.point, i.low, i.high))),
-                Entry::text(row.verdict),
+                Entry::text(row.verdict()),
                 sample_entry(row.ours.map(|o| o.at_budget)),
                 Entry::mean_std(pair(row.theirs.map(|t| t.at_budget))),
                 Entry::text(row.learner.settings_against_reference(&row.task)),
@@ -197,10 +196,10 @@ mod tests {
     #[test]
     fn the_verdict_follows_welch_s_test_on_both_samples() {
         let reference = summary(827.0, 621.0, 10);
-        assert_eq!(verdict(summary(900.0, 500.0, 5), reference).0, "consistent");
-        assert_eq!(verdict(summary(100.0, 20.0, 5), reference).0, "below");
-        assert_eq!(verdict(summary(3000.0, 100.0, 5), reference).0, "above");
-        assert_eq!(verdict(summary(3000.0, 100.0, 1), reference).0, "—", "one run is no sample");
+        assert_eq!(verdict(welch(summary(900.0, 500.0, 5), reference)), "consistent");
+        assert_eq!(verdict(welch(summary(100.0, 20.0, 5), reference)), "below");
+        assert_eq!(verdict(welch(summary(3000.0, 100.0, 5), reference)), "above");
+        assert_eq!(verdict(welch(summary(3000.0, 100.0, 1), reference)), "—", "one run is no sample");
     }
 
     /// Five Hopper runs whose curves rise linearly to `top` at 100k steps (seed k adds 10·k).
