@@ -97,14 +97,15 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Str
         TableId::Table3 => table3::table3(runs, &scope),
         TableId::Table4 => tables::comparison_table(runs, &scope, "Table 4 (ablations)", paper::TABLE4),
         TableId::Fidelity => {
-            fidelity::fidelity_table(runs, &scope, &|variant| learner_of(experiment, variant))
+            fidelity::fidelity_table(runs, &scope, &|variant, task| learner_of(experiment, variant, task))
         }
     })
 }
 
-/// The TD3 or SAC configuration a variant's cells run, as they resolved it.
-fn learner_of(experiment: &Experiment, variant: &str) -> Option<fidelity::Learner> {
-    let cell = experiment.cells.iter().find(|c| c.variant.as_str() == variant)?;
+/// The TD3 or SAC configuration a variant's cells run on `task`, as they resolved it (per task:
+/// td3 paper2018's warm-up is 1,000 steps on Hopper and Walker2d, 10,000 elsewhere).
+fn learner_of(experiment: &Experiment, variant: &str, task: &str) -> Option<fidelity::Learner> {
+    let cell = experiment.cells.iter().find(|c| c.variant.as_str() == variant && c.task.name() == task)?;
     match &experiment.resolved(cell).config {
         MethodConfig::Td3(td3) => Some(fidelity::Learner::Td3(td3.clone())),
         MethodConfig::Sac(sac) => Some(fidelity::Learner::Sac(sac.clone())),
@@ -321,7 +322,8 @@ pub fn render(
     figures.extend(report_figures::sensitivity(experiment, &runs, dir, &mut readme)?);
     if experiment.tables.contains(&TableId::Fidelity) {
         let scope = scope(experiment, TableId::Fidelity);
-        let rows = fidelity::fidelity_rows(&runs, &scope, &|variant| learner_of(experiment, variant));
+        let rows =
+            fidelity::fidelity_rows(&runs, &scope, &|variant, task| learner_of(experiment, variant, task));
         figures.extend(report_figures::fidelity(&rows, experiment.total_steps, dir, &mut readme)?);
     }
     if let Some(normaliser) = &normaliser {
@@ -419,27 +421,27 @@ mod tests {
     #[test]
     fn the_shipped_fidelity_experiments_state_their_settings_against_the_references() {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+        // Each variant on each of its tasks, resolved as its cells run there.
         let settings = |file: &str| -> Vec<(String, String)> {
             let experiment = Experiment::load(&dir.join(file), "paper").unwrap();
-            experiment
-                .variant_names()
-                .iter()
-                .map(|v| {
-                    let learner = learner_of(&experiment, v.as_str()).unwrap();
-                    (v.to_string(), learner.settings_against_reference("hopper"))
-                })
-                .collect()
+            let mut settings = Vec::new();
+            for variant in experiment.variant_names() {
+                for task in experiment.tasks() {
+                    let learner = learner_of(&experiment, variant.as_str(), task.name()).unwrap();
+                    settings
+                        .push((format!("{variant} {task}"), learner.settings_against_reference(task.name())));
+                }
+            }
+            settings
         };
-        for (variant, text) in settings("fidelity-matched.toml") {
-            assert!(text.starts_with("same settings"), "{variant}: {text}");
+        for (cell, text) in settings("fidelity-matched.toml") {
+            assert!(text.starts_with("same settings"), "{cell}: {text}");
         }
         let fidelity = settings("fidelity.toml");
-        assert_eq!(fidelity.len(), 4);
-        assert!(
-            fidelity[0].1.starts_with("same settings"),
-            "td3 paper2018 is the TD3 paper's code: {fidelity:?}"
-        );
-        assert!(fidelity[1..].iter().all(|(_, text)| text.starts_with("differs: ")), "{fidelity:?}");
+        assert_eq!(fidelity.len(), 4 * 3, "four configurations on three tasks");
+        // td3 paper2018 is the TD3 paper's code on every task, its per-task warm-up included.
+        assert!(fidelity[..3].iter().all(|(_, text)| text.starts_with("same settings")), "{fidelity:?}");
+        assert!(fidelity[3..].iter().all(|(_, text)| text.starts_with("differs: ")), "{fidelity:?}");
     }
 
     #[test]

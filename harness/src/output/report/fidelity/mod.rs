@@ -92,25 +92,26 @@ impl FidelityRow {
     }
 }
 
-/// Every TD3 and SAC configuration of `scope` on each of its tasks, in the scope's order.
+/// Every TD3 and SAC configuration of `scope` on each of its tasks, in the scope's order, with
+/// the configuration `learner_of(variant, task)` says the variant's cells ran there.
 #[must_use]
 pub fn fidelity_rows(
     runs: &Runs,
     scope: &Scope,
-    learner_of: &dyn Fn(&str) -> Option<Learner>,
+    learner_of: &dyn Fn(&str, &str) -> Option<Learner>,
 ) -> Vec<FidelityRow> {
     let budget = scope.total_steps;
     let mut rows = Vec::new();
     for &variant in &scope.methods {
-        let Some(learner) = learner_of(variant) else { continue };
-        let reference = learner.reference();
         for &task in &scope.tasks {
+            let Some(learner) = learner_of(variant, task) else { continue };
+            let reference = learner.reference();
             let ours = our_statistics(runs, task, variant, budget, scope.freq_steps);
             let theirs = anchor(reference, task, budget);
             let test = ours.zip(theirs).and_then(|(o, t)| welch(o.max, t.max));
             rows.push(FidelityRow {
                 variant: variant.to_owned(),
-                learner: learner.clone(),
+                learner,
                 task: task.to_owned(),
                 reference,
                 ours,
@@ -124,7 +125,11 @@ pub fn fidelity_rows(
 
 /// The fidelity table of `scope`, with each row's learner from `learner_of`.
 #[must_use]
-pub fn fidelity_table(runs: &Runs, scope: &Scope, learner_of: &dyn Fn(&str) -> Option<Learner>) -> Table {
+pub fn fidelity_table(
+    runs: &Runs,
+    scope: &Scope,
+    learner_of: &dyn Fn(&str, &str) -> Option<Learner>,
+) -> Table {
     let budget = scope.total_steps;
     let mut caption = format!(
         "Fidelity at {budget} steps: each TD3 and SAC configuration against the published curves whose settings are closest \
@@ -241,7 +246,7 @@ mod tests {
 
     #[test]
     fn a_row_holds_our_statistic_the_preset_s_reference_and_the_verdict() {
-        let learner = |_: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, "hopper")));
+        let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
         let table = fidelity_table(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner);
         let row: Vec<&str> = table.rows[0].iter().map(|e| e.display.as_str()).collect();
         // Our max ≤ 100k is the last evaluation: mean 100 + 20, std over seeds √200.
@@ -271,13 +276,13 @@ mod tests {
             ("1", "800 (one run)", "—")
         );
         assert_eq!((cells(1)[3].as_str(), cells(1)[4].as_str(), cells(1)[10].as_str()), ("0", "–", "–"));
-        let none = fidelity_table(&runs("cerl", 800.0), &scope("cerl", 100_000), &|_| None);
+        let none = fidelity_table(&runs("cerl", 800.0), &scope("cerl", 100_000), &|_, _| None);
         assert!(none.rows.is_empty(), "only TD3 and SAC configurations have references");
     }
 
     #[test]
     fn the_report_draws_the_rows_with_a_test_and_says_how_to_read_them() {
-        let learner = |_: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, "hopper")));
+        let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
         let mut two_tasks = scope("td3-paper2018", 100_000);
         two_tasks.tasks.push("walker2d");
         let rows = fidelity_rows(&runs("td3-paper2018", 100.0), &two_tasks, &learner);
