@@ -139,7 +139,9 @@ pub fn fidelity_table(
          α = {ALPHA}, with the 95% confidence interval of the difference of the two means it implies; verdict consistent where \
          p ≥ α (the interval holds 0), else below or above. Settings vs reference: every configuration key whose value \
          differs from the reference's settings written in our keys (the TD3 paper's code is our td3 paper2018, Tianshou's TD3 \
-         our td3 repo2023, Tianshou's SAC our sac spinup2020 with batch_size 256, update_after 10000 and update_every 1). {}.",
+         our td3 repo2023, Tianshou's SAC our sac spinup2020 with batch_size 256, update_after 10000 and update_every 1); for \
+         SAC, when it updates in place of update_after and update_every, which sac spinup2018 does not read (it updates at \
+         each episode's end). {}.",
         scope.describe()
     );
     if !ANCHORS.iter().any(|a| a.2 == budget) {

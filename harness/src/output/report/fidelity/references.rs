@@ -14,7 +14,7 @@
 //! the budget, with the std over seeds at that evaluation (TD3's definition of max average
 //! return); "at budget" is the mean ± std of the evaluation at the budget.
 
-use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset};
+use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset, TrainSchedule};
 use algorithms::named::Named as _;
 
 use super::Statistics;
@@ -124,24 +124,47 @@ impl Learner {
         }
     }
 
-    /// `key ours vs theirs` for every configuration key whose value differs.
+    /// `key ours vs theirs` for every configuration key whose value differs, and for SAC the
+    /// training schedule in place of the keys it is made of: spinup2018 trains at each
+    /// episode's end and never reads `update_after` or `update_every`, so those keys alone
+    /// would misstate when it trains.
     fn differences(&self, theirs: &Self) -> Vec<String> {
-        let (prefix, ours, theirs) = match (self, theirs) {
-            (Self::Td3(a), Self::Td3(b)) => ("td3", serde_json::to_value(a), serde_json::to_value(b)),
-            (Self::Sac(a), Self::Sac(b)) => ("sac", serde_json::to_value(a), serde_json::to_value(b)),
-            _ => return vec!["another algorithm".into()],
-        };
-        let (Ok(serde_json::Value::Object(ours)), Ok(serde_json::Value::Object(theirs))) = (ours, theirs)
+        if std::mem::discriminant(self) != std::mem::discriminant(theirs) {
+            return vec!["another algorithm".into()];
+        }
+        let (Some((prefix, ours_keys)), Some((_, their_keys))) = (self.read_keys(), theirs.read_keys())
         else {
             return vec!["settings that could not be compared".into()];
         };
-        ours.iter()
-            .filter(|(key, value)| theirs.get(*key) != Some(value))
+        let mut differences: Vec<String> = ours_keys
+            .iter()
+            .filter(|(key, value)| their_keys.get(*key) != Some(value))
             .map(|(key, value)| {
-                let other = theirs.get(key).map_or_else(|| "unset".to_owned(), setting);
+                let other = their_keys.get(key).map_or_else(|| "unset".to_owned(), setting);
                 format!("{prefix}.{key} {} vs {other}", setting(value))
             })
-            .collect()
+            .collect();
+        if let (Self::Sac(ours), Self::Sac(theirs)) = (self, theirs) {
+            let (ours, theirs) = (ours.schedule(), theirs.schedule());
+            if ours != theirs {
+                differences.push(format!("updates {} vs {}", describe(ours), describe(theirs)));
+            }
+        }
+        differences
+    }
+
+    /// The configuration's keys and values, leaving out those the schedule stands for.
+    fn read_keys(&self) -> Option<(&'static str, serde_json::Map<String, serde_json::Value>)> {
+        let (prefix, value) = match self {
+            Self::Td3(c) => ("td3", serde_json::to_value(c)),
+            Self::Sac(c) => ("sac", serde_json::to_value(c)),
+        };
+        let Ok(serde_json::Value::Object(mut keys)) = value else { return None };
+        if let Self::Sac(_) = self {
+            keys.remove("update_after");
+            keys.remove("update_every");
+        }
+        Some((prefix, keys))
     }
 
     #[must_use]
@@ -162,6 +185,18 @@ fn tianshou_sac() -> SacConfig {
         update_after: 10_000,
         update_every: 1,
         ..SacConfig::preset(SacPreset::Spinup2020)
+    }
+}
+
+/// When a schedule trains, counted in 0-based environment step indices as `TrainSchedule`
+/// counts them.
+fn describe(schedule: TrainSchedule) -> String {
+    match schedule {
+        TrainSchedule::EndOfEpisode => "at each episode's end, one per step of it".to_owned(),
+        TrainSchedule::EveryStep { after } | TrainSchedule::Blocks { after, every: 1 } => {
+            format!("one per step from step {after}")
+        }
+        TrainSchedule::Blocks { after, every } => format!("{every} every {every} steps from step {after}"),
     }
 }
 
@@ -230,11 +265,18 @@ mod tests {
             "sac.preset spinup2018 vs spinup2020",
             "sac.hidden [400, 300] vs [256, 256]",
             "sac.batch_size 100 vs 256",
-            "sac.update_after 1000 vs 10000",
-            "sac.update_every 50 vs 1",
+            "updates at each episode's end, one per step of it vs one per step from step 10000",
         ] {
             assert!(text.contains(difference), "{difference} in {text}");
         }
+        // spinup2018 never reads the keys of spinup2020's block schedule.
+        assert!(!text.contains("update_after") && !text.contains("update_every"), "{text}");
+        let spinup2020 = Learner::Sac(SacConfig::preset(SacPreset::Spinup2020));
+        assert_eq!(
+            spinup2020.settings_against_reference("hopper"),
+            "differs: sac.batch_size 100 vs 256, updates 50 every 50 steps from step 1000 vs one per step from step 10000 \
+             (ours vs theirs); gym v3 there, v4 here"
+        );
         // A variant with Tianshou's batch and schedule is "same settings".
         let matched = Learner::Sac(tianshou_sac());
         assert!(matched.settings_against_reference("walker2d").starts_with("same settings"));
