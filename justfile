@@ -37,7 +37,7 @@ alias ablation := reproduce-table4
 [group('reproduce')]
 fidelity profile="paper" jobs="": (_reproduce "fidelity" profile jobs)
 
-# Hopper, 5 seeds: TD3 repo2023, and SAC with batch 256 and one update per step after 10k random steps.
+# Hopper and HalfCheetah, 5 seeds: TD3 repo2023, and SAC with batch 256 and one update per step after 10k random steps.
 # The fidelity run's Tianshou comparisons again, with every setting equal to Tianshou's.
 [group('reproduce')]
 fidelity-matched profile="paper" jobs="": (_reproduce "fidelity-matched" profile jobs)
