@@ -3,10 +3,11 @@
 //! stated test and a verdict per configuration × task ([`references`] holds the references).
 
 mod references;
+mod tianshou;
 
 use std::fmt::Write as _;
 
-use references::{ANCHORS, anchor};
+use references::anchor;
 pub use references::{Learner, Reference};
 
 use super::aggregate::Interval;
@@ -123,6 +124,19 @@ pub fn fidelity_rows(
     rows
 }
 
+/// A reference's own step after `budget` environment steps, as the caption prints it.
+fn own_step(reference: Reference, budget: usize) -> String {
+    reference.own_step(budget).map_or_else(|| "none".to_owned(), |step| step.to_string())
+}
+
+/// The reference's name, and its own step where its count differs from ours.
+fn reference_label(reference: Reference, budget: usize) -> String {
+    match reference.own_step(budget) {
+        Some(step) if step != budget => format!("{}, its step {step}", reference.describe()),
+        _ => reference.describe().to_owned(),
+    }
+}
+
 /// The fidelity table of `scope`, with each row's learner from `learner_of`.
 #[must_use]
 pub fn fidelity_table(
@@ -141,13 +155,21 @@ pub fn fidelity_table(
          differs from the reference's settings written in our keys (the TD3 paper's code is our td3 paper2018, Tianshou's TD3 \
          our td3 repo2023, Tianshou's SAC our sac spinup2020 with batch_size 256, update_after 10000 and update_every 1); for \
          SAC, when it updates in place of update_after and update_every, which sac spinup2018 does not read (it updates at \
-         each episode's end). {}.",
+         each episode's end). Steps are environment steps on both sides: Tianshou's count starts after its random \
+         warm-up ({} steps for TD3, {} for SAC), so its curves are read at its own step {} (TD3) and {} (SAC), which \
+         follow {budget} environment steps as ours do; the TD3 paper's code counts every step. {}.",
+        Reference::TianshouTd3.uncounted_steps(),
+        Reference::TianshouSac.uncounted_steps(),
+        own_step(Reference::TianshouTd3, budget),
+        own_step(Reference::TianshouSac, budget),
         scope.describe()
     );
-    if !ANCHORS.iter().any(|a| a.2 == budget) {
+    let rows = fidelity_rows(runs, scope, learner_of);
+    if rows.iter().all(|row| row.theirs.is_none()) {
         let _ = write!(
             caption,
-            " No reference exists at {budget} steps (only at 100000 and 300000), so there is no verdict."
+            " No reference has a number at {budget} steps on these tasks (the TD3 paper's at 100000 and 300000, \
+             Tianshou's up to 300000 of its own steps), so there is no verdict."
         );
     }
     caption.push_str(&completeness(runs, |k| scope.expects(k), scope.cells()));
@@ -166,7 +188,7 @@ pub fn fidelity_table(
         ColumnSpec::new("ref. at budget", &["reference_at_mean", "reference_at_std"]),
         ColumnSpec::new("settings vs reference", &["settings"]),
     ];
-    let rows = fidelity_rows(runs, scope, learner_of)
+    let rows = rows
         .into_iter()
         .map(|row| {
             let pair = |s: Option<Summary>| s.map(|s| (s.mean, s.std_ddof0));
@@ -176,7 +198,7 @@ pub fn fidelity_table(
                 Entry::text(&row.task),
                 Entry::text(row.ours.map_or(0, |o| o.max.n).to_string()),
                 sample_entry(row.ours.map(|o| o.max)),
-                Entry::text(row.reference.describe()),
+                Entry::text(reference_label(row.reference, budget)),
                 Entry::mean_std(pair(row.theirs.map(|t| t.max))),
                 Entry::number(row.test.map(|w| w.p), 3),
                 Entry::interval(row.difference().map(|i| (i.point, i.low, i.high))),
@@ -264,7 +286,22 @@ mod tests {
         let elsewhere =
             fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 50_000), &learner);
         assert_eq!(elsewhere.rows[0][9].display, "—");
-        assert!(elsewhere.caption.contains("No reference exists at 50000 steps"), "{}", elsewhere.caption);
+        assert!(
+            elsewhere.caption.contains("No reference has a number at 50000 steps"),
+            "{}",
+            elsewhere.caption
+        );
+        // Tianshou's curves are read at the same environment steps as ours: after our 100,000,
+        // its TD3 has counted 75,000 (its 25,000 random steps are not in its count).
+        let repo = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Repo2019, task)));
+        let tianshou = fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 100_000), &repo);
+        let cells: Vec<&str> = tianshou.rows[0].iter().map(|e| e.display.as_str()).collect();
+        assert_eq!((cells[5], cells[6]), ("Tianshou TD3 (gym v3), its step 75000", "461 ± 233"));
+        assert!(
+            tianshou.caption.contains("its own step 75000 (TD3) and 90000 (SAC)"),
+            "{}",
+            tianshou.caption
+        );
         // A configuration with one run so far, and a task with none: no spread, no value.
         let mut one = runs("td3-paper2018", 800.0);
         one.curves.retain(|key, _| key.seed == 0);

@@ -1,14 +1,18 @@
 //! The published references the fidelity table holds our learners against, their numbers at
-//! 100k and 300k steps, and their settings written in our configuration keys.
+//! a budget, and their settings written in our configuration keys.
 //!
-//! The references (10 seeds each; their numbers below were computed from the published
-//! per-seed evaluation curves, every 5,000 steps, 10 deterministic episodes each):
+//! The references (10 seeds each, every 5,000 steps, 10 deterministic episodes each):
 //! - TD3's paper curves (Fujimoto et al. 2018, gym v1): the paper's own code, as the
-//!   `paper2018` preset runs it;
+//!   `paper2018` preset runs it; their numbers at 100k and 300k steps below were computed
+//!   from the repository's per-seed `learning_curves`;
 //! - Tianshou's TD3 (gym v3): 256-256, Adam 3e-4, batch 256, 25,000 random steps, as the
 //!   `repo2023` preset (`repo2019` differs in acting randomly for 10,000 steps);
 //! - Tianshou's SAC (gym v3): 256-256, lr 1e-3, fixed α = 0.2, batch 256, 10,000 random
 //!   steps, one update per step.
+//!
+//! Tianshou's numbers come from its published curves ([`super::tianshou`]), read at the same
+//! number of environment steps as ours: its step count starts after its random warm-up, so
+//! at our budget B its curve is read at its own step B − warm-up.
 //!
 //! Their statistics: "max ≤ budget" is the largest mean over seeds of the evaluations up to
 //! the budget, with the std over seeds at that evaluation (TD3's definition of max average
@@ -17,7 +21,7 @@
 use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset, TrainSchedule};
 use algorithms::named::Named as _;
 
-use super::Statistics;
+use super::{Statistics, tianshou};
 use crate::output::report::stats::Summary;
 
 /// Seeds of every reference curve set.
@@ -40,47 +44,41 @@ impl Reference {
             Self::TianshouSac => "Tianshou SAC (gym v3)",
         }
     }
+
+    /// Random-action steps the reference takes before its step count starts: Tianshou's
+    /// scripts collect them before they call the trainer, whose count starts at 0 (TD3 25,000,
+    /// SAC 10,000); the TD3 paper's code counts every step, as we do.
+    #[must_use]
+    pub fn uncounted_steps(self) -> usize {
+        match self {
+            Self::Td3Paper => 0,
+            Self::TianshouTd3 => 25_000,
+            Self::TianshouSac => 10_000,
+        }
+    }
+
+    /// The reference's own step after `env_steps` environment steps (`None` within its warm-up).
+    #[must_use]
+    pub fn own_step(self, env_steps: usize) -> Option<usize> {
+        env_steps.checked_sub(self.uncounted_steps()).filter(|&step| step > 0)
+    }
 }
 
-/// A reference's numbers on one task at one budget: (at budget, max ≤ budget), each mean
+/// The TD3 paper's numbers on one task at one budget: (at budget, max ≤ budget), each mean
 /// and std over its 10 seeds.
-type Anchor = (Reference, &'static str, usize, (f64, f64), (f64, f64));
+type Anchor = (&'static str, usize, (f64, f64), (f64, f64));
 
-/// The published anchors at 100k and 300k steps (mean ± std over 10 seeds), as computed
-/// from the TD3 repository's `learning_curves` and Tianshou's per-seed benchmark CSVs.
-pub(super) const ANCHORS: &[Anchor] = &[
-    (Reference::Td3Paper, "hopper", 100_000, (659.0, 752.0), (827.0, 621.0)),
-    (Reference::Td3Paper, "walker2d", 100_000, (770.0, 586.0), (860.0, 671.0)),
-    (Reference::Td3Paper, "halfcheetah", 100_000, (5514.0, 554.0), (5514.0, 554.0)),
-    (Reference::Td3Paper, "ant", 100_000, (586.0, 185.0), (586.0, 185.0)),
-    (Reference::Td3Paper, "hopper", 300_000, (2410.0, 900.0), (2710.0, 682.0)),
-    (Reference::Td3Paper, "walker2d", 300_000, (3335.0, 957.0), (3343.0, 545.0)),
-    (Reference::Td3Paper, "halfcheetah", 300_000, (7697.0, 727.0), (7697.0, 727.0)),
-    (Reference::Td3Paper, "ant", 300_000, (1953.0, 1014.0), (1953.0, 1014.0)),
-    (Reference::TianshouTd3, "hopper", 100_000, (597.0, 288.0), (711.0, 550.0)),
-    (Reference::TianshouTd3, "walker2d", 100_000, (483.0, 174.0), (483.0, 174.0)),
-    (Reference::TianshouTd3, "halfcheetah", 100_000, (5336.0, 376.0), (5336.0, 376.0)),
-    (Reference::TianshouTd3, "ant", 100_000, (828.0, 224.0), (919.0, 227.0)),
-    (Reference::TianshouTd3, "humanoid", 100_000, (503.0, 43.0), (503.0, 43.0)),
-    (Reference::TianshouTd3, "swimmer", 100_000, (45.0, 7.0), (45.0, 6.0)),
-    (Reference::TianshouTd3, "hopper", 300_000, (1583.0, 639.0), (1697.0, 968.0)),
-    (Reference::TianshouTd3, "walker2d", 300_000, (1663.0, 445.0), (1663.0, 445.0)),
-    (Reference::TianshouTd3, "halfcheetah", 300_000, (7546.0, 717.0), (7652.0, 744.0)),
-    (Reference::TianshouTd3, "ant", 300_000, (2836.0, 523.0), (2978.0, 827.0)),
-    (Reference::TianshouTd3, "humanoid", 300_000, (2311.0, 776.0), (2311.0, 776.0)),
-    (Reference::TianshouTd3, "swimmer", 300_000, (59.0, 17.0), (59.0, 17.0)),
-    (Reference::TianshouSac, "hopper", 100_000, (2613.0, 991.0), (2613.0, 991.0)),
-    (Reference::TianshouSac, "walker2d", 100_000, (1305.0, 795.0), (1305.0, 795.0)),
-    (Reference::TianshouSac, "halfcheetah", 100_000, (6515.0, 514.0), (6515.0, 514.0)),
-    (Reference::TianshouSac, "ant", 100_000, (1020.0, 450.0), (1020.0, 450.0)),
-    (Reference::TianshouSac, "humanoid", 100_000, (629.0, 106.0), (644.0, 102.0)),
-    (Reference::TianshouSac, "swimmer", 100_000, (40.0, 1.0), (40.0, 1.0)),
-    (Reference::TianshouSac, "hopper", 300_000, (3388.0, 115.0), (3403.0, 95.0)),
-    (Reference::TianshouSac, "walker2d", 300_000, (3387.0, 1182.0), (3583.0, 1225.0)),
-    (Reference::TianshouSac, "halfcheetah", 300_000, (9059.0, 1051.0), (9150.0, 1051.0)),
-    (Reference::TianshouSac, "ant", 300_000, (3561.0, 780.0), (3599.0, 707.0)),
-    (Reference::TianshouSac, "humanoid", 300_000, (2045.0, 1311.0), (2045.0, 1311.0)),
-    (Reference::TianshouSac, "swimmer", 300_000, (41.0, 2.0), (43.0, 1.0)),
+/// The TD3 paper's curves at 100k and 300k steps (mean ± std over 10 seeds), as computed from
+/// the TD3 repository's per-seed `learning_curves` (gym v1).
+const TD3_PAPER_ANCHORS: &[Anchor] = &[
+    ("hopper", 100_000, (659.0, 752.0), (827.0, 621.0)),
+    ("walker2d", 100_000, (770.0, 586.0), (860.0, 671.0)),
+    ("halfcheetah", 100_000, (5514.0, 554.0), (5514.0, 554.0)),
+    ("ant", 100_000, (586.0, 185.0), (586.0, 185.0)),
+    ("hopper", 300_000, (2410.0, 900.0), (2710.0, 682.0)),
+    ("walker2d", 300_000, (3335.0, 957.0), (3343.0, 545.0)),
+    ("halfcheetah", 300_000, (7697.0, 727.0), (7697.0, 727.0)),
+    ("ant", 300_000, (1953.0, 1014.0), (1953.0, 1014.0)),
 ];
 
 /// The learner configuration of a row, as its cells resolved it.
@@ -211,13 +209,18 @@ fn setting(value: &serde_json::Value) -> String {
     }
 }
 
-/// A reference's numbers on `task` at `budget`, if it published any there.
+/// A reference's numbers on `task` after `budget` environment steps, if it published any
+/// there: Tianshou's read at its own step `budget` − its warm-up.
 #[must_use]
 pub fn anchor(reference: Reference, task: &str, budget: usize) -> Option<Statistics> {
-    ANCHORS.iter().find(|a| a.0 == reference && a.1 == task && a.2 == budget).map(|a| {
-        let s = |(mean, std_ddof0): (f64, f64)| Summary { mean, std_ddof0, n: REFERENCE_RUNS };
-        Statistics { max: s(a.4), at_budget: s(a.3) }
-    })
+    match reference {
+        Reference::Td3Paper => TD3_PAPER_ANCHORS.iter().find(|a| a.0 == task && a.1 == budget).map(|a| {
+            let s = |(mean, std_ddof0): (f64, f64)| Summary { mean, std_ddof0, n: REFERENCE_RUNS };
+            Statistics { max: s(a.3), at_budget: s(a.2) }
+        }),
+        Reference::TianshouTd3 => tianshou::statistics("td3", task, reference.own_step(budget)?),
+        Reference::TianshouSac => tianshou::statistics("sac", task, reference.own_step(budget)?),
+    }
 }
 
 #[cfg(test)]
@@ -241,8 +244,17 @@ mod tests {
                 }
             }
         }
+        // At our 100,000 steps Tianshou's SAC has counted 90,000 (its 10,000 random steps are
+        // not in its count): its best mean up to there is at its step 85,000.
         let reference = anchor(Reference::TianshouSac, "hopper", 100_000).unwrap();
-        assert_eq!((reference.max.mean, reference.at_budget.mean, reference.max.n), (2613.0, 2613.0, 10));
+        assert_eq!(
+            (reference.max.mean, reference.at_budget.mean, reference.max.n),
+            (1787.7521, 1765.9052, 10)
+        );
+        let paper = anchor(Reference::Td3Paper, "hopper", 100_000).unwrap();
+        assert_eq!((paper.max.mean, paper.at_budget.mean), (827.0, 659.0), "the TD3 paper counts every step");
+        assert_eq!(Reference::TianshouTd3.own_step(100_000), Some(75_000));
+        assert!(anchor(Reference::TianshouTd3, "hopper", 25_000).is_none(), "its warm-up has no count");
     }
 
     #[test]
