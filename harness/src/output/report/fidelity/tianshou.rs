@@ -1,5 +1,5 @@
-//! Tianshou's published MuJoCo curves for TD3 and SAC on Hopper, Walker2d and HalfCheetah
-//! (gym v3, 10 seeds, an evaluation of 10 episodes every 5,000 steps), as its benchmark CSVs
+//! Tianshou's published MuJoCo curves for TD3 and SAC on the six tasks (gym v3, 10 seeds, an
+//! evaluation of 10 episodes every 5,000 steps), as its benchmark CSVs
 //! give them: the mean over seeds at each evaluation and the std (ddof 0) there, up to step
 //! 300,000. `tianshou_curves.csv` holds them, with their source.
 //!
@@ -59,7 +59,7 @@ pub fn statistics(algorithm: &str, task: &str, step: usize) -> Option<Statistics
 mod tests {
     use super::*;
 
-    const TASKS: [&str; 3] = ["hopper", "walker2d", "halfcheetah"];
+    const TASKS: [&str; 6] = ["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"];
 
     #[test]
     fn every_row_parses_and_each_curve_runs_every_5000_steps_to_300000() {
@@ -68,9 +68,10 @@ mod tests {
         for algorithm in ["td3", "sac"] {
             for task in TASKS {
                 let steps: Vec<usize> = curve(algorithm, task).iter().map(|e| e.step).collect();
-                // Tianshou's TD3 on HalfCheetah has no evaluation at step 0.
+                // Tianshou's TD3 on HalfCheetah, Ant and Humanoid has no evaluation at step 0.
                 let first = steps[0];
-                assert!(first == 0 || (algorithm, task, first) == ("td3", "halfcheetah", 5_000));
+                let late = algorithm == "td3" && ["halfcheetah", "ant", "humanoid"].contains(&task);
+                assert_eq!(first, if late { 5_000 } else { 0 }, "{algorithm} {task}");
                 let expected: Vec<usize> = (first / 5_000..=60).map(|k| k * 5_000).collect();
                 assert_eq!(steps, expected, "{algorithm} {task}");
                 parsed += steps.len();
@@ -87,9 +88,15 @@ mod tests {
             ("td3", "hopper", [(597, 288), (711, 550), (1583, 639), (1697, 968)]),
             ("td3", "walker2d", [(483, 174), (483, 174), (1663, 445), (1663, 445)]),
             ("td3", "halfcheetah", [(5336, 376), (5336, 376), (7546, 717), (7652, 744)]),
+            ("td3", "ant", [(828, 224), (919, 227), (2836, 523), (2978, 827)]),
+            ("td3", "humanoid", [(503, 43), (503, 43), (2311, 776), (2311, 776)]),
+            ("td3", "swimmer", [(45, 7), (45, 6), (59, 17), (59, 17)]),
             ("sac", "hopper", [(2613, 991), (2613, 991), (3388, 115), (3403, 95)]),
             ("sac", "walker2d", [(1305, 795), (1305, 795), (3387, 1182), (3583, 1225)]),
             ("sac", "halfcheetah", [(6515, 514), (6515, 514), (9059, 1051), (9150, 1051)]),
+            ("sac", "ant", [(1020, 450), (1020, 450), (3561, 780), (3599, 707)]),
+            ("sac", "humanoid", [(629, 106), (644, 102), (2045, 1311), (2045, 1311)]),
+            ("sac", "swimmer", [(40, 1), (40, 1), (41, 2), (43, 1)]),
         ];
         let rounded = |s: Summary| (s.mean.round() as i64, s.std_ddof0.round() as i64);
         for (algorithm, task, expected) in anchors {
@@ -99,6 +106,6 @@ mod tests {
             assert_eq!(got, expected.map(|(m, s)| (m, s)), "{algorithm} {task}");
         }
         assert!(statistics("sac", "hopper", 0).is_none() && statistics("sac", "hopper", 305_000).is_none());
-        assert!(statistics("sac", "swimmer", 100_000).is_none());
+        assert!(statistics("sac", "reacher", 100_000).is_none());
     }
 }
