@@ -125,7 +125,7 @@ pub fn fidelity_rows(
 }
 
 /// A reference's own step after `budget` environment steps, as the caption prints it.
-fn own_step(reference: Reference, budget: usize) -> String {
+fn own_step_text(reference: Reference, budget: usize) -> String {
     reference.own_step(budget).map_or_else(|| "none".to_owned(), |step| step.to_string())
 }
 
@@ -160,8 +160,8 @@ pub fn fidelity_table(
          follow {budget} environment steps as ours do; the TD3 paper's code counts every step. {}.",
         Reference::TianshouTd3.uncounted_steps(),
         Reference::TianshouSac.uncounted_steps(),
-        own_step(Reference::TianshouTd3, budget),
-        own_step(Reference::TianshouSac, budget),
+        own_step_text(Reference::TianshouTd3, budget),
+        own_step_text(Reference::TianshouSac, budget),
         scope.describe()
     );
     let rows = fidelity_rows(runs, scope, learner_of);
