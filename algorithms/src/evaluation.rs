@@ -25,11 +25,43 @@ pub struct EvalConfig {
     pub freq_steps: usize,
     /// Restart the evaluation start-state stream at every evaluation (TD3-repo convention).
     pub reseed_each_eval: bool,
+    /// What the budget means for methods that work in units (generations, iterations):
+    /// recorded only when it is not `finish_unit`, so that earlier cells keep their hashes.
+    #[serde(skip_serializing_if = "BudgetRule::is_finish_unit")]
+    pub budget: BudgetRule,
 }
 
 impl Default for EvalConfig {
     fn default() -> Self {
-        Self { episodes: 5, freq_steps: 10_000, reseed_each_eval: true }
+        Self { episodes: 5, freq_steps: 10_000, reseed_each_eval: true, budget: BudgetRule::FinishUnit }
+    }
+}
+
+/// Where a run stops and when its curve is measured (`eval.budget`).
+///
+/// TD3 and SAC stop at `total_steps` and are measured at every multiple of `eval.freq_steps`
+/// under either rule; the rules differ for the methods that work in units.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BudgetRule {
+    /// Spec §8 as written: a generation (CERL, the EA) or iteration (C2HRL) running at the
+    /// budget finishes, and such methods are evaluated at the first unit end at or after each
+    /// multiple of `eval.freq_steps`, so their last points may lie past the budget.
+    #[default]
+    FinishUnit,
+    /// No environment step past `total_steps`: the unit in progress at the budget ends
+    /// there, its partial work never becoming a new champion, and every method is evaluated
+    /// at exactly every multiple of `eval.freq_steps` and at `total_steps`, the policy it
+    /// would deploy at that step ([`crate::methods::Measured`]).
+    Hard,
+}
+
+impl BudgetRule {
+    /// Whether this is the default rule (serde's `skip_serializing_if` passes a reference).
+    #[allow(clippy::trivially_copy_pass_by_ref)]
+    #[must_use]
+    pub fn is_finish_unit(&self) -> bool {
+        *self == Self::FinishUnit
     }
 }
 
@@ -123,28 +155,80 @@ impl Evaluator {
         if self.reseed_each_eval {
             self.rng = stream(self.seed, "eval/reset");
         }
-        let scratches = (0..self.episodes).map(|_| PolicyScratch::default()).collect();
-        let act = |scratch: &mut PolicyScratch, obs: &[f64], action: &mut [f64]| {
-            policy.write_action(obs, action, scratch);
-        };
-        let ran = side_by_side::episodes(&mut *self.env, &mut self.forks, &mut self.rng, scratches, &act)?;
-        let mut returns = Vec::with_capacity(ran.len());
-        let mut lengths = Vec::with_capacity(ran.len());
-        for (episode, ran) in ran.into_iter().enumerate() {
-            match ran.failure {
-                None => {}
-                Some(Failure::Env(error)) => return Err(error.into()),
-                Some(Failure::Action { step, value }) => {
-                    let agent = policy.agent.clone();
-                    return Err(EvalError::NonFiniteAction { agent, env_steps, episode, step, value });
-                }
-            }
-            returns.push(ran.episode_return);
-            lengths.push(ran.length);
-        }
-        let mean_return = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
-        Ok(EvalPoint { env_steps, mean_return, episode_returns: returns, episode_lengths: lengths })
+        run_episodes(&mut *self.env, &mut self.forks, &mut self.rng, self.episodes, env_steps, policy)
     }
+
+    /// As [`Self::evaluate`], but leaving the start-state stream where it was: a point the
+    /// run's future must not depend on (the budget's own point, which an extension of the
+    /// run does not have).
+    ///
+    /// # Errors
+    /// As [`Self::evaluate`].
+    pub fn evaluate_aside(
+        &mut self,
+        env_steps: usize,
+        policy: &DeterministicPolicy,
+    ) -> Result<EvalPoint, EvalError> {
+        let mut starts =
+            if self.reseed_each_eval { stream(self.seed, "eval/reset") } else { self.rng.clone() };
+        run_episodes(&mut *self.env, &mut self.forks, &mut starts, self.episodes, env_steps, policy)
+    }
+
+    /// The stream of start states of another evaluation of this run, independent of the
+    /// curve's (`name` under seed s + 100): C2HRL's FITNESS under `c2hrl.eval_policy =
+    /// deployed`, so that selecting the agent and reporting its score share no noise.
+    #[must_use]
+    pub fn independent_starts(&self, name: &str) -> ChaCha8Rng {
+        stream(self.seed, name)
+    }
+
+    /// As [`Self::evaluate`], but `episodes` episodes from start states drawn from `starts`
+    /// (the evaluator's environment, none of its stream).
+    ///
+    /// # Errors
+    /// As [`Self::evaluate`].
+    pub fn evaluate_from(
+        &mut self,
+        starts: &mut ChaCha8Rng,
+        episodes: usize,
+        env_steps: usize,
+        policy: &DeterministicPolicy,
+    ) -> Result<EvalPoint, EvalError> {
+        run_episodes(&mut *self.env, &mut self.forks, starts, episodes, env_steps, policy)
+    }
+}
+
+/// `episodes` deterministic episodes of `policy` side by side on forks of `env`, their start
+/// states drawn in episode order from `starts`: the curve point.
+fn run_episodes(
+    env: &mut dyn Env,
+    forks: &mut Forks,
+    starts: &mut ChaCha8Rng,
+    episodes: usize,
+    env_steps: usize,
+    policy: &DeterministicPolicy,
+) -> Result<EvalPoint, EvalError> {
+    let scratches = (0..episodes).map(|_| PolicyScratch::default()).collect();
+    let act = |scratch: &mut PolicyScratch, obs: &[f64], action: &mut [f64]| {
+        policy.write_action(obs, action, scratch);
+    };
+    let ran = side_by_side::episodes(env, forks, starts, scratches, &act)?;
+    let mut returns = Vec::with_capacity(ran.len());
+    let mut lengths = Vec::with_capacity(ran.len());
+    for (episode, ran) in ran.into_iter().enumerate() {
+        match ran.failure {
+            None => {}
+            Some(Failure::Env(error)) => return Err(error.into()),
+            Some(Failure::Action { step, value }) => {
+                let agent = policy.agent.clone();
+                return Err(EvalError::NonFiniteAction { agent, env_steps, episode, step, value });
+            }
+        }
+        returns.push(ran.episode_return);
+        lengths.push(ran.length);
+    }
+    let mean_return = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
+    Ok(EvalPoint { env_steps, mean_return, episode_returns: returns, episode_lengths: lengths })
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::{EvalPoint, Evaluator};
+use algorithms::evaluation::{BudgetRule, EvalPoint, Evaluator};
 use algorithms::methods::c2hrl::{
     C2hrl, C2hrlConfig, C2hrlResult, Competitors, IterationOutcome, PoolAgent, Selection, Variant,
 };
@@ -261,7 +261,7 @@ fn c2hrl_does_at_least_as_well_as_its_worst_member() {
     let mut env = Pendulum::new();
     let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, 3);
     let PoolAgent::Ea(ea) = pendulum_pool(3, 1_000).pop().unwrap() else { unreachable!() };
-    let mut run = Evolution::new(*ea, stream(3, "env/reset"), 6_000, 1_000);
+    let mut run = Evolution::new(*ea, stream(3, "env/reset"), (6_000, BudgetRule::FinishUnit), 1_000);
     let ea_curve = run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap();
     let ea_best = ea_curve.iter().skip(1).map(|p| p.mean_return).fold(f64::NEG_INFINITY, f64::max);
     assert!(best >= ea_best, "c2hrl best {best:.0} < ea alone {ea_best:.0}");

@@ -3,7 +3,7 @@
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Td3, Td3Config};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::Evaluator;
+use algorithms::evaluation::{BudgetRule, Evaluator};
 use algorithms::methods::cerl::{Cerl, CerlConfig, CerlResult, CerlStreams};
 use algorithms::methods::{Silent, run_to_end};
 use algorithms::seeding::stream;
@@ -38,7 +38,7 @@ fn run(config: &CerlConfig, seed: u64) -> CerlResult {
         noise: stream(seed, "cerl/noise"),
         allocation: stream(seed, "cerl/allocation"),
     };
-    let mut run = Cerl::new(config, learners, population, (3, 1), streams, 5_000);
+    let mut run = Cerl::new(config, learners, population, (3, 1), streams, (5_000, BudgetRule::FinishUnit));
     run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap()
 }
 

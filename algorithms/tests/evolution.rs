@@ -4,7 +4,7 @@
 
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::env::{ActionBounds, Env, EnvError, Pendulum, StepOutcome};
-use algorithms::evaluation::{EvalPoint, Evaluator};
+use algorithms::evaluation::{BudgetRule, EvalPoint, Evaluator};
 use algorithms::methods::{Evolution, Resumable, Silent, run_to_end};
 use algorithms::seeding::stream;
 use rand::RngCore;
@@ -42,7 +42,7 @@ fn run(forks: bool, threads: usize) -> (Vec<EvalPoint>, usize, usize, Vec<u8>) {
     let config = EaConfig { hidden: vec![8, 8], num_evals: 2, ..EaConfig::for_task("pendulum") };
     let bounds = Pendulum::new().action_bounds().clone();
     let ea = Ea::new(config, 3, bounds, &mut stream(4, "ea/init"), stream(4, "ea/operators"));
-    let mut evolution = Evolution::new(ea, stream(4, "env/reset"), 3_100, 1_000);
+    let mut evolution = Evolution::new(ea, stream(4, "env/reset"), (3_100, BudgetRule::FinishUnit), 1_000);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     let curve = pool.install(|| {
         let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 2, true, 4);

@@ -144,6 +144,8 @@ pub trait Learner: std::fmt::Debug {
     fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy;
     /// What its updates measured since the last call, which starts a new window.
     fn take_stats(&mut self) -> stats::UpdateStats;
+    /// What its updates measured in the window still open.
+    fn stats(&self) -> &stats::UpdateStats;
 }
 
 /// A borrowed learner is a learner (the uninterrupted `run_standalone` lends its agent).
@@ -174,6 +176,9 @@ impl<L: Learner + ?Sized> Learner for &mut L {
     }
     fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy {
         (**self).deterministic_policy()
+    }
+    fn stats(&self) -> &stats::UpdateStats {
+        (**self).stats()
     }
     fn take_stats(&mut self) -> stats::UpdateStats {
         (**self).take_stats()

@@ -21,12 +21,14 @@ use serde::{Deserialize, Serialize};
 
 use super::diagnostics::Diagnostics;
 use super::{
-    Advance, Every, MethodError, Observer, Pause, Record, Resumable, Trajectory, evaluate_and_report,
+    Advance, Deployable, Every, MethodError, Observer, Pause, Record, Resumable, Trajectory,
+    evaluate_and_report,
 };
 use crate::agents::ea::Ea;
 use crate::agents::{AgentError, BatchSource, Learner, Td3};
 use crate::env::Env;
-use crate::evaluation::{EvalPoint, Evaluator};
+use crate::evaluation::{BudgetRule, EvalPoint, Evaluator};
+use crate::policy::DeterministicPolicy;
 use crate::replay::{Batch, ReplayMemory};
 use crate::select::{Normalize, roulette_probabilities, ucb_scores};
 
@@ -201,8 +203,10 @@ pub struct Cerl {
     total: usize,
     frames_since_update: usize,
     /// When to evaluate: at the first generation end at or after each multiple of
-    /// `eval.freq_steps`.
+    /// `eval.freq_steps` (under `eval.budget = finish_unit`; under `hard` the run is measured
+    /// and stopped by [`super::Measured`], and never ends or evaluates by itself).
     eval_at: Every,
+    budget_rule: BudgetRule,
     records: Vec<GenerationRecord>,
     generation: usize,
     current: Option<Generation>,
@@ -212,7 +216,8 @@ pub struct Cerl {
 impl Cerl {
     /// A run of `learners` (TD3 learners of `Td3Style::Cerl`, one per γ) and `population`
     /// (an EA of `SsneVariant::Cerl`) on an environment of `dims`, evaluating after each
-    /// `eval_freq_steps` frames; the environment and evaluator are passed to [`Cerl::advance`].
+    /// `eval_freq_steps` frames under `budget_rule`; the environment and evaluator are passed
+    /// to [`Cerl::advance`].
     #[must_use]
     pub fn new(
         config: &CerlConfig,
@@ -220,9 +225,17 @@ impl Cerl {
         population: Ea,
         dims: (usize, usize),
         streams: CerlStreams,
-        eval_freq_steps: usize,
+        eval: (usize, BudgetRule),
     ) -> Self {
         let CerlStreams { reset: reset_rng, noise, allocation } = streams;
+        let (eval_freq_steps, budget_rule) = eval;
+        // A run that finishes its generation may pass the budget by one generation; a hard
+        // budget's run may be extended, so its buffer is the configured one (the capacity only
+        // allocates as it fills, and no transition is evicted before either is full).
+        let capacity = match budget_rule {
+            BudgetRule::FinishUnit => config.buffer.min(config.total_steps + 50_000),
+            BudgetRule::Hard => config.buffer,
+        };
         Self {
             stats: vec![LearnerStats::default(); learners.len()],
             slots: (0..config.rollout_slots).map(|i| i % learners.len()).collect(),
@@ -232,11 +245,12 @@ impl Cerl {
             reset_rng,
             noise,
             roulette: allocation,
-            buffer: ReplayMemory::new(dims.0, dims.1, config.buffer.min(config.total_steps + 50_000).max(1)),
+            buffer: ReplayMemory::new(dims.0, dims.1, capacity.max(1)),
             curve: Vec::new(),
             total: 0,
             frames_since_update: 0,
             eval_at: Every::new(eval_freq_steps, 0),
+            budget_rule,
             records: Vec::new(),
             generation: 0,
             current: None,
@@ -386,11 +400,12 @@ impl Resumable for Cerl {
         pause: &mut dyn Pause,
     ) -> Result<Advance<CerlResult>, MethodError> {
         let config = self.config.clone();
-        if self.curve.is_empty() {
+        let measured = self.budget_rule == BudgetRule::Hard;
+        if self.curve.is_empty() && !measured {
             let point = evaluate_and_report(evaluator, 0, &self.population.deterministic_policy(), observer)?;
             self.curve.push(point);
         }
-        while self.total < config.total_steps || self.current.is_some() {
+        while measured || self.total < config.total_steps || self.current.is_some() {
             let mut generation = if let Some(generation) = self.current.take() {
                 generation
             } else {
@@ -410,7 +425,7 @@ impl Resumable for Cerl {
             }
             self.finish_generation(&config, generation, observer)?;
             // The schedule is asked first, so that it moves on even at the budget's end.
-            if self.eval_at.now(self.total) || self.total >= config.total_steps {
+            if !measured && (self.eval_at.now(self.total) || self.total >= config.total_steps) {
                 let point = evaluator.evaluate(self.total, &self.population.deterministic_policy())?;
                 observer.evaluation(&point);
                 self.curve.push(point);
@@ -418,6 +433,27 @@ impl Resumable for Cerl {
         }
         self.close_update_windows();
         Ok(Advance::Done(CerlResult { curve: self.curve.clone(), generations: self.records.clone() }))
+    }
+}
+
+/// Under `eval.budget = hard`: the champion of the latest complete generation (§8), and the
+/// generations completed before the budget.
+impl Deployable for Cerl {
+    fn deployed_policy(&self) -> DeterministicPolicy {
+        self.population.deterministic_policy()
+    }
+
+    fn stopped_output(&self, curve: Vec<EvalPoint>) -> CerlResult {
+        CerlResult { curve, generations: self.records.clone() }
+    }
+
+    fn closed_diagnostics(&self) -> Diagnostics {
+        let learners = self
+            .learners
+            .iter()
+            .enumerate()
+            .map(|(k, learner)| (format!("learner{k}"), learner as &dyn Learner));
+        self.diagnostics.closed_at(self.total, learners)
     }
 }
 

@@ -86,14 +86,29 @@ impl Diagnostics {
 
     /// Closes `learner`'s window at `env_steps` (no row if it did not update).
     pub fn take(&mut self, env_steps: usize, agent: &str, learner: &mut dyn Learner) {
-        let stats = learner.take_stats();
+        let iterations = learner.iterations();
+        self.push_window(env_steps, agent, iterations, learner.take_stats());
+    }
+
+    /// These diagnostics with the open windows of `learners` closed at `env_steps`, as
+    /// [`Self::take`] would close them, leaving the learners' windows open: what a run stopped
+    /// at its budget reports, while its state goes on unchanged if it is extended.
+    #[must_use]
+    pub fn closed_at<'a>(
+        &self,
+        env_steps: usize,
+        learners: impl IntoIterator<Item = (String, &'a dyn Learner)>,
+    ) -> Self {
+        let mut closed = self.clone();
+        for (agent, learner) in learners {
+            closed.push_window(env_steps, &agent, learner.iterations(), *learner.stats());
+        }
+        closed
+    }
+
+    fn push_window(&mut self, env_steps: usize, agent: &str, iterations: u64, stats: UpdateStats) {
         if stats.updates > 0 {
-            self.updates.push(UpdateRow {
-                env_steps,
-                agent: agent.to_owned(),
-                iterations: learner.iterations(),
-                stats,
-            });
+            self.updates.push(UpdateRow { env_steps, agent: agent.to_owned(), iterations, stats });
         }
     }
 

@@ -2,8 +2,11 @@
 //! until the budget is spent, the champion of the last completed generation evaluated per §8.
 //!
 //! The EA can only pause between episodes, so it evaluates at the first episode end at or
-//! after each multiple of `eval.freq_steps` and records the actual step count (§8), and its
-//! last episode may run past the budget.
+//! after each multiple of `eval.freq_steps` and records the actual step count (§8). Its last
+//! episode may run past the budget (`eval.budget = finish_unit`), or is cut at it (`hard`:
+//! the cut episode counts its steps but gives no fitness, so its generation stays
+//! incomplete, and the final evaluation is at the budget). Either way the last episode's
+//! end depends on the budget, so a run is not extended past it.
 //!
 //! A generation's fitness episodes are independent of each other, so they run side by side
 //! on the cell's threads ([`crate::side_by_side`]) and are then counted one by one in order,
@@ -20,7 +23,7 @@ use super::{Advance, Every, MethodError, Observer, Pause, Record, Resumable, eva
 use crate::agents::AgentError;
 use crate::agents::ea::{ActScratch, Ea};
 use crate::env::Env;
-use crate::evaluation::{EvalPoint, Evaluator};
+use crate::evaluation::{BudgetRule, EvalPoint, Evaluator};
 use crate::side_by_side::{self, Failure, Forks, Ran};
 
 /// A standalone EA run's whole state between two environment steps.
@@ -29,6 +32,8 @@ pub struct Evolution {
     pub ea: Ea,
     reset_rng: ChaCha8Rng,
     total_steps: usize,
+    #[serde(default)]
+    budget_rule: BudgetRule,
     curve: Vec<EvalPoint>,
     steps: usize,
     /// When to evaluate: at the first episode end at or after each multiple of `eval.freq_steps`.
@@ -48,14 +53,16 @@ pub struct Evolution {
 }
 
 impl Evolution {
-    /// A run of `ea` for `total_steps` steps, evaluating its champion after each
-    /// `eval_freq_steps` steps (and at 0 and at the end).
+    /// A run of `ea` for `total_steps` steps under `budget_rule`, evaluating its champion
+    /// after each `eval_freq_steps` steps (and at 0 and at the end).
     #[must_use]
-    pub fn new(ea: Ea, reset_rng: ChaCha8Rng, total_steps: usize, eval_freq_steps: usize) -> Self {
+    pub fn new(ea: Ea, reset_rng: ChaCha8Rng, budget: (usize, BudgetRule), eval_freq_steps: usize) -> Self {
+        let (total_steps, budget_rule) = budget;
         Self {
             ea,
             reset_rng,
             total_steps,
+            budget_rule,
             curve: Vec::new(),
             steps: 0,
             eval_at: Every::new(eval_freq_steps, 0),
@@ -103,6 +110,14 @@ impl Resumable for Evolution {
             } else if let Some(ran) = self.ran.pop_front() {
                 if self.steps >= self.total_steps {
                     // Past the budget: one after another, these episodes would not have started.
+                    self.ran.clear();
+                    continue;
+                }
+                let left = self.total_steps - self.steps;
+                if self.budget_rule == BudgetRule::Hard && ran.length > left {
+                    // Cut at the budget: its steps count, its partial return is no fitness.
+                    self.steps += left;
+                    self.ea.count_steps(left);
                     self.ran.clear();
                     continue;
                 }

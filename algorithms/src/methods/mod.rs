@@ -5,12 +5,14 @@ pub mod c2hrl;
 pub mod cerl;
 pub mod diagnostics;
 mod evolution;
+mod measurement;
 mod standalone;
 mod trajectory;
 
 use serde::{Deserialize, Serialize};
 
 pub use evolution::Evolution;
+pub use measurement::{Deployable, Measured};
 pub use standalone::Standalone;
 
 pub(crate) use trajectory::Trajectory;

@@ -1,15 +1,19 @@
 //! A learner on its own (the `td3` and `sac` methods; §3.5, §4): its behaviour policy
-//! collects experience into its own replay memory, it trains on its native schedule, and
-//! its deterministic policy is evaluated per §8.
+//! collects experience into its own replay memory and it trains on its native schedule.
+//! It is measured by [`super::Measured`] (its deterministic policy per §8, at step 0, every
+//! `eval.freq_steps` and at the budget), which also stops it; nothing here depends on the
+//! budget, so a run continued past its budget is the longer run.
 
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::diagnostics::Diagnostics;
-use super::{Advance, Every, MethodError, Observer, Pause, Resumable, evaluate_and_report};
+use super::measurement::Deployable;
+use super::{Advance, MethodError, Observer, Pause, Resumable};
 use crate::agents::Learner;
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
+use crate::policy::DeterministicPolicy;
 use crate::replay::ReplayMemory;
 
 /// Progress is reported every this many steps.
@@ -22,37 +26,23 @@ pub struct Standalone<L> {
     pub learner: L,
     pub memory: ReplayMemory,
     reset_rng: ChaCha8Rng,
-    total_steps: usize,
-    /// When to evaluate: every `eval.freq_steps` steps.
-    eval_at: Every,
-    curve: Vec<EvalPoint>,
     /// Steps taken, and steps and return of the episode in progress.
     steps: usize,
     episode_len: usize,
     episode_return: f64,
-    /// The step-0 evaluation is done and the first episode has started.
+    /// The first episode has started.
     started: bool,
     pub diagnostics: Diagnostics,
 }
 
 impl<L: Learner> Standalone<L> {
-    /// A run of `learner` for `total_steps` steps, storing into `memory`, evaluating every
-    /// `eval_freq_steps` steps (and at 0 and at the end).
+    /// A run of `learner`, storing into `memory`.
     #[must_use]
-    pub fn new(
-        learner: L,
-        memory: ReplayMemory,
-        reset_rng: ChaCha8Rng,
-        total_steps: usize,
-        eval_freq_steps: usize,
-    ) -> Self {
+    pub fn new(learner: L, memory: ReplayMemory, reset_rng: ChaCha8Rng) -> Self {
         Self {
             learner,
             memory,
             reset_rng,
-            total_steps,
-            eval_at: Every::new(eval_freq_steps, 0),
-            curve: Vec::new(),
             steps: 0,
             episode_len: 0,
             episode_return: 0.0,
@@ -68,8 +58,8 @@ impl<L: Learner> Standalone<L> {
     }
 }
 
-/// The learning curve: an evaluation before training, one every `eval.freq_steps`, one at
-/// the end.
+/// Steps until the pause (the measurement's, at the latest its budget) says stop; it never
+/// ends by itself.
 impl<L: Learner> Resumable for Standalone<L> {
     type Output = Vec<EvalPoint>;
 
@@ -80,22 +70,18 @@ impl<L: Learner> Resumable for Standalone<L> {
     fn advance(
         &mut self,
         env: &mut dyn Env,
-        evaluator: &mut Evaluator,
+        _evaluator: &mut Evaluator,
         observer: &mut dyn Observer,
         pause: &mut dyn Pause,
     ) -> Result<Advance<Vec<EvalPoint>>, MethodError> {
         let learner = &mut self.learner;
-        let mut evaluate = |steps: usize, learner: &mut L, observer: &mut dyn Observer| {
-            evaluate_and_report(evaluator, steps, &learner.deterministic_policy(), observer)
-        };
         if !self.started {
-            self.curve.push(evaluate(0, learner, observer)?);
             env.reset(&mut self.reset_rng)?;
             self.started = true;
         }
         let mut obs = vec![0.0; env.observation_dim()];
         let mut action = vec![0.0; env.action_dim()];
-        while self.steps < self.total_steps {
+        loop {
             if pause.now(self.steps) {
                 return Ok(Advance::Paused);
             }
@@ -122,17 +108,24 @@ impl<L: Learner> Resumable for Standalone<L> {
             if self.diagnostics.window_ends(self.steps) {
                 self.diagnostics.take(self.steps, learner.name(), learner);
             }
-            if self.eval_at.now(self.steps) {
-                self.curve.push(evaluate(self.steps, learner, observer)?);
-            }
             if self.steps % PROGRESS_EVERY == 0 {
                 observer.progress(self.steps);
             }
         }
-        if self.curve.last().is_some_and(|p| p.env_steps != self.total_steps) {
-            self.curve.push(evaluate(self.total_steps, learner, observer)?);
-        }
-        self.diagnostics.take(self.total_steps, learner.name(), learner);
-        Ok(Advance::Done(self.curve.clone()))
+    }
+}
+
+impl<L: Learner> Deployable for Standalone<L> {
+    fn deployed_policy(&self) -> DeterministicPolicy {
+        self.learner.deterministic_policy()
+    }
+
+    fn stopped_output(&self, curve: Vec<EvalPoint>) -> Vec<EvalPoint> {
+        curve
+    }
+
+    fn closed_diagnostics(&self) -> Diagnostics {
+        let learner: &dyn Learner = &self.learner;
+        self.diagnostics.closed_at(self.steps, [(learner.name().to_owned(), learner)])
     }
 }

@@ -122,11 +122,14 @@ pub const DEFAULT_CHECKPOINT_EVERY_STEPS: usize = 50_000;
 pub struct CheckpointSection {
     /// Environment steps between checkpoints; 0 = only when stopped by a signal.
     pub every_steps: usize,
+    /// Keep a complete cell's state at its budget (`checkpoints/final.ckpt`, outside its
+    /// result files), so that raising `total_steps` extends the cell instead of rerunning it.
+    pub keep_final: bool,
 }
 
 impl Default for CheckpointSection {
     fn default() -> Self {
-        Self { every_steps: DEFAULT_CHECKPOINT_EVERY_STEPS }
+        Self { every_steps: DEFAULT_CHECKPOINT_EVERY_STEPS, keep_final: false }
     }
 }
 

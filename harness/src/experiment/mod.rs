@@ -124,6 +124,8 @@ pub struct Experiment {
     pub std_ddof: usize,
     /// Environment steps between a cell's checkpoints (0 = only on a stop request).
     pub checkpoint_every: usize,
+    /// `checkpoint.keep_final`: a complete cell keeps its state at its budget, to be extended.
+    pub keep_final: bool,
     /// Threads inside each cell (`run.threads_per_cell`, or `--threads-per-cell`); results do
     /// not depend on it.
     pub threads_per_cell: usize,
@@ -272,6 +274,7 @@ impl Experiment {
             normalise_to,
             std_ddof: file.metrics.std_ddof,
             checkpoint_every: file.checkpoint.every_steps,
+            keep_final: file.checkpoint.keep_final,
             threads_per_cell: file.run.threads_per_cell,
             resolved,
             warnings,
@@ -596,6 +599,7 @@ fn resolve_cells<E: Fn(&str, String) -> ConfigError>(
             let config =
                 resolve::resolve(c.task, c.method, c.seed, settings).map_err(|e| invalid(section, e.0))?;
             ranges::check(&config).map_err(|(key, message)| invalid(&key, message))?;
+            resolve::check_measurement(&config).map_err(|(key, message)| invalid(&key, message))?;
             Ok((c.clone(), config))
         })
         .collect()

@@ -10,7 +10,7 @@ use std::str::FromStr;
 
 use algorithms::agents::ea::EaConfig;
 use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset};
-use algorithms::evaluation::EvalConfig;
+use algorithms::evaluation::{BudgetRule, EvalConfig};
 use algorithms::methods::MethodName;
 use algorithms::methods::c2hrl::{C2hrlConfig, Variant};
 use algorithms::methods::cerl::{CerlConfig, EaConstants};
@@ -103,13 +103,50 @@ impl ResolvedCell {
     }
 
     /// Episodes per evaluation: the curve's, except that C2HRL's curve is its FITNESS
-    /// evaluations (§7.8, D-24), with `c2hrl.fitness_eval_episodes` episodes.
+    /// evaluations (§7.8, D-24), with `c2hrl.fitness_eval_episodes` episodes, unless it is
+    /// measured by the one rule (`c2hrl.eval_policy = deployed`).
     #[must_use]
     pub fn eval_episodes(&self) -> usize {
         match &self.config {
-            MethodConfig::C2hrl { c2hrl, .. } => c2hrl.fitness_eval_episodes,
+            MethodConfig::C2hrl { c2hrl, .. } if !c2hrl.measured() => c2hrl.fitness_eval_episodes,
             _ => self.eval.episodes,
         }
+    }
+
+    /// Whether a complete run of this cell can be continued to a larger budget and then be
+    /// exactly the longer run: nothing in its schedule depends on `total_steps` except where
+    /// it stops. `Err` says why not.
+    ///
+    /// # Errors
+    /// For the EA (its last episode ends at its budget), a CERL or C2HRL run that finishes its
+    /// unit past the budget (`eval.budget = finish_unit`), and C2HRL whose Eq. 8 divides by
+    /// the budget (`c2hrl.growth_horizon_steps` unset).
+    pub fn extends(&self) -> Result<(), String> {
+        match &self.config {
+            MethodConfig::Ea(_) => Err("the EA's last episode ends at its budget".into()),
+            MethodConfig::Cerl { .. } if self.eval.budget == BudgetRule::Hard => Ok(()),
+            MethodConfig::Cerl { .. } => {
+                Err("CERL finishes its generation past the budget under eval.budget = finish_unit".into())
+            }
+            MethodConfig::C2hrl { c2hrl, .. } if !c2hrl.measured() => {
+                Err("C2HRL finishes its iteration past the budget unless c2hrl.eval_policy = deployed".into())
+            }
+            MethodConfig::C2hrl { c2hrl, .. } if c2hrl.growth_horizon_steps.is_none() => {
+                Err("C2HRL's growth (Eq. 8) divides by the budget unless c2hrl.growth_horizon_steps is set"
+                    .into())
+            }
+            MethodConfig::Td3(_) | MethodConfig::Sac(_) | MethodConfig::C2hrl { .. } => Ok(()),
+        }
+    }
+
+    /// The sha256 of the configuration without its budget: equal for the same cell run to
+    /// two budgets, so that a complete run with a smaller one is this cell's beginning
+    /// (when [`Self::extends`]), and different for another cell.
+    #[must_use]
+    pub fn lineage_hash(&self) -> String {
+        let mut json = self.to_json();
+        strip_budget(&mut json);
+        crate::files::sha256_hex(json.to_string().as_bytes())
     }
 
     /// The configuration as canonical JSON (fields in declaration order, floats in their
@@ -120,13 +157,36 @@ impl ResolvedCell {
     /// JSON cannot hold).
     #[must_use]
     pub fn to_json(&self) -> serde_json::Value {
-        serde_json::to_value(self).expect("a resolved configuration is plain data")
+        let mut json = serde_json::to_value(self).expect("a resolved configuration is plain data");
+        // Keys added after cells were first hashed are left out while unset, so that those
+        // cells keep their hashes (the binary checkpoints keep every field).
+        if let Some(c2hrl) = json.pointer_mut("/config/c2hrl/c2hrl").and_then(|v| v.as_object_mut())
+            && c2hrl.get("growth_horizon_steps").is_some_and(serde_json::Value::is_null)
+        {
+            c2hrl.remove("growth_horizon_steps");
+        }
+        json
     }
 
     /// The sha256 of [`Self::to_json`]: a complete result is reused only where it matches.
     #[must_use]
     pub fn hash(&self) -> String {
         crate::files::sha256_hex(self.to_json().to_string().as_bytes())
+    }
+}
+
+/// Removes the budget from a resolved configuration's JSON: the cell's `total_steps`, and
+/// the copies CERL's and C2HRL's configurations hold.
+pub fn strip_budget(json: &mut serde_json::Value) {
+    if let Some(cell) = json.as_object_mut() {
+        cell.remove("total_steps");
+    }
+    for method in ["cerl", "c2hrl"] {
+        if let Some(own) =
+            json.pointer_mut(&format!("/config/{method}/{method}")).and_then(|v| v.as_object_mut())
+        {
+            own.remove("total_steps");
+        }
     }
 }
 
@@ -249,12 +309,45 @@ pub fn resolve(
         seed,
         env,
         total_steps,
-        eval: eval.clone(),
+        eval: eval_of(method, eval),
         diagnostics_every_steps,
         policies_every_evaluation,
         policies_final,
         config,
     })
+}
+
+/// The evaluation protocol of a cell of `method`: TD3 and SAC stop at the budget and are
+/// measured at exact steps under either `eval.budget`, so the key is not theirs (and their
+/// cells' hashes do not depend on it).
+fn eval_of(method: MethodName, eval: &EvalConfig) -> EvalConfig {
+    match method {
+        MethodName::Td3 | MethodName::Sac => EvalConfig { budget: BudgetRule::FinishUnit, ..eval.clone() },
+        _ => eval.clone(),
+    }
+}
+
+/// `Err` if C2HRL's reading and the budget rule do not go together: the one measurement
+/// rule (`c2hrl.eval_policy = deployed`) is what stops C2HRL at a hard budget, and it
+/// measures at exact steps, which a run finishing its iteration cannot.
+///
+/// # Errors
+/// The key at fault and why.
+pub fn check_measurement(cell: &ResolvedCell) -> Result<(), (String, String)> {
+    let MethodConfig::C2hrl { c2hrl, .. } = &cell.config else { return Ok(()) };
+    match (c2hrl.measured(), cell.eval.budget) {
+        (true, BudgetRule::FinishUnit) => Err((
+            "c2hrl.eval_policy".into(),
+            "is \"deployed\", which measures the pool at exact steps and needs eval.budget = \"hard\"".into(),
+        )),
+        (false, BudgetRule::Hard) => Err((
+            "eval.budget".into(),
+            "is \"hard\"; C2HRL stops at a hard budget only when measured by the one rule: set \
+             c2hrl.eval_policy = \"deployed\" (the paper's reading stays in the iteration log)"
+                .into(),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// A profile's factor on step-based hyper-parameters that live inside the methods'
@@ -291,6 +384,7 @@ impl StepScale {
         // Never scaled down to 0; a 0 the file asked for stays 0, for the range check to refuse.
         config.hm.capacity = self.steps(config.hm.capacity).max(config.hm.capacity.min(1));
         config.hm.min_size = self.steps(config.hm.min_size);
+        config.growth_horizon_steps = config.growth_horizon_steps.map(|n| self.steps(n).max(1));
         config
     }
 

@@ -117,6 +117,7 @@ pub fn pending_cells(
         let resolved = experiment.resolved(cell);
         match results::cell_state(&dir) {
             state if state.complete_for(resolved) => skipped += 1,
+            CellState::Done { .. } if extends(&dir, resolved) => pending.push(cell.clone()),
             CellState::Done { .. } => {
                 if force {
                     pending.push(cell.clone());
@@ -134,6 +135,22 @@ pub fn pending_cells(
         }
     }
     Ok((pending, skipped))
+}
+
+/// Whether the complete cell in `dir` is `cell`'s run to a smaller budget, kept to be
+/// extended: the same configuration but for the budget, a method whose schedule does not
+/// depend on it, and its final state kept (`checkpoint.keep_final`).
+fn extends(dir: &Path, cell: &ResolvedCell) -> bool {
+    let Some(meta) = results::read_meta(dir) else { return false };
+    let mut stored = meta.config;
+    let stored_budget = stored.get("total_steps").and_then(serde_json::Value::as_u64);
+    crate::experiment::resolve::strip_budget(&mut stored);
+    let same_lineage = crate::files::sha256_hex(stored.to_string().as_bytes()) == cell.lineage_hash();
+    let smaller = stored_budget.is_some_and(|b| (b as usize) < cell.total_steps);
+    same_lineage
+        && smaller
+        && cell.extends().is_ok()
+        && checkpoint::final_budget(dir).is_some_and(|b| Some(b as u64) == stored_budget)
 }
 
 /// Runs every pending cell of `experiment` on `options.jobs` workers.
@@ -271,8 +288,14 @@ fn run_cell(
         }
     }
     let keys = results::keys::CellKeys::of(experiment, cell);
-    let training =
-        CellTraining { cell: resolved, keys, dir: &dir, every: experiment.checkpoint_every, force };
+    let training = CellTraining {
+        cell: resolved,
+        keys,
+        dir: &dir,
+        every: experiment.checkpoint_every,
+        keep_final: experiment.keep_final,
+        force,
+    };
     let threads = experiment.threads_per_cell;
     let cell_pool = match cell_pool(threads) {
         Ok(pool) => pool,
@@ -285,7 +308,7 @@ fn run_cell(
         cell_pool.install(|| catch_unwind(AssertUnwindSafe(|| training.drive(&label, bars, stop, &mut warn))))
     });
     let failure = match outcome {
-        Ok(Ok(Some(Finished { result, agents_sha256, history, seconds }))) => {
+        Ok(Ok(Some(Finished { result, agents_sha256, history, seconds, session }))) => {
             let mut meta = results::meta(experiment, cell, None, started);
             meta.final_agents_sha256 = Some(agents_sha256);
             meta.resumed_from = history.resumed_from;
@@ -293,7 +316,14 @@ fn run_cell(
             let keys = &training.keys;
             match off_the_pool(|| results::write_done(&dir, keys, resolved, &result, &meta)) {
                 Ok(()) => {
-                    checkpoint::remove_all(&dir);
+                    if experiment.keep_final {
+                        // The results are written; a final state that cannot be is a warning.
+                        if let Err(e) = checkpoint::save_final(&dir, &session) {
+                            warn(format!("cannot keep the final state for an extension: {e}"));
+                        }
+                    } else {
+                        checkpoint::remove_all(&dir);
+                    }
                     return CellEnd::Ran;
                 }
                 Err(e) => format!("cannot write results: {e}"),
@@ -327,6 +357,8 @@ struct Finished {
     agents_sha256: String,
     history: History,
     seconds: f64,
+    /// Its state at the budget (kept with `checkpoint.keep_final`).
+    session: Box<Session>,
 }
 
 /// One cell's training with its checkpoints.
@@ -335,6 +367,7 @@ struct CellTraining<'a> {
     keys: results::keys::CellKeys,
     dir: &'a Path,
     every: usize,
+    keep_final: bool,
     force: bool,
 }
 
@@ -349,8 +382,17 @@ impl CellTraining<'_> {
         warn: &mut dyn FnMut(String),
     ) -> Result<Option<Finished>, String> {
         let resumed = checkpoint::resume(self.dir, self.cell, self.force, warn).map_err(|e| e.to_string())?;
+        let extended = if resumed.is_none() && self.keep_final {
+            checkpoint::resume_extension(self.dir, self.cell).map_err(|e| e.to_string())?
+        } else {
+            None
+        };
         let mut session = if let Some(session) = resumed {
             say(bars, &format!("{label}: resuming from its checkpoint at step {}", session.env_steps()));
+            session
+        } else if let Some(session) = extended {
+            let from = session.env_steps();
+            say(bars, &format!("{label}: extending its complete run from step {from}"));
             session
         } else {
             // A fresh start: policies of evaluations an earlier, abandoned run saved are not
@@ -381,7 +423,8 @@ impl CellTraining<'_> {
                         result,
                         agents_sha256,
                         seconds: session.seconds(),
-                        history: session.history,
+                        history: session.history.clone(),
+                        session: Box::new(session),
                     }));
                 }
                 // Paused only to save the policy of an evaluation: go on.

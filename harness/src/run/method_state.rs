@@ -10,11 +10,14 @@
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, Td3, Td3Config};
 use algorithms::env::{ActionBounds, Env};
+use algorithms::evaluation::BudgetRule;
 use algorithms::evaluation::{EvalPoint, Evaluator};
 use algorithms::methods::c2hrl::{C2hrl, C2hrlResult, IterationRecord, PoolAgent, PoolMember};
 use algorithms::methods::cerl::{Cerl, CerlResult, CerlStreams, GenerationRecord};
 use algorithms::methods::diagnostics::Diagnostics;
-use algorithms::methods::{Advance, Evolution, MethodError, Observer, Pause, Resumable, Standalone};
+use algorithms::methods::{
+    Advance, Deployable, Evolution, Measured, MethodError, Observer, Pause, Resumable, Standalone,
+};
 use algorithms::named::Named as _;
 use algorithms::policy::DeterministicPolicy;
 use algorithms::replay::ReplayMemory;
@@ -73,11 +76,14 @@ pub struct FinalPolicy {
 /// A method's whole run state, by method: what a checkpoint holds besides the environment.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub enum MethodState {
-    Td3(Box<Standalone<Td3>>),
-    Sac(Box<Standalone<Sac>>),
+    Td3(Box<Measured<Standalone<Td3>>>),
+    Sac(Box<Measured<Standalone<Sac>>>),
     Ea(Box<Evolution>),
-    Cerl(Box<Cerl>),
-    C2hrl(Box<C2hrl>),
+    /// Measured by the one rule under `eval.budget = hard`, by itself otherwise.
+    Cerl(Box<Measured<Cerl>>),
+    /// Measured by the one rule under `c2hrl.eval_policy = deployed` (which needs
+    /// `eval.budget = hard`), by itself otherwise.
+    C2hrl(Box<Measured<C2hrl>>),
 }
 
 /// The dimensions of a task as agents are built for it.
@@ -127,32 +133,23 @@ impl MethodState {
     pub fn initial(cell: &ResolvedCell, dims: &Dims) -> Self {
         let (seed, every) = (cell.seed, cell.diagnostics_every_steps);
         let reset_rng = stream(seed, "env/reset");
-        let memory =
-            |buffer: usize| ReplayMemory::new(dims.obs, dims.act(), buffer.min(cell.total_steps.max(1)));
+        // The configured capacity, whatever the budget, so that a run extends: a memory
+        // allocates its observations as it fills, and one that never fills samples the same
+        // transitions whatever its capacity.
+        let memory = |buffer: usize| ReplayMemory::new(dims.obs, dims.act(), buffer);
         match &cell.config {
-            MethodConfig::Td3(config) => Self::Td3(Box::new(
-                Standalone::new(
-                    td3(config, dims, seed, "td3"),
-                    memory(config.buffer),
-                    reset_rng,
-                    cell.total_steps,
-                    cell.eval.freq_steps,
-                )
-                .with_diagnostics(every),
-            )),
-            MethodConfig::Sac(config) => Self::Sac(Box::new(
-                Standalone::new(
-                    sac(config, dims, seed, "sac"),
-                    memory(config.buffer),
-                    reset_rng,
-                    cell.total_steps,
-                    cell.eval.freq_steps,
-                )
-                .with_diagnostics(every),
-            )),
+            MethodConfig::Td3(config) => {
+                let run = Standalone::new(td3(config, dims, seed, "td3"), memory(config.buffer), reset_rng);
+                Self::Td3(Box::new(measured_for(cell, run.with_diagnostics(every))))
+            }
+            MethodConfig::Sac(config) => {
+                let run = Standalone::new(sac(config, dims, seed, "sac"), memory(config.buffer), reset_rng);
+                Self::Sac(Box::new(measured_for(cell, run.with_diagnostics(every))))
+            }
             MethodConfig::Ea(config) => {
                 let ea = ea(config, dims, seed, "ea");
-                Self::Ea(Box::new(Evolution::new(ea, reset_rng, cell.total_steps, cell.eval.freq_steps)))
+                let budget = (cell.total_steps, cell.eval.budget);
+                Self::Ea(Box::new(Evolution::new(ea, reset_rng, budget, cell.eval.freq_steps)))
             }
             MethodConfig::Cerl { cerl, learners, population } => {
                 let learners = learners
@@ -167,9 +164,12 @@ impl MethodState {
                     allocation: stream(seed, "cerl/allocation"),
                 };
                 let dims = (dims.obs, dims.act());
-                let run = Cerl::new(cerl, learners, population, dims, streams, cell.eval.freq_steps)
-                    .with_diagnostics(every);
-                Self::Cerl(Box::new(run))
+                let eval = (cell.eval.freq_steps, cell.eval.budget);
+                let run = Cerl::new(cerl, learners, population, dims, streams, eval).with_diagnostics(every);
+                Self::Cerl(Box::new(match cell.eval.budget {
+                    BudgetRule::Hard => measured_for(cell, run),
+                    BudgetRule::FinishUnit => Measured::by_itself(run),
+                }))
             }
             MethodConfig::C2hrl { c2hrl, td3: td3_config, sac: sac_config, ea: ea_config } => {
                 // The pool (D-35), streams named after each agent's position in it.
@@ -193,8 +193,13 @@ impl MethodState {
                     })
                     .collect();
                 let coins = stream(seed, "c2hrl/hm-coins");
-                let run = C2hrl::new(c2hrl, agents, (dims.obs, dims.act()), reset_rng, coins);
-                Self::C2hrl(Box::new(run.with_diagnostics(every)))
+                let run = C2hrl::new(c2hrl, agents, (dims.obs, dims.act()), reset_rng, coins)
+                    .with_diagnostics(every);
+                Self::C2hrl(Box::new(if c2hrl.measured() {
+                    measured_for(cell, run)
+                } else {
+                    Measured::by_itself(run)
+                }))
             }
         }
     }
@@ -216,11 +221,11 @@ impl MethodState {
     #[must_use]
     pub fn agents_sha256(&self) -> String {
         let bytes = match self {
-            Self::Td3(run) => encode(&run.learner),
-            Self::Sac(run) => encode(&run.learner),
+            Self::Td3(run) => encode(&run.run.learner),
+            Self::Sac(run) => encode(&run.run.learner),
             Self::Ea(run) => encode(&run.ea),
-            Self::Cerl(run) => encode(&(&run.learners, &run.population)),
-            Self::C2hrl(run) => encode(&run.agents()),
+            Self::Cerl(run) => encode(&(&run.run.learners, &run.run.population)),
+            Self::C2hrl(run) => encode(&run.run.agents()),
         };
         crate::files::sha256_hex(&bytes)
     }
@@ -244,7 +249,7 @@ impl MethodState {
         Ok(match advanced {
             Advance::Done(result) => Advance::Done(TrainResult {
                 policies: self.final_policies(),
-                diagnostics: self.diagnostics().clone(),
+                diagnostics: self.closed_diagnostics(),
                 ..result
             }),
             Advance::Paused => Advance::Paused,
@@ -255,11 +260,39 @@ impl MethodState {
     #[must_use]
     pub fn diagnostics(&self) -> &Diagnostics {
         match self {
-            Self::Td3(run) => &run.diagnostics,
-            Self::Sac(run) => &run.diagnostics,
+            Self::Td3(run) => &run.run.diagnostics,
+            Self::Sac(run) => &run.run.diagnostics,
             Self::Ea(run) => &run.diagnostics,
-            Self::Cerl(run) => &run.diagnostics,
-            Self::C2hrl(run) => run.diagnostics(),
+            Self::Cerl(run) => &run.run.diagnostics,
+            Self::C2hrl(run) => run.run.diagnostics(),
+        }
+    }
+
+    /// The diagnostics of a finished run, its learners' last windows closed (on copies: a
+    /// run stopped at its budget stays as an extension continues from it).
+    fn closed_diagnostics(&self) -> Diagnostics {
+        match self {
+            Self::Td3(run) => run.run.closed_diagnostics(),
+            Self::Sac(run) => run.run.closed_diagnostics(),
+            Self::Ea(run) => run.diagnostics.clone(),
+            Self::Cerl(run) => run.run.closed_diagnostics(),
+            Self::C2hrl(run) => run.run.closed_diagnostics(),
+        }
+    }
+
+    /// Raises the budget of a run stopped at its budget, so that advancing it goes on to
+    /// `total_steps`: the cell's extension (its schedule must not depend on the budget, which
+    /// resolution checks: [`crate::experiment::ResolvedCell::extends`]).
+    ///
+    /// # Errors
+    /// If the method cannot be extended (the EA, or a method measuring itself).
+    pub fn extend_to(&mut self, total_steps: usize) -> Result<(), String> {
+        match self {
+            Self::Td3(run) => run.extend_to(total_steps),
+            Self::Sac(run) => run.extend_to(total_steps),
+            Self::Ea(_) => Err("the EA's last episode ends at its budget".into()),
+            Self::Cerl(run) => run.extend_to(total_steps),
+            Self::C2hrl(run) => run.extend_to(total_steps),
         }
     }
 
@@ -269,17 +302,24 @@ impl MethodState {
     pub fn final_policies(&self) -> Vec<FinalPolicy> {
         let one = |policy| vec![FinalPolicy { policy, pool_index: None, reported: true }];
         match self {
-            Self::Td3(run) => one(run.learner.deterministic_policy()),
-            Self::Sac(run) => one(run.learner.deterministic_policy()),
+            Self::Td3(run) => one(run.run.learner.deterministic_policy()),
+            Self::Sac(run) => one(run.run.learner.deterministic_policy()),
             Self::Ea(run) => one(run.ea.deterministic_policy()),
-            Self::Cerl(run) => one(run.population.deterministic_policy()),
+            Self::Cerl(run) => one(run.run.population.deterministic_policy()),
             Self::C2hrl(run) => {
-                let reported = run.reported_agent();
-                run.agents()
+                let reported = run.run.reported_agent();
+                let measured = run.budget().is_some();
+                run.run
+                    .agents()
                     .iter()
                     .enumerate()
                     .map(|(i, agent)| FinalPolicy {
-                        policy: agent.deterministic_policy(),
+                        // Measured, the reported agent is saved as it was deployed.
+                        policy: if measured && reported == Some(i) {
+                            run.run.deployed_policy()
+                        } else {
+                            agent.deterministic_policy()
+                        },
                         pool_index: Some(i),
                         reported: reported == Some(i),
                     })
@@ -306,6 +346,11 @@ pub fn benchmark_learner(cell: &ResolvedCell, dims: &Dims) -> Option<(Box<dyn Le
         }),
         MethodConfig::Ea(_) | MethodConfig::C2hrl { .. } => None,
     }
+}
+
+/// `run` measured by the one rule for `cell`: every `eval.freq_steps`, stopped at its budget.
+fn measured_for<R: Deployable>(cell: &ResolvedCell, run: R) -> Measured<R> {
+    Measured::new(run, cell.total_steps, cell.eval.freq_steps)
 }
 
 /// Advances `run`, its result as a [`TrainResult`].

@@ -142,6 +142,14 @@ impl Session {
         self.history.prior_seconds + self.started.elapsed().as_secs_f64()
     }
 
+    /// Raises the budget of a run restored at its old budget (an extension).
+    ///
+    /// # Errors
+    /// If the method cannot be extended.
+    pub fn extend_to(&mut self, total_steps: usize) -> Result<(), String> {
+        self.state.extend_to(total_steps)
+    }
+
     /// Runs until the budget is spent or `pause` says stop.
     pub fn advance(
         &mut self,

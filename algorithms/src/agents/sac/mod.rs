@@ -327,6 +327,9 @@ impl Learner for Sac {
     fn take_stats(&mut self) -> UpdateStats {
         std::mem::take(&mut self.stats)
     }
+    fn stats(&self) -> &UpdateStats {
+        &self.stats
+    }
     fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy {
         crate::policy::DeterministicPolicy {
             agent: "sac".into(),

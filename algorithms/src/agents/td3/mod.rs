@@ -351,6 +351,9 @@ impl Learner for Td3 {
     fn take_stats(&mut self) -> UpdateStats {
         std::mem::take(&mut self.stats)
     }
+    fn stats(&self) -> &UpdateStats {
+        &self.stats
+    }
     fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy {
         let onto = (self.config.style == Td3Style::Cerl).then(|| self.bounds.clone());
         crate::policy::DeterministicPolicy {

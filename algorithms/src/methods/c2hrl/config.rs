@@ -116,6 +116,12 @@ pub enum ReportedPolicy {
     /// The latest evaluation of the agent that ran the latest iteration (the chosen one after
     /// the forced phase); the best untrained agent at step 0.
     ChosenAgent,
+    /// The one measurement rule (needs `eval.budget = hard`): the agent the pool would deploy,
+    /// the one with the best latest FITNESS, as it was when that FITNESS was measured, is
+    /// evaluated afresh with `eval.episodes` episodes at step 0, every `eval.freq_steps` and at
+    /// the budget; FITNESS runs on start states of its own, so that choosing the agent and
+    /// reporting its score share no noise. The paper's reading stays in the iteration log.
+    Deployed,
 }
 
 /// The high-value memory's parameters (`hm.*`, §7.2, D-16 – D-19).
@@ -166,8 +172,15 @@ pub struct C2hrlConfig {
     pub agents: Vec<PoolMember>,
     /// Iteration length T in environment steps. 10,000.
     pub iteration_steps: usize,
-    /// Total budget T_m (also the t_i/T_m denominator, D-9). 1,000,000.
+    /// Total budget T_m (also the t_i/T_m denominator, D-9, unless `growth_horizon_steps`
+    /// is set). 1,000,000.
     pub total_steps: usize,
+    /// The T_m of Eq. 8's t_i/T_m when it is not the run's budget: the paper's 1M for a run
+    /// stopped earlier, so that it is the first steps of the paper's run and extends to it.
+    /// Unset (the default): `total_steps`, and the run's selection depends on its budget.
+    /// (A cell's configuration omits it when unset: `ResolvedCell::to_json`.)
+    #[serde(default)]
+    pub growth_horizon_steps: Option<usize>,
     /// G: generations while g < G are forced. 2.
     pub fair_generations: usize,
     /// Where g starts (D-14: 1, so G = 2 means one forced generation).
@@ -200,6 +213,7 @@ impl Default for C2hrlConfig {
             agents: vec![PoolMember::Td3, PoolMember::Sac, PoolMember::Ea],
             iteration_steps: 10_000,
             total_steps: 1_000_000,
+            growth_horizon_steps: None,
             fair_generations: 2,
             generation_counter_start: 1,
             shared_capacity: 1_000_000,
@@ -217,6 +231,19 @@ impl Default for C2hrlConfig {
 }
 
 impl C2hrlConfig {
+    /// T_m of Eq. 8 (D-9): `growth_horizon_steps`, else the budget.
+    #[must_use]
+    pub fn growth_horizon(&self) -> usize {
+        self.growth_horizon_steps.unwrap_or(self.total_steps)
+    }
+
+    /// Whether the run is measured and stopped by the one rule (`eval_policy = deployed`,
+    /// with `eval.budget = hard`) rather than reporting its FITNESS as its curve.
+    #[must_use]
+    pub fn measured(&self) -> bool {
+        self.eval_policy == ReportedPolicy::Deployed
+    }
+
     /// The configuration a method name stands for: `c2hrl`, `c2hrl-hm` or `c2hrl-gc`.
     #[must_use]
     pub fn for_variant(variant: Variant) -> Self {

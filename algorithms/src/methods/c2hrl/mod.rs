@@ -28,7 +28,8 @@ use serde::{Deserialize, Serialize};
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
 use crate::methods::diagnostics::Diagnostics;
-use crate::methods::{Advance, MethodError, Observer, Pause, Resumable};
+use crate::methods::{Advance, Deployable, MethodError, Observer, Pause, Resumable};
+use crate::policy::DeterministicPolicy;
 use pool::{Pool, PoolState};
 
 /// What a C2HRL run produced.
@@ -46,6 +47,10 @@ pub struct C2hrl {
     /// `None` until the untrained agents are evaluated (§7.4).
     selection: Option<Selection>,
 }
+
+/// The stream FITNESS draws its start states from when the run is measured
+/// (`eval_policy = deployed`): under the evaluation seed, apart from the curve's.
+const FITNESS_STARTS: &str = "c2hrl/fitness-reset";
 
 impl C2hrl {
     /// A run of `agents` with `config` on an environment of these dimensions.
@@ -110,8 +115,8 @@ impl Resumable for C2hrl {
         } else {
             // §7.4: every agent's untrained representative is evaluated once (D-6); not counted.
             let mut initial = Vec::new();
-            for agent in &self.pool.agents {
-                initial.push(evaluator.evaluate(0, &agent.deterministic_policy())?);
+            for i in 0..self.pool.agents.len() {
+                initial.push(pool::fitness(&self.config, &mut self.pool, evaluator, i, 0)?);
             }
             let tie_break = crate::seeding::sibling(&self.pool.coins, "c2hrl/tie-break");
             self.selection.insert(Selection::new(&self.config, initial, tie_break, observer))
@@ -122,5 +127,27 @@ impl Resumable for C2hrl {
             self.pool.close_update_windows();
         }
         Ok(advanced)
+    }
+}
+
+/// Measured (`eval_policy = deployed`): the agent with the best latest FITNESS, as it was
+/// when measured, and the generations completed before the budget.
+impl Deployable for C2hrl {
+    fn deployed_policy(&self) -> DeterministicPolicy {
+        let best = self.reported_agent().unwrap_or(0);
+        let mut policy = self.pool.agents[best].deterministic_policy();
+        if let Some(networks) = self.pool.snapshots.get(best) {
+            policy.networks.clone_from(networks);
+        }
+        policy
+    }
+
+    fn stopped_output(&self, curve: Vec<EvalPoint>) -> C2hrlResult {
+        let iterations = self.selection.as_ref().map_or_else(Vec::new, |s| s.complete_records().to_vec());
+        C2hrlResult { curve, iterations }
+    }
+
+    fn closed_diagnostics(&self) -> Diagnostics {
+        self.pool.closed_diagnostics()
     }
 }

@@ -202,6 +202,11 @@ pub(super) struct PoolState {
     iteration: Option<IterationCounters>,
     episode: Option<Episode>,
     pub(super) diagnostics: Diagnostics,
+    /// Measured runs only: each agent's policy networks as its latest FITNESS measured them
+    /// (what the pool deploys, `eval_policy = deployed`; the networks' action map never
+    /// changes, so the live agent supplies it).
+    #[serde(default)]
+    pub(super) snapshots: Vec<Vec<crate::nn::Mlp<f32>>>,
 }
 
 impl PoolState {
@@ -214,7 +219,15 @@ impl PoolState {
         hm_coins: ChaCha8Rng,
     ) -> Self {
         let (obs_dim, action_dim) = dims;
-        let shared_capacity = config.shared_capacity.min(config.total_steps + 1_000).max(1);
+        // An iteration finishing its episode may pass the budget by one episode; a measured
+        // run never passes it and may be extended, so its memory is the configured one (it
+        // allocates as it fills, and evicts nothing before either is full).
+        let shared_capacity = if config.measured() {
+            config.shared_capacity
+        } else {
+            config.shared_capacity.min(config.total_steps + 1_000)
+        };
+        let shared_capacity = shared_capacity.max(1);
         Self {
             agents,
             hm_threshold: f64::NEG_INFINITY,
@@ -230,7 +243,20 @@ impl PoolState {
             iteration: None,
             episode: None,
             diagnostics: Diagnostics::default(),
+            snapshots: Vec::new(),
         }
+    }
+
+    /// The diagnostics with every RL agent's window closed at the current step, the agents'
+    /// windows left open.
+    pub(super) fn closed_diagnostics(&self) -> Diagnostics {
+        let learners = self.agents.iter().filter_map(|agent| match agent {
+            PoolAgent::Learner { learner, .. } => {
+                Some((learner.learner().name().to_owned(), learner.learner()))
+            }
+            PoolAgent::Ea(_) => None,
+        });
+        self.diagnostics.closed_at(self.total, learners)
     }
 
     /// Closes every RL agent's window of update diagnostics at the current step.
@@ -389,6 +415,32 @@ impl Pool<'_> {
     }
 }
 
+/// FITNESS(i) (§7.8) at `env_steps`: agent `index`'s deterministic policy on the evaluator's
+/// start states, or, when the run is measured, `c2hrl.fitness_eval_episodes` episodes from
+/// start states of its own (restarted at every FITNESS, as §8 restarts the curve's), the
+/// policy kept as the one the pool would deploy.
+pub(super) fn fitness(
+    config: &C2hrlConfig,
+    state: &mut PoolState,
+    evaluator: &mut Evaluator,
+    index: usize,
+    env_steps: usize,
+) -> Result<crate::evaluation::EvalPoint, MethodError> {
+    let policy = state.agents[index].deterministic_policy();
+    if !config.measured() {
+        return Ok(evaluator.evaluate(env_steps, &policy)?);
+    }
+    let mut starts = evaluator.independent_starts(super::FITNESS_STARTS);
+    let point = evaluator.evaluate_from(&mut starts, config.fitness_eval_episodes, env_steps, &policy)?;
+    // The untrained agents are measured first, in pool order.
+    if let Some(kept) = state.snapshots.get_mut(index) {
+        *kept = policy.networks;
+    } else {
+        state.snapshots.push(policy.networks);
+    }
+    Ok(point)
+}
+
 /// θ of D-16 from the pool's fitness before the iteration: its minimum (an undefined F_i,
 /// D-6, counts for nothing), its maximum, or −∞ for none.
 #[must_use]
@@ -472,7 +524,7 @@ impl Competitors for Pool<'_> {
             }
         }
         let steps = self.state.total;
-        let fitness = self.evaluator.evaluate(steps, &self.state.agents[index].deterministic_policy())?;
+        let fitness = fitness(self.config, self.state, self.evaluator, index, steps)?;
         Ok(Some(IterationOutcome {
             steps: counters.steps,
             episodes: counters.episodes,

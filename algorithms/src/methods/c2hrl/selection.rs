@@ -121,7 +121,9 @@ impl Selection {
             })
             .collect();
         let curve = vec![best_point(&initial, 0)];
-        observer.evaluation(&curve[0]);
+        if !config.measured() {
+            observer.evaluation(&curve[0]);
+        }
         Self {
             status,
             latest: initial,
@@ -145,14 +147,22 @@ impl Selection {
         observer: &mut dyn Observer,
         pause: &mut dyn Pause,
     ) -> Result<Advance<C2hrlResult>, MethodError> {
-        while self.total < config.total_steps || self.in_generation.is_some() {
+        // Measured (`eval_policy = deployed`), the run never ends by itself: the measurement
+        // stops it at the budget, mid-iteration if need be, and no iteration is cut short.
+        let measured = config.measured();
+        let open = |total: usize| measured || total < config.total_steps;
+        while open(self.total) || self.in_generation.is_some() {
             let (first_record, mut index) = self.in_generation.unwrap_or((self.records.len(), 0));
             while index < competitors.agents() {
                 self.in_generation = Some((first_record, index));
                 let forced = self.generation < config.fair_generations;
-                if self.total < config.total_steps && (forced || self.chosen == Some(index)) {
+                if open(self.total) && (forced || self.chosen == Some(index)) {
                     let started = Instant::now();
-                    let budget = config.iteration_steps.min(config.total_steps - self.total);
+                    let budget = if measured {
+                        config.iteration_steps
+                    } else {
+                        config.iteration_steps.min(config.total_steps - self.total)
+                    };
                     let Some(outcome) = competitors.iteration(index, budget, &self.status, pause)? else {
                         return Ok(Advance::Paused);
                     };
@@ -160,10 +170,12 @@ impl Selection {
                         self.record(config, index, forced, competitors.name(index), &outcome, started);
                     self.records.push(record);
                     self.latest[index] = outcome.fitness;
-                    let point =
-                        EvalPoint { env_steps: self.total, ..self.latest[self.reported_agent()].clone() };
-                    observer.evaluation(&point);
-                    self.curve.push(point);
+                    if !measured {
+                        let point =
+                            EvalPoint { env_steps: self.total, ..self.latest[self.reported_agent()].clone() };
+                        observer.evaluation(&point);
+                        self.curve.push(point);
+                    }
                 }
                 index += 1;
             }
@@ -203,7 +215,7 @@ impl Selection {
             FitnessSource::TrainMean => outcome.train_mean_return,
             FitnessSource::TrainMax => outcome.train_max_return,
         };
-        let terms = update_status(status, fitness, config.total_steps, &config.selection);
+        let terms = update_status(status, fitness, config.growth_horizon(), &config.selection);
         let s = *status;
         IterationRecord {
             generation: self.generation,
@@ -247,6 +259,14 @@ fn best_agent(latest: &[EvalPoint]) -> usize {
 }
 
 impl Selection {
+    /// The iteration records of the generations that are complete (a generation in
+    /// progress has no SELECT yet, so its records have no scores).
+    #[must_use]
+    pub fn complete_records(&self) -> &[IterationRecord] {
+        let end = self.in_generation.map_or(self.records.len(), |(first, _)| first);
+        &self.records[..end]
+    }
+
     /// The agent whose policy gave the latest reported score (D-24): the best agent, or the
     /// agent that ran the latest iteration (the best untrained one before any).
     #[must_use]

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use algorithms::agents::{AgentStreams, Td3, Td3Config, Td3Preset};
 use algorithms::env::Env;
-use algorithms::methods::Standalone;
+use algorithms::methods::{Measured, Standalone};
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 use rand::Rng;
@@ -69,8 +69,8 @@ pub fn bench_checkpoint(
     let config = Td3Config::preset(Td3Preset::Paper2018, task.name());
     let agent = Td3::new(config, obs_dim, env.action_bounds().clone(), AgentStreams::new(0, "td3"));
     let memory = synthetic_memory(obs_dim, action_dim, transitions);
-    let state =
-        MethodState::Td3(Box::new(Standalone::new(agent, memory, stream(0, "env/reset"), 1_000_000, 10_000)));
+    let run = Standalone::new(agent, memory, stream(0, "env/reset"));
+    let state = MethodState::Td3(Box::new(Measured::new(run, 1_000_000, 10_000)));
     let checkpoint = Checkpoint {
         config_hash: "bench".into(),
         env_steps: transitions,

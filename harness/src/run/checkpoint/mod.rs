@@ -7,6 +7,12 @@
 //! the previous one is still there if the newest turns out corrupt. A finished cell deletes
 //! its checkpoints. Resuming tries the newest first; an unreadable one is reported and
 //! skipped, never half-loaded; one from another configuration is refused.
+//!
+//! With `checkpoint.keep_final`, a finished cell keeps its state at its budget instead
+//! (`final-<budget>.ckpt`, outside the result files): raising the experiment's `total_steps`
+//! then continues the cell from there ([`resume_extension`]) where its method's schedule does
+//! not depend on the budget ([`ResolvedCell::extends`]), and the longer run's result files are
+//! byte-identical to a run to the larger budget from the start.
 
 pub mod file;
 pub mod signals;
@@ -56,6 +62,27 @@ pub enum CheckpointError {
     OtherConfig { path: PathBuf, found: String, expected: String },
     #[error("cannot list {}: {source}", dir.display())]
     List { dir: PathBuf, source: std::io::Error },
+}
+
+fn final_path(cell_dir: &Path, budget: usize) -> PathBuf {
+    cell_dir.join(DIR).join(format!("final-{budget:012}.ckpt"))
+}
+
+/// The budget of a complete cell's kept final state, if it has one (from its file's name).
+#[must_use]
+pub fn final_budget(cell_dir: &Path) -> Option<usize> {
+    std::fs::read_dir(cell_dir.join(DIR)).ok()?.filter_map(Result::ok).find_map(|entry| {
+        entry.file_name().to_str()?.strip_prefix("final-")?.strip_suffix(".ckpt")?.parse().ok()
+    })
+}
+
+/// What a kept final state holds: a checkpoint at the budget, and the cell's lineage (its
+/// configuration without the budget), so that only the same cell with a larger budget extends it.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct FinalState<S> {
+    pub lineage_hash: String,
+    pub total_steps: usize,
+    pub checkpoint: Checkpoint<S>,
 }
 
 fn path_for(cell_dir: &Path, env_steps: usize) -> PathBuf {
@@ -113,6 +140,59 @@ pub fn save(cell_dir: &Path, session: &Session) -> Result<(PathBuf, u64), Checkp
     Ok((path, size))
 }
 
+/// Replaces a finished cell's checkpoints by its final state (`session` at its budget).
+pub fn save_final(cell_dir: &Path, session: &Session) -> Result<(PathBuf, u64), CheckpointError> {
+    remove_all(cell_dir);
+    let dir = cell_dir.join(DIR);
+    std::fs::create_dir_all(&dir).map_err(|source| CheckpointError::List { dir: dir.clone(), source })?;
+    let cell = session.cell();
+    let path = final_path(cell_dir, cell.total_steps);
+    let kept = FinalState {
+        lineage_hash: cell.lineage_hash(),
+        total_steps: cell.total_steps,
+        checkpoint: Checkpoint {
+            config_hash: cell.hash(),
+            env_steps: session.env_steps(),
+            history: History {
+                resumed_from: session.history.resumed_from.clone(),
+                prior_seconds: session.seconds(),
+            },
+            env: session.env_state(),
+            state: session.state(),
+        },
+    };
+    let size = file::write(&path, &kept)?;
+    crate::files::remove_partials(&dir);
+    Ok((path, size))
+}
+
+/// The session that extends `cell` from the kept final state of its run to a smaller
+/// budget, or `None` if there is none. The state must be of `cell`'s lineage and its method
+/// extendable; its history records the budget it was extended from.
+pub fn resume_extension(cell_dir: &Path, cell: &ResolvedCell) -> Result<Option<Session>, ResumeError> {
+    let Some(budget) = final_budget(cell_dir) else { return Ok(None) };
+    let path = final_path(cell_dir, budget);
+    let kept: FinalState<MethodState> = file::read(&path).map_err(CheckpointError::from)?;
+    let lineage = cell.lineage_hash();
+    if kept.lineage_hash != lineage || kept.total_steps >= cell.total_steps {
+        return Err(ResumeError::NotExtension {
+            path,
+            detail: if kept.lineage_hash == lineage {
+                format!("its budget {} is not below this cell's {}", kept.total_steps, cell.total_steps)
+            } else {
+                "it is another cell's (its configuration, budget aside, differs)".into()
+            },
+        });
+    }
+    cell.extends().map_err(|why| ResumeError::NotExtension { path: path.clone(), detail: why })?;
+    let checkpoint = kept.checkpoint;
+    let mut session = Session::restore(cell, checkpoint.state, &checkpoint.env)?;
+    session.extend_to(cell.total_steps).map_err(|why| ResumeError::NotExtension { path, detail: why })?;
+    session.history = checkpoint.history;
+    session.history.resumed_from.push(checkpoint.env_steps);
+    Ok(Some(session))
+}
+
 /// The session to continue `cell` from: its newest valid checkpoint in `cell_dir`, or `None`
 /// to start afresh. Unreadable checkpoints are passed to `warn` and skipped. With `force`, a
 /// checkpoint of another configuration is deleted instead of refused.
@@ -156,6 +236,8 @@ pub enum ResumeError {
     Checkpoint(#[from] CheckpointError),
     #[error(transparent)]
     Train(#[from] TrainError),
+    #[error("{}: cannot extend this cell from its kept final state: {detail}", path.display())]
+    NotExtension { path: PathBuf, detail: String },
 }
 
 /// Deletes a cell's checkpoints (it finished, or they belong to a replaced configuration).
