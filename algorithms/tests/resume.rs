@@ -190,7 +190,7 @@ fn small_c2hrl(variant: Variant, reading: ReportedPolicy) -> C2hrl {
     config.total_steps = 4_000;
     config.eval_policy = reading;
     if reading == ReportedPolicy::Deployed {
-        config.growth_horizon_steps = Some(10_000);
+        config.growth_horizon_steps = 10_000;
     }
     // Pendulum episodes are 200 steps: an iteration is three, its budget is reached mid-episode.
     config.iteration_steps = 500;

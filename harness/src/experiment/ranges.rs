@@ -88,9 +88,17 @@ const RULES: &[(&[&str], Rule)] = &[
         ],
         Rule::Count(1, 10_000),
     ),
-    (&["total_steps", "iteration_steps", "freq_steps", "growth_horizon_steps"], Rule::Count(1, MAX_STEPS)),
+    (&["total_steps", "iteration_steps", "freq_steps"], Rule::Count(1, MAX_STEPS)),
     (
-        &["start_steps", "update_after", "burn_in", "min_size", "min_elites", "generation_counter_start"],
+        &[
+            "start_steps",
+            "update_after",
+            "burn_in",
+            "min_size",
+            "min_elites",
+            "generation_counter_start",
+            "growth_horizon_steps",
+        ],
         Rule::Count(0, MAX_STEPS),
     ),
 ];

@@ -131,7 +131,7 @@ impl ResolvedCell {
             MethodConfig::C2hrl { c2hrl, .. } if !c2hrl.measured() => {
                 Err("C2HRL finishes its iteration past the budget unless c2hrl.eval_policy = deployed".into())
             }
-            MethodConfig::C2hrl { c2hrl, .. } if c2hrl.growth_horizon_steps.is_none() => {
+            MethodConfig::C2hrl { c2hrl, .. } if c2hrl.growth_horizon_steps == 0 => {
                 Err("C2HRL's growth (Eq. 8) divides by the budget unless c2hrl.growth_horizon_steps is set"
                     .into())
             }
@@ -158,10 +158,10 @@ impl ResolvedCell {
     #[must_use]
     pub fn to_json(&self) -> serde_json::Value {
         let mut json = serde_json::to_value(self).expect("a resolved configuration is plain data");
-        // Keys added after cells were first hashed are left out while unset, so that those
+        // Keys added after cells were first hashed are left out while 0 (unset), so that those
         // cells keep their hashes (the binary checkpoints keep every field).
         if let Some(c2hrl) = json.pointer_mut("/config/c2hrl/c2hrl").and_then(|v| v.as_object_mut())
-            && c2hrl.get("growth_horizon_steps").is_some_and(serde_json::Value::is_null)
+            && c2hrl.get("growth_horizon_steps").and_then(serde_json::Value::as_u64) == Some(0)
         {
             c2hrl.remove("growth_horizon_steps");
         }
@@ -384,7 +384,7 @@ impl StepScale {
         // Never scaled down to 0; a 0 the file asked for stays 0, for the range check to refuse.
         config.hm.capacity = self.steps(config.hm.capacity).max(config.hm.capacity.min(1));
         config.hm.min_size = self.steps(config.hm.min_size);
-        config.growth_horizon_steps = config.growth_horizon_steps.map(|n| self.steps(n).max(1));
+        config.growth_horizon_steps = self.steps(config.growth_horizon_steps).max(config.growth_horizon_steps.min(1));
         config
     }
 

@@ -177,10 +177,10 @@ pub struct C2hrlConfig {
     pub total_steps: usize,
     /// The T_m of Eq. 8's t_i/T_m when it is not the run's budget: the paper's 1M for a run
     /// stopped earlier, so that it is the first steps of the paper's run and extends to it.
-    /// Unset (the default): `total_steps`, and the run's selection depends on its budget.
-    /// (A cell's configuration omits it when unset: `ResolvedCell::to_json`.)
+    /// 0 (the default): `total_steps`, and the run's selection depends on its budget. (A
+    /// cell's configuration omits it when 0: `ResolvedCell::to_json`.)
     #[serde(default)]
-    pub growth_horizon_steps: Option<usize>,
+    pub growth_horizon_steps: usize,
     /// G: generations while g < G are forced. 2.
     pub fair_generations: usize,
     /// Where g starts (D-14: 1, so G = 2 means one forced generation).
@@ -213,7 +213,7 @@ impl Default for C2hrlConfig {
             agents: vec![PoolMember::Td3, PoolMember::Sac, PoolMember::Ea],
             iteration_steps: 10_000,
             total_steps: 1_000_000,
-            growth_horizon_steps: None,
+            growth_horizon_steps: 0,
             fair_generations: 2,
             generation_counter_start: 1,
             shared_capacity: 1_000_000,
@@ -231,10 +231,10 @@ impl Default for C2hrlConfig {
 }
 
 impl C2hrlConfig {
-    /// T_m of Eq. 8 (D-9): `growth_horizon_steps`, else the budget.
+    /// T_m of Eq. 8 (D-9): `growth_horizon_steps`, or the budget where that is 0.
     #[must_use]
     pub fn growth_horizon(&self) -> usize {
-        self.growth_horizon_steps.unwrap_or(self.total_steps)
+        if self.growth_horizon_steps == 0 { self.total_steps } else { self.growth_horizon_steps }
     }
 
     /// Whether the run is measured and stopped by the one rule (`eval_policy = deployed`,
