@@ -31,6 +31,19 @@ reproduce-table4 profile="paper" jobs="": (_reproduce "table4" profile jobs)
 
 alias ablation := reproduce-table4
 
+# The paper's claims at 300k steps (experiments/claims.toml: C2HRL, its ablations, TD3, SAC and
+# CERL on Hopper and Walker2d, 5 seeds; about 40 h on 2 cores, CERL's cells last). Resumable,
+# and its cells extend: raise total_steps in the file and rerun to continue them to 1M.
+[group('reproduce')]
+reproduce-claims profile="paper" jobs="": setup
+    cargo build --release --quiet
+    status=0; for methods in method=c2hrl,method=c2hrl-hm,method=c2hrl-gc,method=td3,method=sac method=cerl; do \
+      target/release/c2hrl run experiments/claims.toml --profile {{profile}} --only $methods --yes \
+        {{ if jobs == "" { "" } else { "--jobs " + jobs } }} || status=$?; done; \
+    target/release/c2hrl report experiments/claims.toml --profile {{profile}} \
+      {{ if profile == "paper" { "--dir reports/claims-300k" } else { "" } }}; \
+    exit $status
+
 # Hopper, Walker2d, HalfCheetah, 5 seeds, resumable; `c2hrl estimate experiments/fidelity.toml`
 # prices it on this machine.
 # Our TD3 and SAC presets against published curves at 100k steps, with a verdict per preset and task.

@@ -9,6 +9,7 @@ mod checkpoint;
 mod cli;
 mod estimate;
 mod export;
+mod extension;
 mod grid;
 mod integrity;
 mod render;

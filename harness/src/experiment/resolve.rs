@@ -384,7 +384,8 @@ impl StepScale {
         // Never scaled down to 0; a 0 the file asked for stays 0, for the range check to refuse.
         config.hm.capacity = self.steps(config.hm.capacity).max(config.hm.capacity.min(1));
         config.hm.min_size = self.steps(config.hm.min_size);
-        config.growth_horizon_steps = self.steps(config.growth_horizon_steps).max(config.growth_horizon_steps.min(1));
+        config.growth_horizon_steps =
+            self.steps(config.growth_horizon_steps).max(config.growth_horizon_steps.min(1));
         config
     }
 

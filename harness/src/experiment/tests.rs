@@ -496,3 +496,37 @@ fn cerl_ea_constants_late2019_change_the_population_s_operators() {
         (icml.pop_size, icml.hidden.clone(), icml.elites())
     );
 }
+
+/// The one measurement rule and extension, as resolution sees them: TD3's and SAC's cells
+/// do not depend on `eval.budget` (their hashes stay), C2HRL's reading and the budget rule
+/// go together or are refused naming the key, and a cell's lineage leaves only its budget out.
+#[test]
+fn the_budget_rule_enters_only_the_cells_it_changes_and_extension_follows_the_lineage() {
+    let hard =
+        "[eval]\nbudget = \"hard\"\n[c2hrl]\neval_policy = \"deployed\"\ngrowth_horizon_steps = 1_000_000\n";
+    let soft = parse(GOOD, PAPER_PROFILE).unwrap();
+    let measured = parse(&format!("{GOOD}{hard}"), PAPER_PROFILE).unwrap();
+    let td3 = Cell::plain(TaskId::Hopper, MethodName::Td3, 0);
+    let c2hrl = Cell::plain(TaskId::Hopper, MethodName::C2hrl, 0);
+    assert_eq!(soft.resolved(&td3).hash(), measured.resolved(&td3).hash(), "TD3's hash moved");
+    assert_ne!(soft.resolved(&c2hrl).hash(), measured.resolved(&c2hrl).hash());
+    assert_eq!(measured.resolved(&c2hrl).eval_episodes(), 5, "deployed: the curve's episodes");
+    assert!(measured.resolved(&c2hrl).extends().is_ok());
+    assert!(soft.resolved(&c2hrl).extends().unwrap_err().contains("eval_policy = deployed"));
+    let no_horizon =
+        parse(&format!("{GOOD}{}", hard.replace("growth_horizon_steps = 1_000_000\n", "")), PAPER_PROFILE);
+    assert!(no_horizon.unwrap().resolved(&c2hrl).extends().unwrap_err().contains("growth_horizon_steps"));
+    let longer =
+        parse(&format!("{}{hard}", GOOD.replace("1_000_000\n", "2_000_000\n")), PAPER_PROFILE).unwrap();
+    assert_eq!(longer.resolved(&c2hrl).lineage_hash(), measured.resolved(&c2hrl).lineage_hash());
+    assert_ne!(longer.resolved(&c2hrl).hash(), measured.resolved(&c2hrl).hash());
+    let other_seed = Cell::plain(TaskId::Hopper, MethodName::C2hrl, 1);
+    assert_ne!(measured.resolved(&other_seed).lineage_hash(), measured.resolved(&c2hrl).lineage_hash());
+    let deployed_alone = error(&format!("{GOOD}[c2hrl]\neval_policy = \"deployed\"\n"));
+    assert!(
+        deployed_alone.contains("c2hrl.eval_policy") && deployed_alone.contains("hard"),
+        "{deployed_alone}"
+    );
+    let hard_alone = error(&format!("{GOOD}[eval]\nbudget = \"hard\"\n"));
+    assert!(hard_alone.contains("eval.budget") && hard_alone.contains("deployed"), "{hard_alone}");
+}
