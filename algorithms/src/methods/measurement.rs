@@ -92,7 +92,9 @@ impl<R: Deployable> Measured<R> {
     /// `run`, evaluated every `freq_steps` steps, stopped at `budget`.
     #[must_use]
     pub fn new(run: R, budget: usize, freq_steps: usize) -> Self {
-        let schedule = Schedule { budget, every: Every::new(freq_steps, 0), curve: Vec::new() };
+        // Due at step 0 as well: the method is asked before its first step, once what it
+        // deploys exists (C2HRL's untrained agents have their FITNESS then).
+        let schedule = Schedule { budget, every: Every::from_zero(freq_steps), curve: Vec::new() };
         Self { run, schedule: Some(schedule) }
     }
 
@@ -144,10 +146,6 @@ impl<R: Deployable> Resumable for Measured<R> {
             return self.run.advance(env, evaluator, observer, pause);
         };
         let run = &mut self.run;
-        if schedule.curve.is_empty() {
-            let point = evaluate_and_report(evaluator, run.env_steps(), &run.deployed_policy(), observer)?;
-            schedule.curve.push(point);
-        }
         loop {
             let Schedule { budget, every, curve } = &mut *schedule;
             let mut stops = Stops { budget: *budget, every, outer: pause, why: None };

@@ -83,6 +83,12 @@ impl Every {
         pause
     }
 
+    /// Due at step 0 too, then at every multiple of `every`.
+    #[must_use]
+    pub fn from_zero(every: usize) -> Self {
+        Self { every, next: 0 }
+    }
+
     fn next_after(&mut self, env_steps: usize) {
         self.next = env_steps.checked_div(self.every).map_or(usize::MAX, |k| (k + 1) * self.every);
     }

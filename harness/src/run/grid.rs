@@ -383,7 +383,7 @@ impl CellTraining<'_> {
     ) -> Result<Option<Finished>, String> {
         let resumed = checkpoint::resume(self.dir, self.cell, self.force, warn).map_err(|e| e.to_string())?;
         let extended = if resumed.is_none() && self.keep_final {
-            checkpoint::resume_extension(self.dir, self.cell).map_err(|e| e.to_string())?
+            checkpoint::resume_extension(self.dir, self.cell, warn).map_err(|e| e.to_string())?
         } else {
             None
         };

@@ -82,6 +82,9 @@ pub fn final_budget(cell_dir: &Path) -> Option<usize> {
 pub struct FinalState<S> {
     pub lineage_hash: String,
     pub total_steps: usize,
+    /// The commit of the binary that wrote it: an extension by another build mixes two
+    /// builds' runs if they differ in their numbers (the regression golden file says whether).
+    pub git_commit: String,
     pub checkpoint: Checkpoint<S>,
 }
 
@@ -150,6 +153,7 @@ pub fn save_final(cell_dir: &Path, session: &Session) -> Result<(PathBuf, u64), 
     let kept = FinalState {
         lineage_hash: cell.lineage_hash(),
         total_steps: cell.total_steps,
+        git_commit: env!("C2HRL_GIT_COMMIT").to_owned(),
         checkpoint: Checkpoint {
             config_hash: cell.hash(),
             env_steps: session.env_steps(),
@@ -168,8 +172,13 @@ pub fn save_final(cell_dir: &Path, session: &Session) -> Result<(PathBuf, u64), 
 
 /// The session that extends `cell` from the kept final state of its run to a smaller
 /// budget, or `None` if there is none. The state must be of `cell`'s lineage and its method
-/// extendable; its history records the budget it was extended from.
-pub fn resume_extension(cell_dir: &Path, cell: &ResolvedCell) -> Result<Option<Session>, ResumeError> {
+/// extendable; its history records the budget it was extended from. A state another build
+/// wrote is passed to `warn`.
+pub fn resume_extension(
+    cell_dir: &Path,
+    cell: &ResolvedCell,
+    warn: &mut dyn FnMut(String),
+) -> Result<Option<Session>, ResumeError> {
     let Some(budget) = final_budget(cell_dir) else { return Ok(None) };
     let path = final_path(cell_dir, budget);
     let kept: FinalState<MethodState> = file::read(&path).map_err(CheckpointError::from)?;
@@ -185,6 +194,14 @@ pub fn resume_extension(cell_dir: &Path, cell: &ResolvedCell) -> Result<Option<S
         });
     }
     cell.extends().map_err(|why| ResumeError::NotExtension { path: path.clone(), detail: why })?;
+    let build = env!("C2HRL_GIT_COMMIT");
+    if kept.git_commit != build {
+        warn(format!(
+            "extending a run that commit {} wrote with commit {build}; the two runs are one only if \
+             both builds give the same numbers (`just regression` at both says whether)",
+            kept.git_commit
+        ));
+    }
     let checkpoint = kept.checkpoint;
     let mut session = Session::restore(cell, checkpoint.state, &checkpoint.env)?;
     session.extend_to(cell.total_steps).map_err(|why| ResumeError::NotExtension { path, detail: why })?;
