@@ -14,6 +14,7 @@ pub mod aggregate;
 pub mod aggregate_tables;
 pub mod fidelity;
 pub mod figures;
+pub mod inference;
 pub mod normalise;
 pub mod paper;
 pub mod report_figures;
