@@ -19,10 +19,14 @@ pub enum TableId {
     /// Not the paper's: TD3's and SAC's presets against published curves cut at the
     /// experiment's budget (100k or 300k steps), with a verdict per preset × task.
     Fidelity,
+    /// Not the paper's: its claims C1–C6, each decided by the test the experiment file's
+    /// protocol fixed (`experiments/claims.toml`), under both readings of C2HRL's curve.
+    Claims,
 }
 
 impl TableId {
-    pub const ALL: [Self; 5] = [Self::Table1, Self::Table2, Self::Table3, Self::Table4, Self::Fidelity];
+    pub const ALL: [Self; 6] =
+        [Self::Table1, Self::Table2, Self::Table3, Self::Table4, Self::Fidelity, Self::Claims];
 
     /// Whether an experiment running `methods` on `tasks` has what this table needs (§9).
     pub(super) fn applies_to(self, methods: &[MethodName], tasks: &[TaskId]) -> bool {
@@ -38,8 +42,9 @@ impl TableId {
                 methods.iter().any(|m| [C2hrlHm, C2hrlGc].contains(m))
                     && tasks.iter().any(|t| [Walker2d, Hopper].contains(t))
             }
-            // Only where asked for: its references exist at two budgets only.
-            Self::Fidelity => false,
+            // Only where asked for: its references exist at two budgets only, and the claims'
+            // tests are an experiment's own protocol.
+            Self::Fidelity | Self::Claims => false,
         }
     }
 }
@@ -50,6 +55,7 @@ impl TableId {
     pub fn title(self) -> String {
         match self {
             Self::Fidelity => "Fidelity".to_owned(),
+            Self::Claims => "The paper's claims".to_owned(),
             table => format!("Table {}", table as usize + 1),
         }
     }
@@ -59,6 +65,7 @@ impl std::fmt::Display for TableId {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::Fidelity => f.write_str("fidelity"),
+            Self::Claims => f.write_str("claims"),
             table => write!(f, "table{}", *table as usize + 1),
         }
     }
@@ -67,10 +74,9 @@ impl std::fmt::Display for TableId {
 impl FromStr for TableId {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|t| t.to_string() == s.trim().to_ascii_lowercase())
-            .ok_or_else(|| format!("unknown table {s:?}; known: table1, table2, table3, table4, fidelity"))
+        Self::ALL.into_iter().find(|t| t.to_string() == s.trim().to_ascii_lowercase()).ok_or_else(|| {
+            format!("unknown table {s:?}; known: table1, table2, table3, table4, fidelity, claims")
+        })
     }
 }
 

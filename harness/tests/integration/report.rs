@@ -53,6 +53,7 @@ fn fixture() -> Runs {
                             forced: i < 3,
                             steps: 500 + 100 * i as u64,
                             total_steps: (0..=i as u64).map(|j| 500 + 100 * j).sum(),
+                            fitness: 100.0 * i as f64,
                         })
                         .collect();
                     runs.selections.insert(RunKey::new(task, method, seed), log);

@@ -12,6 +12,7 @@ use crate::output::gather::gather_with;
 
 pub mod aggregate;
 pub mod aggregate_tables;
+pub mod claims;
 pub mod fidelity;
 pub mod figures;
 pub mod inference;
@@ -52,6 +53,9 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
         TableId::Table4 => (&["walker2d", "hopper"], &["c2hrl", "c2hrl-hm", "c2hrl-gc"]),
         TableId::Fidelity => {
             (&["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"], &["td3", "sac"])
+        }
+        TableId::Claims => {
+            (&["hopper", "walker2d"], &["c2hrl", "c2hrl-hm", "c2hrl-gc", "td3", "sac", "cerl"])
         }
     };
     let run_tasks = experiment.tasks();
@@ -100,6 +104,7 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Str
         TableId::Fidelity => {
             fidelity::fidelity_table(runs, &scope, &|variant, task| learner_of(experiment, variant, task))
         }
+        TableId::Claims => return Err("the claims are a section of their own, not a table".into()),
     })
 }
 
@@ -221,6 +226,10 @@ fn tables_section(
     };
     let label = |stem: &str| format!("tab:{}-{stem}", experiment.results_name);
     for &id in &experiment.tables {
+        if id == TableId::Claims {
+            claims_section(runs, experiment, dir, readme)?;
+            continue;
+        }
         let table = build(runs, experiment, id)?;
         let stem = id.to_string();
         write_table(dir, &stem, &table, &label(&stem))?;
@@ -253,6 +262,33 @@ fn tables_section(
         }
     }
     Ok((comparisons, normaliser))
+}
+
+/// The claims C1–C6 under both readings of C2HRL's curve, into `claims.md` and `readme`.
+fn claims_section(
+    runs: &Runs,
+    experiment: &Experiment,
+    dir: &Path,
+    readme: &mut String,
+) -> Result<(), String> {
+    let scope = scope(experiment, TableId::Claims);
+    let grid = (experiment.total_steps, experiment.eval.freq_steps);
+    let fair = claims::claims(runs, &scope.tasks, grid, claims::Reading::Fair);
+    let paper_reading = claims::claims(runs, &scope.tasks, grid, claims::Reading::Paper);
+    let missing = tables::completeness(
+        runs,
+        |k| scope.expects(k),
+        scope.tasks.len() * scope.methods.len() * scope.seeds.len(),
+    );
+    let text = format!(
+        "Each claim decided by the test `{}`'s header fixed before the results existed; a claim counts as \
+         supported only under the fair reading (every method's curve measured by one rule).{missing}\n\n{}",
+        experiment.path.display(),
+        claims::markdown(&fair, &paper_reading)
+    );
+    write(&dir.join("claims.md"), &text)?;
+    let _ = writeln!(readme, "## {}\n\n{text}", TableId::Claims.title());
+    Ok(())
 }
 
 /// Renders the report of `experiment` (results under `out`) into `dir`, from its complete

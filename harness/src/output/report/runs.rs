@@ -47,6 +47,8 @@ pub struct Iteration {
     pub steps: u64,
     /// Environment steps of the run after this iteration.
     pub total_steps: u64,
+    /// The agent's FITNESS after it (§7.8).
+    pub fitness: f64,
 }
 
 impl From<&algorithms::methods::c2hrl::IterationRecord> for Iteration {
@@ -56,6 +58,7 @@ impl From<&algorithms::methods::c2hrl::IterationRecord> for Iteration {
             forced: record.forced,
             steps: record.steps as u64,
             total_steps: record.total_steps as u64,
+            fitness: record.fitness,
         }
     }
 }
@@ -110,6 +113,7 @@ impl Runs {
         let forced = s.column("forced")?.bool()?;
         let steps = s.column("steps")?.u64()?;
         let totals = s.column("total_steps")?.u64()?;
+        let fitness = s.column("fitness")?.f64()?;
         let mut selections = BTreeMap::new();
         for (key, rows) in by_run(s)? {
             let log = rows
@@ -119,6 +123,7 @@ impl Runs {
                     forced: forced.get(r).unwrap_or_default(),
                     steps: steps.get(r).unwrap_or_default(),
                     total_steps: totals.get(r).unwrap_or_default(),
+                    fitness: fitness.get(r).unwrap_or(f64::NAN),
                 })
                 .collect();
             selections.insert(key, log);

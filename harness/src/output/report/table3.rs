@@ -221,7 +221,7 @@ mod tests {
     use super::*;
 
     fn it(agent: &str, forced: bool, steps: u64) -> Iteration {
-        Iteration { agent_name: agent.into(), forced, steps, total_steps: 0 }
+        Iteration { agent_name: agent.into(), forced, steps, total_steps: 0, fitness: 0.0 }
     }
 
     #[test]
