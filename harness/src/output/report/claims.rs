@@ -9,7 +9,9 @@ use std::fmt::Write as _;
 
 use algorithms::evaluation::EvalPoint;
 
-use super::inference::{detectable_difference, holm, paired, permutation_p, sign_flip_p, welch_of};
+use super::inference::{
+    detectable_difference, detectable_paired, holm, paired, permutation_p, sign_flip_p, welch_of,
+};
 use super::paper;
 use super::runs::{Iteration, Runs};
 use super::stats::{ALPHA, mean, std_ddof0};
@@ -20,9 +22,12 @@ pub const BASELINES: [&str; 2] = ["td3", "sac"];
 pub const ABLATIONS: [&str; 2] = ["c2hrl-hm", "c2hrl-gc"];
 /// C3's best baseline per task, from the paper's Table 2 (Hopper: SAC 3599; Walker2d: TD3 4778).
 const PAPER_BEST_BASELINE: [(&str, &str); 2] = [("hopper", "sac"), ("walker2d", "td3")];
+/// Seeds per method and task: the protocol's n, below which a comparison is missing.
+const SEEDS: usize = 5;
 /// Evaluations in the primary statistic `final`.
 const FINAL_EVALUATIONS: usize = 10;
-/// C5's share and C6's thresholds (Hopper's return for standing still is about 1,000).
+/// C5's share (a run is dominated above it, computed on whole steps) and C6's thresholds
+/// (Hopper's return for standing still is about 1,000).
 const DOMINANT_SHARE: f64 = 0.5;
 const TD3_FAILS_BELOW: f64 = 1_000.0;
 const TD3_LEARNS_ABOVE: f64 = 2_000.0;
@@ -71,6 +76,11 @@ fn per_seed(points: &[(usize, f64)], total: usize, freq: usize) -> Option<PerSee
 /// The fair reading: the measured curve itself.
 fn fair(curve: &[EvalPoint], total: usize, freq: usize) -> Option<PerSeed> {
     let points: Vec<(usize, f64)> = curve.iter().map(|p| (p.env_steps, p.mean_return)).collect();
+    // Measured at exactly every grid step, or not read: nothing carried forward.
+    let on_grid = (0..=total / freq).all(|k| points.iter().any(|(s, _)| *s == k * freq));
+    if !on_grid {
+        return None;
+    }
     per_seed(&points, total, freq)
 }
 
@@ -210,6 +220,12 @@ fn compare(
     } else {
         (x.values().copied().collect(), y.values().copied().collect())
     };
+    // A side without every seed, or a value that is not a number (an at(x) window before the
+    // paper's reading has a score), is a missing comparison, never a verdict.
+    let full = |values: &[f64]| values.len() == SEEDS && values.iter().all(|v| v.is_finite());
+    if !full(&a) || !full(&b) {
+        return None;
+    }
     let (difference, interval, p, permutation) = if by_seed {
         let test = paired(&a, &b)?;
         let differences: Vec<f64> = a.iter().zip(&b).map(|(p, q)| p - q).collect();
@@ -218,8 +234,14 @@ fn compare(
         let test = welch_of(&a, &b)?;
         (test.difference, test.interval(ALPHA), test.p, permutation_p(&a, &b))
     };
-    let detectable = sigma
-        .map_or(f64::NAN, |s| detectable_difference(s, a.len(), b.len(), ALPHA / tests.max(1) as f64, 0.8));
+    let alpha = ALPHA / tests.max(1) as f64;
+    let detectable = sigma.map_or(f64::NAN, |s| {
+        if by_seed {
+            detectable_paired(s * std::f64::consts::SQRT_2, a.len(), alpha, 0.8)
+        } else {
+            detectable_difference(s, a.len(), b.len(), alpha, 0.8)
+        }
+    });
     Some(Comparison {
         what,
         n: (a.len(), b.len()),
@@ -387,7 +409,7 @@ fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
         })
         .collect();
     c3.extend(later);
-    ClaimResult { id: "C3", verdict: early, comparisons: c3, note: "verdict of \"slower early\" (Holm over the two tasks); \"better at the end\" (1M) is not testable at this budget".into() }
+    ClaimResult { id: "C3 (slower early)", verdict: early, comparisons: c3, note: "verdict of \"slower early\" (Holm over the two tasks); \"better at the end\" (1M) is not testable at this budget".into() }
 }
 
 /// C4: ablations ahead at 100k, C2HRL ahead at 300k; paired by seed.
@@ -445,52 +467,56 @@ fn c4(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     }
 }
 
-/// Each agent's share of the steps of a run's completed iterations.
-fn shares(log: &[Iteration]) -> BTreeMap<String, f64> {
-    let total: u64 = log.iter().map(|i| i.steps).sum();
-    let mut by_agent: BTreeMap<String, f64> = BTreeMap::new();
+/// Each agent's environment steps in a run's completed iterations (the iteration the budget
+/// cuts is never logged), and their total.
+fn steps_by_agent(log: &[Iteration]) -> (BTreeMap<&str, u64>, u64) {
+    let mut by_agent: BTreeMap<&str, u64> = BTreeMap::new();
     for i in log {
-        *by_agent.entry(i.agent_name.clone()).or_default() += i.steps as f64 / total.max(1) as f64;
+        *by_agent.entry(i.agent_name.as_str()).or_default() += i.steps;
     }
-    by_agent
+    (by_agent, log.iter().map(|i| i.steps).sum())
 }
 
-/// C5: one agent takes most of the steps in every run (C5a), and which (C5b).
+/// A run's top agent, `None` on a tie for the top, with its share.
+fn top_agent(log: &[Iteration]) -> (Option<String>, f64, bool, bool) {
+    let (by_agent, total) = steps_by_agent(log);
+    let most = by_agent.values().copied().max().unwrap_or(0);
+    let tops: Vec<&str> = by_agent.iter().filter(|(_, s)| **s == most).map(|(a, _)| *a).collect();
+    let top = (tops.len() == 1).then(|| tops[0].to_owned());
+    // Integer steps: exactly half is neither above nor below 0.5.
+    (top, most as f64 / total.max(1) as f64, 2 * most > total, 2 * most < total)
+}
+
+/// C5: one agent takes most of the steps in every run (C5a), and which (C5b, in the note).
 fn c5(runs: &Runs, tasks: &[&str]) -> ClaimResult {
     let mut lines = Vec::new();
     let (mut dominated, mut below, mut total) = (0, 0, 0);
     let mut c5b = Vec::new();
     for t in tasks {
-        let tops: Vec<(u64, String, f64)> = runs
+        let tops: Vec<(u64, Option<String>)> = runs
             .selections
             .iter()
             .filter(|(k, _)| k.is(t, "c2hrl"))
-            .filter_map(|(k, log)| {
-                shares(log)
-                    .into_iter()
-                    .max_by(|a, b| a.1.total_cmp(&b.1))
-                    .map(|(agent, share)| (k.seed, agent, share))
+            .map(|(k, log)| {
+                let (top, share, above, under) = top_agent(log);
+                total += 1;
+                dominated += usize::from(above);
+                below += usize::from(under);
+                lines.push(format!("{t} seed {}: {} {share:.2}", k.seed, top.as_deref().unwrap_or("(tie)")));
+                (k.seed, top)
             })
             .collect();
-        for (seed, agent, share) in &tops {
-            total += 1;
-            if *share > DOMINANT_SHARE {
-                dominated += 1;
-            } else {
-                below += 1;
-            }
-            lines.push(format!("{t} seed {seed}: {agent} {share:.2}"));
-        }
-        let count = |agent: &str| tops.iter().filter(|(_, a, _)| a == agent).count();
+        // A tie counts for no agent.
+        let count = |agent: &str| tops.iter().filter(|(_, a)| a.as_deref() == Some(agent)).count();
         let distinct =
-            tops.iter().map(|(_, a, _)| a.as_str()).collect::<std::collections::BTreeSet<_>>().len();
-        c5b.push(match *t {
+            tops.iter().filter_map(|(_, a)| a.as_deref()).collect::<std::collections::BTreeSet<_>>().len();
+        c5b.push((tops.len() == SEEDS).then(|| match *t {
             "walker2d" => count("td3") >= 4,
             "hopper" => distinct >= 2,
             _ => true,
-        });
+        }));
     }
-    let c5a = if total < 5 * tasks.len() {
+    let c5a = if total < SEEDS * tasks.len() {
         Verdict::Missing
     } else if dominated == total {
         Verdict::Supported
@@ -499,12 +525,11 @@ fn c5(runs: &Runs, tasks: &[&str]) -> ClaimResult {
     } else {
         Verdict::Inconclusive
     };
-    let which = if c5b.iter().all(|b| *b) {
-        "C5b supported"
-    } else if c5b.iter().all(|b| !*b) {
-        "C5b contradicted"
-    } else {
-        "C5b inconclusive"
+    let which = match c5b.iter().copied().collect::<Option<Vec<bool>>>() {
+        None => "C5b: missing runs",
+        Some(all) if all.iter().all(|b| *b) => "C5b supported",
+        Some(all) if all.iter().all(|b| !*b) => "C5b contradicted",
+        Some(_) => "C5b inconclusive",
     };
     ClaimResult {
         id: "C5",
@@ -639,7 +664,11 @@ mod tests {
         let verdict = |id: &str| results.iter().find(|r| r.id == id).unwrap().verdict;
         assert_eq!(verdict("C1"), Verdict::Supported, "C2HRL ends near 3,000, the baselines at 1,000-1,500");
         assert_eq!(verdict("C2"), Verdict::Supported, "SAC leads on Hopper, TD3 on Walker2d");
-        assert_eq!(verdict("C3"), Verdict::Supported, "C2HRL is near 1,000 at 100k, below 1,500");
+        assert_eq!(
+            verdict("C3 (slower early)"),
+            Verdict::Supported,
+            "C2HRL is near 1,000 at 100k, below 1,500"
+        );
         assert_eq!(verdict("C4"), Verdict::Supported, "ablations at 2,000: ahead at 100k, behind at 300k");
         assert_eq!(
             verdict("C5"),

@@ -12,10 +12,11 @@ use super::stats::{Summary, Welch, mean, welch};
 /// the m tests at any alpha.
 #[must_use]
 pub fn holm(p: &[f64]) -> Vec<f64> {
-    let m = p.len();
-    let mut order: Vec<usize> = (0..m).collect();
+    // A test that could not be computed (NaN) is no member of the family, and stays NaN.
+    let mut order: Vec<usize> = (0..p.len()).filter(|&i| !p[i].is_nan()).collect();
+    let m = order.len();
     order.sort_by(|&a, &b| p[a].total_cmp(&p[b]));
-    let mut adjusted = vec![f64::NAN; m];
+    let mut adjusted = vec![f64::NAN; p.len()];
     let mut running: f64 = 0.0;
     for (k, &i) in order.iter().enumerate() {
         running = running.max((m - k) as f64 * p[i]).min(1.0);
@@ -154,6 +155,15 @@ pub fn detectable_difference(sigma: f64, n_a: usize, n_b: usize, alpha: f64, pow
         * (1.0 / n_a as f64 + 1.0 / n_b as f64).sqrt()
 }
 
+/// The smallest mean difference a two-sided paired t-test at `alpha` detects with power
+/// `power` over `n` pairs whose differences have std `sigma_difference`:
+/// `(t(1 − alpha/2) + t(power)) · sigma_difference / sqrt(n)` on n − 1 degrees of freedom.
+#[must_use]
+pub fn detectable_paired(sigma_difference: f64, n: usize, alpha: f64, power: f64) -> f64 {
+    let Ok(t) = StudentsT::new(0.0, 1.0, n.saturating_sub(1) as f64) else { return f64::NAN };
+    (t.inverse_cdf(1.0 - alpha / 2.0) + t.inverse_cdf(power)) * sigma_difference / (n as f64).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,6 +191,8 @@ mod tests {
         assert!(close(sign_flip_p(&differences), 0.375, 1e-12));
         assert!(close(tost(&w, 800.0), 0.297_588_398_419_004_3, 1e-9));
         assert!(close(detectable_difference(100.0, 5, 5, 0.05, 0.8), 202.062_816_508_090_55, 1e-9));
+        let sigma_difference = 100.0 * std::f64::consts::SQRT_2;
+        assert!(close(detectable_paired(sigma_difference, 5, 0.05, 0.8), 235.109_631_849_028_52, 1e-9));
     }
 
     #[test]
@@ -188,6 +200,8 @@ mod tests {
         assert_eq!(holm(&[0.01, 0.04, 0.03, 0.2]), vec![0.04, 0.09, 0.09, 0.2]);
         assert_eq!(holm(&[0.5, 0.9]), vec![1.0, 1.0]);
         assert!(holm(&[]).is_empty());
+        let with_nan = holm(&[0.01, f64::NAN, 0.04]);
+        assert!(with_nan[1].is_nan() && with_nan[0] == 0.02 && with_nan[2] == 0.04, "{with_nan:?}");
     }
 
     #[test]
