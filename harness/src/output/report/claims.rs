@@ -9,12 +9,14 @@ use std::fmt::Write as _;
 
 use algorithms::evaluation::EvalPoint;
 
+use super::aggregate::{Interval, RESAMPLES, improvement_interval};
 use super::inference::{
     detectable_difference, detectable_paired, holm, paired, permutation_p, sign_flip_p, welch_of,
 };
 use super::paper;
 use super::runs::{Iteration, Runs};
 use super::stats::{ALPHA, mean, std_ddof0};
+use algorithms::seeding::stream;
 
 /// The baselines of the primary analysis (fixed in the protocol).
 pub const BASELINES: [&str; 2] = ["td3", "sac"];
@@ -176,8 +178,12 @@ pub struct Comparison {
     /// Holm-adjusted within the claim (equal to `p` where the protocol takes no Holm step).
     pub p_adjusted: f64,
     pub permutation_p: f64,
-    /// The smallest difference the test detects with power 0.8, std from the paper's tables.
+    /// The smallest difference the test detects with power 0.8, std from the paper's tables
+    /// (a priori), and the same from the observed std (post hoc).
     pub detectable: f64,
+    pub detectable_observed: f64,
+    /// P(X > Y) with its 95% stratified-bootstrap interval (descriptive).
+    pub improvement: Interval,
 }
 
 impl Comparison {
@@ -242,16 +248,35 @@ fn compare(
             detectable_difference(s, a.len(), b.len(), alpha, 0.8)
         }
     });
+    let detectable_observed = if by_seed {
+        let differences: Vec<f64> = a.iter().zip(&b).map(|(p, q)| p - q).collect();
+        detectable_paired(sample_std(&differences), a.len(), alpha, 0.8)
+    } else {
+        let pooled = f64::midpoint(sample_std(&a).powi(2), sample_std(&b).powi(2)).sqrt();
+        detectable_difference(pooled, a.len(), b.len(), alpha, 0.8)
+    };
+    // One stream per comparison, named after it: an interval does not depend on the others.
+    let mut rng = stream(0, &format!("report/claims/{what}"));
+    let improvement =
+        improvement_interval(std::slice::from_ref(&a), std::slice::from_ref(&b), RESAMPLES, &mut rng);
     Some(Comparison {
-        what,
         n: (a.len(), b.len()),
+        what,
         difference,
         interval,
         p,
         p_adjusted: p,
         permutation_p: permutation,
         detectable,
+        detectable_observed,
+        improvement,
     })
+}
+
+/// The sample std (ddof 1) of per-seed values.
+fn sample_std(values: &[f64]) -> f64 {
+    let m = mean(values);
+    (values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (values.len() as f64 - 1.0)).sqrt()
 }
 
 /// The pooled paper std of two rows.
@@ -569,12 +594,15 @@ pub fn markdown(fair: &[ClaimResult], paper_reading: &[ClaimResult]) -> String {
     for (f, p) in fair.iter().zip(paper_reading) {
         let _ = writeln!(text, "| {} | {} | {} | {} |", f.id, f.verdict.word(), p.verdict.word(), f.note);
     }
-    text.push_str("\n| claim | comparison | n | difference [95% CI] | p | p (Holm) | p (exact permutation) | detectable (a priori) |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: |\n");
+    text.push_str(
+        "\n| claim | comparison | n | difference [95% CI] | p | p (Holm) | p (exact permutation) | P(X > Y) [95% CI] | \
+         detectable: a priori | post hoc |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
+    );
     for claim in fair {
         for c in &claim.comparisons {
             let _ = writeln!(
                 text,
-                "| {} | {} | {} vs {} | {:.0} [{:.0}, {:.0}] | {:.3} | {:.3} | {:.3} | {:.0} |",
+                "| {} | {} | {} vs {} | {:.0} [{:.0}, {:.0}] | {:.3} | {:.3} | {:.3} | {:.2} [{:.2}, {:.2}] | {:.0} | {:.0} |",
                 claim.id,
                 c.what,
                 c.n.0,
@@ -585,7 +613,11 @@ pub fn markdown(fair: &[ClaimResult], paper_reading: &[ClaimResult]) -> String {
                 c.p,
                 c.p_adjusted,
                 c.permutation_p,
-                c.detectable
+                c.improvement.point,
+                c.improvement.low,
+                c.improvement.high,
+                c.detectable,
+                c.detectable_observed
             );
         }
     }
@@ -680,6 +712,7 @@ mod tests {
         let c1 = &results[0].comparisons;
         assert_eq!(c1.len(), 4);
         assert!(c1.iter().all(|c| c.n == (5, 5) && c.permutation_p < 0.01 && c.detectable.is_finite()));
+        assert!(c1.iter().all(|c| c.improvement.point == 1.0 && c.detectable_observed < c.difference));
     }
 
     /// The paper's reading replaces C2HRL's curve by the best latest FITNESS of its log
