@@ -22,8 +22,10 @@ use algorithms::seeding::stream;
 pub const BASELINES: [&str; 2] = ["td3", "sac"];
 /// The ablations of C4.
 pub const ABLATIONS: [&str; 2] = ["c2hrl-hm", "c2hrl-gc"];
-/// C3's best baseline per task, from the paper's Table 2 (Hopper: SAC 3599; Walker2d: TD3 4778).
+/// C3's best baseline per task, from the paper's Table 2 (Hopper: SAC 3599; Walker2d: TD3 4778),
+/// and the other one, reported beside it.
 const PAPER_BEST_BASELINE: [(&str, &str); 2] = [("hopper", "sac"), ("walker2d", "td3")];
+const OTHER_BASELINE: [(&str, &str); 2] = [("hopper", "td3"), ("walker2d", "sac")];
 /// Seeds per method and task: the protocol's n, below which a comparison is missing.
 const SEEDS: usize = 5;
 /// Evaluations in the primary statistic `final`.
@@ -418,10 +420,15 @@ fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     } else {
         Verdict::Inconclusive
     };
-    let later: Vec<Comparison> = PAPER_BEST_BASELINE
+    // Descriptive: the same baseline later, and the other baseline at every third.
+    let best_later =
+        PAPER_BEST_BASELINE.iter().flat_map(|(t, b)| [(1, "200k"), (2, "300k")].map(|(k, x)| (t, b, k, x)));
+    let other = OTHER_BASELINE
         .iter()
-        .filter(|(t, _)| tasks.contains(t))
-        .flat_map(|(t, b)| [(1, "200k"), (2, "300k")].map(|(k, x)| (t, b, k, x)))
+        .flat_map(|(t, b)| [(0, "100k"), (1, "200k"), (2, "300k")].map(|(k, x)| (t, b, k, x)));
+    let later: Vec<Comparison> = best_later
+        .chain(other)
+        .filter(|(t, ..)| tasks.contains(t))
         .filter_map(|(t, b, k, x)| {
             compare(
                 format!("{t}: C2HRL − {b} (at {x}, descriptive)"),
