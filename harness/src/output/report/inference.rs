@@ -5,7 +5,7 @@
 
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
-use super::stats::{Summary, Welch, mean, welch};
+use super::stats::{Summary, Welch, mean, t_interval, welch};
 
 /// Holm's step-down adjustment of `p` (Holm 1979): the k-th smallest p-value times (m − k + 1),
 /// made monotone and capped at 1, in the input's order. It controls the family-wise error of
@@ -42,8 +42,7 @@ impl Paired {
     /// The two-sided `1 − alpha` confidence interval of the mean difference.
     #[must_use]
     pub fn interval(&self, alpha: f64) -> (f64, f64) {
-        let q = StudentsT::new(0.0, 1.0, self.df).map_or(f64::NAN, |t| t.inverse_cdf(1.0 - alpha / 2.0));
-        (self.difference - q * self.standard_error, self.difference + q * self.standard_error)
+        t_interval(self.difference, self.standard_error, self.df, alpha)
     }
 }
 

@@ -123,10 +123,17 @@ impl Welch {
     /// differences this test would not reject at `alpha`.
     #[must_use]
     pub fn interval(&self, alpha: f64) -> (f64, f64) {
-        use statrs::distribution::{ContinuousCDF, StudentsT};
-        let q = StudentsT::new(0.0, 1.0, self.df).map_or(f64::NAN, |t| t.inverse_cdf(1.0 - alpha / 2.0));
-        (self.difference - q * self.standard_error, self.difference + q * self.standard_error)
+        t_interval(self.difference, self.standard_error, self.df, alpha)
     }
+}
+
+/// The two-sided `1 − alpha` t-interval of an estimate with this standard error and degrees
+/// of freedom (NaN bounds where the degrees of freedom are not positive).
+#[must_use]
+pub fn t_interval(estimate: f64, standard_error: f64, df: f64, alpha: f64) -> (f64, f64) {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    let q = StudentsT::new(0.0, 1.0, df).map_or(f64::NAN, |t| t.inverse_cdf(1.0 - alpha / 2.0));
+    (estimate - q * standard_error, estimate + q * standard_error)
 }
 
 /// Welch's t-test of `a` against `b` from their summaries alone (so that a published
