@@ -15,7 +15,7 @@ use super::inference::{
 };
 use super::paper;
 use super::runs::{Iteration, Runs};
-use super::stats::{ALPHA, mean, std_ddof0};
+use super::stats::{ALPHA, mean, quantile, std_ddof0};
 use algorithms::seeding::stream;
 
 /// The baselines of the primary analysis (fixed in the protocol).
@@ -275,6 +275,32 @@ fn compare(
     })
 }
 
+/// The 95% bootstrap interval of std(x) / std(y) (ddof 0), each side's seeds resampled on its
+/// own (10,000 resamples, a stream named after the comparison; a resample with no spread on
+/// the second side, 5 · 5⁻⁵ of them at 5 seeds, is left out). NaN without two runs a side.
+fn std_ratio_interval(x: &[f64], y: &[f64], name: &str) -> (f64, f64) {
+    use rand::Rng;
+    if x.len() < 2 || y.len() < 2 {
+        return (f64::NAN, f64::NAN);
+    }
+    let mut rng = stream(0, &format!("report/claims/std-ratio/{name}"));
+    let mut draw = |values: &[f64]| -> Vec<f64> {
+        (0..values.len()).map(|_| values[rng.random_range(0..values.len())]).collect()
+    };
+    let mut ratios: Vec<f64> = (0..RESAMPLES)
+        .map(|_| {
+            let (a, b) = (draw(x), draw(y));
+            std_ddof0(&a) / std_ddof0(&b)
+        })
+        .filter(|r| r.is_finite())
+        .collect();
+    if ratios.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    ratios.sort_by(f64::total_cmp);
+    (quantile(&ratios, 0.025), quantile(&ratios, 0.975))
+}
+
 /// The sample std (ddof 1) of per-seed values.
 fn sample_std(values: &[f64]) -> f64 {
     let m = mean(values);
@@ -484,8 +510,15 @@ fn c4(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
         .iter()
         .flat_map(|t| ABLATIONS.iter().map(move |a| (*t, *a)))
         .map(|(t, a)| {
-            let s = |v: &str| std_ddof0(&final_of(t, v).values().copied().collect::<Vec<_>>());
-            format!("{t}: std C2HRL {:.0} vs {a} {:.0}", s("c2hrl"), s(a))
+            let seeds = |v: &str| final_of(t, v).values().copied().collect::<Vec<_>>();
+            let (ours, theirs) = (seeds("c2hrl"), seeds(a));
+            let (low, high) = std_ratio_interval(&ours, &theirs, &format!("{t}/{a}"));
+            format!(
+                "{t}: std C2HRL {:.0} vs {a} {:.0}, ratio {:.2} [{low:.2}, {high:.2}]",
+                std_ddof0(&ours),
+                std_ddof0(&theirs),
+                std_ddof0(&ours) / std_ddof0(&theirs)
+            )
         })
         .collect();
     ClaimResult {
@@ -716,6 +749,8 @@ mod tests {
         );
         assert!(results.iter().find(|r| r.id == "C5").unwrap().note.contains("C5b supported"));
         assert_eq!(verdict("C6"), Verdict::Descriptive);
+        let c4 = &results.iter().find(|r| r.id == "C4").unwrap().note;
+        assert!(c4.contains("ratio") && !c4.contains("NaN"), "{c4}");
         let c1 = &results[0].comparisons;
         assert_eq!(c1.len(), 4);
         assert!(c1.iter().all(|c| c.n == (5, 5) && c.permutation_p < 0.01 && c.detectable.is_finite()));
