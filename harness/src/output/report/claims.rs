@@ -377,6 +377,12 @@ fn c1(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     } else {
         Verdict::Inconclusive
     };
+    // The secondary statistic beside it, descriptive (no Holm step, no verdict).
+    let auc_of = |t: &str, v: &str| values(stats, t, v, |s| s.auc);
+    c1.extend(tasks.iter().flat_map(|t| BASELINES.iter().map(move |b| (*t, *b))).filter_map(|(t, b)| {
+        let what = format!("{t}: C2HRL − {b} (auc, descriptive)");
+        compare(what, &auc_of(t, "c2hrl"), &auc_of(t, b), false, pooled(t, "c2hrl", b), 1)
+    }));
     ClaimResult {
         id: "C1",
         verdict,
@@ -752,7 +758,8 @@ mod tests {
         let c4 = &results.iter().find(|r| r.id == "C4").unwrap().note;
         assert!(c4.contains("ratio") && !c4.contains("NaN"), "{c4}");
         let c1 = &results[0].comparisons;
-        assert_eq!(c1.len(), 4);
+        assert_eq!(c1.len(), 8, "four on final, four on auc");
+        let c1 = &c1[..4];
         assert!(c1.iter().all(|c| c.n == (5, 5) && c.permutation_p < 0.01 && c.detectable.is_finite()));
         assert!(c1.iter().all(|c| c.improvement.point == 1.0 && c.detectable_observed < c.difference));
     }
