@@ -92,6 +92,9 @@ pub enum EvalError {
     NonFiniteAction { agent: String, env_steps: usize, episode: usize, step: usize, value: f64 },
 }
 
+/// The name of the curve's start-state stream under the evaluation seed.
+const START_STATES: &str = "eval/reset";
+
 /// The offset of the evaluation seed from the run seed (TD3's `seed + 100`).
 pub const EVAL_SEED_OFFSET: u64 = 100;
 
@@ -125,7 +128,7 @@ impl Evaluator {
     #[must_use]
     pub fn new(env: Box<dyn Env + Send>, episodes: usize, reseed_each_eval: bool, run_seed: u64) -> Self {
         let seed = run_seed + EVAL_SEED_OFFSET;
-        let rng = stream(seed, "eval/reset");
+        let rng = stream(seed, START_STATES);
         Self { rng, env, episodes, reseed_each_eval, seed, forks: Forks::default() }
     }
 
@@ -153,7 +156,7 @@ impl Evaluator {
         policy: &DeterministicPolicy,
     ) -> Result<EvalPoint, EvalError> {
         if self.reseed_each_eval {
-            self.rng = stream(self.seed, "eval/reset");
+            self.rng = stream(self.seed, START_STATES);
         }
         run_episodes(&mut *self.env, &mut self.forks, &mut self.rng, self.episodes, env_steps, policy)
     }
@@ -170,7 +173,7 @@ impl Evaluator {
         policy: &DeterministicPolicy,
     ) -> Result<EvalPoint, EvalError> {
         let mut starts =
-            if self.reseed_each_eval { stream(self.seed, "eval/reset") } else { self.rng.clone() };
+            if self.reseed_each_eval { stream(self.seed, START_STATES) } else { self.rng.clone() };
         run_episodes(&mut *self.env, &mut self.forks, &mut starts, self.episodes, env_steps, policy)
     }
 

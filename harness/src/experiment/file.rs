@@ -122,8 +122,8 @@ pub const DEFAULT_CHECKPOINT_EVERY_STEPS: usize = 50_000;
 pub struct CheckpointSection {
     /// Environment steps between checkpoints; 0 = only when stopped by a signal.
     pub every_steps: usize,
-    /// Keep a complete cell's state at its budget (`checkpoints/final.ckpt`, outside its
-    /// result files), so that raising `total_steps` extends the cell instead of rerunning it.
+    /// Keep a complete cell's state at its budget (`checkpoints/final-<budget>.ckpt`, outside
+    /// its result files), so that raising `total_steps` extends the cell instead of rerunning it.
     pub keep_final: bool,
 }
 

@@ -144,9 +144,7 @@ impl ResolvedCell {
     /// (when [`Self::extends`]), and different for another cell.
     #[must_use]
     pub fn lineage_hash(&self) -> String {
-        let mut json = self.to_json();
-        strip_budget(&mut json);
-        crate::files::sha256_hex(json.to_string().as_bytes())
+        lineage_of(self.to_json())
     }
 
     /// The configuration as canonical JSON (fields in declaration order, floats in their
@@ -175,9 +173,17 @@ impl ResolvedCell {
     }
 }
 
+/// The lineage hash ([`ResolvedCell::lineage_hash`]) of a resolved configuration's JSON, as
+/// `meta.json` stores it.
+#[must_use]
+pub fn lineage_of(mut json: serde_json::Value) -> String {
+    strip_budget(&mut json);
+    crate::files::sha256_hex(json.to_string().as_bytes())
+}
+
 /// Removes the budget from a resolved configuration's JSON: the cell's `total_steps`, and
 /// the copies CERL's and C2HRL's configurations hold.
-pub fn strip_budget(json: &mut serde_json::Value) {
+fn strip_budget(json: &mut serde_json::Value) {
     if let Some(cell) = json.as_object_mut() {
         cell.remove("total_steps");
     }

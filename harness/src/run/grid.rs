@@ -23,7 +23,7 @@ use crate::run::evaluation_taps::{EvaluationTaps, Tapped};
 use crate::run::progress::ProgressObserver;
 use crate::run::results::heartbeat::Heartbeat;
 use crate::run::results::{self, CellState};
-use crate::run::session::{History, Session, TrainResult};
+use crate::run::session::{Session, TrainResult};
 
 /// How to run an experiment.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -142,10 +142,8 @@ pub fn pending_cells(
 /// depend on it, and its final state kept (`checkpoint.keep_final`).
 fn extends(dir: &Path, cell: &ResolvedCell) -> bool {
     let Some(meta) = results::read_meta(dir) else { return false };
-    let mut stored = meta.config;
-    let stored_budget = stored.get("total_steps").and_then(serde_json::Value::as_u64);
-    crate::experiment::resolve::strip_budget(&mut stored);
-    let same_lineage = crate::files::sha256_hex(stored.to_string().as_bytes()) == cell.lineage_hash();
+    let stored_budget = meta.config.get("total_steps").and_then(serde_json::Value::as_u64);
+    let same_lineage = crate::experiment::resolve::lineage_of(meta.config) == cell.lineage_hash();
     let smaller = stored_budget.is_some_and(|b| (b as usize) < cell.total_steps);
     same_lineage
         && smaller
@@ -308,10 +306,10 @@ fn run_cell(
         cell_pool.install(|| catch_unwind(AssertUnwindSafe(|| training.drive(&label, bars, stop, &mut warn))))
     });
     let failure = match outcome {
-        Ok(Ok(Some(Finished { result, agents_sha256, history, seconds, session }))) => {
+        Ok(Ok(Some(Finished { result, seconds, session }))) => {
             let mut meta = results::meta(experiment, cell, None, started);
-            meta.final_agents_sha256 = Some(agents_sha256);
-            meta.resumed_from = history.resumed_from;
+            meta.final_agents_sha256 = Some(session.state().agents_sha256());
+            meta.resumed_from.clone_from(&session.history.resumed_from);
             meta.record_timing(&result, resolved.total_steps, seconds);
             let keys = &training.keys;
             match off_the_pool(|| results::write_done(&dir, keys, resolved, &result, &meta)) {
@@ -351,13 +349,11 @@ fn say(bars: &MultiProgress, line: &str) {
     bars.suspend(|| eprintln!("{line}"));
 }
 
-/// A cell that ran to its end.
+/// A cell that ran to its end: its result, the seconds it took, and its state at the budget
+/// (its agents' digest and history for `meta.json`, kept with `checkpoint.keep_final`).
 struct Finished {
     result: TrainResult,
-    agents_sha256: String,
-    history: History,
     seconds: f64,
-    /// Its state at the budget (kept with `checkpoint.keep_final`).
     session: Box<Session>,
 }
 
@@ -418,12 +414,9 @@ impl CellTraining<'_> {
             match advanced {
                 Ok(Advance::Done(result)) => {
                     observer.inner.finish().finish();
-                    let agents_sha256 = session.state().agents_sha256();
                     return Ok(Some(Finished {
                         result,
-                        agents_sha256,
                         seconds: session.seconds(),
-                        history: session.history.clone(),
                         session: Box::new(session),
                     }));
                 }

@@ -256,18 +256,6 @@ impl MethodState {
         })
     }
 
-    /// The run's training diagnostics so far.
-    #[must_use]
-    pub fn diagnostics(&self) -> &Diagnostics {
-        match self {
-            Self::Td3(run) => &run.run.diagnostics,
-            Self::Sac(run) => &run.run.diagnostics,
-            Self::Ea(run) => &run.diagnostics,
-            Self::Cerl(run) => &run.run.diagnostics,
-            Self::C2hrl(run) => run.run.diagnostics(),
-        }
-    }
-
     /// The diagnostics of a finished run, its learners' last windows closed (on copies: a
     /// run stopped at its budget stays as an extension continues from it).
     fn closed_diagnostics(&self) -> Diagnostics {

@@ -117,13 +117,8 @@ pub enum Reading {
 type Statistics = BTreeMap<(String, String), BTreeMap<u64, PerSeed>>;
 
 /// Per-seed statistics of every (task, variant), by seed, under `reading` for C2HRL's variants.
-fn statistics(
-    runs: &Runs,
-    total: usize,
-    freq: usize,
-    reading: Reading,
-) -> BTreeMap<(String, String), BTreeMap<u64, PerSeed>> {
-    let mut out: BTreeMap<(String, String), BTreeMap<u64, PerSeed>> = BTreeMap::new();
+fn statistics(runs: &Runs, total: usize, freq: usize, reading: Reading) -> Statistics {
+    let mut out = Statistics::new();
     for (key, curve) in &runs.curves {
         let pooled = key.variant.starts_with("c2hrl");
         let value = match (reading, pooled) {
@@ -147,10 +142,9 @@ pub enum Verdict {
     /// Significant against a claim the paper states at 1M, which its "slow at first" allows.
     Reversed,
     Inconclusive,
-    NotTestable,
     /// Reported as counts, no verdict (C6).
     Descriptive,
-    /// A side has fewer than 2 runs.
+    /// A comparison lacks a seed on either side, or holds a value that is not a number.
     Missing,
 }
 
@@ -162,7 +156,6 @@ impl Verdict {
             Self::Contradicted => "contradicted",
             Self::Reversed => "reversed at this budget",
             Self::Inconclusive => "inconclusive",
-            Self::NotTestable => "not testable at this budget",
             Self::Descriptive => "descriptive (no verdict)",
             Self::Missing => "missing runs",
         }
@@ -196,7 +189,7 @@ impl Comparison {
 
 /// The values of `statistic` for (task, variant), by seed.
 fn values(
-    stats: &BTreeMap<(String, String), BTreeMap<u64, PerSeed>>,
+    stats: &Statistics,
     task: &str,
     variant: &str,
     statistic: impl Fn(&PerSeed) -> f64,
@@ -234,9 +227,9 @@ fn compare(
     if !full(&a) || !full(&b) {
         return None;
     }
+    let differences: Vec<f64> = a.iter().zip(&b).map(|(p, q)| p - q).collect();
     let (difference, interval, p, permutation) = if by_seed {
         let test = paired(&a, &b)?;
-        let differences: Vec<f64> = a.iter().zip(&b).map(|(p, q)| p - q).collect();
         (test.difference, test.interval(ALPHA), test.p, sign_flip_p(&differences))
     } else {
         let test = welch_of(&a, &b)?;
@@ -251,7 +244,6 @@ fn compare(
         }
     });
     let detectable_observed = if by_seed {
-        let differences: Vec<f64> = a.iter().zip(&b).map(|(p, q)| p - q).collect();
         detectable_paired(sample_std(&differences), a.len(), alpha, 0.8)
     } else {
         let pooled = f64::midpoint(sample_std(&a).powi(2), sample_std(&b).powi(2)).sqrt();
@@ -348,12 +340,15 @@ pub fn claims(
     ]
 }
 
+/// Every (task, other) pair, tasks outermost.
+fn pairs<'a>(tasks: &'a [&'a str], others: &'a [&'a str]) -> impl Iterator<Item = (&'a str, &'a str)> + 'a {
+    tasks.iter().flat_map(move |t| others.iter().map(move |o| (*t, *o)))
+}
+
 /// C1: C2HRL above every baseline on each task.
 fn c1(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     let final_of = |t: &str, v: &str| values(stats, t, v, |s| s.final_return);
-    let mut c1: Vec<Comparison> = tasks
-        .iter()
-        .flat_map(|t| BASELINES.iter().map(move |b| (*t, *b)))
+    let mut c1: Vec<Comparison> = pairs(tasks, &BASELINES)
         .filter_map(|(t, b)| {
             compare(
                 format!("{t}: C2HRL − {b} (final)"),
@@ -379,7 +374,7 @@ fn c1(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     };
     // The secondary statistic beside it, descriptive (no Holm step, no verdict).
     let auc_of = |t: &str, v: &str| values(stats, t, v, |s| s.auc);
-    c1.extend(tasks.iter().flat_map(|t| BASELINES.iter().map(move |b| (*t, *b))).filter_map(|(t, b)| {
+    c1.extend(pairs(tasks, &BASELINES).filter_map(|(t, b)| {
         let what = format!("{t}: C2HRL − {b} (auc, descriptive)");
         compare(what, &auc_of(t, "c2hrl"), &auc_of(t, b), false, pooled(t, "c2hrl", b), 1)
     }));
@@ -512,9 +507,7 @@ fn c4(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     } else {
         Verdict::Inconclusive
     };
-    let stds: Vec<String> = tasks
-        .iter()
-        .flat_map(|t| ABLATIONS.iter().map(move |a| (*t, *a)))
+    let stds: Vec<String> = pairs(tasks, &ABLATIONS)
         .map(|(t, a)| {
             let seeds = |v: &str| final_of(t, v).values().copied().collect::<Vec<_>>();
             let (ours, theirs) = (seeds("c2hrl"), seeds(a));
@@ -614,7 +607,7 @@ fn c5(runs: &Runs, tasks: &[&str]) -> ClaimResult {
 }
 
 /// C6: Hopper seeds where TD3 alone fails and the pool's TD3 learns (counts, no verdict).
-fn c6(runs: &Runs, stats: &BTreeMap<(String, String), BTreeMap<u64, PerSeed>>) -> ClaimResult {
+fn c6(runs: &Runs, stats: &Statistics) -> ClaimResult {
     let td3 = values(stats, "hopper", "td3", |s| s.final_return);
     let mut seeds = Vec::new();
     for (key, log) in runs.selections.iter().filter(|(k, _)| k.is("hopper", "c2hrl")) {

@@ -88,6 +88,22 @@ pub struct FinalState<S> {
     pub checkpoint: Checkpoint<S>,
 }
 
+impl<'a> Checkpoint<&'a MethodState> {
+    /// `session` as it stands: what a checkpoint file holds.
+    fn of(session: &'a Session) -> Self {
+        Checkpoint {
+            config_hash: session.cell().hash(),
+            env_steps: session.env_steps(),
+            history: History {
+                resumed_from: session.history.resumed_from.clone(),
+                prior_seconds: session.seconds(),
+            },
+            env: session.env_state(),
+            state: session.state(),
+        }
+    }
+}
+
 fn path_for(cell_dir: &Path, env_steps: usize) -> PathBuf {
     cell_dir.join(DIR).join(format!("step-{env_steps:012}.ckpt"))
 }
@@ -124,17 +140,7 @@ pub fn save(cell_dir: &Path, session: &Session) -> Result<(PathBuf, u64), Checkp
     let path = path_for(cell_dir, env_steps);
     let dir = cell_dir.join(DIR);
     std::fs::create_dir_all(&dir).map_err(|source| CheckpointError::List { dir: dir.clone(), source })?;
-    let checkpoint = Checkpoint {
-        config_hash: session.cell().hash(),
-        env_steps,
-        history: History {
-            resumed_from: session.history.resumed_from.clone(),
-            prior_seconds: session.seconds(),
-        },
-        env: session.env_state(),
-        state: session.state(),
-    };
-    let size = file::write(&path, &checkpoint)?;
+    let size = file::write(&path, &Checkpoint::of(session))?;
     for (_, old) in list(cell_dir)?.into_iter().skip(KEEP) {
         let _ = std::fs::remove_file(old);
     }
@@ -154,16 +160,7 @@ pub fn save_final(cell_dir: &Path, session: &Session) -> Result<(PathBuf, u64), 
         lineage_hash: cell.lineage_hash(),
         total_steps: cell.total_steps,
         git_commit: env!("C2HRL_GIT_COMMIT").to_owned(),
-        checkpoint: Checkpoint {
-            config_hash: cell.hash(),
-            env_steps: session.env_steps(),
-            history: History {
-                resumed_from: session.history.resumed_from.clone(),
-                prior_seconds: session.seconds(),
-            },
-            env: session.env_state(),
-            state: session.state(),
-        },
+        checkpoint: Checkpoint::of(session),
     };
     let size = file::write(&path, &kept)?;
     crate::files::remove_partials(&dir);
