@@ -73,7 +73,7 @@ regression: setup
       --golden tests/data/regression-golden.jsonl
 
 # Only for a change meant to move the numbers; the commit must say which and why.
-# Rewrite the regression golden file from a fresh run (see harness/src/regression.rs).
+# Rewrite the regression golden file from a fresh run (see harness/src/output/regression.rs).
 [group('dev')]
 regression-update: setup
     cargo run --release --quiet -- regression experiments/regression.toml --profile short \

@@ -1,4 +1,4 @@
-//! The evaluation protocol shared by every method (spec/ALGORITHMS.md §8): the method's
+//! The evaluation protocol shared by every method (ALGORITHM.md §8): the method's
 //! deterministic policy, on a separate evaluation environment whose start states come from
 //! their own stream (seed s + 100, reseeded at every evaluation by default, so every
 //! evaluation sees the same start states). Evaluation steps are never stored or counted.
@@ -98,14 +98,31 @@ const START_STATES: &str = "eval/reset";
 /// The offset of the evaluation seed from the run seed (TD3's `seed + 100`).
 pub const EVAL_SEED_OFFSET: u64 = 100;
 
+/// Where each evaluation's episodes start (`eval.reseed_each_eval`, §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StartStates {
+    /// Every evaluation restarts the start-state stream: the same start states each time, so
+    /// two points of a curve differ only by the policy (`reseed_each_eval = true`).
+    SameEachEvaluation,
+    /// One stream continues across evaluations: new start states each time.
+    FreshEachEvaluation,
+}
+
+impl StartStates {
+    /// The reading of `eval.reseed_each_eval`.
+    #[must_use]
+    pub fn reseeded(reseed_each_eval: bool) -> Self {
+        if reseed_each_eval { Self::SameEachEvaluation } else { Self::FreshEachEvaluation }
+    }
+}
+
 /// Runs evaluations of a policy on its own environment: `episodes` deterministic episodes
 /// each, from start states of its own stream. *When* to evaluate is the method's business
 /// (its `Every` schedule of `eval.freq_steps`).
 pub struct Evaluator {
     env: Box<dyn Env + Send>,
     episodes: usize,
-    /// Restart the start-state stream at every evaluation (`eval.reseed_each_eval`).
-    reseed_each_eval: bool,
+    starts: StartStates,
     seed: u64,
     rng: ChaCha8Rng,
     /// What the episodes run on (not state: each starts from a reset).
@@ -117,7 +134,7 @@ impl std::fmt::Debug for Evaluator {
         f.debug_struct("Evaluator")
             .field("env", &self.env.name())
             .field("episodes", &self.episodes)
-            .field("reseed_each_eval", &self.reseed_each_eval)
+            .field("starts", &self.starts)
             .finish_non_exhaustive()
     }
 }
@@ -126,10 +143,10 @@ impl Evaluator {
     /// An evaluator of `episodes` episodes for the run with seed `run_seed`, on `env` (a
     /// separate instance from the training environment).
     #[must_use]
-    pub fn new(env: Box<dyn Env + Send>, episodes: usize, reseed_each_eval: bool, run_seed: u64) -> Self {
+    pub fn new(env: Box<dyn Env + Send>, episodes: usize, starts: StartStates, run_seed: u64) -> Self {
         let seed = run_seed + EVAL_SEED_OFFSET;
         let rng = stream(seed, START_STATES);
-        Self { rng, env, episodes, reseed_each_eval, seed, forks: Forks::default() }
+        Self { rng, env, episodes, starts, seed, forks: Forks::default() }
     }
 
     /// The start-state stream at its current position (a checkpoint keeps it; evaluations
@@ -155,7 +172,7 @@ impl Evaluator {
         env_steps: usize,
         policy: &DeterministicPolicy,
     ) -> Result<EvalPoint, EvalError> {
-        if self.reseed_each_eval {
+        if self.starts == StartStates::SameEachEvaluation {
             self.rng = stream(self.seed, START_STATES);
         }
         run_episodes(&mut *self.env, &mut self.forks, &mut self.rng, self.episodes, env_steps, policy)
@@ -172,8 +189,10 @@ impl Evaluator {
         env_steps: usize,
         policy: &DeterministicPolicy,
     ) -> Result<EvalPoint, EvalError> {
-        let mut starts =
-            if self.reseed_each_eval { stream(self.seed, START_STATES) } else { self.rng.clone() };
+        let mut starts = match self.starts {
+            StartStates::SameEachEvaluation => stream(self.seed, START_STATES),
+            StartStates::FreshEachEvaluation => self.rng.clone(),
+        };
         run_episodes(&mut *self.env, &mut self.forks, &mut starts, self.episodes, env_steps, policy)
     }
 
@@ -259,7 +278,7 @@ mod tests {
 
     fn evaluate_on(threads: usize, policy: &DeterministicPolicy) -> Result<EvalPoint, EvalError> {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 4, true, 9);
+        let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 4, StartStates::SameEachEvaluation, 9);
         pool.install(|| evaluator.evaluate(3_000, policy))
     }
 

@@ -2,7 +2,7 @@
 //! the project grows) networks, replay memories, agents and the methods a table row names.
 //!
 //! This crate does no I/O and knows nothing about MuJoCo; `harness` implements [`env::Env`]
-//! for the Gymnasium tasks. Spec: `spec/ALGORITHMS.md` (in the project's shared folder).
+//! for the Gymnasium tasks. Spec: `docs/ALGORITHM.md` (in the project's shared folder).
 
 pub mod agents;
 pub mod env;

@@ -1,4 +1,4 @@
-//! A trained agent's deterministic policy (spec/ALGORITHMS.md §8) as a value of its own: the
+//! A trained agent's deterministic policy (ALGORITHM.md §8) as a value of its own: the
 //! networks it chains and how their output becomes an action. It is what a cell saves at its
 //! end and what `c2hrl eval` reloads, and it computes exactly what the agent's own
 //! `policy_action` computes, operation for operation (tested for every agent), so that a
@@ -6,7 +6,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::agents::AgentError;
 use crate::env::ActionBounds;
 use crate::nn::Mlp;
 
@@ -42,6 +41,13 @@ pub struct PolicyScratch {
     layers: Vec<Vec<Vec<f32>>>,
 }
 
+/// A deterministic policy's action was not finite (its weights or its input were).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("the policy produced a non-finite action ({value})")]
+pub struct NonFiniteAction {
+    pub value: f64,
+}
+
 impl DeterministicPolicy {
     /// The observation size it expects.
     #[must_use]
@@ -61,10 +67,10 @@ impl DeterministicPolicy {
         obs: &[f64],
         action: &mut [f64],
         scratch: &mut PolicyScratch,
-    ) -> Result<(), AgentError> {
+    ) -> Result<(), NonFiniteAction> {
         self.write_action(obs, action, scratch);
-        if let Some(&bad) = action.iter().find(|a| !a.is_finite()) {
-            return Err(AgentError::NonFiniteAction { agent: "saved policy", step: 0, value: bad });
+        if let Some(&value) = action.iter().find(|a| !a.is_finite()) {
+            return Err(NonFiniteAction { value });
         }
         Ok(())
     }
@@ -167,6 +173,6 @@ mod tests {
         let policy = td3.deterministic_policy();
         let mut action = vec![0.0; 3];
         let error = policy.act(&[f64::NAN; 5], &mut action, &mut PolicyScratch::default()).unwrap_err();
-        assert!(matches!(error, AgentError::NonFiniteAction { .. }), "{error}");
+        assert!(error.value.is_nan(), "{error}");
     }
 }

@@ -1,4 +1,4 @@
-//! The replay memory (spec/ALGORITHMS.md §1.6): a FIFO ring of `capacity` transitions
+//! The replay memory (ALGORITHM.md §1.6): a FIFO ring of `capacity` transitions
 //! `(s, a, r, s', d)` in f32, structure of arrays, sampled uniformly from a given RNG.
 //!
 //! **Observations are stored once.** Within an episode the `s'` of one transition is the

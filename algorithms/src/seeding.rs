@@ -1,4 +1,4 @@
-//! Named random streams derived from one seed (spec/ALGORITHMS.md §1.7).
+//! Named random streams derived from one seed (ALGORITHM.md §1.7).
 //!
 //! `stream(seed, name)` is ChaCha8 seeded with `seed` (expanded to 32 bytes by rand's
 //! documented PCG32 procedure) on stream number `FNV-1a-64(name)`. ChaCha's 2⁶⁴ streams are

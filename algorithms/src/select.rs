@@ -1,4 +1,4 @@
-//! The resource managers' scores (spec/ALGORITHMS.md §6.4, §7.9–7.10): pure functions.
+//! The resource managers' scores (ALGORITHM.md §6.4, §7.9–7.10): pure functions.
 //!
 //! * Growth capacity (C2HRL, Eq. 7–9): `g_i = μ·(f − F_i)`, `ĝ_i = (t_i/T_m)·g_i`, and the
 //!   growth score `p_i ← α·ĝ_i + (1 − α)·p_i`, by default only when `ĝ_i > p_i` (D-8).
@@ -263,7 +263,7 @@ mod tests {
         (x * 1000.0).round() / 1000.0
     }
 
-    /// spec/ALGORITHMS.md §7.14, by hand: F⁰ = (−50, −40, 10), F¹ = (1500, 2500, 300),
+    /// ALGORITHM.md §7.14, by hand: F⁰ = (−50, −40, 10), F¹ = (1500, 2500, 300),
     /// t = 10,000 each, 10 episodes each ⇒ U = (0.673, 0.789, 0.525), SAC chosen.
     #[test]
     fn the_worked_example_of_section_7_14_reproduces() {

@@ -1,11 +1,11 @@
 //! C2HRL's selection loop and memories: scripted-fitness tests against hand-computed
-//! scores, spec/ALGORITHMS.md Appendix A's invariants, determinism, the ablations, and a
+//! scores, docs/ALGORITHM.md Appendix A's invariants, determinism, the ablations, and a
 //! short learning run on the pendulum.
 
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::{BudgetRule, EvalPoint, Evaluator};
+use algorithms::evaluation::{BudgetRule, EvalPoint, Evaluator, StartStates};
 use algorithms::methods::c2hrl::{
     C2hrl, C2hrlConfig, C2hrlResult, Competitors, IterationOutcome, PoolAgent, Selection, Variant,
 };
@@ -180,7 +180,7 @@ fn pendulum_run(config: &C2hrlConfig, seed: u64) -> C2hrlResult {
 /// A pendulum run, and each pool agent's gradient iterations at its end (`None`: the EA).
 fn pendulum_run_with_updates(config: &C2hrlConfig, seed: u64) -> (C2hrlResult, Vec<Option<u64>>) {
     let mut env = Pendulum::new();
-    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, seed);
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, StartStates::SameEachEvaluation, seed);
     let agents = pendulum_pool(seed, 1_000);
     let mut run =
         C2hrl::new(config, agents, (3, 1), stream(seed, "env/reset"), stream(seed, "c2hrl/hm-coins"));
@@ -227,7 +227,7 @@ fn a_pendulum_run_is_deterministic_and_keeps_hm_within_its_limits() {
 fn every_step_is_counted_once_by_the_agent_that_took_it() {
     let config = small(Variant::Full);
     let mut env = Pendulum::new();
-    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, 4);
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, StartStates::SameEachEvaluation, 4);
     let mut run = C2hrl::new(
         &config,
         pendulum_pool(4, 1_000),
@@ -259,7 +259,7 @@ fn c2hrl_does_at_least_as_well_as_its_worst_member() {
     let result = pendulum_run(&small(Variant::Full), 3);
     let best = result.curve.iter().skip(1).map(|p| p.mean_return).fold(f64::NEG_INFINITY, f64::max);
     let mut env = Pendulum::new();
-    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, 3);
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, StartStates::SameEachEvaluation, 3);
     let PoolAgent::Ea(ea) = pendulum_pool(3, 1_000).pop().unwrap() else { unreachable!() };
     let mut run = Evolution::new(*ea, stream(3, "env/reset"), (6_000, BudgetRule::FinishUnit), 1_000);
     let ea_curve = run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).unwrap();
@@ -474,7 +474,7 @@ fn whole_generation_iterations_end_the_ea_s_iteration_at_a_generation() {
         config.iteration_steps = 300;
         config.total_steps = 2_000;
         let mut env = Pendulum::new();
-        let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, true, 7);
+        let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 3, StartStates::SameEachEvaluation, 7);
         let mut agents = pendulum_pool(7, 1_000);
         if let PoolAgent::Ea(ea) = &mut agents[2] {
             let mut ea_config = ea.config().clone();

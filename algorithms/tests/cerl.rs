@@ -1,9 +1,9 @@
-//! CERL's generation loop (spec/ALGORITHMS.md §6.6) on the pendulum, with small networks.
+//! CERL's generation loop (ALGORITHM.md §6.6) on the pendulum, with small networks.
 
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Td3, Td3Config};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::{BudgetRule, Evaluator};
+use algorithms::evaluation::{BudgetRule, Evaluator, StartStates};
 use algorithms::methods::cerl::{Cerl, CerlConfig, CerlResult, CerlStreams};
 use algorithms::methods::{Silent, run_to_end};
 use algorithms::seeding::stream;
@@ -32,7 +32,7 @@ fn run(config: &CerlConfig, seed: u64) -> CerlResult {
         &mut stream(seed, "cerl/population/init"),
         stream(seed, "cerl/population/operators"),
     );
-    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 2, true, seed);
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 2, StartStates::SameEachEvaluation, seed);
     let streams = CerlStreams {
         reset: stream(seed, "env/reset"),
         noise: stream(seed, "cerl/noise"),

@@ -4,7 +4,7 @@
 
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::env::{ActionBounds, Env, EnvError, Pendulum, StepOutcome};
-use algorithms::evaluation::{BudgetRule, EvalPoint, Evaluator};
+use algorithms::evaluation::{BudgetRule, EvalPoint, Evaluator, StartStates};
 use algorithms::methods::{Evolution, Resumable, Silent, run_to_end};
 use algorithms::seeding::stream;
 use rand::RngCore;
@@ -45,7 +45,7 @@ fn run(forks: bool, threads: usize) -> (Vec<EvalPoint>, usize, usize, Vec<u8>) {
     let mut evolution = Evolution::new(ea, stream(4, "env/reset"), (3_100, BudgetRule::FinishUnit), 1_000);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     let curve = pool.install(|| {
-        let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 2, true, 4);
+        let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 2, StartStates::SameEachEvaluation, 4);
         let mut env: Box<dyn Env> =
             if forks { Box::new(Pendulum::new()) } else { Box::new(Unforkable(Pendulum::new())) };
         run_to_end(&mut evolution, &mut *env, &mut evaluator, &mut Silent)

@@ -77,7 +77,7 @@ fn every_activation_and_norm_backpropagates_correctly() {
     }
 }
 
-/// CERL's layers: `linear → ELU → LN-STD`, sigmoid output (spec/ALGORITHMS.md §6.1).
+/// CERL's layers: `linear → ELU → LN-STD`, sigmoid output (ALGORITHM.md §6.1).
 #[test]
 fn norms_after_the_activation_and_a_sigmoid_output_backpropagate_correctly() {
     let mut rng = ChaCha8Rng::seed_from_u64(8);

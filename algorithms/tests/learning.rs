@@ -3,7 +3,7 @@
 
 use algorithms::agents::{AgentStreams, Learner, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::{EvalPoint, Evaluator};
+use algorithms::evaluation::{EvalPoint, Evaluator, StartStates};
 use algorithms::methods::{Measured, Silent, Standalone, run_to_end};
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
@@ -34,7 +34,7 @@ fn run(learner: &mut dyn Learner, seed: u64) -> Vec<EvalPoint> {
 fn run_for(learner: &mut dyn Learner, seed: u64, total_steps: usize) -> Vec<EvalPoint> {
     let mut env = Pendulum::new();
     let memory = ReplayMemory::new(env.observation_dim(), env.action_dim(), 100_000);
-    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 5, true, seed);
+    let mut evaluator = Evaluator::new(Box::new(Pendulum::new()), 5, StartStates::SameEachEvaluation, seed);
     let mut run =
         Measured::new(Standalone::new(learner, memory, stream(seed, "env/reset")), total_steps, 2_000);
     run_to_end(&mut run, &mut env, &mut evaluator, &mut Silent).expect("the run completes")

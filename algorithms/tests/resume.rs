@@ -7,7 +7,7 @@
 use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::{Env, Pendulum};
-use algorithms::evaluation::{BudgetRule, EvalPoint, Evaluator};
+use algorithms::evaluation::{BudgetRule, EvalPoint, Evaluator, StartStates};
 use algorithms::methods::c2hrl::{C2hrl, C2hrlConfig, C2hrlResult, PoolAgent, ReportedPolicy, Variant};
 use algorithms::methods::cerl::{Cerl, CerlConfig, CerlResult, CerlStreams};
 use algorithms::methods::{Advance, Every, Evolution, Measured, Never, Pause, Resumable, Silent, Standalone};
@@ -25,7 +25,7 @@ fn decode<S: DeserializeOwned>(bytes: &[u8]) -> S {
 }
 
 fn evaluator(seed: u64) -> Evaluator {
-    Evaluator::new(Box::new(Pendulum::new()), 2, false, seed)
+    Evaluator::new(Box::new(Pendulum::new()), 2, StartStates::FreshEachEvaluation, seed)
 }
 
 /// Runs `state` to the end; with `every`, pauses at each multiple of it and replaces the state
@@ -311,7 +311,8 @@ fn a_measured_run_takes_no_step_past_its_budget_and_is_measured_at_exact_steps()
     assert_eq!(steps_of(&cerl.curve), expected, "cerl");
     assert!(cerl.generations.iter().all(|g| g.total_steps <= 2_150), "cerl: a generation past the budget");
     let mut c2hrl = Measured::new(small_c2hrl(Variant::Full, ReportedPolicy::Deployed), 2_150, 500);
-    let (mut env, mut evaluator) = (Pendulum::new(), Evaluator::new(Box::new(Pendulum::new()), 3, true, 7));
+    let (mut env, mut evaluator) =
+        (Pendulum::new(), Evaluator::new(Box::new(Pendulum::new()), 3, StartStates::SameEachEvaluation, 7));
     let out = c2hrl.advance(&mut env, &mut evaluator, &mut Silent, &mut Never).unwrap().done();
     assert_eq!(c2hrl.env_steps(), 2_150, "c2hrl: stopped inside an iteration, at the budget");
     assert_eq!(steps_of(&out.curve), expected, "c2hrl");

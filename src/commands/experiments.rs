@@ -228,7 +228,7 @@ pub fn estimate(
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn submit(args: &crate::SubmitArgs) -> Result<ExitCode> {
+pub fn submit(args: &crate::cli::SubmitArgs) -> Result<ExitCode> {
     use harness::run::slurm::SlurmOptions;
     use harness::run::slurm::submit::{self, Submission};
     let mut experiment = Experiment::load(&args.experiment.file, &args.experiment.profile)?;

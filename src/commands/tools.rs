@@ -40,7 +40,7 @@ pub fn demo(episodes: usize, seed: u64) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn train(args: &crate::TrainArgs) -> Result<ExitCode> {
+pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
     let experiment = Experiment::one_cell(&OneCell {
         task: &args.task,
         method: &args.method,

@@ -138,7 +138,7 @@ pub trait Learner: std::fmt::Debug {
     fn train(&mut self, iterations: usize, source: &mut dyn BatchSource) -> Result<(), AgentError>;
     /// Gradient iterations done so far.
     fn iterations(&self) -> u64;
-    /// Floating-point operations of one gradient iteration (spec/ALGORITHMS.md §10).
+    /// Floating-point operations of one gradient iteration (ALGORITHM.md §10).
     fn flops_per_iteration(&self) -> f64;
     /// Its deterministic policy as a stand-alone value, computing what `policy_action` does.
     fn deterministic_policy(&self) -> crate::policy::DeterministicPolicy;

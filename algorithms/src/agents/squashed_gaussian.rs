@@ -1,5 +1,5 @@
 //! SAC's policy: a Gaussian over pre-squash actions u, squashed as a = m·tanh(u)
-//! (spec/ALGORITHMS.md §4), with the reparameterised backward pass by hand.
+//! (ALGORITHM.md §4), with the reparameterised backward pass by hand.
 //!
 //! Per action dimension, from the heads' outputs (mean μ, raw log-std r) and noise ξ:
 //! `log σ = map(r)`, `u = μ + σξ`, `a = m·tanh(u)`, and

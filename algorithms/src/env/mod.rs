@@ -1,10 +1,12 @@
-//! The environment interface every learner is written against (spec/ALGORITHMS.md §1.1).
+//! The environment interface every learner is written against (ALGORITHM.md §1.1).
 //!
 //! An environment owns its observation buffer: [`Env::reset`] and [`Env::step`] update it
 //! and [`Env::observation`] borrows it, so a training loop allocates nothing per step.
 
+#[cfg(any(test, feature = "testing"))]
 mod pendulum;
 
+#[cfg(any(test, feature = "testing"))]
 pub use pendulum::Pendulum;
 
 use rand::RngCore;
@@ -31,7 +33,7 @@ impl StepOutcome {
 }
 
 /// The terms of a locomotion reward: `reward = (forward + healthy) − (ctrl_cost + contact_cost)`
-/// (spec/ENVIRONMENTS.md §4.7). Absent terms are 0.
+/// (TASKS.md §4.7). Absent terms are 0.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RewardComponents {
     /// Forward reward: weight × forward velocity.
@@ -53,7 +55,7 @@ pub struct ActionBounds {
 
 impl ActionBounds {
     /// The largest bound magnitude (`max_action` in TD3's code: all six tasks are
-    /// symmetric, spec/ALGORITHMS.md §1.1).
+    /// symmetric, ALGORITHM.md §1.1).
     #[must_use]
     pub fn max_abs(&self) -> f64 {
         self.low.iter().chain(&self.high).fold(0.0, |m, &b| m.max(b.abs()))

@@ -1,4 +1,4 @@
-//! CERL (Khadka et al., ICML 2019) as the baseline `cerl`, spec/ALGORITHMS.md §6, run as the
+//! CERL (Khadka et al., ICML 2019) as the baseline `cerl`, ALGORITHM.md §6, run as the
 //! sequential emulation of §6.6 so that it is deterministic (D-33).
 //!
 //! Per generation: the population's 10 noise-free episodes (their returns are the fitness) and
@@ -31,6 +31,11 @@ use crate::evaluation::{BudgetRule, EvalPoint, Evaluator};
 use crate::policy::DeterministicPolicy;
 use crate::replay::{Batch, ReplayMemory};
 use crate::select::{Normalize, roulette_probabilities, ucb_scores};
+
+/// A bound on one generation's environment steps with the default sizes (the population's 10
+/// episodes and the 10 learner rollout slots, of at most 1,000 steps each, with room to spare):
+/// how far a generation that finishes can pass the budget.
+const LONGEST_GENERATION: usize = 50_000;
 
 /// Which constants CERL's SSNE runs with (`cerl.ea_constants`, D-32).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -233,7 +238,7 @@ impl Cerl {
         // budget's run may be extended, so its buffer is the configured one (the capacity only
         // allocates as it fills, and no transition is evicted before either is full).
         let capacity = match budget_rule {
-            BudgetRule::FinishUnit => config.buffer.min(config.total_steps + 50_000),
+            BudgetRule::FinishUnit => config.buffer.min(config.total_steps + LONGEST_GENERATION),
             BudgetRule::Hard => config.buffer,
         };
         Self {

@@ -43,31 +43,6 @@ impl Activation {
         }
     }
 
-    /// `dy/dz` given the output `y = apply(z)`.
-    #[inline]
-    pub fn derivative_from_output<T: Float>(self, y: T) -> T {
-        match self {
-            Self::Identity => T::one(),
-            Self::Relu => {
-                if y > T::zero() {
-                    T::one()
-                } else {
-                    T::zero()
-                }
-            }
-            Self::Tanh => T::one() - y * y,
-            // y > 0 ⇔ z > 0; otherwise y = eᶻ − 1, so dy/dz = eᶻ = y + 1.
-            Self::Elu => {
-                if y > T::zero() {
-                    T::one()
-                } else {
-                    y + T::one()
-                }
-            }
-            Self::Sigmoid => y * (T::one() - y),
-        }
-    }
-
     /// `values[i] = apply(values[i] + bias[i mod n])` over a column-major matrix with
     /// columns of `bias.len()` rows. The match is outside the loops so that each variant's
     /// loop vectorises (a match per element costs more than the arithmetic).
@@ -96,13 +71,13 @@ impl Activation {
         }
     }
 
-    /// `grad[i] *= derivative_from_output(output[i])`, with the match outside the loop.
+    /// `grad[i] *= dy/dz` at `y = output[i]`, with the match outside the loop.
     pub fn backpropagate<T: Float>(self, grad: &mut [T], output: &[T]) {
         match self {
             Self::Identity => {}
             Self::Relu => zip_with(grad, output, |g, y| if y > T::zero() { g } else { T::zero() }),
             Self::Tanh => zip_with(grad, output, |g, y| g * (T::one() - y * y)),
-            // y > 0 ⇔ z > 0; otherwise dy/dz = y + 1 (as in `derivative_from_output`).
+            // y > 0 ⇔ z > 0; otherwise y = eᶻ − 1, so dy/dz = eᶻ = y + 1.
             Self::Elu => {
                 let derivative = |y: T| if y > T::zero() { T::one() } else { y + T::one() };
                 zip_with(grad, output, |g, y| g * derivative(y));

@@ -1,5 +1,5 @@
 //! Adam (Kingma & Ba), in PyTorch's formulation: β1 = 0.9, β2 = 0.999, ε = 1e-8, no weight
-//! decay (spec/ALGORITHMS.md §1.5).
+//! decay (ALGORITHM.md §1.5).
 
 use serde::{Deserialize, Serialize};
 

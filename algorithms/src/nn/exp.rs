@@ -82,7 +82,8 @@ pub fn exp(x: f32) -> f32 {
     exp_lanes([x; LANES])[0]
 }
 
-/// `values[i] = e^(values[i])`.
+/// `values[i] = e^(values[i])`: the slice path on its own, for the tests against the C library.
+#[cfg(test)]
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 pub fn exp_in_place(values: &mut [f32]) {
     map_with_exp(values, |x| x, |_, e| e);

@@ -1,4 +1,4 @@
-//! Weight initialisation schemes (spec/ALGORITHMS.md §1.4).
+//! Weight initialisation schemes (ALGORITHM.md §1.4).
 
 use rand::{Rng, RngCore};
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! The two layer norms of spec/ALGORITHMS.md §1.3, over the feature dimension of each
+//! The two layer norms of ALGORITHM.md §1.3, over the feature dimension of each
 //! sample (each column), with learned gain γ (starts at 1) and bias β (starts at 0).
 //!
 //! * LN-ERL (ERL's own): `y = γ ⊙ (x − mean) / (std + 1e-6) + β`, unbiased (n − 1) std.

@@ -1,5 +1,5 @@
 //! Multi-layer perceptrons on nalgebra with hand-written backward passes
-//! (spec/ALGORITHMS.md §1.3–1.5).
+//! (ALGORITHM.md §1.3–1.5).
 //!
 //! Layout: a batch is a column-major matrix with one **column per sample** (features ×
 //! batch), so gathering a minibatch copies contiguous samples and every layer is one GEMM

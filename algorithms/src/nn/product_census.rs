@@ -49,7 +49,7 @@ pub struct ProductShape {
 }
 
 impl ProductShape {
-    /// Multiply-adds count twice, as spec/ALGORITHMS.md §10 counts an update's FLOPs.
+    /// Multiply-adds count twice, as ALGORITHM.md §10 counts an update's FLOPs.
     #[must_use]
     pub fn flops(&self) -> f64 {
         2.0 * (self.m * self.k * self.n) as f64

@@ -1,4 +1,4 @@
-//! `[env.<task>]`: the options of a task (spec/ENVIRONMENTS.md §5), in an experiment or a
+//! `[env.<task>]`: the options of a task (TASKS.md §5), in an experiment or a
 //! variant.
 //!
 //! ```toml

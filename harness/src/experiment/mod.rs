@@ -7,7 +7,7 @@
 //! seeds = [0, 1, 2, 3, 4]
 //! total_steps = 1_000_000
 //!
-//! [eval]                     # spec/ALGORITHMS.md §8 (these are the defaults)
+//! [eval]                     # ALGORITHM.md §8 (these are the defaults)
 //! episodes = 5
 //! freq_steps = 10_000
 //!

@@ -1,7 +1,7 @@
 //! Per-method hyper-parameter overrides from an experiment file: `[td3]`, `[sac]`, `[ea]`,
 //! `[cerl]` and `[c2hrl]` (with `[c2hrl.hm]` and `[c2hrl.selection]`), whose keys are the
 //! fields of the methods' configurations (the `td3.*`, `sac.*`, … keys of
-//! spec/ALGORITHMS.md §12; `td3.preset` and `sac.preset` choose the preset the other keys
+//! ALGORITHM.md §12; `td3.preset` and `sac.preset` choose the preset the other keys
 //! then override).
 //!
 //! Order: the preset's values, then these overrides, then a profile's scale (so an override
@@ -23,25 +23,6 @@ pub struct MethodOverrides {
 }
 
 impl MethodOverrides {
-    /// Canonical text of every override (sorted keys), for the resolved configuration and its
-    /// hash: changing an override changes the cell's identity.
-    #[must_use]
-    pub fn canonical(&self) -> String {
-        let sections = [
-            ("td3", &self.td3),
-            ("sac", &self.sac),
-            ("ea", &self.ea),
-            ("cerl", &self.cerl),
-            ("c2hrl", &self.c2hrl),
-        ];
-        sections
-            .iter()
-            .filter(|(_, t)| !t.is_empty())
-            .map(|(name, t)| format!("{name}={}", Value::Table((*t).clone())))
-            .collect::<Vec<_>>()
-            .join(" ")
-    }
-
     /// The `preset` key of a section, if given.
     #[must_use]
     pub fn preset(table: &Table) -> Option<&str> {

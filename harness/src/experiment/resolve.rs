@@ -3,7 +3,7 @@
 //! the one value a run is built from, and the one that is stored in `meta.json` and hashed:
 //! two cells with equal resolved configurations compute the same numbers.
 //!
-//! Seeding (spec/ALGORITHMS.md §1.7) is not part of it: every stream derives from the seed
+//! Seeding (ALGORITHM.md §1.7) is not part of it: every stream derives from the seed
 //! by name, when the run room builds the agents.
 
 use std::str::FromStr;
@@ -76,7 +76,7 @@ pub enum MethodConfig {
     Td3(Td3Config),
     Sac(SacConfig),
     Ea(EaConfig),
-    /// CERL (§10): its own configuration, one TD3 learner per discount, and its population.
+    /// CERL (§6): its own configuration, one TD3 learner per discount, and its population.
     Cerl {
         cerl: CerlConfig,
         learners: Vec<Td3Config>,

@@ -1,5 +1,5 @@
 //! The paper's tables as an experiment's `report.tables` names them, and which of them an
-//! experiment has the methods and tasks for (spec/ALGORITHMS.md §9: Table 1 is the agents
+//! experiment has the methods and tasks for (ALGORITHM.md §9: Table 1 is the agents
 //! alone, Table 2 the main comparison, Table 3 C2HRL's resource distribution, Table 4 the
 //! ablations on Walker2d and Hopper).
 
@@ -9,7 +9,7 @@ use algorithms::methods::MethodName;
 
 use crate::world::tasks::TaskId;
 
-/// A table of the paper (spec/ALGORITHMS.md §9).
+/// A table of the paper (ALGORITHM.md §9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum TableId {
     Table1,

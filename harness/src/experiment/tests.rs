@@ -96,7 +96,6 @@ fn per_method_overrides_are_checked_before_anything_runs() {
     )
     .unwrap();
     assert_eq!(e.overrides.td3.get("batch_size").and_then(toml::Value::as_integer), Some(64));
-    assert!(e.overrides.canonical().contains("batch_size = 64"), "{}", e.overrides.canonical());
     let bad = error(&format!("{GOOD}\n[sac]\nlr = \"fast\"\n"));
     assert!(bad.contains("`sac`") && bad.contains("`sac.lr` must be a number"), "{bad}");
     let unknown = error(&format!("{GOOD}\n[c2hrl.hm]\nsize = 5\n"));
@@ -140,7 +139,7 @@ fn every_shipped_experiment_file_validates_under_every_profile() {
     assert!(checked >= 6, "only {checked} files × profiles found in {}", dir.display());
 }
 
-/// Every numeric key of spec/ALGORITHMS.md §12 (and the experiment's own), with a value out
+/// Every numeric key of ALGORITHM.md §12 (and the experiment's own), with a value out
 /// of its range: refused at load time with the key, the value and the allowed range.
 #[test]
 fn an_out_of_range_value_is_refused_with_its_key_and_range() {

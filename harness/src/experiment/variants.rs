@@ -74,7 +74,7 @@ pub const SECTIONS: [&str; 7] = ["td3", "sac", "ea", "cerl", "c2hrl", "eval", "e
 
 /// Whether the keys of `section` change what `method` computes: its own section, the pool
 /// members' for C2HRL and its ablations, and the evaluation and environment everywhere.
-/// (CERL's learners and population have configurations of their own, §10 of the spec, so
+/// (CERL's learners and population have configurations of their own, §6, so
 /// `td3.*` and `ea.*` do not reach them.)
 #[must_use]
 pub fn reaches(section: &str, method: MethodName) -> bool {

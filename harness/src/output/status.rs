@@ -8,6 +8,7 @@ use std::fmt::Write as _;
 use polars::prelude::*;
 
 use crate::output::gather::status;
+use crate::output::report::human_duration;
 use crate::output::report::runs::RunKey;
 
 /// One cell as `status` lists it.
@@ -170,17 +171,6 @@ impl StatusReport {
             }
         }
         text
-    }
-}
-
-/// `3 h 05 min`, `12 min`, `40 s`.
-#[must_use]
-pub fn human_duration(seconds: f64) -> String {
-    let s = seconds.round() as u64;
-    match s {
-        0..60 => format!("{s} s"),
-        60..3600 => format!("{} min", s / 60),
-        _ => format!("{} h {:02} min", s / 3600, (s % 3600) / 60),
     }
 }
 

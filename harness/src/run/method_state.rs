@@ -1,7 +1,7 @@
 //! A method's whole run state ([`MethodState`]), and the one place where a fresh one is built
 //! from a resolved cell: every agent of every method, with its random streams.
 //!
-//! Seeding (spec/ALGORITHMS.md §1.7): the training env's start states come from stream
+//! Seeding (ALGORITHM.md §1.7): the training env's start states come from stream
 //! `env/reset` of the run seed and the agents' streams from names under the method's
 //! (`td3/…`, `cerl/learner<k>/…`, `c2hrl/<pool position>/…`), so the same seed gives every
 //! method the same training start states. The evaluation env's stream is `eval/reset` of

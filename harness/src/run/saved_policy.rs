@@ -7,7 +7,7 @@ use std::path::Path;
 use std::str::FromStr;
 
 use algorithms::env::Env;
-use algorithms::evaluation::{EvalPoint, Evaluator};
+use algorithms::evaluation::{EvalPoint, Evaluator, StartStates};
 use algorithms::policy::DeterministicPolicy;
 
 use crate::run::results::policy_file::{self, PolicyHeader};
@@ -74,7 +74,7 @@ pub fn evaluate(path: &Path, request: &EvalRequest) -> Result<PolicyEvaluation, 
         return Err("--episodes must be at least 1".into());
     }
     let seed = request.seed.unwrap_or(header.seed);
-    let mut evaluator = Evaluator::new(Box::new(env), episodes, true, seed);
+    let mut evaluator = Evaluator::new(Box::new(env), episodes, StartStates::SameEachEvaluation, seed);
     let point = evaluator.evaluate(header.env_steps, &policy).map_err(|e| e.to_string())?;
     let same_settings = task.name() == header.task
         && episodes == header.eval_episodes

@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use algorithms::evaluation::Evaluator;
+use algorithms::evaluation::{Evaluator, StartStates};
 use algorithms::methods::{Advance, MethodError, MethodName, Never, Observer, Pause};
 use rand_chacha::ChaCha8Rng;
 
@@ -107,8 +107,12 @@ impl Session {
         let options = cell.env.task_options();
         let env = tasks::LocomotionEnv::new(cell.task, options, model.clone())?;
         let eval_env = tasks::LocomotionEnv::new(cell.task, options, model)?;
-        let evaluator =
-            Evaluator::new(Box::new(eval_env), cell.eval_episodes(), cell.eval.reseed_each_eval, cell.seed);
+        let evaluator = Evaluator::new(
+            Box::new(eval_env),
+            cell.eval_episodes(),
+            StartStates::reseeded(cell.eval.reseed_each_eval),
+            cell.seed,
+        );
         Ok((env, evaluator))
     }
 

@@ -2,7 +2,7 @@
 //!
 //! `just setup` (scripts/setup.sh) fetches them from the gymnasium 1.4.0 wheel on PyPI into
 //! `assets/mujoco/` at the project root. Every load checks the file's sha256 against the
-//! task table: a changed model would silently change the physics (spec/ENVIRONMENTS.md §1).
+//! task table: a changed model would silently change the physics (TASKS.md §1).
 
 use std::path::{Path, PathBuf};
 

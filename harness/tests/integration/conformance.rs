@@ -39,7 +39,7 @@ fn every_variant_reproduces_every_column_of_gymnasium() {
     // Every step of every file was replayed (the README's table: 8334 steps in all).
     assert_eq!(reports.iter().map(|r| r.steps_checked).sum::<usize>(), 8334);
     // State and reward columns are bit-identical, not merely within tolerance
-    // (spec/ENVIRONMENTS.md §6).
+    // (TASKS.md §6).
     for report in &reports {
         for (group, result) in &report.groups {
             if matches!(
@@ -92,7 +92,7 @@ fn a_changed_observation_is_reported_at_its_episode_step_and_column() {
 #[test]
 fn a_one_ulp_change_of_the_start_state_is_caught() {
     // qpos_2 (torso angle) of walker2d_noterm's only episode, moved by one ulp: the error
-    // must grow past 1e-12 within its 1000 steps (spec/ENVIRONMENTS.md §6, sensitivity).
+    // must grow past 1e-12 within its 1000 steps (TASKS.md §6, sensitivity).
     let init = std::fs::read_to_string(shipped_vectors().join("walker2d_noterm.init.csv")).unwrap();
     let header: Vec<&str> = init.lines().next().unwrap().split(',').collect();
     let row: Vec<&str> = init.lines().nth(1).unwrap().split(',').collect();
@@ -121,7 +121,7 @@ fn a_folder_without_a_manifest_is_an_error_naming_the_file() {
     assert!(err.contains("manifest.json"), "{err}");
 }
 
-/// Gym v2 under mujoco-py ≥ 2.0 (spec/ENVIRONMENTS.md §5): Ant observes v4's 27 values and 84
+/// Gym v2 under mujoco-py ≥ 2.0 (TASKS.md §5): Ant observes v4's 27 values and 84
 /// zeros, and its reward is v4's.
 #[test]
 fn ant_v2_under_mujoco_py_2_is_v4_with_84_zeros_appended() {

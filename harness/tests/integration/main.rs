@@ -3,6 +3,7 @@
 //! reports against hand-computed values and snapshots, and bit-identical resume.
 
 mod conformance;
+mod documentation;
 mod estimate;
 mod report;
 mod resume;

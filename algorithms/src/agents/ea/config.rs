@@ -1,4 +1,4 @@
-//! The EA's hyper-parameters (`ea.*` keys, spec/ALGORITHMS.md §5.2), per source: ERL's for
+//! The EA's hyper-parameters (`ea.*` keys, ALGORITHM.md §5.2), per source: ERL's for
 //! the C2HRL EA agent, CERL's for its population.
 
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! The EA agent: ERL's neuroevolution (SSNE), spec/ALGORITHMS.md §5, without ERL's DDPG
+//! The EA agent: ERL's neuroevolution (SSNE), ALGORITHM.md §5, without ERL's DDPG
 //! learner and without RL-to-population injection (D-21).
 //!
 //! A population of N actors `Linear(S,128) → LN-ERL → tanh → Linear(128,128) → LN-ERL →
@@ -28,7 +28,7 @@ use crate::nn::{Activation, Init, Mlp, Norm};
 pub use config::{EaConfig, IterationMode};
 use ssne::SsneVariant;
 
-/// What the last SSNE epoch's step 7 did (§5.5): the selected pairs, and how many of them
+/// What the last SSNE epoch's step 7 did (§5.4): the selected pairs, and how many of them
 /// were crossed. Diagnostics only; nothing reads it back.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct EpochCounts {

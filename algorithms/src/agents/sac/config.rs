@@ -1,4 +1,4 @@
-//! SAC's presets and hyper-parameters (`sac.*` keys, spec/ALGORITHMS.md §4 and §12), each
+//! SAC's presets and hyper-parameters (`sac.*` keys, ALGORITHM.md §4 and §12), each
 //! default with its source.
 
 use std::str::FromStr;
@@ -35,7 +35,7 @@ impl FromStr for SacPreset {
     }
 }
 
-/// SAC's hyper-parameters (`sac.*` keys of spec/ALGORITHMS.md §12).
+/// SAC's hyper-parameters (`sac.*` keys of ALGORITHM.md §12).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SacConfig {

@@ -1,4 +1,4 @@
-//! Soft Actor-Critic as OpenAI SpinningUp implements it, spec/ALGORITHMS.md §4.
+//! Soft Actor-Critic as OpenAI SpinningUp implements it, ALGORITHM.md §4.
 //!
 //! Policy: trunk MLP[S, H1, H2] (ReLU after both layers), a linear mean head and a log-std
 //! head, squashed Gaussian (see `squashed_gaussian`). α is fixed (no automatic tuning).

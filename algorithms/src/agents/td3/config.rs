@@ -1,4 +1,4 @@
-//! TD3's presets and hyper-parameters (`td3.*` keys, spec/ALGORITHMS.md §3 and §12), each
+//! TD3's presets and hyper-parameters (`td3.*` keys, ALGORITHM.md §3 and §12), each
 //! default with its source.
 
 use std::str::FromStr;
@@ -50,7 +50,7 @@ pub enum Td3Style {
 }
 
 /// TD3's hyper-parameters. Build one with [`Td3Config::preset`]; every field can then be
-/// overridden (`td3.*` keys of spec/ALGORITHMS.md §12).
+/// overridden (`td3.*` keys of ALGORITHM.md §12).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Td3Config {

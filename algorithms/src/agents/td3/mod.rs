@@ -1,4 +1,4 @@
-//! TD3 (Fujimoto, van Hoof & Meger, 2018), spec/ALGORITHMS.md §3.
+//! TD3 (Fujimoto, van Hoof & Meger, 2018), ALGORITHM.md §3.
 //!
 //! Actor μ(s) = m·tanh(MLP[S, H1, H2, A]); two critic heads Q1, Q2 = MLP[S+A, H1, H2, 1];
 //! target copies of all three. One iteration on a minibatch (s, a, r, s', d):

@@ -1,4 +1,4 @@
-//! C2HRL's configuration (`c2hrl.*` keys, spec/ALGORITHMS.md §7.2 and §12) and its two
+//! C2HRL's configuration (`c2hrl.*` keys, ALGORITHM.md §7.2 and §12) and its two
 //! ablations as switches on it (§7.12).
 
 use serde::{Deserialize, Serialize};

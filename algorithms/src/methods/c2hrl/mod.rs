@@ -1,4 +1,4 @@
-//! C2HRL (Zheng et al., AAMAS 2020), spec/ALGORITHMS.md §7, and its ablations.
+//! C2HRL (Zheng et al., AAMAS 2020), ALGORITHM.md §7, and its ablations.
 //!
 //! A pool of heterogeneous agents (default [TD3, SAC, EA]) shares one environment-step
 //! budget T_m, cut into iterations of T steps. In the forced generation every agent runs one

@@ -19,6 +19,10 @@ use crate::methods::{MethodError, Pause, Trajectory};
 use crate::replay::{Batch, ReplayMemory};
 use crate::select::AgentStatus;
 
+/// The longest episode of the six tasks (their 1,000-step time limit, TASKS.md §2): how far
+/// an iteration that finishes its episode can pass the budget.
+const LONGEST_EPISODE: usize = 1_000;
+
 /// A gradient learner of the pool: concrete types, so that the pool serialises (checkpoints).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub enum RlAgent {
@@ -84,6 +88,7 @@ impl PoolAgent {
     }
 
     /// Gradient iterations an RL agent has done (`None` for the EA).
+    #[cfg(feature = "testing")]
     #[must_use]
     pub fn gradient_iterations(&self) -> Option<u64> {
         match self {
@@ -225,7 +230,7 @@ impl PoolState {
         let shared_capacity = if config.measured() {
             config.shared_capacity
         } else {
-            config.shared_capacity.min(config.total_steps + 1_000)
+            config.shared_capacity.min(config.total_steps + LONGEST_EPISODE)
         };
         let shared_capacity = shared_capacity.max(1);
         Self {

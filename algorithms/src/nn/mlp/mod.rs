@@ -304,7 +304,7 @@ impl<T: Float> Mlp<T> {
     }
 
     /// Floating-point operations of one forward pass per sample, counting a multiply-add as
-    /// two (spec/ALGORITHMS.md §10's convention: bias, activation and norm work ignored).
+    /// two (ALGORITHM.md §10's convention: bias, activation and norm work ignored).
     #[must_use]
     pub fn forward_flops_per_sample(&self) -> usize {
         self.layers.iter().map(|l| 2 * l.spec.inputs * l.spec.outputs).sum()

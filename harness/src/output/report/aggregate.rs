@@ -32,14 +32,6 @@ pub struct Interval {
     pub high: f64,
 }
 
-impl Interval {
-    /// Whether the two intervals share no value.
-    #[must_use]
-    pub fn separated_from(&self, other: &Self) -> bool {
-        self.low > other.high || other.low > self.high
-    }
-}
-
 /// The four aggregates of rliable's interval plot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Metric {
@@ -226,6 +218,15 @@ pub fn iqm_curve(curves: &[Vec<Vec<Option<f64>>>], resamples: usize, rng: &mut C
     })
 }
 
+/// A 95% percentile interval of the IQM by stratified bootstrap: each resample draws, within
+/// every stratum (a task), as many runs as it has, with replacement, and takes the IQM of all
+/// drawn runs. `rng` is a fixed stream, so the interval is the same on every rerun.
+#[must_use]
+pub fn iqm_interval(strata: &[Vec<f64>], resamples: usize, rng: &mut ChaCha8Rng) -> (f64, f64) {
+    let interval = stratified_bootstrap(strata, resamples, rng, |drawn| vec![Metric::Iqm.of(drawn)])[0];
+    (interval.low, interval.high)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -290,10 +291,16 @@ mod tests {
         assert_eq!(curve.len(), 2);
         assert_eq!(curve[0].point, iqm(&[0.0, 0.0, 0.5]));
         assert_eq!(curve[1], Interval { point: 1.0, low: 1.0, high: 1.0 });
-        assert!(Interval { point: 0.0, low: 0.0, high: 0.1 }.separated_from(&Interval {
-            point: 1.0,
-            low: 0.2,
-            high: 2.0
-        }));
+    }
+
+    #[test]
+    fn the_bootstrap_interval_is_reproducible_and_brackets_the_iqm() {
+        let strata = vec![vec![1.0, 2.0, 3.0, 4.0, 5.0], vec![10.0, 12.0, 14.0]];
+        let a = iqm_interval(&strata, 2_000, &mut stream(0, "report/bootstrap"));
+        let b = iqm_interval(&strata, 2_000, &mut stream(0, "report/bootstrap"));
+        assert_eq!(a, b, "a fixed stream gives the same interval");
+        let all: Vec<f64> = strata.concat();
+        assert!(a.0 < iqm(&all) && iqm(&all) < a.1, "{a:?} around {}", iqm(&all));
+        assert_eq!(iqm_interval(&[vec![7.0; 4]], 100, &mut stream(0, "x")), (7.0, 7.0));
     }
 }

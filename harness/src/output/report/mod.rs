@@ -136,6 +136,17 @@ pub fn utc(unix: u64) -> String {
     format!("{year:04}-{month:02}-{day:02} {:02}:{:02} UTC", seconds / 3_600, (seconds % 3_600) / 60)
 }
 
+/// `3 h 05 min`, `12 min`, `40 s`.
+#[must_use]
+pub fn human_duration(seconds: f64) -> String {
+    let s = seconds.round() as u64;
+    match s {
+        0..60 => format!("{s} s"),
+        60..3600 => format!("{} min", s / 60),
+        _ => format!("{} h {:02} min", s / 3600, (s % 3600) / 60),
+    }
+}
+
 /// When the cells ran and how long they took, from the cells frame.
 fn provenance(cells: &polars::prelude::DataFrame) -> String {
     let column = |name: &str| -> Vec<u64> {
@@ -152,8 +163,8 @@ fn provenance(cells: &polars::prelude::DataFrame) -> String {
             "Cells ran from {} to {} ({} of wall time; {} of cell time in all).",
             utc(first),
             utc(last),
-            crate::output::status::human_duration(last.saturating_sub(first) as f64),
-            crate::output::status::human_duration(busy)
+            human_duration(last.saturating_sub(first) as f64),
+            human_duration(busy)
         ),
         _ => "No cell has run yet.".into(),
     }

@@ -3,7 +3,7 @@
 //! `(score − random) / (reference − random)`, so that 0 is a uniform random policy and 1 the
 //! reference. The random policy's return is measured here (uniform actions in the task's
 //! bounds, [`RANDOM_EPISODES`] episodes from a fixed ChaCha stream per task); the reference
-//! is one of the paper's Table 2 numbers (spec/ALGORITHMS.md §9), chosen by
+//! is one of the paper's Table 2 numbers (ALGORITHM.md §9), chosen by
 //! `report.normalise_to`.
 
 use std::collections::BTreeMap;

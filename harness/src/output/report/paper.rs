@@ -1,5 +1,5 @@
 //! The paper's published numbers (Zheng et al., AAMAS 2020, Tables 1–4, as transcribed in
-//! spec/ALGORITHMS.md §9): what every report prints beside ours. These are references, not
+//! ALGORITHM.md §9): what every report prints beside ours. These are references, not
 //! results: nothing here is ever shown as something we computed.
 
 /// Table 1: max average return of one run (seed 0) of TD3, SAC and EA.

@@ -1,19 +1,13 @@
-//! The statistics of the reports (spec/ALGORITHMS.md §8–§9): per-run max average return, the
+//! The statistics of the reports (ALGORITHM.md §8–§9): per-run max average return, the
 //! final-evaluation mean, mean ± population std over seeds, and the interquartile mean with a
 //! interval of the mean of a few runs, and Welch's t-test between two such samples. The
 //! aggregates over tasks are in `aggregate`.
 
 use algorithms::evaluation::EvalPoint;
-use rand_chacha::ChaCha8Rng;
-
-use super::aggregate::Metric;
 
 /// Evaluations averaged by the final-performance statistic (the last 10, as the TD3 author
 /// now recommends reporting).
 pub const FINAL_EVALUATIONS: usize = 10;
-
-/// Bootstrap resamples of [`iqm_interval`]: the same as every other interval of the reports.
-pub const BOOTSTRAP_RESAMPLES: usize = super::aggregate::RESAMPLES;
 
 /// §8: the maximum score over a run's evaluations, the untrained evaluation at step 0
 /// excluded. `None` for a run that never evaluated after step 0.
@@ -70,17 +64,6 @@ pub fn iqm(values: &[f64]) -> f64 {
     sorted.sort_by(f64::total_cmp);
     let cut = sorted.len() / 4;
     mean(&sorted[cut..sorted.len() - cut])
-}
-
-/// A 95% percentile interval of the IQM by stratified bootstrap: each resample draws, within
-/// every stratum (a task), as many runs as it has, with replacement, and takes the IQM of all
-/// drawn runs. `rng` is a fixed stream, so the interval is the same on every rerun.
-#[must_use]
-pub fn iqm_interval(strata: &[Vec<f64>], resamples: usize, rng: &mut ChaCha8Rng) -> (f64, f64) {
-    let interval =
-        super::aggregate::stratified_bootstrap(strata, resamples, rng, |drawn| vec![Metric::Iqm.of(drawn)])
-            [0];
-    (interval.low, interval.high)
 }
 
 /// A sample as the tables print it: mean, population std (ddof 0, D-27) and n.
@@ -179,7 +162,6 @@ pub fn on_grid(curve: &[EvalPoint], grid: &[usize]) -> Vec<Option<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use algorithms::seeding::stream;
 
     fn point(env_steps: usize, mean_return: f64) -> EvalPoint {
         EvalPoint { env_steps, mean_return, episode_returns: vec![mean_return], episode_lengths: vec![1000] }
@@ -210,17 +192,6 @@ mod tests {
         assert_eq!(iqm(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 100.0]), 4.5, "two cut from each end");
         assert_eq!(iqm(&[1.0, 3.0]), 2.0, "nothing to cut from two runs");
         assert_eq!(quantile(&[0.0, 10.0, 20.0], 0.25), 5.0);
-    }
-
-    #[test]
-    fn the_bootstrap_interval_is_reproducible_and_brackets_the_iqm() {
-        let strata = vec![vec![1.0, 2.0, 3.0, 4.0, 5.0], vec![10.0, 12.0, 14.0]];
-        let a = iqm_interval(&strata, 2_000, &mut stream(0, "report/bootstrap"));
-        let b = iqm_interval(&strata, 2_000, &mut stream(0, "report/bootstrap"));
-        assert_eq!(a, b, "a fixed stream gives the same interval");
-        let all: Vec<f64> = strata.concat();
-        assert!(a.0 < iqm(&all) && iqm(&all) < a.1, "{a:?} around {}", iqm(&all));
-        assert_eq!(iqm_interval(&[vec![7.0; 4]], 100, &mut stream(0, "x")), (7.0, 7.0));
     }
 
     #[test]

@@ -1,4 +1,4 @@
-//! Table 3 of the paper (spec/ALGORITHMS.md §9): how C2HRL distributed its environment steps
+//! Table 3 of the paper (ALGORITHM.md §9): how C2HRL distributed its environment steps
 //! over the agents of its pool, as distributions over runs beside the paper's, and per run.
 
 use std::collections::BTreeMap;

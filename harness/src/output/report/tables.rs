@@ -1,16 +1,14 @@
 //! Tables 1–4 of the paper computed from our runs, each beside the paper's own numbers
-//! (spec/ALGORITHMS.md §9). Every caption says which cells are missing, if any.
+//! (ALGORITHM.md §9). Every caption says which cells are missing, if any.
 
 use std::fmt::Write as _;
 
 use algorithms::seeding::stream;
 
+use super::aggregate::{RESAMPLES, iqm_interval};
 use super::paper;
 use super::runs::{RunKey, Runs};
-use super::stats::{
-    ALPHA, BOOTSTRAP_RESAMPLES, Summary, final_return, iqm, iqm_interval, max_average_return, mean, on_grid,
-    std_ddof0, welch,
-};
+use super::stats::{ALPHA, Summary, final_return, iqm, max_average_return, mean, on_grid, std_ddof0, welch};
 use super::table::{ColumnSpec, Entry, Table};
 
 /// Table 2's and Table 4's statistics of one (task, method).
@@ -65,7 +63,7 @@ pub fn comparison(runs: &Runs, task: &str, method: &str, grid: (usize, usize)) -
     // One stratum: the runs of this task. The stream is named after the cell, so an interval
     // does not depend on which other cells the report holds.
     let mut rng = stream(0, &format!("report/bootstrap/{task}/{method}"));
-    let (low, high) = iqm_interval(std::slice::from_ref(&maxima), BOOTSTRAP_RESAMPLES, &mut rng);
+    let (low, high) = iqm_interval(std::slice::from_ref(&maxima), RESAMPLES, &mut rng);
     Some(Comparison {
         seeds: maxima.len(),
         max_average: (mean(&maxima), std_ddof0(&maxima)),
@@ -191,10 +189,7 @@ pub fn comparison_table(
         scope.describe(),
     );
     if show_iqm {
-        let _ = write!(
-            caption,
-            " IQM with a 95% bootstrap interval over the runs ({BOOTSTRAP_RESAMPLES} resamples)."
-        );
+        let _ = write!(caption, " IQM with a 95% bootstrap interval over the runs ({RESAMPLES} resamples).");
     } else {
         let _ = write!(
             caption,

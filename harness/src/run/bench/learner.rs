@@ -4,7 +4,7 @@
 //! kernel the networks use (faer's); and on matrixmultiply's (through nalgebra), the kernel
 //! and reference of results version 1, so that figures stay comparable across the change.
 //! Learner: gradient iterations on a memory filled with real
-//! random-policy transitions of the task, FLOPs counted as spec/ALGORITHMS.md §10 does; and
+//! random-policy transitions of the task, FLOPs counted as ALGORITHM.md §10 does; and
 //! the training loop's rate, one env step plus one iteration at a time, acting with the
 //! policy network. Trials of the two are interleaved; medians are reported. Then the
 //! products of one more trial's updates are counted by shape and each timed alone

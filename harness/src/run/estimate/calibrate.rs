@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use algorithms::agents::{AgentError, Learner};
 use algorithms::env::Env;
-use algorithms::policy::{DeterministicPolicy, PolicyScratch};
+use algorithms::policy::{DeterministicPolicy, NonFiniteAction, PolicyScratch};
 use algorithms::replay::ReplayMemory;
 use algorithms::seeding::stream;
 
@@ -121,4 +121,6 @@ pub enum CalibrationError {
     Task(#[from] TaskError),
     #[error("cannot time this machine's cost per step: {0}")]
     Agent(#[from] AgentError),
+    #[error("cannot time this machine's cost per step: {0}")]
+    Policy(#[from] NonFiniteAction),
 }

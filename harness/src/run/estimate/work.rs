@@ -2,7 +2,7 @@
 //! environment steps each of its policies acts for (training and evaluation) and the gradient
 //! iterations each of its learners runs. Times per unit come from [`super::calibrate`].
 //!
-//! Counts follow the methods' schedules (spec/ALGORITHMS.md §3.1, §4, §7, §10):
+//! Counts follow the methods' schedules (ALGORITHM.md §3.1, §4, §7, §10):
 //! - a TD3 or SAC learner runs one iteration per own step past its warm-up (`EveryStep`,
 //!   `Blocks`), or one per step of every finished episode (`EndOfEpisode`);
 //! - CERL's learners each run `grad_per_step` iterations per frame once the buffer holds

@@ -3,7 +3,7 @@
 //! Each file starts with the cell's key columns ([`super::keys`]), then:
 //! `curve.parquet`: one row per evaluation (`env_steps` u64, `mean_return` f64,
 //! `episode_returns` list<f64>). `iterations.parquet`: one row per C2HRL iteration with the
-//! fields of spec/ALGORITHMS.md §7.13 (`scores` is a list<f64> of every agent's U_j), without
+//! fields of ALGORITHM.md §7.13 (`scores` is a list<f64> of every agent's U_j), without
 //! the iteration's wall-clock time, which `meta.json` keeps so that this file is a function
 //! of the configuration alone.
 //! `generations.parquet`: one row per CERL generation (§6.6): `generation`, `total_steps`,

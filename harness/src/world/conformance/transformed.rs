@@ -1,6 +1,6 @@
-//! The options that change a task's definition (spec/ENVIRONMENTS.md §5: Gym v2 under
+//! The options that change a task's definition (TASKS.md §5: Gym v2 under
 //! mujoco-py ≥ 2.0, Humanoid-v3's impact cost) have no recorded reference of their own: each
-//! is the v4 reference transformed as §5 says. This replays a v4 variant's episodes with the
+//! is the v4 reference transformed as TASKS.md §5 says. This replays a v4 variant's episodes with the
 //! option on and compares our observations and rewards with the v4 vectors transformed.
 
 use std::path::Path;

@@ -132,7 +132,7 @@ impl Data {
     }
 
     /// `mj_forward`: the full pipeline without integration. In 2.2.2 this normalises
-    /// free-joint quaternions inside qpos (spec/ENVIRONMENTS.md §3.2 step 4).
+    /// free-joint quaternions inside qpos (TASKS.md §3.2 step 4).
     pub fn forward(&mut self) -> Result<(), MujocoError> {
         let (m, d) = (self.model.as_ptr(), self.ptr.as_ptr());
         // SAFETY: model and data are valid and belong together.
@@ -158,7 +158,7 @@ impl Data {
     }
 
     /// `mj_rnePostConstraint`: fills `cacc`, `cfrc_int` and `cfrc_ext` from the current
-    /// kinematics without changing the simulation state (spec/ENVIRONMENTS.md §3.3 step 4).
+    /// kinematics without changing the simulation state (TASKS.md §3.3 step 4).
     pub fn rne_post_constraint(&mut self) -> Result<(), MujocoError> {
         let (m, d) = (self.model.as_ptr(), self.ptr.as_ptr());
         // SAFETY: model and data are valid and belong together.

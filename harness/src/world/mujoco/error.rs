@@ -24,7 +24,7 @@ use super::bindings;
 pub enum MujocoError {
     #[error(
         "the linked MuJoCo library is version {found}, but c2hrl needs {required} \
-         (physics must match Gymnasium's reference rollouts bit for bit, spec/ENVIRONMENTS.md §6); \
+         (physics must match Gymnasium's reference rollouts bit for bit, TASKS.md §6); \
          run `just setup` to install Debian's libmujoco-dev 2.2.2"
     )]
     VersionMismatch { found: String, required: String },

@@ -4,8 +4,8 @@
 //! declarations in [`bindings`] are generated from Debian's `libmujoco-dev` headers by
 //! `scripts/gen-mujoco-bindings.sh` and committed (no bindgen or libclang at build time).
 //!
-//! The call sequence the tasks need, and nothing else, is exposed (spec/ENVIRONMENTS.md
-//! §3): load a model, make data, `mj_resetData`, `mj_forward`, `mj_step`,
+//! The call sequence the tasks need, and nothing else, is exposed (docs/TASKS.md
+//! TASKS.md §3): load a model, make data, `mj_resetData`, `mj_forward`, `mj_step`,
 //! `mj_rnePostConstraint`, and typed slices of the fields the tasks read and write; and,
 //! for `c2hrl render`, MuJoCo's offscreen renderer in an EGL context ([`Renderer`]).
 #![allow(unsafe_code)]
@@ -31,7 +31,7 @@ pub use error::MujocoError;
 pub use model::Model;
 pub use render::{Camera, RenderError, Renderer};
 
-/// The MuJoCo version this project is pinned to (spec/ENVIRONMENTS.md §6): physics is
+/// The MuJoCo version this project is pinned to (TASKS.md §6): physics is
 /// bit-identical to Gymnasium's reference rollouts only on 2.2.x/2.3.1.
 pub const REQUIRED_VERSION: i32 = 222;
 

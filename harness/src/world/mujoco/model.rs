@@ -28,7 +28,7 @@ unsafe impl Send for Model {}
 unsafe impl Sync for Model {}
 
 impl Model {
-    /// Loads and compiles an MJCF file, unmodified (spec/ENVIRONMENTS.md §1: no option may
+    /// Loads and compiles an MJCF file, unmodified (TASKS.md §1: no option may
     /// be changed after loading). Checks first that the linked library is MuJoCo 2.2.2.
     pub fn load(path: &Path) -> Result<Self, MujocoError> {
         let found = library_version();

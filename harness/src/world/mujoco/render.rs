@@ -56,7 +56,7 @@ pub struct Renderer {
     display: egl::Display,
     context: egl::Context,
     /// The model the rendering context was made for: loaded afresh so that its offscreen
-    /// buffer can be sized to the frame (the simulation's model is never changed, §1).
+    /// buffer can be sized to the frame (the simulation's model is never changed, TASKS.md §1).
     model: Model,
     scene: Box<mjvScene>,
     gl: Box<mjrContext>,

@@ -1,5 +1,5 @@
 //! One environment type for all six tasks, following Gymnasium v4's MuJoCo base class
-//! call for call (spec/ENVIRONMENTS.md §3), with the per-task differences taken from the
+//! call for call (TASKS.md §3), with the per-task differences taken from the
 //! table in [`super::spec`].
 
 use std::sync::Arc;
@@ -28,7 +28,7 @@ enum Episode {
     Over,
 }
 
-/// The quantities behind a step's info dict (spec/ENVIRONMENTS.md §4).
+/// The quantities behind a step's info dict (TASKS.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepInfo {
     pub x_position: f64,
@@ -49,7 +49,7 @@ pub struct LocomotionEnv {
     spec: &'static TaskSpec,
     options: TaskOptions,
     data: Data,
-    /// `opt.timestep × frame_skip`, computed in double from the model (§2).
+    /// `opt.timestep × frame_skip`, computed in double from the model (TASKS.md §2).
     dt: f64,
     bounds: ActionBounds,
     /// The body whose frame origin is the forward position (Ant's torso).
@@ -57,7 +57,7 @@ pub struct LocomotionEnv {
     /// `Σ body_mass`, for the centre of mass (Humanoid).
     total_mass: f64,
     /// Only Humanoid (v4, or with the impact cost) and Ant with contact forces read
-    /// `cfrc_ext`; `mj_rnePostConstraint` leaves the simulation state untouched (§3.3 step
+    /// `cfrc_ext`; `mj_rnePostConstraint` leaves the simulation state untouched (TASKS.md §3.3 step
     /// 4), so the others skip it, as mujoco-py ≥ 2.0 did for v2 (whose `cfrc_ext` was zeros).
     needs_contact_forces: bool,
     observation_dim: usize,
@@ -85,7 +85,7 @@ impl LocomotionEnv {
         let spec = task.spec();
         check_options(task, options)?;
         let ctrlrange = model.actuator_ctrlrange();
-        // Gymnasium's action space is a float32 Box (§3.1); the bounds of all six tasks are
+        // Gymnasium's action space is a float32 Box (TASKS.md §3.1); the bounds of all six tasks are
         // float32-exact, so rounding through f32 keeps what an agent sees identical.
         let bounds = ActionBounds {
             low: ctrlrange.iter().map(|r| f64::from(r[0] as f32)).collect(),
@@ -197,7 +197,7 @@ impl LocomotionEnv {
             }
             "reward_run" | "reward_fwd" | "reward_forward" | "reward_linvel" | "forward_reward" => c.forward,
             "reward_survive" | "reward_alive" => c.healthy,
-            // Gymnasium v4 bug, reproduced (§4.4): with contact forces Ant overwrites
+            // Gymnasium v4 bug, reproduced (TASKS.md §4.4): with contact forces Ant overwrites
             // reward_ctrl with the negated contact cost.
             "reward_ctrl" if self.options.use_contact_forces => -c.contact_cost,
             "reward_ctrl" | "reward_quadctrl" => -c.ctrl_cost,
@@ -206,7 +206,7 @@ impl LocomotionEnv {
     }
 
     /// Starts an episode from a given state: `mj_resetData`, write `qpos` and `qvel`
-    /// unchanged, `mj_forward` (§3.2). `qpos` is the state *before* `mj_forward`
+    /// unchanged, `mj_forward` (TASKS.md §3.2). `qpos` is the state *before* `mj_forward`
     /// normalises free-joint quaternions, as the conformance files record it.
     pub fn reset_to(&mut self, qpos: &[f64], qvel: &[f64]) -> Result<(), EnvError> {
         let (nq, nv) = (self.start_qpos.len(), self.start_qvel.len());
@@ -261,7 +261,7 @@ impl LocomotionEnv {
     }
 
     /// The (x, y) whose change over dt is the forward velocity, read from the current data
-    /// without recomputing anything (§3.3: after a step it describes the last evaluated
+    /// without recomputing anything (TASKS.md §3.3: after a step it describes the last evaluated
     /// stage, not the final qpos; Gymnasium reads it the same way).
     fn forward_position(&self) -> (f64, f64) {
         let d = &self.data;
@@ -275,7 +275,7 @@ impl LocomotionEnv {
                 (p[0], p[1])
             }
             ForwardPosition::CenterOfMass => {
-                // Σ_b mass_b · xipos_b in body order, then / Σ mass (§3.5).
+                // Σ_b mass_b · xipos_b in body order, then / Σ mass (TASKS.md §3.5).
                 let (mut x, mut y) = (0.0, 0.0);
                 for (mass, xipos) in self.data.model().body_mass().iter().zip(d.xipos()) {
                     x += mass * xipos[0];
@@ -318,7 +318,7 @@ impl LocomotionEnv {
                 ObservationBlock::Cinert => obs.extend(d.cinert().iter().flatten()),
                 ObservationBlock::Cvel => obs.extend(d.cvel().iter().flatten()),
                 ObservationBlock::QfrcActuator => obs.extend_from_slice(d.qfrc_actuator()),
-                // v2 under mujoco-py ≥ 2.0 observed zeros here (§5).
+                // v2 under mujoco-py ≥ 2.0 observed zeros here (TASKS.md §5).
                 ObservationBlock::CfrcExt if self.options.compat == Compat::V2MujocoPy2 => {
                     obs.resize(obs.len() + d.cfrc_ext().len() * 6, 0.0);
                 }
@@ -333,7 +333,7 @@ impl LocomotionEnv {
     }
 
     /// Whether Ant's 84 contact values follow the 27 of v4's default observation: real with
-    /// `use_contact_forces`, zeros under v2 on mujoco-py ≥ 2.0 (§5).
+    /// `use_contact_forces`, zeros under v2 on mujoco-py ≥ 2.0 (TASKS.md §5).
     fn appends_contact_block(&self) -> bool {
         self.spec.supports_contact_forces
             && (self.options.use_contact_forces || self.options.compat == Compat::V2MujocoPy2)
@@ -365,8 +365,8 @@ impl Env for LocomotionEnv {
         &self.bounds
     }
 
-    /// Gymnasium's `reset`: qpos = qpos0 + U(−s, s) drawn first, then qvel noise (§3.2,
-    /// §4). Any good RNG with the same distributions gives the same task; ours is the
+    /// Gymnasium's `reset`: qpos = qpos0 + U(−s, s) drawn first, then qvel noise (TASKS.md §3.2,
+    /// TASKS.md §4). Any good RNG with the same distributions gives the same task; ours is the
     /// caller's ChaCha stream.
     fn reset(&mut self, rng: &mut dyn RngCore) -> Result<(), EnvError> {
         let scale = self.spec.reset_noise_scale;
@@ -382,7 +382,7 @@ impl Env for LocomotionEnv {
         self.start_episode()
     }
 
-    /// Gymnasium v4's `step` (§3.3): read the "before" position, `ctrl = action`,
+    /// Gymnasium v4's `step` (TASKS.md §3.3): read the "before" position, `ctrl = action`,
     /// `frame_skip × mj_step`, `mj_rnePostConstraint`, then reward terms, health and the
     /// observation from the data as it stands.
     fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
@@ -422,7 +422,7 @@ impl Env for LocomotionEnv {
             }
             CONTACT_COST_WEIGHT * numpy_sum_of_squares(&self.clipped_contact_forces)
         } else if self.options.impact_cost {
-            // Humanoid-v3: min(w · Σ cfrc_ext², 10), on the raw forces (§5).
+            // Humanoid-v3: min(w · Σ cfrc_ext², 10), on the raw forces (TASKS.md §5).
             for (copy, &raw) in
                 self.clipped_contact_forces.iter_mut().zip(self.data.cfrc_ext().iter().flatten())
             {
@@ -434,7 +434,7 @@ impl Env for LocomotionEnv {
         };
         let healthy = self.is_healthy();
         let healthy_bonus = self.spec.healthy_reward.map_or(0.0, |bonus| {
-            // v4 pays the bonus on every step while terminate_when_unhealthy (§3.4).
+            // v4 pays the bonus on every step while terminate_when_unhealthy (TASKS.md §3.4).
             if healthy || self.options.terminate_when_unhealthy { bonus } else { 0.0 }
         });
         let components = RewardComponents {
@@ -443,7 +443,7 @@ impl Env for LocomotionEnv {
             ctrl_cost: self.spec.ctrl_cost_weight * numpy_sum_of_squares(action),
             contact_cost,
         };
-        // This grouping is bit-identical to Gymnasium for all six tasks (§4.7).
+        // This grouping is bit-identical to Gymnasium for all six tasks (TASKS.md §4.7).
         let reward =
             (components.forward + components.healthy) - (components.ctrl_cost + components.contact_cost);
         let terminated = self.spec.health.is_some() && self.options.terminate_when_unhealthy && !healthy;
@@ -479,7 +479,7 @@ fn observes_raw_contact_forces(spec: &TaskSpec) -> bool {
     spec.extra_observations.contains(&ObservationBlock::CfrcExt)
 }
 
-/// Refuses options the task does not have, or that contradict each other (§5).
+/// Refuses options the task does not have, or that contradict each other (TASKS.md §5).
 pub fn check_options(task: TaskId, options: TaskOptions) -> Result<(), TaskError> {
     let spec = task.spec();
     let refuse = |option, why| Err(TaskError::UnsupportedOption { task: spec.name, option, why });

@@ -1,4 +1,4 @@
-//! The six Gymnasium v4 locomotion tasks on MuJoCo 2.2.2 (spec/ENVIRONMENTS.md).
+//! The six Gymnasium v4 locomotion tasks on MuJoCo 2.2.2 (docs/TASKS.md).
 //!
 //! One implementation, [`LocomotionEnv`], driven by the task table in [`spec`].
 
@@ -46,7 +46,7 @@ pub struct TaskOptions {
     pub exclude_current_positions: bool,
     /// Gymnasium's TimeLimit (1000 for all six tasks).
     pub max_episode_steps: usize,
-    /// Which Gym version's task definition (spec/ENVIRONMENTS.md §5): v4, or v2 as it ran
+    /// Which Gym version's task definition (TASKS.md §5): v4, or v2 as it ran
     /// under mujoco-py ≥ 2.0, whose contact forces were all zeros.
     pub compat: Compat,
     /// Humanoid only: v2/v3's impact cost min(5e-7 · Σ cfrc_ext², 10), with real contact
@@ -54,7 +54,7 @@ pub struct TaskOptions {
     pub impact_cost: bool,
 }
 
-/// The Gym version a task reproduces (spec/ENVIRONMENTS.md §5).
+/// The Gym version a task reproduces (TASKS.md §5).
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, serde::Serialize, serde::Deserialize,
 )]

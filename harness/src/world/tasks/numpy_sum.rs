@@ -1,5 +1,5 @@
 //! NumPy's float64 summation order, so that reward terms match Gymnasium to the bit
-//! (spec/ENVIRONMENTS.md §3.5).
+//! (TASKS.md §3.5).
 //!
 //! `np.sum` on a contiguous float64 array uses pairwise summation: below 8 elements a
 //! plain loop; up to 128 elements eight running partial sums combined as

@@ -1,4 +1,4 @@
-//! The facts that define each Gymnasium v4 task, in one table (spec/ENVIRONMENTS.md §2, §4).
+//! The facts that define each Gymnasium v4 task, in one table (TASKS.md §2, §4).
 //!
 //! The six tasks share one implementation ([`super::LocomotionEnv`]); everything in which
 //! they differ is data here.
@@ -53,7 +53,7 @@ impl Range {
     }
 }
 
-/// A task's health predicate (spec/ENVIRONMENTS.md §3.4 and §4).
+/// A task's health predicate (TASKS.md §3.4 and TASKS.md §4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HealthCheck {
     /// Index into qpos of the height tested against `z`.
@@ -99,7 +99,7 @@ pub struct TaskSpec {
     pub gym_id: &'static str,
     /// The MJCF file, unmodified from the gymnasium 1.4.0 wheel.
     pub xml: &'static str,
-    /// Its sha256 (spec/ENVIRONMENTS.md §1).
+    /// Its sha256 (TASKS.md §1).
     pub xml_sha256: &'static str,
     /// `mj_step` calls per environment step.
     pub frame_skip: usize,
@@ -132,7 +132,7 @@ pub const CONTACT_COST_WEIGHT: f64 = 5e-4;
 pub const CONTACT_FORCE_RANGE: (f64, f64) = (-1.0, 1.0);
 
 /// Humanoid-v3's `contact_cost_weight` and the upper end of its `contact_cost_range`: the
-/// impact cost that v4 removed (spec/ENVIRONMENTS.md §5).
+/// impact cost that v4 removed (TASKS.md §5).
 pub const IMPACT_COST_WEIGHT: f64 = 5e-7;
 pub const IMPACT_COST_LIMIT: f64 = 10.0;
 

@@ -1,10 +1,10 @@
 //! A task's state between two steps, for checkpoints: what `mj_step` reads from
 //! `mjData` (qpos, qvel, act, ctrl, time and the solver's warm start `qacc_warmstart`;
-//! spec/ENVIRONMENTS.md §3.3) plus the episode's own bookkeeping.
+//! TASKS.md §3.3) plus the episode's own bookkeeping.
 //!
 //! Everything else in `mjData` is recomputed by the next `mj_forward` inside `mj_step`, with
 //! one exception the task itself reads: the "before" position of a step comes from `xpos` /
-//! `xipos` as the previous step left them (one substep stale, §3.3), so it is saved as a value.
+//! `xipos` as the previous step left them (one substep stale, TASKS.md §3.3), so it is saved as a value.
 //! `tests::a_restored_task_steps_bit_identically` checks the list on all six tasks.
 
 use serde::{Deserialize, Serialize};
