@@ -107,10 +107,6 @@ impl Cells<'_> {
 /// The exit status of a run that did not start because its estimate needs `--yes`.
 const NEEDS_CONSENT: u8 = 3;
 
-/// Runs this small (environment steps still to take, in all) start without an estimate: they
-/// take minutes, and calibrating would take a noticeable share of that.
-const ESTIMATE_FROM_STEPS: f64 = 200_000.0;
-
 pub fn run(
     file: &Path,
     profile: &str,
@@ -140,7 +136,7 @@ pub fn run(
         out.display()
     );
     println!("  {}", experiment.scaling_summary());
-    if !estimate_allows(&experiment, file, profile, out, jobs, yes)? {
+    if !estimate_allows(&experiment, file, out, jobs, yes)? {
         return Ok(ExitCode::from(NEEDS_CONSENT));
     }
     let options = RunOptions { jobs, out: out.to_owned(), force };
@@ -169,33 +165,24 @@ pub fn run(
 }
 
 /// Prints the estimate of what `experiment` has left in `out` (for runs large enough to need
-/// one) and says whether to go on: a paper-profile run projected past a day here stops unless
-/// `yes`, naming the cluster command instead.
-fn estimate_allows(
-    experiment: &Experiment,
-    file: &Path,
-    profile: &str,
-    out: &Path,
-    jobs: usize,
-    yes: bool,
-) -> Result<bool> {
-    let left = estimate::work_left(experiment, Some(out));
-    let steps_left: f64 = left.iter().map(|(cell, _)| cell.total_steps as f64).sum();
-    if steps_left < ESTIMATE_FROM_STEPS {
-        return Ok(true);
-    }
-    let estimate = estimate::estimate(&left, experiment.threads_per_cell)?;
+/// one) and says whether to go on ([`estimate::gate`]), naming the cluster command when not.
+fn estimate_allows(experiment: &Experiment, file: &Path, out: &Path, jobs: usize, yes: bool) -> Result<bool> {
+    let (estimate, hours) = match estimate::gate(experiment, out, jobs, yes)? {
+        estimate::Gate::Small => return Ok(true),
+        estimate::Gate::Go(estimate) => {
+            println!("{}", estimate.render(jobs, CLUSTER_CORES));
+            return Ok(true);
+        }
+        estimate::Gate::TooLong { estimate, hours } => (estimate, hours),
+    };
     println!("{}", estimate.render(jobs, CLUSTER_CORES));
-    let hours = estimate.wall_hours(jobs).1;
-    if profile != "paper" || hours <= estimate::LONG_RUN_HOURS || yes {
-        return Ok(true);
-    }
     println!(
         "not starting: at up to {hours:.0} h of wall time on this machine's {jobs} worker{}, this run is meant for a cluster:\n  \
-         c2hrl submit --slurm {} --profile {profile} --out {}\n\
+         c2hrl submit --slurm {} --profile {} --out {}\n\
          or a reduced profile here (`--profile NAME`, one of the file's [profiles]); to run it here anyway, add --yes",
         if jobs == 1 { "" } else { "s" },
         file.display(),
+        experiment.profile,
         out.display(),
     );
     Ok(false)

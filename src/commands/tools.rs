@@ -10,8 +10,6 @@ use anyhow::{Context, Result};
 use harness::experiment::command_line::OneCell;
 use harness::experiment::{Experiment, MethodConfig};
 use harness::run::bench;
-use harness::run::progress::ProgressObserver;
-use harness::run::session::Session;
 use harness::world::tasks::{self, TaskId, TaskOptions};
 use harness::world::{assets, conformance, mujoco};
 
@@ -41,7 +39,7 @@ pub fn demo(episodes: usize, seed: u64) -> Result<ExitCode> {
 }
 
 pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
-    let experiment = Experiment::one_cell(&OneCell {
+    let mut experiment = Experiment::one_cell(&OneCell {
         task: &args.task,
         method: &args.method,
         preset: args.preset.as_deref(),
@@ -51,6 +49,8 @@ pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
         eval_freq_steps: args.eval_freq_steps,
         iteration_steps: args.iteration_steps,
     })?;
+    experiment.threads_per_cell = args.threads_per_cell;
+    harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
     let cell = &experiment.cells[0];
     let resolved = experiment.resolved(cell);
     let label = cell.to_string();
@@ -60,13 +60,18 @@ pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
         resolved.eval_episodes(),
         resolved.eval.freq_steps
     );
-    let mut observer = ProgressObserver::new(&label, resolved.total_steps);
-    let (start, started) = (Instant::now(), std::time::SystemTime::now());
-    let pool = harness::run::grid::cell_pool(args.threads_per_cell)
-        .with_context(|| format!("cannot start {} threads for the cell", args.threads_per_cell))?;
-    let result = pool.install(|| Session::run_to_end(resolved, &mut observer));
-    observer.finish();
-    let result = result?;
+    // One cell run by the grid's own function, so it writes what `run` writes: a folder of
+    // the user's (or a temporary one, when only the printout is wanted).
+    let scratch;
+    let dir = match &args.out {
+        Some(dir) => dir.as_path(),
+        None => {
+            scratch = tempfile::tempdir().context("cannot create a temporary folder for the run")?;
+            scratch.path()
+        }
+    };
+    let start = Instant::now();
+    let result = harness::run::grid::train_in(&experiment, dir).map_err(anyhow::Error::msg)?;
     let seconds = start.elapsed().as_secs_f64();
     println!("{:>10} {:>12}", "env steps", "eval return");
     for point in &result.curve {
@@ -84,12 +89,7 @@ pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
         resolved.total_steps as f64 / seconds
     );
     if let Some(dir) = &args.out {
-        use harness::run::results;
-        let mut meta = results::meta(&experiment, cell, None, started);
-        meta.record_timing(&result, resolved.total_steps, seconds);
-        results::write_done(dir, &results::keys::CellKeys::of(&experiment, cell), resolved, &result, &meta)
-            .with_context(|| format!("writing the results into {}", dir.display()))?;
-        println!("results written to {} (curve.parquet, meta.json, DONE)", dir.display());
+        println!("results written to {} (as `run` writes a cell: SCHEMA.md)", dir.display());
     }
     Ok(ExitCode::SUCCESS)
 }

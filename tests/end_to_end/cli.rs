@@ -188,6 +188,28 @@ fn train_runs_both_methods_on_every_task_and_writes_the_curve() {
             assert!(out.join(harness::run::results::DONE_MARKER).exists());
         }
     }
+    // The grid's own records: the final agents' digest a `run` cell carries.
+    let out = dir.path().join("hopper-td3");
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("meta.json")).unwrap()).unwrap();
+    assert!(meta["final_agents_sha256"].as_str().is_some_and(|d| d.len() == 64), "{meta}");
+    // And its rules: a complete cell is not run over.
+    let again = c2hrl(&[
+        "train",
+        "--task",
+        "hopper",
+        "--method",
+        "td3",
+        "--total-steps",
+        "150",
+        "--eval-freq-steps",
+        "100",
+        "--eval-episodes",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!again.status.success() && stderr(&again).contains("complete run"), "{}", stderr(&again));
 }
 
 #[test]

@@ -240,8 +240,9 @@ enum Claiming {
     Wait,
 }
 
-/// Claims one cell and runs it into its folder, resuming from its newest checkpoint if it
-/// has one; a cell found complete once claimed (another runner finished it) is left as is.
+/// Claims one cell and runs it into its folder under `out`, resuming from its newest
+/// checkpoint if it has one; a cell found complete once claimed (another runner finished it)
+/// is left as is.
 fn run_cell(
     experiment: &Experiment,
     cell: &Cell,
@@ -250,24 +251,64 @@ fn run_cell(
     force: bool,
     claiming: Claiming,
 ) -> CellEnd {
+    let dir = results::cell_dir(out, &experiment.results_name, cell);
+    run_cell_in(experiment, cell, &dir, bars, (force, claiming)).0
+}
+
+/// Runs the one cell of `experiment` into `dir` exactly as the grid runs each of its cells
+/// (claimed, checkpointed and resumed, the same files and records) and returns its result:
+/// `c2hrl train`, which is a grid of one cell in a folder of the user's choosing.
+///
+/// # Errors
+/// If the cell fails, is stopped by a signal, is complete in `dir` already, or is claimed by
+/// another process; the text says which.
+pub fn train_in(experiment: &Experiment, dir: &Path) -> Result<TrainResult, String> {
+    let [cell] = experiment.cells.as_slice() else {
+        return Err(format!("a training run is one cell; this experiment has {}", experiment.cells.len()));
+    };
+    let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
+    match run_cell_in(experiment, cell, dir, &bars, (false, Claiming::Now)) {
+        (CellEnd::Ran, Some(result)) => Ok(result),
+        (CellEnd::AlreadyComplete, _) => Err(format!(
+            "{} holds a complete run of {cell} already: choose another --out, or remove it to rerun",
+            dir.display()
+        )),
+        (CellEnd::Failed(reason), _) => Err(reason),
+        (CellEnd::Interrupted(_) | CellEnd::NotStarted, _) => Err(format!(
+            "stopped by a signal; rerun the same command to resume from its checkpoint at step {}",
+            checkpoint::newest_step(dir).unwrap_or(0)
+        )),
+        (CellEnd::RunningElsewhere(holder), _) => Err(format!("{} is being run by {holder}", dir.display())),
+        (CellEnd::Ran, None) => unreachable!("a cell that ran has its result"),
+    }
+}
+
+/// [`run_cell`] into `dir`, with the result of a cell that ran.
+fn run_cell_in(
+    experiment: &Experiment,
+    cell: &Cell,
+    dir: &Path,
+    bars: &MultiProgress,
+    (force, claiming): (bool, Claiming),
+) -> (CellEnd, Option<TrainResult>) {
     let stop = signals::stop_flag();
     if stop.load(std::sync::atomic::Ordering::Relaxed) {
-        return CellEnd::NotStarted;
+        return (CellEnd::NotStarted, None);
     }
     let resolved = experiment.resolved(cell);
     let label = cell.to_string();
-    let dir = results::cell_dir(out, &experiment.results_name, cell);
+    let dir = dir.to_path_buf();
     let claimed = match claiming {
         Claiming::Now => claim::try_claim(&dir),
         Claiming::Wait => claim::wait_for(&dir),
     };
     let _claim = match claimed {
         Ok(claim) => claim,
-        Err(ClaimError::Elsewhere { holder }) => return CellEnd::RunningElsewhere(holder),
-        Err(error) => return CellEnd::Failed(error.to_string()),
+        Err(ClaimError::Elsewhere { holder }) => return (CellEnd::RunningElsewhere(holder), None),
+        Err(error) => return (CellEnd::Failed(error.to_string()), None),
     };
     if results::cell_state(&dir).complete_for(resolved) {
-        return CellEnd::AlreadyComplete;
+        return (CellEnd::AlreadyComplete, None);
     }
     let started = SystemTime::now();
     let mut warn = |message: String| say(bars, &format!("warning: {label}: {message}"));
@@ -279,9 +320,8 @@ fn run_cell(
                 kept.display()
             )),
             Err(e) => {
-                return CellEnd::Failed(format!(
-                    "{file} {reason}, and the folder cannot be moved aside: {e}"
-                ));
+                let reason = format!("{file} {reason}, and the folder cannot be moved aside: {e}");
+                return (CellEnd::Failed(reason), None);
             }
         }
     }
@@ -297,7 +337,9 @@ fn run_cell(
     let threads = experiment.threads_per_cell;
     let cell_pool = match cell_pool(threads) {
         Ok(pool) => pool,
-        Err(e) => return CellEnd::Failed(format!("cannot start the cell's {threads} threads: {e}")),
+        Err(e) => {
+            return (CellEnd::Failed(format!("cannot start the cell's {threads} threads: {e}")), None);
+        }
     };
     // A panic inside one cell must not take the other cells down. The cell runs on its own
     // pool, entered from a plain thread: a worker of the grid's pool waiting for it would run
@@ -322,12 +364,12 @@ fn run_cell(
                     } else {
                         checkpoint::remove_all(&dir);
                     }
-                    return CellEnd::Ran;
+                    return (CellEnd::Ran, Some(result));
                 }
                 Err(e) => format!("cannot write results: {e}"),
             }
         }
-        Ok(Ok(None)) => return CellEnd::Interrupted(checkpoint::newest_step(&dir).unwrap_or(0)),
+        Ok(Ok(None)) => return (CellEnd::Interrupted(checkpoint::newest_step(&dir).unwrap_or(0)), None),
         Ok(Err(error)) => error,
         Err(panic) => {
             let message = panic
@@ -339,9 +381,9 @@ fn run_cell(
     };
     let meta = results::meta(experiment, cell, Some(failure.clone()), started);
     if let Err(e) = results::write_failed(&dir, &meta) {
-        return CellEnd::Failed(format!("{failure} (and its failure could not be recorded: {e})"));
+        return (CellEnd::Failed(format!("{failure} (and its failure could not be recorded: {e})")), None);
     }
-    CellEnd::Failed(failure)
+    (CellEnd::Failed(failure), None)
 }
 
 /// Prints a line to stderr above the progress bars (which a hidden draw target would drop).

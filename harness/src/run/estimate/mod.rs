@@ -26,6 +26,49 @@ use crate::run::{checkpoint, results};
 /// A run's wall time on this machine above which `run --profile paper` asks for `--yes`.
 pub const LONG_RUN_HOURS: f64 = 24.0;
 
+/// Runs this small (environment steps still to take, in all) start without an estimate: they
+/// take minutes, and calibrating would take a noticeable share of that.
+pub const ESTIMATE_FROM_STEPS: f64 = 200_000.0;
+
+/// Whether a run may start here, from what it has left in its results folder.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Gate {
+    /// Too small to need an estimate.
+    Small,
+    /// Priced, and short enough here (or reduced, or agreed to).
+    Go(Estimate),
+    /// A paper-profile run projected past [`LONG_RUN_HOURS`] on these workers: meant for a
+    /// cluster unless the user agrees.
+    TooLong { estimate: Estimate, hours: f64 },
+}
+
+/// Prices what `experiment` has left in `out` (when it is large enough to need it) and
+/// decides whether it starts: only a paper-profile run longer than a day on `jobs` workers
+/// waits for `agreed`; reduced profiles are the user's choice of a smaller run.
+///
+/// # Errors
+/// If this machine's unit costs cannot be timed.
+pub fn gate(
+    experiment: &Experiment,
+    out: &Path,
+    jobs: usize,
+    agreed: bool,
+) -> Result<Gate, CalibrationError> {
+    let left = work_left(experiment, Some(out));
+    let steps_left: f64 = left.iter().map(|(cell, _)| cell.total_steps as f64).sum();
+    if steps_left < ESTIMATE_FROM_STEPS {
+        return Ok(Gate::Small);
+    }
+    let estimate = estimate(&left, experiment.threads_per_cell)?;
+    let hours = estimate.wall_hours(jobs).1;
+    let paper = experiment.profile == crate::experiment::PAPER_PROFILE;
+    Ok(if paper && hours > LONG_RUN_HOURS && !agreed {
+        Gate::TooLong { estimate, hours }
+    } else {
+        Gate::Go(estimate)
+    })
+}
+
 /// A cell's projected wall time on its threads, in seconds, as the range the run's own
 /// decisions allow.
 #[derive(Debug, Clone, PartialEq)]
