@@ -63,12 +63,11 @@ pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
     // One cell run by the grid's own function, so it writes what `run` writes: a folder of
     // the user's (or a temporary one, when only the printout is wanted).
     let scratch;
-    let dir = match &args.out {
-        Some(dir) => dir.as_path(),
-        None => {
-            scratch = tempfile::tempdir().context("cannot create a temporary folder for the run")?;
-            scratch.path()
-        }
+    let dir = if let Some(dir) = &args.out {
+        dir.as_path()
+    } else {
+        scratch = tempfile::tempdir().context("cannot create a temporary folder for the run")?;
+        scratch.path()
     };
     let start = Instant::now();
     let result = harness::run::grid::train_in(&experiment, dir).map_err(anyhow::Error::msg)?;
