@@ -37,6 +37,18 @@ impl Default for EvalConfig {
     }
 }
 
+impl EvalConfig {
+    /// Every number in its range (keys relative to `eval`).
+    ///
+    /// # Errors
+    /// The first field out of range, with its key, value and allowed range.
+    pub fn check(&self) -> crate::check::Checked {
+        use crate::check::{MAX_COUNT, MAX_STEPS, count};
+        count("episodes", self.episodes, 1, MAX_COUNT)?;
+        count("freq_steps", self.freq_steps, 1, MAX_STEPS)
+    }
+}
+
 /// Where a run stops and when its curve is measured (`eval.budget`).
 ///
 /// TD3 and SAC stop at `total_steps` and are measured at every multiple of `eval.freq_steps`

@@ -5,6 +5,7 @@
 //! for the Gymnasium tasks. Spec: `docs/ALGORITHM.md` (in the project's shared folder).
 
 pub mod agents;
+pub mod check;
 pub mod env;
 pub mod evaluation;
 pub mod methods;

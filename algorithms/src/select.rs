@@ -255,6 +255,19 @@ pub fn roulette_probabilities(scores: &[f64]) -> Vec<f64> {
     }
 }
 
+impl SelectionParams {
+    /// Every number in its range (keys relative to `c2hrl.selection`): α is an EMA weight
+    /// here, not SAC's temperature.
+    ///
+    /// # Errors
+    /// The first field out of range, with its key, value and allowed range.
+    pub fn check(&self) -> crate::check::Checked {
+        crate::check::unit("alpha", self.alpha)?;
+        crate::check::non_negative("c", self.c)?;
+        crate::check::non_negative("mu", self.mu)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -533,3 +533,30 @@ fn draw(probabilities: &[f64], rng: &mut ChaCha8Rng) -> usize {
     }
     probabilities.len() - 1
 }
+
+impl CerlConfig {
+    /// Every number of CERL's own configuration in its range (keys relative to `cerl`); its
+    /// learners and population check themselves.
+    ///
+    /// # Errors
+    /// The first field out of range, with its key, value and allowed range.
+    pub fn check(&self) -> crate::check::Checked {
+        use crate::check::{MAX_COUNT, MAX_MEMORY, MAX_STEPS, ParamError, count, non_negative, unit};
+        if self.gammas.is_empty() {
+            return Err(ParamError {
+                key: "gammas".into(),
+                problem: "is empty; it needs at least one value".into(),
+            });
+        }
+        self.gammas.iter().try_for_each(|&g| unit("gammas", g))?;
+        count("rollout_slots", self.rollout_slots, 1, MAX_COUNT)?;
+        count("burn_in", self.burn_in, 0, MAX_STEPS)?;
+        count("migration_period", self.migration_period, 1, MAX_COUNT)?;
+        non_negative("expl_noise", self.expl_noise)?;
+        non_negative("ucb_c", self.ucb_c)?;
+        unit("value_alpha", self.value_alpha)?;
+        non_negative("grad_per_step", self.grad_per_step)?;
+        count("buffer", self.buffer, 1, MAX_MEMORY)?;
+        count("total_steps", self.total_steps, 1, MAX_STEPS)
+    }
+}

@@ -43,13 +43,13 @@ pub mod command_line;
 pub mod env_options;
 pub mod file;
 pub mod overrides;
-mod ranges;
 pub mod resolve;
 mod select;
 pub mod tables;
 #[cfg(test)]
 mod tests;
 pub mod variants;
+mod warnings;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -199,12 +199,6 @@ impl Experiment {
             parse_list(&file.tasks, "tasks", |t| TaskId::from_str(t).map_err(|e| e.to_string()), &invalid)?;
         let variants = parse_variants(&file, &invalid)?;
         let methods = distinct(variants.iter().map(|v| v.method));
-        if file.total_steps == 0 {
-            return Err(invalid("total_steps", "must be a positive number of environment steps".into()));
-        }
-        if file.eval.episodes == 0 || file.eval.freq_steps == 0 {
-            return Err(invalid("eval", "episodes and freq_steps must be positive".into()));
-        }
         let (iteration_steps, overrides) = parse_overrides(&Sections::of_file(&file), &invalid)?;
         check_overrides(&overrides, tasks[0], &invalid)?;
         check_profiles(&file.profiles, &invalid)?;
@@ -224,7 +218,10 @@ impl Experiment {
         let key =
             if profile == PAPER_PROFILE { "seeds".to_owned() } else { format!("profiles.{profile}.seeds") };
         check_unique(&seeds, &key, &invalid)?;
-        let scaled = |steps: usize| ((steps as f64 * scale).round() as usize).max(1);
+        // A positive count never scales to 0; a 0 stays 0, for the cell's check to refuse
+        // under its key (`ResolvedCell::check`).
+        let scaled =
+            |steps: usize| if steps == 0 { 0 } else { ((steps as f64 * scale).round() as usize).max(1) };
         let mut cells = Vec::with_capacity(tasks.len() * variants.len() * seeds.len());
         for &task in &tasks {
             for v in &variants {
@@ -255,7 +252,7 @@ impl Experiment {
             scale: StepScale(scale),
         };
         let resolved = resolve_variants(&variants, &cells, &base, &invalid)?;
-        let warnings = ranges::warnings(resolved.values());
+        let warnings = warnings::of(resolved.values());
         let (tables, normalise_to) = parse_report(&file, &methods, &tasks, &invalid)?;
         Ok(Self {
             results_name: results_name(&file.name, profile),
@@ -481,7 +478,7 @@ fn check_overrides<E: Fn(&str, String) -> ConfigError>(
     {
         let section = if method.c2hrl_variant().is_some() { "c2hrl" } else { method.name() };
         let cell = resolve::resolve(task, method, 0, &settings).map_err(|e| invalid(section, e.0))?;
-        ranges::check(&cell).map_err(|(key, message)| invalid(&key, message))?;
+        cell.check().map_err(|e| invalid(&e.key, e.problem))?;
     }
     Ok(())
 }
@@ -558,12 +555,6 @@ fn resolve_variants<E: Fn(&str, String) -> ConfigError>(
             Some(toml::Value::Table(table)) => {
                 let eval = overrides::overlay(&file.eval, table, "eval")
                     .map_err(|message| invalid(&format!("variant {}", v.name), message))?;
-                if eval.episodes == 0 || eval.freq_steps == 0 {
-                    return Err(invalid(
-                        &format!("variant {}: eval", v.name),
-                        "episodes and freq_steps must be positive".into(),
-                    ));
-                }
                 scale_eval(&eval)
             }
             _ => eval.clone(),
@@ -598,7 +589,7 @@ fn resolve_cells<E: Fn(&str, String) -> ConfigError>(
             let section = if c.method.c2hrl_variant().is_some() { "c2hrl" } else { c.method.name() };
             let config =
                 resolve::resolve(c.task, c.method, c.seed, settings).map_err(|e| invalid(section, e.0))?;
-            ranges::check(&config).map_err(|(key, message)| invalid(&key, message))?;
+            config.check().map_err(|e| invalid(&e.key, e.problem))?;
             resolve::check_measurement(&config).map_err(|(key, message)| invalid(&key, message))?;
             Ok((c.clone(), config))
         })

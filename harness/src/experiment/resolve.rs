@@ -10,6 +10,7 @@ use std::str::FromStr;
 
 use algorithms::agents::ea::EaConfig;
 use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset};
+use algorithms::check::{self, ParamError};
 use algorithms::evaluation::{BudgetRule, EvalConfig};
 use algorithms::methods::MethodName;
 use algorithms::methods::c2hrl::{C2hrlConfig, Variant};
@@ -92,6 +93,39 @@ pub enum MethodConfig {
 }
 
 impl ResolvedCell {
+    /// Every number of the cell in its range, named by the key an experiment file uses:
+    /// each configuration checks its own fields (`check()` beside them), here only put under
+    /// their sections. CERL's learners are built by the code, not the file, and say so.
+    ///
+    /// # Errors
+    /// The first value out of range, with its key, value and allowed range.
+    pub fn check(&self) -> Result<(), ParamError> {
+        check::count("total_steps", self.total_steps, 1, check::MAX_STEPS)?;
+        self.eval.check().map_err(|e| e.within("eval"))?;
+        match &self.config {
+            MethodConfig::Td3(td3) => td3.check().map_err(|e| e.within("td3")),
+            MethodConfig::Sac(sac) => sac.check().map_err(|e| e.within("sac")),
+            MethodConfig::Ea(ea) => ea.check().map_err(|e| e.within("ea")),
+            MethodConfig::Cerl { cerl, learners, population } => {
+                cerl.check().map_err(|e| e.within("cerl"))?;
+                for (k, learner) in learners.iter().enumerate() {
+                    learner.check().map_err(|e| ParamError {
+                        key: format!("cerl.{} (of CERL's learner {k}, set by the code)", e.key),
+                        ..e
+                    })?;
+                }
+                population.check().map_err(|e| e.within("cerl.population"))
+            }
+            // An agent's section is blamed before the pool that contains it.
+            MethodConfig::C2hrl { c2hrl, td3, sac, ea } => {
+                td3.check().map_err(|e| e.within("td3"))?;
+                sac.check().map_err(|e| e.within("sac"))?;
+                ea.check().map_err(|e| e.within("ea"))?;
+                c2hrl.check().map_err(|e| e.within("c2hrl"))
+            }
+        }
+    }
+
     /// The cell this resolves: task, method and seed.
     #[must_use]
     pub fn cell(&self) -> super::Cell {
@@ -459,9 +493,6 @@ fn c2hrl_config(
     let mut config = scale.c2hrl(overlay(&base, &overrides.c2hrl, "c2hrl").map_err(ResolveError)?);
     config.total_steps = total_steps;
     config.iteration_steps = iteration_steps;
-    if config.iteration_steps == 0 {
-        return Err(ResolveError("the C2HRL iteration length must be positive".into()));
-    }
     let members = &config.agents;
     if members.is_empty() || (1..members.len()).any(|i| members[..i].contains(&members[i])) {
         return Err(ResolveError(format!(

@@ -154,8 +154,8 @@ fn an_out_of_range_value_is_refused_with_its_key_and_range() {
         ("td3", "batch_size", "0", "[1, 100000000]"),
         ("td3", "batch_size", "2_000_000", "larger than its replay memory"),
         ("td3", "expl_noise", "-0.1", "[0, ∞)"),
-        ("td3", "policy_noise", "nan", "a finite number"),
-        ("td3", "noise_clip", "inf", "a finite number"),
+        ("td3", "policy_noise", "nan", "is NaN; allowed: [0, ∞) (finite)"),
+        ("td3", "noise_clip", "inf", "is inf; allowed: [0, ∞) (finite)"),
         ("td3", "policy_delay", "0", "[1, 10000]"),
         ("sac", "lr", "0.0", "(0, 1]"),
         ("sac", "alpha", "-1.0", "[0, ∞)"),
@@ -213,6 +213,14 @@ fn an_out_of_range_value_is_refused_with_its_key_and_range() {
     assert!(steps.contains("`total_steps`") && steps.contains("[1, 10000000000]"), "{steps}");
     let eval = error(&format!("{GOOD}\n[eval]\nepisodes = 20000\n"));
     assert!(eval.contains("`eval.episodes`") && eval.contains("[1, 10000]"), "{eval}");
+    // A 0 is refused under every profile: scaling never turns it into a positive count.
+    for profile in [PAPER_PROFILE, "quick"] {
+        let zero = GOOD.replace("total_steps = 1_000_000", "total_steps = 0");
+        let zero = parse(&zero, profile).unwrap_err().to_string();
+        assert!(zero.contains("`total_steps`: is 0; allowed: a whole number in [1, "), "{profile}: {zero}");
+        let never = parse(&format!("{GOOD}\n[eval]\nfreq_steps = 0\n"), profile).unwrap_err().to_string();
+        assert!(never.contains("`eval.freq_steps`: is 0"), "{profile}: {never}");
+    }
 }
 
 /// 10,000 mutations of every shipped experiment file (keys deleted, types swapped, extreme

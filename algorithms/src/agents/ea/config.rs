@@ -132,3 +132,27 @@ impl EaConfig {
         ((self.elite_fraction * self.pop_size as f64).floor() as usize).max(self.min_elites)
     }
 }
+
+impl EaConfig {
+    /// Every number in its range (keys relative to `ea`).
+    ///
+    /// # Errors
+    /// The first field out of range, with its key, value and allowed range.
+    pub fn check(&self) -> crate::check::Checked {
+        use crate::check::{MAX_COUNT, MAX_STEPS, count, non_negative, unit};
+        count("pop_size", self.pop_size, 2, MAX_COUNT)?;
+        unit("elite_fraction", self.elite_fraction)?;
+        count("num_evals", self.num_evals, 1, MAX_COUNT)?;
+        count("tournament_size", self.tournament_size, 1, MAX_COUNT)?;
+        unit("crossover_prob", self.crossover_prob)?;
+        unit("mutation_prob", self.mutation_prob)?;
+        unit("mut_frac", self.mut_frac)?;
+        non_negative("mut_strength", self.mut_strength)?;
+        unit("super_mut_prob", self.super_mut_prob)?;
+        non_negative("super_mut_strength", self.super_mut_strength)?;
+        unit("reset_prob", self.reset_prob)?;
+        non_negative("weight_limit", self.weight_limit)?;
+        crate::check::widths("hidden", &self.hidden)?;
+        count("min_elites", self.min_elites, 0, MAX_STEPS)
+    }
+}

@@ -100,3 +100,36 @@ impl SacConfig {
         }
     }
 }
+
+impl SacConfig {
+    /// Every number in its range (keys relative to `sac`).
+    ///
+    /// # Errors
+    /// The first field out of range, with its key, value and allowed range.
+    pub fn check(&self) -> crate::check::Checked {
+        use crate::check::{
+            MAX_COUNT, MAX_MEMORY, MAX_STEPS, ParamError, count, finite, learning_rate, non_negative,
+            open_unit, unit,
+        };
+        crate::check::widths("hidden", &self.hidden)?;
+        learning_rate("lr", self.lr)?;
+        non_negative("alpha", self.alpha)?;
+        count("batch_size", self.batch_size, 1, MAX_MEMORY)?;
+        count("buffer", self.buffer, 1, MAX_MEMORY)?;
+        crate::check::batch_fits(self.batch_size, self.buffer)?;
+        count("start_steps", self.start_steps, 0, MAX_STEPS)?;
+        count("update_after", self.update_after, 0, MAX_STEPS)?;
+        count("update_every", self.update_every, 1, MAX_COUNT)?;
+        open_unit("tau", self.tau)?;
+        unit("gamma", self.gamma)?;
+        finite("log_std_min", self.log_std_min)?;
+        finite("log_std_max", self.log_std_max)?;
+        if self.log_std_min >= self.log_std_max {
+            return Err(ParamError {
+                key: "log_std_min".into(),
+                problem: format!("is {}, not below log_std_max = {}", self.log_std_min, self.log_std_max),
+            });
+        }
+        Ok(())
+    }
+}

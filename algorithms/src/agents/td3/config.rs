@@ -168,3 +168,28 @@ pub fn paper2018_start_steps(task: &str) -> usize {
         _ => 10_000,
     }
 }
+
+impl Td3Config {
+    /// Every number in its range (keys relative to `td3`).
+    ///
+    /// # Errors
+    /// The first field out of range, with its key, value and allowed range.
+    pub fn check(&self) -> crate::check::Checked {
+        use crate::check::{
+            MAX_COUNT, MAX_MEMORY, MAX_STEPS, count, learning_rate, non_negative, open_unit, unit,
+        };
+        crate::check::widths("hidden", &self.hidden)?;
+        learning_rate("actor_lr", self.actor_lr)?;
+        learning_rate("critic_lr", self.critic_lr)?;
+        count("batch_size", self.batch_size, 1, MAX_MEMORY)?;
+        count("buffer", self.buffer, 1, MAX_MEMORY)?;
+        crate::check::batch_fits(self.batch_size, self.buffer)?;
+        count("start_steps", self.start_steps, 0, MAX_STEPS)?;
+        non_negative("expl_noise", self.expl_noise)?;
+        non_negative("policy_noise", self.policy_noise)?;
+        non_negative("noise_clip", self.noise_clip)?;
+        count("policy_delay", self.policy_delay, 1, MAX_COUNT)?;
+        open_unit("tau", self.tau)?;
+        unit("gamma", self.gamma)
+    }
+}

@@ -266,3 +266,38 @@ pub enum Variant {
     /// C2HRL-GC.
     ClassicUcb,
 }
+
+impl HmConfig {
+    /// Every number in its range (keys relative to `c2hrl.hm`).
+    ///
+    /// # Errors
+    /// The first field out of range, with its key, value and allowed range.
+    pub fn check(&self) -> crate::check::Checked {
+        use crate::check::{MAX_MEMORY, MAX_STEPS, count, finite, unit};
+        count("capacity", self.capacity, 1, MAX_MEMORY)?;
+        count("min_size", self.min_size, 0, MAX_STEPS)?;
+        unit("sample_prob_td3", self.sample_prob_td3)?;
+        unit("sample_prob_sac", self.sample_prob_sac)?;
+        finite("ea_margin", self.ea_margin)
+    }
+}
+
+impl C2hrlConfig {
+    /// Every number in its range, its memories and selection included (keys relative to
+    /// `c2hrl`); the pool's agents check themselves.
+    ///
+    /// # Errors
+    /// The first field out of range, with its key, value and allowed range.
+    pub fn check(&self) -> crate::check::Checked {
+        use crate::check::{MAX_COUNT, MAX_MEMORY, MAX_STEPS, count};
+        count("iteration_steps", self.iteration_steps, 1, MAX_STEPS)?;
+        count("total_steps", self.total_steps, 1, MAX_STEPS)?;
+        count("growth_horizon_steps", self.growth_horizon_steps, 0, MAX_STEPS)?;
+        count("fair_generations", self.fair_generations, 1, MAX_COUNT)?;
+        count("generation_counter_start", self.generation_counter_start, 0, MAX_STEPS)?;
+        count("shared_capacity", self.shared_capacity, 1, MAX_MEMORY)?;
+        count("fitness_eval_episodes", self.fitness_eval_episodes, 1, MAX_COUNT)?;
+        self.selection.check().map_err(|e| e.within("selection"))?;
+        self.hm.check().map_err(|e| e.within("hm"))
+    }
+}
