@@ -72,6 +72,23 @@ regression: setup
     cargo run --release --quiet -- regression experiments/regression.toml --profile short \
       --golden tests/data/regression-golden.jsonl
 
+# The probe (a few updates of each learner, 100 steps of each task, hashed) natively and on an
+# emulated Haswell (AVX2+FMA, no AVX-512) must agree; an emulated Nehalem (no AVX2/FMA: another
+# class) is shown for contrast. Installs qemu-user if needed.
+# The platform contract, checked: the same class gives the same bits.
+[group('test')]
+check-portability: setup
+    command -v qemu-x86_64 >/dev/null || { as_root=$([ "$(id -u)" = 0 ] || echo sudo); \
+      $as_root apt-get update -q && $as_root apt-get install -y -q qemu-user; }
+    cargo build --release --quiet
+    mkdir -p target/portability
+    target/release/c2hrl probe | tee target/portability/native.txt
+    qemu-x86_64 -cpu Haswell-v4 target/release/c2hrl probe > target/portability/haswell-v4.txt
+    qemu-x86_64 -cpu Nehalem target/release/c2hrl probe > target/portability/nehalem.txt || true
+    @echo "emulated Nehalem (no AVX2/FMA, another class): $(diff <(tail -n +2 target/portability/native.txt) <(tail -n +2 target/portability/nehalem.txt) >/dev/null && echo 'same hashes' || echo 'hashes differ, as the contract allows')"
+    diff <(tail -n +2 target/portability/native.txt) <(tail -n +2 target/portability/haswell-v4.txt) \
+      && echo "native and emulated Haswell-v4: every hash equal (the same class, the same bits)"
+
 # Only for a change meant to move the numbers; the commit must say which and why.
 # Rewrite the regression golden file from a fresh run (see harness/src/output/regression.rs).
 [group('dev')]

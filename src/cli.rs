@@ -160,6 +160,10 @@ pub(crate) enum Command {
         #[arg(long)]
         cell: Option<String>,
     },
+    /// This machine's platform class and the platform probe: a few gradient updates of each
+    /// learner and 100 steps of each task, hashed (`just check-portability` compares it
+    /// natively and on an emulated CPU).
+    Probe,
     /// Check an experiment file (and a profile) without running anything.
     Validate {
         #[command(flatten)]

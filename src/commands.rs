@@ -8,5 +8,5 @@ pub use experiments::{
 };
 pub use tools::{
     BenchEval, bench_cell, bench_checkpoint, bench_env, bench_learner, curves_summary, demo, env_conformance,
-    env_list, eval, render, train,
+    env_list, eval, probe, render, train,
 };

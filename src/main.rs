@@ -37,6 +37,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo { episodes, seed } => commands::demo(episodes, seed),
+        Command::Probe => commands::probe(),
         Command::Validate { experiment: e, cells } => commands::validate(&e.file, &e.profile, cells),
         Command::Run { experiment: e, jobs, results, force, only, seeds, checkpoints, threads, yes } => {
             let cells = commands::Cells {

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Which value the C2HRL selection ranks (`ucb.value`).
+/// Which value the C2HRL selection ranks (`c2hrl.selection.value`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum UcbValue {
@@ -20,7 +20,7 @@ pub enum UcbValue {
     Classic,
 }
 
-/// How values are normalised before the exploration bonus is added (`ucb.normalize`).
+/// How values are normalised before the exploration bonus is added (`c2hrl.selection.normalize`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Normalize {
@@ -32,7 +32,7 @@ pub enum Normalize {
     None,
 }
 
-/// When the growth score is updated (`c2hrl.growth_update`).
+/// When the growth score is updated (`c2hrl.selection.growth_update`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GrowthUpdate {
@@ -42,7 +42,7 @@ pub enum GrowthUpdate {
     Always,
 }
 
-/// What one UCB visit y_i counts (`ucb.visit_unit`, D-13).
+/// What one UCB visit y_i counts (`c2hrl.selection.visit_unit`, D-13).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VisitUnit {
@@ -52,7 +52,7 @@ pub enum VisitUnit {
     Iterations,
 }
 
-/// How SELECT breaks a tie of UCB scores (`ucb.tie_break`, D-15).
+/// How SELECT breaks a tie of UCB scores (`c2hrl.selection.tie_break`, D-15).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TieBreak {
@@ -62,7 +62,7 @@ pub enum TieBreak {
     Random,
 }
 
-/// What F_i holds after an iteration (`c2hrl.fitness_memory`, D-7).
+/// What F_i holds after an iteration (`c2hrl.selection.fitness_memory`, D-7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FitnessMemory {
@@ -72,8 +72,8 @@ pub enum FitnessMemory {
     RunningMax,
 }
 
-/// The selection parameters (`ucb.*`, `c2hrl.mu`, `c2hrl.growth_update`,
-/// `c2hrl.fitness_memory`).
+/// The selection parameters (`[c2hrl.selection]`: `c2hrl.selection.mu`,
+/// `c2hrl.selection.growth_update`, …).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SelectionParams {

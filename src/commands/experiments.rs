@@ -13,6 +13,10 @@ use harness::run::grid::{CellEnd, RunOptions};
 /// (sysexits.h), "try again later" — rerunning the same command resumes.
 const INTERRUPTED: u8 = 75;
 
+/// The exit status of `regression` against a golden file of another platform class:
+/// EX_CONFIG (sysexits.h), not a failure of the code.
+const OTHER_PLATFORM: u8 = 78;
+
 /// The exit status of `run-cell` on a cell another process is running: EX_UNAVAILABLE
 /// (sysexits.h); that process finishes it, or a rerun takes it over if it dies.
 const CLAIMED_ELSEWHERE: u8 = 69;
@@ -416,6 +420,16 @@ pub fn regression(
         Outcome::Differs(difference) => {
             println!("REGRESSION: results differ from {}\n  {difference}", golden.display());
             ExitCode::FAILURE
+        }
+        Outcome::OtherPlatform { golden: theirs, this } => {
+            println!(
+                "golden file of class {theirs}, this machine is class {this}: bits are not expected to match \
+                 across classes, so nothing was compared ({}). Results are bit-identical within a class \
+                 (README, \"Determinism\"); to check this machine against itself, write a golden file here \
+                 with --update into another path.",
+                golden.display()
+            );
+            ExitCode::from(OTHER_PLATFORM)
         }
     })
 }

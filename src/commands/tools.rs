@@ -38,6 +38,14 @@ pub fn demo(episodes: usize, seed: u64) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+pub fn probe() -> Result<ExitCode> {
+    println!("class {}", harness::world::platform::PlatformClass::this_machine());
+    for line in harness::run::probe::run()? {
+        println!("{} {}", line.part, line.sha256);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
     let mut experiment = Experiment::one_cell(&OneCell {
         task: &args.task,

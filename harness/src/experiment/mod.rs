@@ -453,7 +453,7 @@ fn parse_overrides<E: Fn(&str, String) -> ConfigError>(
 
 /// Resolves every method on `task` with `overrides`, so that a bad key or value is an error
 /// before anything runs, also for a section whose method this experiment does not run (the
-/// key is in the message: `td3.hiden`, `c2hrl.hm.capacity`).
+/// key is in the message: a misspelt key of `[td3]`, or `c2hrl.hm.capacity`).
 fn check_overrides<E: Fn(&str, String) -> ConfigError>(
     overrides: &MethodOverrides,
     task: TaskId,

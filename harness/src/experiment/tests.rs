@@ -537,3 +537,80 @@ fn the_budget_rule_enters_only_the_cells_it_changes_and_extension_follows_the_li
     let hard_alone = error(&format!("{GOOD}[eval]\nbudget = \"hard\"\n"));
     assert!(hard_alone.contains("eval.budget") && hard_alone.contains("deployed"), "{hard_alone}");
 }
+
+/// Every configuration key a doc comment names in backticks (`td3.tau`, `c2hrl.hm.mix`) is one
+/// the experiment file accepts: set in a file, it is never refused as unknown.
+#[test]
+fn doc_comments_name_only_real_keys() {
+    // The file's sections, and the spec's older spellings (`ucb.*`, `hm.*`), which must not
+    // come back.
+    const SECTIONS: [&str; 16] = [
+        "td3",
+        "sac",
+        "ea",
+        "cerl",
+        "c2hrl",
+        "eval",
+        "checkpoint",
+        "run",
+        "report",
+        "policies",
+        "diagnostics",
+        "metrics",
+        "ucb",
+        "hm",
+        "selection",
+        "env",
+    ];
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut keys = std::collections::BTreeSet::new();
+    let mut stack: Vec<std::path::PathBuf> =
+        ["algorithms/src", "harness/src", "src"].iter().map(|d| root.join(d)).collect();
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+                continue;
+            }
+            if path.extension().is_none_or(|e| e != "rs") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap();
+            let docs =
+                text.lines().map(str::trim_start).filter(|l| l.starts_with("///") || l.starts_with("//!"));
+            for line in docs {
+                for quoted in line.split('`').skip(1).step_by(2) {
+                    let Some((section, rest)) = quoted.split_once('.') else { continue };
+                    let is_key = !rest.is_empty()
+                        && rest
+                            .chars()
+                            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '.');
+                    if SECTIONS.contains(&section) && is_key {
+                        keys.insert((quoted.to_owned(), path.display().to_string()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(keys.len() > 30, "only {} keys found in doc comments", keys.len());
+    let mut unknown = Vec::new();
+    for (key, file) in &keys {
+        let (table, name) = key.rsplit_once('.').unwrap();
+        // A value of the wrong type on purpose: the parser names a known key's type, and an
+        // unknown key as unknown.
+        let text = format!("{GOOD}\n[{table}]\n{name} = {{ probe = 1 }}\n");
+        let refused = match parse(&text, PAPER_PROFILE) {
+            Ok(_) => continue,
+            Err(error) => error.to_string(),
+        };
+        if refused.contains("unknown key") || refused.contains("unknown field") {
+            // `c2hrl.hm` is a table of its own: `[c2hrl] hm = {…}` names it as a key.
+            let as_table = parse(&format!("{GOOD}\n[{key}]\n"), PAPER_PROFILE);
+            if as_table.is_err() {
+                unknown.push(format!("{file}: `{key}` ({refused})"));
+            }
+        }
+    }
+    assert!(unknown.is_empty(), "doc comments name keys the file does not have:\n{}", unknown.join("\n"));
+}

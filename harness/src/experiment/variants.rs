@@ -231,8 +231,8 @@ pub fn short(value: &Value) -> String {
 }
 
 /// The label of each swept key in a name: its last segment, or, where two swept keys share
-/// a last segment, the whole path without the method's own section (`td3.tau`,
-/// `selection.c`).
+/// a last segment, the whole path without the method's own section (td3.tau, or selection.c
+/// for `c2hrl.selection.c`).
 fn labels(keys: &[String], method: MethodName) -> Vec<String> {
     let last = |k: &str| k.rsplit('.').next().unwrap_or(k).to_owned();
     let own = format!("{}.", if method.c2hrl_variant().is_some() { "c2hrl" } else { method.name() });

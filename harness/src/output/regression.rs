@@ -19,6 +19,7 @@ use crate::experiment::resolve::RESULTS_VERSION;
 use crate::experiment::{Cell, Experiment};
 use crate::output::report::runs::Runs;
 use crate::run::grid::{GridError, RunOptions, run_experiment};
+use crate::world::platform::PlatformClass;
 
 /// What a regression check found.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,6 +30,9 @@ pub enum Outcome {
     Differs(String),
     /// The golden file was rewritten with this many records.
     Updated(usize),
+    /// The golden file was made on another platform class, where the bits are not expected
+    /// to match (nothing was compared).
+    OtherPlatform { golden: PlatformClass, this: PlatformClass },
 }
 
 /// Why the check could not compare.
@@ -74,7 +78,7 @@ pub fn check(
     let gathered =
         crate::output::gather::gather(experiment, &options.out).map_err(RegressionError::Results)?;
     let runs = Runs::from_gathered(&gathered).map_err(|e| RegressionError::Results(e.to_string()))?;
-    let now = records(&runs);
+    let now = records(&runs, &PlatformClass::this_machine());
     let path = golden.to_owned();
     let existing = match std::fs::read_to_string(golden) {
         Ok(text) => Some(parse_golden(&text)),
@@ -101,13 +105,27 @@ pub fn check(
 /// The golden file's version line, if it has one.
 fn version_of(records: &[Record]) -> Option<u32> {
     match records.first() {
-        Some(Record::Version { results_version }) => Some(*results_version),
+        Some(Record::Version { results_version, .. }) => Some(*results_version),
         _ => None,
     }
 }
 
-/// The check: the golden file must be of this [`RESULTS_VERSION`], then equal to the bit.
+/// The platform class a header records, if it does (golden files before it did not).
+fn platform_of(records: &[Record]) -> Option<&PlatformClass> {
+    match records.first() {
+        Some(Record::Version { platform, .. }) => platform.as_ref(),
+        _ => None,
+    }
+}
+
+/// The check: the golden file must be of this platform class and this [`RESULTS_VERSION`],
+/// then equal to the bit.
 fn compare_versioned(golden: &[Record], now: &[Record]) -> Outcome {
+    if let (Some(golden), Some(this)) = (platform_of(golden), platform_of(now)) {
+        if golden != this {
+            return Outcome::OtherPlatform { golden: golden.clone(), this: this.clone() };
+        }
+    }
     match version_of(golden) {
         Some(v) if v == RESULTS_VERSION => match compare(golden, now) {
             Ok(()) => Outcome::Passed(now.len()),
@@ -136,9 +154,12 @@ fn check_version_bump(existing: &[Record], now: &[Record]) -> Result<(), Regress
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Record {
-    /// The first line: the [`RESULTS_VERSION`] the numbers belong to.
+    /// The first line: the [`RESULTS_VERSION`] the numbers belong to, and the platform class
+    /// they were computed on (not compared as a number: another class is its own outcome).
     Version {
         results_version: u32,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        platform: Option<PlatformClass>,
     },
     Evaluation {
         cell: String,
@@ -168,7 +189,7 @@ impl Record {
             Self::Evaluation { env_steps, mean_return, episode_returns, .. } => {
                 format!("evaluation at step {env_steps}: mean {mean_return:?}, episodes {episode_returns:?}")
             }
-            Self::Version { results_version } => format!("results version {results_version}"),
+            Self::Version { results_version, .. } => format!("results version {results_version}"),
             Self::Iteration { agent, forced, steps, total_steps, .. } => format!(
                 "iteration ending at step {total_steps}: {agent}{} for {steps} steps",
                 if *forced { " (forced)" } else { "" }
@@ -177,10 +198,12 @@ impl Record {
     }
 }
 
-/// The records of every complete run, in cell order then time order.
+/// The records of every complete run, in cell order then time order, under a header naming
+/// `platform`.
 #[must_use]
-pub fn records(runs: &Runs) -> Vec<Record> {
-    let mut all = vec![Record::Version { results_version: RESULTS_VERSION }];
+pub fn records(runs: &Runs, platform: &PlatformClass) -> Vec<Record> {
+    let mut all =
+        vec![Record::Version { results_version: RESULTS_VERSION, platform: Some(platform.clone()) }];
     for (key, curve) in &runs.curves {
         let cell = format!("{}/{}/seed{}", key.task, key.variant, key.seed);
         all.extend(curve.iter().map(|p| Record::Evaluation {
@@ -218,10 +241,17 @@ pub fn parse_golden(text: &str) -> Result<Vec<Record>, String> {
         .collect()
 }
 
-/// `Ok` if `now` equals `golden` exactly; else the first difference, naming its cell and step.
+/// `Ok` if `now` equals `golden` exactly (the headers' results versions, and every number to
+/// the bit); else the first difference, naming its cell and step.
 pub fn compare(golden: &[Record], now: &[Record]) -> Result<(), String> {
     for (i, (g, n)) in golden.iter().zip(now).enumerate() {
-        if g != n {
+        let differ = match (g, n) {
+            (Record::Version { results_version: a, .. }, Record::Version { results_version: b, .. }) => {
+                a != b
+            }
+            _ => g != n,
+        };
+        if differ {
             return Err(if g.cell() == n.cell() {
                 format!(
                     "{}: the golden file has {}\n  but this run has {}",
@@ -302,7 +332,33 @@ mod tests {
     }
 
     fn versioned(version: u32, records: &[Record]) -> Vec<Record> {
-        std::iter::once(Record::Version { results_version: version }).chain(records.iter().cloned()).collect()
+        std::iter::once(Record::Version { results_version: version, platform: Some(class("2.36")) })
+            .chain(records.iter().cloned())
+            .collect()
+    }
+
+    fn class(glibc: &str) -> PlatformClass {
+        PlatformClass {
+            arch: "x86_64".into(),
+            avx2_fma: true,
+            glibc: glibc.into(),
+            libmujoco: "2.2.2".into(),
+        }
+    }
+
+    #[test]
+    fn a_golden_file_of_another_platform_class_is_its_own_outcome() {
+        let here = versioned(RESULTS_VERSION, &[eval("hopper/td3/seed0", 0, 1.0)]);
+        let mut there = versioned(RESULTS_VERSION, &[eval("hopper/td3/seed0", 0, 1.5)]);
+        there[0] = Record::Version { results_version: RESULTS_VERSION, platform: Some(class("2.41")) };
+        let Outcome::OtherPlatform { golden, this } = compare_versioned(&there, &here) else {
+            panic!("another class was compared");
+        };
+        assert_eq!((golden.glibc.as_str(), this.glibc.as_str()), ("2.41", "2.36"));
+        // A header without a class (older golden files) is compared as before.
+        let mut unnamed = here.clone();
+        unnamed[0] = Record::Version { results_version: RESULTS_VERSION, platform: None };
+        assert_eq!(compare_versioned(&unnamed, &here), Outcome::Passed(2));
     }
 
     #[test]

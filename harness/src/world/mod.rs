@@ -7,4 +7,5 @@ pub mod assets;
 pub mod conformance;
 pub mod demo;
 pub mod mujoco;
+pub mod platform;
 pub mod tasks;

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::select::{SelectionParams, UcbValue};
 
-/// Which fitness θ an episode must reach to enter HM (`hm.threshold`, D-16).
+/// Which fitness θ an episode must reach to enter HM (`c2hrl.hm.threshold`, D-16).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HmThreshold {
@@ -17,7 +17,7 @@ pub enum HmThreshold {
     None,
 }
 
-/// Which transitions leave a full HM (`hm.eviction`, D-18).
+/// Which transitions leave a full HM (`c2hrl.hm.eviction`, D-18).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HmEviction {
@@ -28,7 +28,7 @@ pub enum HmEviction {
     LowestReturn,
 }
 
-/// How a minibatch uses HM (`hm.mix`, D-19).
+/// How a minibatch uses HM (`c2hrl.hm.mix`, D-19).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HmMix {
@@ -107,7 +107,7 @@ pub enum FitnessSource {
     TrainMax,
 }
 
-/// Whose score a point of C2HRL's learning curve is (`eval.c2hrl_policy`, D-24).
+/// Whose score a point of C2HRL's learning curve is (`c2hrl.eval_policy`, D-24).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ReportedPolicy {
@@ -200,8 +200,8 @@ pub struct C2hrlConfig {
     pub learn_non_chosen: bool,
     /// Where an iteration ends (D-3).
     pub iteration_boundary: IterationBoundary,
-    /// The spec's `eval.c2hrl_policy`: whose score the curve reports (D-24). It lives here
-    /// because only C2HRL's cells have it.
+    /// Whose score the curve reports (`c2hrl.eval_policy`, D-24; ALGORITHM.md §12 gives the
+    /// spec's older spelling). It lives here because only C2HRL's cells have it.
     pub eval_policy: ReportedPolicy,
     pub selection: SelectionParams,
     pub hm: HmConfig,

@@ -52,6 +52,10 @@ pub struct CellMeta {
     pub rustc: String,
     /// The machine's CPU model (from /proc/cpuinfo).
     pub cpu: String,
+    /// The platform class the bits depend on (architecture, AVX2+FMA, glibc, libmujoco):
+    /// results are bit-identical within a class. Absent in files written before it was kept.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub platform: Option<crate::world::platform::PlatformClass>,
     /// Start and end, seconds since the Unix epoch.
     pub started_unix: u64,
     pub finished_unix: u64,
@@ -234,6 +238,7 @@ pub fn meta(experiment: &Experiment, cell: &Cell, failure: Option<String>, start
         cargo_lock_sha256: sha256_hex(CARGO_LOCK),
         rustc: env!("C2HRL_RUSTC").to_owned(),
         cpu: cpu_model(),
+        platform: Some(crate::world::platform::PlatformClass::this_machine()),
         started_unix: unix_seconds(started),
         finished_unix: unix_seconds(finished),
         status: if failure.is_some() { CellStatus::Failed } else { CellStatus::Done },

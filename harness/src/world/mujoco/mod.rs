@@ -4,8 +4,7 @@
 //! declarations in [`bindings`] are generated from Debian's `libmujoco-dev` headers by
 //! `scripts/gen-mujoco-bindings.sh` and committed (no bindgen or libclang at build time).
 //!
-//! The call sequence the tasks need, and nothing else, is exposed (docs/TASKS.md
-//! TASKS.md §3): load a model, make data, `mj_resetData`, `mj_forward`, `mj_step`,
+//! The call sequence the tasks need, and nothing else, is exposed (TASKS.md §3): load a model, make data, `mj_resetData`, `mj_forward`, `mj_step`,
 //! `mj_rnePostConstraint`, and typed slices of the fields the tasks read and write; and,
 //! for `c2hrl render`, MuJoCo's offscreen renderer in an EGL context ([`Renderer`]).
 #![allow(unsafe_code)]
@@ -40,6 +39,25 @@ pub const REQUIRED_VERSION: i32 = 222;
 pub fn library_version() -> i32 {
     // SAFETY: mj_version takes no arguments and only returns a constant.
     unsafe { bindings::mj_version() }
+}
+
+/// The C library's version (`"2.36"`), from glibc itself: its `exp`, `log` and `pow` are the
+/// ones MuJoCo and the learners call, so it is part of the platform class results depend on.
+/// `"unknown"` on another C library.
+#[must_use]
+pub fn c_library_version() -> String {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        unsafe extern "C" {
+            fn gnu_get_libc_version() -> *const std::ffi::c_char;
+        }
+        // SAFETY: glibc returns a pointer to a static NUL-terminated string.
+        unsafe { std::ffi::CStr::from_ptr(gnu_get_libc_version()) }.to_string_lossy().into_owned()
+    }
+    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+    {
+        "unknown".to_owned()
+    }
 }
 
 /// `222` → `"2.2.2"`.
