@@ -12,6 +12,7 @@
 //! sets `selection.value = classic`.
 
 mod config;
+mod high_value_memory;
 mod pool;
 mod selection;
 
@@ -19,7 +20,8 @@ pub use config::{
     C2hrlConfig, FitnessSource, HmConfig, HmEviction, HmMix, HmThreshold, InitFitness, IterationBoundary,
     LearnSchedule, PoolMember, ReportedPolicy, Variant,
 };
-pub use pool::{PoolAgent, RlAgent, admits, hm_threshold};
+pub use high_value_memory::{admits, hm_threshold};
+pub use pool::{PoolAgent, RlAgent};
 pub use selection::{Competitors, IterationOutcome, IterationRecord, Selection};
 
 use rand_chacha::ChaCha8Rng;
