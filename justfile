@@ -85,9 +85,11 @@ check-portability: setup
     target/release/c2hrl probe | tee target/portability/native.txt
     qemu-x86_64 -cpu Haswell-v4 target/release/c2hrl probe > target/portability/haswell-v4.txt
     qemu-x86_64 -cpu Nehalem target/release/c2hrl probe > target/portability/nehalem.txt || true
-    @echo "emulated Nehalem (no AVX2/FMA, another class): $(diff <(tail -n +2 target/portability/native.txt) <(tail -n +2 target/portability/nehalem.txt) >/dev/null && echo 'same hashes' || echo 'hashes differ, as the contract allows')"
-    diff <(tail -n +2 target/portability/native.txt) <(tail -n +2 target/portability/haswell-v4.txt) \
-      && echo "native and emulated Haswell-v4: every hash equal (the same class, the same bits)"
+    @echo "emulated Nehalem: $(head -1 target/portability/nehalem.txt); $(diff <(tail -n +2 target/portability/native.txt) <(tail -n +2 target/portability/nehalem.txt) >/dev/null && echo 'same hashes' || echo 'hashes differ, as the contract allows for another class')"
+    # The class line too: a qemu without AVX2/FMA in its emulator (before 7.2) shows as a
+    # different class, not as a bare hash mismatch.
+    diff target/portability/native.txt target/portability/haswell-v4.txt \
+      && echo "native and emulated Haswell-v4: the same class and every hash equal"
 
 # Only for a change meant to move the numbers; the commit must say which and why.
 # Rewrite the regression golden file from a fresh run (see harness/src/output/regression.rs).

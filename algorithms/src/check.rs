@@ -124,8 +124,9 @@ pub fn batch_fits(batch_size: usize, buffer: usize) -> Checked {
 }
 
 fn in_range(key: &str, x: f64, ok: bool, allowed: &str) -> Checked {
-    // NaN fails every comparison, so `ok` is false for it.
-    if ok { Ok(()) } else { Err(ParamError::new(key, x, allowed)) }
+    // NaN fails every comparison, so `ok` is false for it. `{:?}`: the shortest form that reads
+    // back (1e300, not its 301 digits; NaN, inf).
+    if ok { Ok(()) } else { Err(ParamError::new(key, format!("{x:?}"), allowed)) }
 }
 
 #[cfg(test)]
@@ -134,7 +135,8 @@ mod tests {
 
     #[test]
     fn each_rule_names_its_key_value_and_range() {
-        assert_eq!(open_unit("tau", 5.0).unwrap_err().to_string(), "`tau` is 5; allowed: (0, 1]");
+        assert_eq!(open_unit("tau", 5.0).unwrap_err().to_string(), "`tau` is 5.0; allowed: (0, 1]");
+        assert!(learning_rate("lr", 1e300).unwrap_err().problem.starts_with("is 1e300;"));
         assert_eq!(open_unit("tau", 0.0).unwrap_err().within("td3").key, "td3.tau");
         assert!(open_unit("tau", 1.0).is_ok() && unit("gamma", 0.0).is_ok());
         assert!(learning_rate("lr", 1e300).unwrap_err().problem.contains("(0, 1]"));

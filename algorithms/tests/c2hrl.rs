@@ -6,12 +6,12 @@ use algorithms::agents::ea::{Ea, EaConfig};
 use algorithms::agents::{AgentStreams, Sac, SacConfig, SacPreset, Td3, Td3Config, Td3Preset};
 use algorithms::env::{Env, Pendulum};
 use algorithms::evaluation::{BudgetRule, EvalPoint, Evaluator, StartStates};
+use algorithms::methods::c2hrl::ucb::AgentStatus;
 use algorithms::methods::c2hrl::{
     C2hrl, C2hrlConfig, C2hrlResult, Competitors, IterationOutcome, PoolAgent, Selection, Variant,
 };
 use algorithms::methods::{Evolution, MethodError, Never, Pause, Resumable, Silent, run_to_end};
 use algorithms::seeding::stream;
-use algorithms::select::AgentStatus;
 
 fn point(env_steps: usize, mean_return: f64) -> EvalPoint {
     EvalPoint { env_steps, mean_return, episode_returns: vec![mean_return], episode_lengths: vec![1000] }
@@ -315,7 +315,7 @@ fn the_curve_reports_the_best_or_the_running_agent() {
 /// 10 episodes). After the forced generation y = 1 each, so the bonus is 0.9·√(ln 3 / 1).
 #[test]
 fn ucb_visits_count_episodes_or_iterations() {
-    use algorithms::select::{SelectionParams, VisitUnit};
+    use algorithms::methods::c2hrl::ucb::{SelectionParams, VisitUnit};
     let run = |visit_unit| {
         let selection = SelectionParams { visit_unit, ..SelectionParams::default() };
         let config =
@@ -333,7 +333,7 @@ fn ucb_visits_count_episodes_or_iterations() {
 /// for the same stream, with every agent still served.
 #[test]
 fn a_random_tie_break_changes_the_order_of_tied_choices_reproducibly() {
-    use algorithms::select::{SelectionParams, TieBreak};
+    use algorithms::methods::c2hrl::ucb::{SelectionParams, TieBreak};
     let order = |tie_break| {
         let selection = SelectionParams { tie_break, ..SelectionParams::default() };
         let config =

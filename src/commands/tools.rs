@@ -58,6 +58,11 @@ pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
         iteration_steps: args.iteration_steps,
     })?;
     experiment.threads_per_cell = args.threads_per_cell;
+    if args.out.is_none() {
+        // Nothing outlives this process, so no checkpoint is worth writing (one of a
+        // paper-scale Humanoid run is over a gigabyte).
+        experiment.checkpoint_every = 0;
+    }
     harness::run::checkpoint::signals::install().context("cannot install the SIGTERM/SIGINT handlers")?;
     let cell = &experiment.cells[0];
     let resolved = experiment.resolved(cell);

@@ -492,10 +492,12 @@ fn profile_evaluation<E: Fn(&str, String) -> ConfigError>(
     invalid: &E,
 ) -> Result<(usize, Option<usize>), ConfigError> {
     let chosen = file.profiles.get(profile);
-    let episodes = chosen.and_then(|p| p.eval_episodes).unwrap_or(file.eval.episodes);
-    if episodes == 0 {
+    // The profile's own 0 is its key's fault; the file's 0 is refused as `eval.episodes` by
+    // the cells' check.
+    if chosen.and_then(|p| p.eval_episodes) == Some(0) {
         return Err(invalid(&format!("profiles.{profile}.eval_episodes"), "must be positive".into()));
     }
+    let episodes = chosen.and_then(|p| p.eval_episodes).unwrap_or(file.eval.episodes);
     let freq_steps = chosen.and_then(|p| p.eval_freq_steps);
     if freq_steps == Some(0) {
         return Err(invalid(&format!("profiles.{profile}.eval_freq_steps"), "must be positive".into()));

@@ -213,6 +213,8 @@ fn an_out_of_range_value_is_refused_with_its_key_and_range() {
     assert!(steps.contains("`total_steps`") && steps.contains("[1, 10000000000]"), "{steps}");
     let eval = error(&format!("{GOOD}\n[eval]\nepisodes = 20000\n"));
     assert!(eval.contains("`eval.episodes`") && eval.contains("[1, 10000]"), "{eval}");
+    let huge = error(&format!("{GOOD}\n[td3]\nactor_lr = 1e300\n"));
+    assert!(huge.contains("is 1e300; allowed"), "a float reads as written, not as 300 digits: {huge}");
     // A 0 is refused under every profile: scaling never turns it into a positive count.
     for profile in [PAPER_PROFILE, "quick"] {
         let zero = GOOD.replace("total_steps = 1_000_000", "total_steps = 0");
@@ -220,6 +222,8 @@ fn an_out_of_range_value_is_refused_with_its_key_and_range() {
         assert!(zero.contains("`total_steps`: is 0; allowed: a whole number in [1, "), "{profile}: {zero}");
         let never = parse(&format!("{GOOD}\n[eval]\nfreq_steps = 0\n"), profile).unwrap_err().to_string();
         assert!(never.contains("`eval.freq_steps`: is 0"), "{profile}: {never}");
+        let none = parse(&format!("{GOOD}\n[eval]\nepisodes = 0\n"), profile).unwrap_err().to_string();
+        assert!(none.contains("`eval.episodes`: is 0"), "{profile}: {none}");
     }
 }
 

@@ -56,6 +56,11 @@ pub enum RegressionError {
          with older ones) and says why in the commit; first difference: {difference}"
     )]
     MovedWithoutVersionBump { version: u32, difference: String },
+    #[error(
+        "the golden file is of platform class {golden}, this machine is class {this}: its numbers are not \
+         expected to match here, so it is not rewritten in place; write this machine's golden file to another path"
+    )]
+    OtherPlatform { golden: Box<PlatformClass>, this: Box<PlatformClass> },
 }
 
 /// Runs `experiment` afresh on `jobs` workers into `out` (a temporary folder, removed after,
@@ -139,8 +144,15 @@ fn compare_versioned(golden: &[Record], now: &[Record]) -> Outcome {
     }
 }
 
-/// An update may rewrite the numbers only under a new [`RESULTS_VERSION`].
+/// An update may rewrite the numbers only under a new [`RESULTS_VERSION`], and only on the
+/// golden file's own platform class (another class's numbers differ without any change).
 fn check_version_bump(existing: &[Record], now: &[Record]) -> Result<(), RegressionError> {
+    if let (Some(golden), Some(this)) = (platform_of(existing), platform_of(now)) {
+        if golden != this {
+            let (golden, this) = (Box::new(golden.clone()), Box::new(this.clone()));
+            return Err(RegressionError::OtherPlatform { golden, this });
+        }
+    }
     if version_of(existing) != Some(RESULTS_VERSION) {
         return Ok(());
     }
@@ -359,6 +371,9 @@ mod tests {
         let mut unnamed = here.clone();
         unnamed[0] = Record::Version { results_version: RESULTS_VERSION, platform: None };
         assert_eq!(compare_versioned(&unnamed, &here), Outcome::Passed(2));
+        // Nor is it rewritten in place from another class.
+        let refused = check_version_bump(&there, &here).unwrap_err().to_string();
+        assert!(refused.contains("platform class") && refused.contains("another path"), "{refused}");
     }
 
     #[test]

@@ -233,6 +233,14 @@ pub fn cell_pool(threads: usize) -> Result<rayon::ThreadPool, rayon::ThreadPoolB
         .build()
 }
 
+/// Whether a cell's printed events (C2HRL's selections) name the cell: a grid's cells print
+/// side by side, a training run's one cell alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Events {
+    Labelled,
+    Plain,
+}
+
 /// Whether a cell another process has claimed is skipped or waited for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Claiming {
@@ -252,7 +260,7 @@ fn run_cell(
     claiming: Claiming,
 ) -> CellEnd {
     let dir = results::cell_dir(out, &experiment.results_name, cell);
-    run_cell_in(experiment, cell, &dir, bars, (force, claiming)).0
+    run_cell_in(experiment, cell, &dir, bars, (force, claiming, Events::Labelled)).0
 }
 
 /// Runs the one cell of `experiment` into `dir` exactly as the grid runs each of its cells
@@ -266,18 +274,34 @@ pub fn train_in(experiment: &Experiment, dir: &Path) -> Result<TrainResult, Stri
     let [cell] = experiment.cells.as_slice() else {
         return Err(format!("a training run is one cell; this experiment has {}", experiment.cells.len()));
     };
+    // The grid's own guard: a complete run of another configuration is not run over.
+    let resolved = experiment.resolved(cell);
+    if matches!(results::cell_state(dir), CellState::Done { .. })
+        && !results::cell_state(dir).complete_for(resolved)
+        && !extends(dir, resolved)
+    {
+        let difference = results::stale_difference(results::read_meta(dir).as_ref(), resolved);
+        return Err(format!(
+            "{} holds a complete run of another configuration ({difference}): choose another --out",
+            dir.display()
+        ));
+    }
     let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
-    match run_cell_in(experiment, cell, dir, &bars, (false, Claiming::Now)) {
+    match run_cell_in(experiment, cell, dir, &bars, (false, Claiming::Now, Events::Plain)) {
         (CellEnd::Ran, Some(result)) => Ok(result),
         (CellEnd::AlreadyComplete, _) => Err(format!(
             "{} holds a complete run of {cell} already: choose another --out, or remove it to rerun",
             dir.display()
         )),
         (CellEnd::Failed(reason), _) => Err(reason),
-        (CellEnd::Interrupted(_) | CellEnd::NotStarted, _) => Err(format!(
-            "stopped by a signal; rerun the same command to resume from its checkpoint at step {}",
-            checkpoint::newest_step(dir).unwrap_or(0)
-        )),
+        (CellEnd::Interrupted(_) | CellEnd::NotStarted, _) => Err(match checkpoint::newest_step(dir) {
+            Some(step) => {
+                format!(
+                    "stopped by a signal; rerun the same command to resume from its checkpoint at step {step}"
+                )
+            }
+            None => "stopped by a signal before any checkpoint was kept; rerun to start again".to_owned(),
+        }),
         (CellEnd::RunningElsewhere(holder), _) => Err(format!("{} is being run by {holder}", dir.display())),
         (CellEnd::Ran, None) => unreachable!("a cell that ran has its result"),
     }
@@ -289,7 +313,7 @@ fn run_cell_in(
     cell: &Cell,
     dir: &Path,
     bars: &MultiProgress,
-    (force, claiming): (bool, Claiming),
+    (force, claiming, events): (bool, Claiming, Events),
 ) -> (CellEnd, Option<TrainResult>) {
     let stop = signals::stop_flag();
     if stop.load(std::sync::atomic::Ordering::Relaxed) {
@@ -333,6 +357,7 @@ fn run_cell_in(
         every: experiment.checkpoint_every,
         keep_final: experiment.keep_final,
         force,
+        events,
     };
     let threads = experiment.threads_per_cell;
     let cell_pool = match cell_pool(threads) {
@@ -407,6 +432,7 @@ struct CellTraining<'a> {
     every: usize,
     keep_final: bool,
     force: bool,
+    events: Events,
 }
 
 impl CellTraining<'_> {
@@ -439,7 +465,7 @@ impl CellTraining<'_> {
             Session::new(self.cell).map_err(|e| e.to_string())?
         };
         let mut bar = ProgressObserver::new(label, self.cell.total_steps);
-        bar.attach(bars);
+        bar.attach(bars, self.events == Events::Labelled);
         let taps = EvaluationTaps::new(self.cell.policies_every_evaluation);
         let mut observer = Tapped::new(Heartbeat::new(self.dir, self.cell.total_steps, bar), &taps);
         observer.inner.resumed_at(session.env_steps(), checkpoint::newest_step(self.dir));

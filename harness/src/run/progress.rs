@@ -26,10 +26,11 @@ impl ProgressObserver {
         Self { bar, label: None }
     }
 
-    /// Draws this bar in `bars` (a grid's), and labels printed events with the cell.
-    pub fn attach(&mut self, bars: &MultiProgress) {
+    /// Draws this bar in `bars` (a grid's), and, if `labelled` (several cells may print at
+    /// once), labels printed events with the cell.
+    pub fn attach(&mut self, bars: &MultiProgress, labelled: bool) {
         self.bar = bars.add(self.bar.clone());
-        self.label = Some(self.bar.prefix());
+        self.label = labelled.then(|| self.bar.prefix());
     }
 
     pub fn finish(&self) {

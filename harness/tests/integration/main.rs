@@ -5,6 +5,7 @@
 mod conformance;
 mod documentation;
 mod estimate;
+mod layout;
 mod report;
 mod resume;
 mod tasks;

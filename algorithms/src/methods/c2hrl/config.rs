@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::select::{SelectionParams, UcbValue};
+use super::ucb::{SelectionParams, UcbValue};
 
 /// Which fitness θ an episode must reach to enter HM (`c2hrl.hm.threshold`, D-16).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -6,10 +6,10 @@ use rand::{Rng, RngCore};
 use rand_chacha::ChaCha8Rng;
 
 use super::config::{HmConfig, HmEviction, HmMix, HmThreshold};
+use super::ucb::AgentStatus;
 use crate::agents::BatchSource;
 use crate::methods::Trajectory;
 use crate::replay::{Batch, ReplayMemory};
-use crate::select::AgentStatus;
 
 /// HM and its admission threshold.
 #[derive(Debug, Clone)]

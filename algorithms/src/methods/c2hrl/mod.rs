@@ -15,6 +15,7 @@ mod config;
 mod high_value_memory;
 mod pool;
 mod selection;
+pub mod ucb;
 
 pub use config::{
     C2hrlConfig, FitnessSource, HmConfig, HmEviction, HmMix, HmThreshold, InitFitness, IterationBoundary,

@@ -9,6 +9,7 @@ use super::C2hrlConfig;
 use super::config::{IterationBoundary, LearnSchedule};
 use super::high_value_memory::{HighValueMemory, PoolBatches};
 use super::selection::{Competitors, IterationOutcome};
+use super::ucb::AgentStatus;
 use crate::agents::ea::Ea;
 use crate::agents::ea::IterationMode;
 use crate::agents::{Learner, Sac, Td3};
@@ -17,7 +18,6 @@ use crate::evaluation::Evaluator;
 use crate::methods::diagnostics::Diagnostics;
 use crate::methods::{MethodError, Pause, Trajectory};
 use crate::replay::ReplayMemory;
-use crate::select::AgentStatus;
 
 /// The longest episode of the six tasks (their 1,000-step time limit, TASKS.md §2): how far
 /// an iteration that finishes its episode can pass the budget.
@@ -137,7 +137,7 @@ struct IterationCounters {
 }
 
 /// The pool's state: agents, memories, the training environment's stream, and the iteration
-/// and episode in progress. Checkpoints hold it in the layout of [`wire::PoolStateWire`].
+/// and episode in progress. Checkpoints hold it in the layout of the module `wire` below.
 #[derive(Debug, Clone)]
 pub(super) struct PoolState {
     pub(super) agents: Vec<PoolAgent>,

@@ -13,7 +13,7 @@ use crate::methods::{Advance, MethodError, Observer, Pause, Record};
 use rand_chacha::ChaCha8Rng;
 
 use super::config::{FitnessSource, InitFitness, ReportedPolicy};
-use crate::select::{AgentStatus, VisitUnit, select, update_status};
+use super::ucb::{AgentStatus, VisitUnit, select, update_status};
 
 /// One iteration of one agent (§7.13): the record Table 3 is computed from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
