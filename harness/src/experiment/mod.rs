@@ -234,9 +234,11 @@ impl Experiment {
             }
         }
         let (total_steps, iteration_steps) = (scaled(file.total_steps), scaled(iteration_steps));
+        // The profile's settings win; otherwise each evaluation section's own (a variant's
+        // `[eval]` over the file's).
         let scale_eval = |eval: &EvalConfig| EvalConfig {
             freq_steps: eval_freq_steps.unwrap_or_else(|| scaled(eval.freq_steps)),
-            episodes: eval_episodes,
+            episodes: eval_episodes.unwrap_or(eval.episodes),
             ..eval.clone()
         };
         let eval = scale_eval(&file.eval);
@@ -483,21 +485,20 @@ fn check_overrides<E: Fn(&str, String) -> ConfigError>(
     Ok(())
 }
 
-/// Profiles other than the built-in `paper`, with scales in (0, 1].
-/// The profile's evaluation episodes (else the file's) and frequency (else the scaled one),
-/// each checked positive.
+/// The profile's evaluation episodes and frequency where it sets them (else the evaluation
+/// sections' own, the frequency scaled), each checked positive.
 fn profile_evaluation<E: Fn(&str, String) -> ConfigError>(
     file: &ExperimentFile,
     profile: &str,
     invalid: &E,
-) -> Result<(usize, Option<usize>), ConfigError> {
+) -> Result<(Option<usize>, Option<usize>), ConfigError> {
     let chosen = file.profiles.get(profile);
     // The profile's own 0 is its key's fault; the file's 0 is refused as `eval.episodes` by
     // the cells' check.
     if chosen.and_then(|p| p.eval_episodes) == Some(0) {
         return Err(invalid(&format!("profiles.{profile}.eval_episodes"), "must be positive".into()));
     }
-    let episodes = chosen.and_then(|p| p.eval_episodes).unwrap_or(file.eval.episodes);
+    let episodes = chosen.and_then(|p| p.eval_episodes);
     let freq_steps = chosen.and_then(|p| p.eval_freq_steps);
     if freq_steps == Some(0) {
         return Err(invalid(&format!("profiles.{profile}.eval_freq_steps"), "must be positive".into()));
@@ -505,6 +506,7 @@ fn profile_evaluation<E: Fn(&str, String) -> ConfigError>(
     Ok((episodes, freq_steps))
 }
 
+/// Profiles other than the built-in `paper`, with scales in (0, 1].
 fn check_profiles<E: Fn(&str, String) -> ConfigError>(
     profiles: &BTreeMap<String, Profile>,
     invalid: &E,

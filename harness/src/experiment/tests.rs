@@ -618,3 +618,16 @@ fn doc_comments_name_only_real_keys() {
     }
     assert!(unknown.is_empty(), "doc comments name keys the file does not have:\n{}", unknown.join("\n"));
 }
+
+/// A variant's `[eval]` is its cells' evaluation, unless the profile sets its own.
+#[test]
+fn a_variant_evaluates_with_its_own_episodes_unless_the_profile_overrides() {
+    let text =
+        format!("{GOOD}\n[[variants]]\nname = \"td3-long-eval\"\nmethod = \"td3\"\neval.episodes = 9\n");
+    let paper = parse(&text, PAPER_PROFILE).unwrap();
+    let cell = paper.cells.iter().find(|c| c.variant.to_string() == "td3-long-eval").unwrap();
+    assert_eq!(paper.resolved(cell).eval.episodes, 9);
+    let quick = parse(&text.replace("seeds = [0]\n", "seeds = [0]\neval_episodes = 2\n"), "quick").unwrap();
+    let cell = quick.cells.iter().find(|c| c.variant.to_string() == "td3-long-eval").unwrap();
+    assert_eq!(quick.resolved(cell).eval.episodes, 2);
+}
