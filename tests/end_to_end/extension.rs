@@ -65,6 +65,13 @@ fn a_complete_cell_run_on_to_a_larger_budget_is_the_run_to_that_budget() {
     run(dir.path(), "short.toml", 1_000, &extended);
     let kept = extended.join("extend/hopper/c2hrl/seed0/checkpoints/final-000000001000.ckpt");
     assert!(kept.exists(), "keep_final keeps the state at the budget");
+    // The estimate prices only what is left: half of each cell.
+    let planned = dir.path().join("planned.toml");
+    std::fs::write(&planned, experiment(2_000)).unwrap();
+    let planned = harness::experiment::Experiment::load(&planned, "paper").unwrap();
+    let left: Vec<f64> =
+        harness::run::estimate::work_left(&planned, Some(&extended)).iter().map(|(_, f)| *f).collect();
+    assert_eq!(left, [0.5; 6], "each cell is half done");
     let log = run(dir.path(), "long.toml", 2_000, &extended);
     for method in ["td3", "sac", "cerl", "c2hrl", "c2hrl-hm", "c2hrl-gc"] {
         let line = format!("hopper {method} seed 0: extending its complete run from step 1000");

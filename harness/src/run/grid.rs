@@ -140,7 +140,7 @@ pub fn pending_cells(
 /// Whether the complete cell in `dir` is `cell`'s run to a smaller budget, kept to be
 /// extended: the same configuration but for the budget, a method whose schedule does not
 /// depend on it, and its final state kept (`checkpoint.keep_final`).
-fn extends(dir: &Path, cell: &ResolvedCell) -> bool {
+pub(crate) fn extends(dir: &Path, cell: &ResolvedCell) -> bool {
     let Some(meta) = results::read_meta(dir) else { return false };
     let stored_budget = meta.config.get("total_steps").and_then(serde_json::Value::as_u64);
     let same_lineage = crate::experiment::resolve::lineage_of(meta.config) == cell.lineage_hash();

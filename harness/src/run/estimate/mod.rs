@@ -137,7 +137,14 @@ pub fn work_left<'e>(experiment: &'e Experiment, out: Option<&Path>) -> Vec<(&'e
                 if results::cell_state(&dir).complete_for(resolved) {
                     0.0
                 } else {
-                    let done = checkpoint::newest_step(&dir).unwrap_or(0);
+                    // A complete run to a smaller budget that this cell extends counts as done
+                    // up to that budget, as a checkpoint does.
+                    let kept = if crate::run::grid::extends(&dir, resolved) {
+                        checkpoint::final_budget(&dir).unwrap_or(0)
+                    } else {
+                        0
+                    };
+                    let done = checkpoint::newest_step(&dir).unwrap_or(0).max(kept);
                     1.0 - (done as f64 / resolved.total_steps.max(1) as f64).min(1.0)
                 }
             });
