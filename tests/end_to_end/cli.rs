@@ -1,5 +1,6 @@
 //! End-to-end tests of the `c2hrl` binary: what a user types, what they see.
 
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn c2hrl(args: &[&str]) -> Output {
@@ -159,27 +160,33 @@ fn missing_model_files_name_the_fix() {
     assert!(err.contains("/nonexistent/models/hopper.xml") && err.contains("just setup"), "{err}");
 }
 
+/// `train` of `method` on `task` for 150 steps, evaluated at 0, 100 and 150, into `out`.
+fn short_train<'a>(task: &'a str, method: &'a str, out: &'a Path) -> [&'a str; 13] {
+    let out = out.to_str().unwrap();
+    [
+        "train",
+        "--task",
+        task,
+        "--method",
+        method,
+        "--total-steps",
+        "150",
+        "--eval-freq-steps",
+        "100",
+        "--eval-episodes",
+        "1",
+        "--out",
+        out,
+    ]
+}
+
 #[test]
 fn train_runs_both_methods_on_every_task_and_writes_the_curve() {
     let dir = tempfile::tempdir().unwrap();
     for task in ["hopper", "walker2d", "halfcheetah", "ant", "humanoid", "swimmer"] {
         for method in ["td3", "sac"] {
             let out = dir.path().join(format!("{task}-{method}"));
-            let output = c2hrl(&[
-                "train",
-                "--task",
-                task,
-                "--method",
-                method,
-                "--total-steps",
-                "150",
-                "--eval-freq-steps",
-                "100",
-                "--eval-episodes",
-                "1",
-                "--out",
-                out.to_str().unwrap(),
-            ]);
+            let output = c2hrl(&short_train(task, method, &out));
             assert!(output.status.success(), "{task} {method}: {}", stderr(&output));
             // The folder a grid cell would be, curve first.
             let curve = harness::output::curves_summary::read_curve(&out).unwrap();
@@ -194,21 +201,7 @@ fn train_runs_both_methods_on_every_task_and_writes_the_curve() {
         serde_json::from_str(&std::fs::read_to_string(out.join("meta.json")).unwrap()).unwrap();
     assert!(meta["final_agents_sha256"].as_str().is_some_and(|d| d.len() == 64), "{meta}");
     // And its rules: a complete cell is not run over.
-    let again = c2hrl(&[
-        "train",
-        "--task",
-        "hopper",
-        "--method",
-        "td3",
-        "--total-steps",
-        "150",
-        "--eval-freq-steps",
-        "100",
-        "--eval-episodes",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let again = c2hrl(&short_train("hopper", "td3", &out));
     assert!(!again.status.success() && stderr(&again).contains("complete run"), "{}", stderr(&again));
 }
 

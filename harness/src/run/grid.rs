@@ -115,26 +115,26 @@ pub fn pending_cells(
     for cell in &experiment.cells {
         let dir = results::cell_dir(out, &experiment.results_name, cell);
         let resolved = experiment.resolved(cell);
-        match results::cell_state(&dir) {
-            state if state.complete_for(resolved) => skipped += 1,
-            CellState::Done { .. } if extends(&dir, resolved) => pending.push(cell.clone()),
-            CellState::Done { .. } => {
-                if force {
-                    pending.push(cell.clone());
-                } else {
-                    let difference = results::stale_difference(results::read_meta(&dir).as_ref(), resolved);
-                    return Err(GridError::ConfigChanged { dir, cell: cell.clone(), difference });
-                }
+        if results::cell_state(&dir).complete_for(resolved) {
+            skipped += 1;
+            continue;
+        }
+        match stale_in(&dir, resolved) {
+            Some(difference) if !force => {
+                return Err(GridError::ConfigChanged { dir, cell: cell.clone(), difference });
             }
-            CellState::ToDo
-            | CellState::Failed { .. }
-            | CellState::InProgress(_)
-            | CellState::Damaged { .. } => {
-                pending.push(cell.clone());
-            }
+            _ => pending.push(cell.clone()),
         }
     }
     Ok((pending, skipped))
+}
+
+/// How the complete run in `dir` differs from `cell`, if `dir` holds one of another
+/// configuration that `cell` does not extend: a run over it would mix or lose results.
+fn stale_in(dir: &Path, cell: &ResolvedCell) -> Option<String> {
+    let state = results::cell_state(dir);
+    let stale = matches!(state, CellState::Done { .. }) && !state.complete_for(cell) && !extends(dir, cell);
+    stale.then(|| results::stale_difference(results::read_meta(dir).as_ref(), cell))
 }
 
 /// Whether the complete cell in `dir` is `cell`'s run to a smaller budget, kept to be
@@ -275,12 +275,7 @@ pub fn train_in(experiment: &Experiment, dir: &Path) -> Result<TrainResult, Stri
         return Err(format!("a training run is one cell; this experiment has {}", experiment.cells.len()));
     };
     // The grid's own guard: a complete run of another configuration is not run over.
-    let resolved = experiment.resolved(cell);
-    if matches!(results::cell_state(dir), CellState::Done { .. })
-        && !results::cell_state(dir).complete_for(resolved)
-        && !extends(dir, resolved)
-    {
-        let difference = results::stale_difference(results::read_meta(dir).as_ref(), resolved);
+    if let Some(difference) = stale_in(dir, experiment.resolved(cell)) {
         return Err(format!(
             "{} holds a complete run of another configuration ({difference}): choose another --out",
             dir.display()
