@@ -16,7 +16,17 @@ use serde::{Deserialize, Serialize};
 
 use crate::nn::Float;
 
-/// How the raw log-std head output becomes log σ.
+/// How the raw log-std head output r becomes log σ (`sac.log_std`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LogStd {
+    /// `min + ½(max − min)(tanh(r) + 1)` (spinup2018).
+    TanhRescale,
+    /// `clamp(r, min, max)` (spinup2020).
+    Clamp,
+}
+
+/// A [`LogStd`] rule with its bounds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) enum LogStdMap {
     /// spinup2018: `min + ½(max − min)(tanh(r) + 1)`.
@@ -25,9 +35,10 @@ pub(crate) enum LogStdMap {
     Clamp { min: f64, max: f64 },
 }
 
-/// Which squash correction (and Gaussian ε) a preset uses.
+/// The squash correction of log π, and the Gaussian ε with it (`sac.squash`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub(crate) enum Squash {
+#[serde(rename_all = "snake_case")]
+pub enum Squash {
     /// spinup2018: `log(clip01(1 − tanh²u) + 1e-6)`, ε = 1e-8 in the Gaussian term.
     Epsilon,
     /// spinup2020: `2(log 2 − u − softplus(−2u))`, no ε.
@@ -37,6 +48,13 @@ pub(crate) enum Squash {
 const HALF_LOG_TWO_PI: f64 = 0.918_938_533_204_672_8;
 
 impl LogStdMap {
+    pub fn new(rule: LogStd, min: f64, max: f64) -> Self {
+        match rule {
+            LogStd::TanhRescale => Self::TanhRescale { min, max },
+            LogStd::Clamp => Self::Clamp { min, max },
+        }
+    }
+
     /// `(log σ, d log σ / dr)`.
     pub fn apply<T: Float>(self, r: T) -> (T, T) {
         match self {

@@ -39,6 +39,7 @@
 //! Scaled values are rounded, and never below 1. T may come out shorter than an episode; an
 //! iteration then finishes its one episode (D-3). Unknown keys are errors that name the file,
 //! the key and what is allowed.
+mod canonical;
 pub mod command_line;
 pub mod env_options;
 pub mod file;
@@ -60,6 +61,7 @@ use algorithms::evaluation::EvalConfig;
 use algorithms::methods::MethodName;
 use algorithms::named::Named as _;
 
+pub use canonical::{first_difference, lineage_of};
 pub use env_options::EnvOptions;
 pub use file::{ExperimentFile, Profile};
 use overrides::MethodOverrides;

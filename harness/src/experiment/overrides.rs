@@ -37,7 +37,39 @@ pub fn overlay<T: Serialize + DeserializeOwned>(base: &T, table: &Table, section
     let mut value =
         Value::try_from(base).map_err(|e| format!("`{section}`: cannot represent the defaults: {e}"))?;
     merge(&mut value, table, section)?;
-    value.try_into().map_err(|e: toml::de::Error| format!("`{section}`: {}", e.message()))
+    value.try_into().map_err(|e: toml::de::Error| {
+        let at = culprit(base, table, section).unwrap_or_else(|| section.to_owned());
+        format!("`{at}`: {}", e.message())
+    })
+}
+
+/// The dotted key of `table` that alone makes `base` fail to deserialise (a string that is
+/// not one of an enum's names, say), for the message.
+fn culprit<T: Serialize + DeserializeOwned>(base: &T, table: &Table, section: &str) -> Option<String> {
+    leaves(table, &[]).into_iter().find_map(|(path, value)| {
+        let one = path
+            .iter()
+            .rev()
+            .fold(value, |inner, key| Value::Table(Table::from_iter([(key.clone(), inner)])));
+        let Value::Table(one) = one else { return None };
+        let mut merged = Value::try_from(base).ok()?;
+        merge(&mut merged, &one, section).ok()?;
+        merged.try_into::<T>().is_err().then(|| format!("{section}.{}", path.join(".")))
+    })
+}
+
+/// Every single value of `table` with its path of keys.
+fn leaves(table: &Table, prefix: &[String]) -> Vec<(Vec<String>, Value)> {
+    table
+        .iter()
+        .flat_map(|(key, value)| {
+            let path: Vec<String> = prefix.iter().cloned().chain([key.clone()]).collect();
+            match value {
+                Value::Table(inner) => leaves(inner, &path),
+                _ => vec![(path, value.clone())],
+            }
+        })
+        .collect()
 }
 
 fn merge(into: &mut Value, table: &Table, section: &str) -> Result<(), String> {
@@ -123,6 +155,11 @@ mod tests {
     #[test]
     fn bad_overrides_name_the_key_and_what_is_allowed() {
         let base = Td3Config::preset(Td3Preset::Paper2018, "hopper");
+        let not_a_name = overlay(&base, &table("tau = 0.01\nschedule = \"sometimes\""), "td3").unwrap_err();
+        assert!(not_a_name.starts_with("`td3.schedule`: unknown variant `sometimes`"), "{not_a_name}");
+        let nested = overlay(&C2hrlConfig::default(), &table("[hm]\ncapacity = 5\nmix = \"all\""), "c2hrl")
+            .unwrap_err();
+        assert!(nested.starts_with("`c2hrl.hm.mix`: unknown variant `all`"), "{nested}");
         let unknown = overlay(&base, &table("hiden = [1]"), "td3").unwrap_err();
         assert!(unknown.contains("unknown key `td3.hiden`") && unknown.contains("hidden"), "{unknown}");
         let wrong = overlay(&base, &table("batch_size = \"big\""), "td3").unwrap_err();

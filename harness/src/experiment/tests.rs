@@ -631,3 +631,53 @@ fn a_variant_evaluates_with_its_own_episodes_unless_the_profile_overrides() {
     let cell = quick.cells.iter().find(|c| c.variant.to_string() == "td3-long-eval").unwrap();
     assert_eq!(quick.resolved(cell).eval.episodes, 2);
 }
+
+/// The keys that replaced matching on a preset (`td3.delay_counter`, `td3.schedule`,
+/// `sac.init`, `sac.critics`, `sac.log_std`, `sac.squash`, `sac.schedule`) are left out of a
+/// cell's record while they hold their preset's value, so that every cell hashed before they
+/// existed keeps its hash; an override is recorded and makes another cell.
+#[test]
+fn behaviour_keys_are_recorded_only_where_they_differ_from_their_preset() {
+    const NEW_KEYS: [&str; 6] = ["delay_counter", "schedule", "init", "critics", "log_std", "squash"];
+    let presets = r#"
+name = "presets"
+tasks = ["hopper"]
+methods = ["td3", "sac", "c2hrl", "cerl"]
+seeds = [0]
+total_steps = 100_000
+
+[[variants]]
+name = "td3-repo2023"
+method = "td3"
+td3.preset = "repo2023"
+
+[[variants]]
+name = "sac-spinup2020"
+method = "sac"
+sac.preset = "spinup2020"
+"#;
+    let e = parse(presets, PAPER_PROFILE).unwrap();
+    for cell in &e.cells {
+        let json = e.resolved(cell).to_json().to_string();
+        for key in NEW_KEYS {
+            assert!(!json.contains(&format!("\"{key}\"")), "{key} recorded in {}: {json}", cell.variant);
+        }
+    }
+    let overridden =
+        format!("{presets}\n[td3]\ndelay_counter = \"global\"\n[sac]\ncritics = \"twin_q_targets\"\n");
+    let o = parse(&overridden, PAPER_PROFILE).unwrap();
+    for (plain, changed) in e.cells.iter().zip(&o.cells) {
+        let (before, after) = (e.resolved(plain), o.resolved(changed));
+        let json = after.to_json().to_string();
+        match plain.variant.as_str() {
+            "td3" | "sac" | "c2hrl" => {
+                assert_ne!(before.hash(), after.hash(), "{}", plain.variant);
+                let key = if plain.variant.as_str() == "sac" { "critics" } else { "delay_counter" };
+                assert!(json.contains(&format!("\"{key}\"")), "{json}");
+            }
+            // repo2023 counts globally and spinup2020 has twin Q targets already; CERL's
+            // learners take no `td3.*` keys.
+            _ => assert_eq!(before.hash(), after.hash(), "{}", plain.variant),
+        }
+    }
+}

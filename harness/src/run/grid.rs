@@ -143,7 +143,7 @@ fn stale_in(dir: &Path, cell: &ResolvedCell) -> Option<String> {
 pub(crate) fn extends(dir: &Path, cell: &ResolvedCell) -> bool {
     let Some(meta) = results::read_meta(dir) else { return false };
     let stored_budget = meta.config.get("total_steps").and_then(serde_json::Value::as_u64);
-    let same_lineage = crate::experiment::resolve::lineage_of(meta.config) == cell.lineage_hash();
+    let same_lineage = crate::experiment::lineage_of(meta.config) == cell.lineage_hash();
     let smaller = stored_budget.is_some_and(|b| (b as usize) < cell.total_steps);
     same_lineage
         && smaller

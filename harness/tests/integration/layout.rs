@@ -153,3 +153,31 @@ fn a_circle_is_found() {
     let found = circles(&import_graph(&known));
     assert_eq!(found, [vec![vec!["a".to_owned()], vec!["b".to_owned()]]]);
 }
+
+/// Where a module reads a field named `preset` (`x.preset`, not a call of `::preset(…)`).
+fn preset_reads(code: &str) -> usize {
+    code.match_indices(".preset")
+        .filter(|(at, _)| {
+            let next = code[at + ".preset".len()..].chars().next();
+            !next.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '(')
+        })
+        .count()
+}
+
+/// A preset only fills the defaults of explicit keys (ALGORITHM.md §3.1, §4): the
+/// algorithms never read it to decide what to do, outside the configuration files that
+/// build each preset's values.
+#[test]
+fn no_algorithm_decides_by_its_preset() {
+    let root = workspace().join("algorithms/src");
+    let mut known = BTreeMap::new();
+    modules(&root, &root, &mut known);
+    let readers: Vec<String> = known
+        .iter()
+        .filter(|(module, code)| module.last().is_none_or(|m| m != "config") && preset_reads(code) > 0)
+        .map(|(module, _)| module.join("::"))
+        .collect();
+    assert!(readers.is_empty(), "modules that read a preset: {readers:?}");
+    assert_eq!(preset_reads("match self.config.preset {"), 1);
+    assert_eq!(preset_reads("Td3Config::preset(p, task); c.presets_seen"), 0);
+}

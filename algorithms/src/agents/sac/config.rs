@@ -6,7 +6,9 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::agents::TrainSchedule;
+pub use crate::agents::squashed_gaussian::{LogStd, Squash};
 use crate::named::{Named, parse_named};
+use crate::nn::Init;
 
 /// The SpinningUp versions (`sac.preset`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -35,14 +37,50 @@ impl FromStr for SacPreset {
     }
 }
 
-/// SAC's hyper-parameters (`sac.*` keys of ALGORITHM.md §12).
+/// SAC's critics, and with them its update (`sac.critics`, §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SacCritics {
+    /// Q1, Q2, a state value V and its Polyak target: Q regresses on r + γ(1 − d)V_targ(s'),
+    /// V on min Q(s, ã) − α log π(ã|s), the policy minimises α log π − Q1 (spinup2018).
+    ValueNetwork,
+    /// Q1, Q2 and their Polyak targets: Q regresses on r + γ(1 − d)(min Q_targ(s', ã') −
+    /// α log π(ã'|s')), the policy minimises α log π − min Q (spinup2020).
+    TwinQTargets,
+}
+
+/// When SAC trains (`sac.schedule`, §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SacSchedule {
+    /// At every episode end, as many iterations as the episode had steps (spinup2018).
+    EndOfEpisode,
+    /// `update_every` iterations every `update_every` steps from `update_after` on (spinup2020).
+    Blocks,
+}
+
+/// SAC's hyper-parameters (`sac.*` keys of ALGORITHM.md §12). Build one with
+/// [`SacConfig::preset`]; every field can then be overridden. The preset only chooses these
+/// defaults: no code reads it to decide what to do.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SacConfig {
-    /// Which SpinningUp version; fixes the critics, the policy loss and the schedule.
+    /// The SpinningUp version the defaults came from (a label for records and reports).
     pub preset: SacPreset,
     /// Hidden sizes of the policy trunk and every critic. spinup2018: 400, 300; spinup2020: 256, 256.
     pub hidden: Vec<usize>,
+    /// Every network's initialisation. spinup2018: Glorot (TF1's dense default); spinup2020:
+    /// Torch (`nn.Linear`'s).
+    pub init: Init,
+    /// The critics and the update. spinup2018: value_network; spinup2020: twin_q_targets.
+    pub critics: SacCritics,
+    /// How the log-σ head's output maps into [log_std_min, log_std_max]. spinup2018:
+    /// tanh_rescale; spinup2020: clamp.
+    pub log_std: LogStd,
+    /// The tanh correction of log π. spinup2018: epsilon; spinup2020: softplus.
+    pub squash: Squash,
+    /// When the agent trains. spinup2018: end_of_episode; spinup2020: blocks.
+    pub schedule: SacSchedule,
     /// Adam learning rate of policy and critics. 1e-3 (both versions).
     pub lr: f64,
     /// Entropy coefficient, fixed. 0.2.
@@ -67,15 +105,35 @@ pub struct SacConfig {
 }
 
 impl SacConfig {
+    /// The preset's values.
     #[must_use]
     pub fn preset(preset: SacPreset) -> Self {
-        let hidden = match preset {
-            SacPreset::Spinup2018 => vec![400, 300],
-            SacPreset::Spinup2020 => vec![256, 256],
+        let (hidden, init, critics, log_std, squash, schedule) = match preset {
+            SacPreset::Spinup2018 => (
+                vec![400, 300],
+                Init::Glorot,
+                SacCritics::ValueNetwork,
+                LogStd::TanhRescale,
+                Squash::Epsilon,
+                SacSchedule::EndOfEpisode,
+            ),
+            SacPreset::Spinup2020 => (
+                vec![256, 256],
+                Init::Torch,
+                SacCritics::TwinQTargets,
+                LogStd::Clamp,
+                Squash::Softplus,
+                SacSchedule::Blocks,
+            ),
         };
         Self {
             preset,
             hidden,
+            init,
+            critics,
+            log_std,
+            squash,
+            schedule,
             lr: 1e-3,
             alpha: 0.2,
             batch_size: 100,
@@ -90,14 +148,33 @@ impl SacConfig {
         }
     }
 
+    /// The training schedule (§4).
     #[must_use]
-    pub fn schedule(&self) -> TrainSchedule {
-        match self.preset {
-            SacPreset::Spinup2018 => TrainSchedule::EndOfEpisode,
-            SacPreset::Spinup2020 => {
+    pub fn train_schedule(&self) -> TrainSchedule {
+        match self.schedule {
+            SacSchedule::EndOfEpisode => TrainSchedule::EndOfEpisode,
+            SacSchedule::Blocks => {
                 TrainSchedule::Blocks { after: self.update_after, every: self.update_every.max(1) }
             }
         }
+    }
+
+    /// The keys, among those added after cells were first hashed, whose value is the
+    /// preset's: a cell's canonical record leaves them out, so that its hash is the one it
+    /// had before they existed.
+    #[must_use]
+    pub fn keys_as_preset(&self) -> Vec<&'static str> {
+        let preset = Self::preset(self.preset);
+        [
+            ("init", self.init == preset.init),
+            ("critics", self.critics == preset.critics),
+            ("log_std", self.log_std == preset.log_std),
+            ("squash", self.squash == preset.squash),
+            ("schedule", self.schedule == preset.schedule),
+        ]
+        .into_iter()
+        .filter_map(|(key, same)| same.then_some(key))
+        .collect()
     }
 }
 

@@ -31,7 +31,7 @@ use crate::env::ActionBounds;
 use crate::nn::{Activation, Adam, Init, Mlp, Norm, Tape, polyak_update};
 use crate::replay::Batch;
 
-pub use config::{SacConfig, SacPreset};
+pub use config::{LogStd, SacConfig, SacCritics, SacPreset, SacSchedule, Squash};
 use policy::GaussianPolicy;
 /// Critic networks with their optimisers, tapes and gradients.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -123,20 +123,17 @@ impl Sac {
     pub fn new(config: SacConfig, obs_dim: usize, bounds: ActionBounds, mut streams: AgentStreams) -> Self {
         let action_dim = bounds.low.len();
         let rng = &mut streams.init;
-        let init = match config.preset {
-            SacPreset::Spinup2018 => Init::Glorot,
-            SacPreset::Spinup2020 => Init::Torch,
-        };
+        let init = config.init;
         let policy = GaussianPolicy::new(&config, obs_dim, action_dim, bounds.max_abs(), rng);
         let q1 = Critic::new(obs_dim + action_dim, &config, init, rng);
         let q2 = Critic::new(obs_dim + action_dim, &config, init, rng);
-        let (v, targets) = match config.preset {
-            SacPreset::Spinup2018 => {
+        let (v, targets) = match config.critics {
+            SacCritics::ValueNetwork => {
                 let v = Critic::new(obs_dim, &config, init, rng);
                 let target = v.net.clone();
                 (Some(v), vec![target])
             }
-            SacPreset::Spinup2020 => (None, vec![q1.net.clone(), q2.net.clone()]),
+            SacCritics::TwinQTargets => (None, vec![q1.net.clone(), q2.net.clone()]),
         };
         let b = config.batch_size;
         Self {
@@ -177,9 +174,9 @@ impl Sac {
         self.policy_obs_action.rows_mut(self.obs_dim, self.action_dim).copy_from(actions);
     }
 
-    /// spinup2018's policy objective `L_π = mean(α log π(ã|s) − Q1(s, ã))` for the policy's
+    /// The policy objective with a value network (spinup2018) `L_π = mean(α log π(ã|s) − Q1(s, ã))` for the policy's
     /// last `evaluate`d samples (stacks `[s; ã]` and runs Q1 on it).
-    fn policy_objective_2018(&mut self) -> f64 {
+    fn policy_objective_on_q1(&mut self) -> f64 {
         let (alpha, b) = (self.config.alpha as f32, self.batch.size());
         let actions = self.policy.samples.actions.clone_owned();
         self.stack_policy_input(&actions);
@@ -190,8 +187,8 @@ impl Sac {
 
     /// `dL_π/dθ_π` into the policy's gradients (Q1's own gradients are not computed);
     /// returns `L_π`.
-    fn policy_gradient_2018(&mut self) -> f64 {
-        let loss = self.policy_objective_2018();
+    fn policy_gradient_on_q1(&mut self) -> f64 {
+        let loss = self.policy_objective_on_q1();
         let inv_b = 1.0 / self.batch.size() as f32;
         self.q1.net.output_grad(&mut self.q1.policy_tape).fill(-inv_b);
         self.q1.net.backward(
@@ -206,11 +203,11 @@ impl Sac {
         loss
     }
 
-    /// spinup2018 (§4.1): one forward pass, then the policy step and the value step.
-    fn update_2018(&mut self) -> Result<(), AgentError> {
+    /// `sac.critics = value_network` (spinup2018, §4.1): one forward pass, then the policy step and the value step.
+    fn update_with_value_network(&mut self) -> Result<(), AgentError> {
         let (alpha, gamma, b) = (self.config.alpha as f32, self.config.gamma as f32, self.batch.size());
         self.policy.sample(self.batch.obs(), &mut self.streams.update);
-        let policy_loss = self.policy_gradient_2018();
+        let policy_loss = self.policy_gradient_on_q1();
         let log_prob = self.policy.samples.log_prob.clone();
         let q1_pi = self.q1.policy_tape.output().clone_owned();
         let q2_pi = self.q2.net.forward(self.policy_obs_action.as_view(), &mut self.q2.policy_tape);
@@ -223,7 +220,7 @@ impl Sac {
         // pre-update parameters (the reference computes both losses in one graph run).
         let mut value_loss = self.q1.regression_grads(self.batch.obs_action.as_view(), &self.y, 0.5);
         value_loss += self.q2.regression_grads(self.batch.obs_action.as_view(), &self.y, 0.5);
-        let v = self.v.as_mut().expect("spinup2018 has a V network");
+        let v = self.v.as_mut().expect("sac.critics = value_network has a V network");
         value_loss += v.regression_grads(self.batch.obs(), &self.y_v, 0.5);
         self.policy.step();
         for critic in [&mut self.q1, &mut self.q2] {
@@ -237,8 +234,8 @@ impl Sac {
         Ok(())
     }
 
-    /// spinup2020 (§4.2): the Q step with a' ~ π(·|s'), then the policy step on min Q.
-    fn update_2020(&mut self) -> Result<(), AgentError> {
+    /// `sac.critics = twin_q_targets` (spinup2020, §4.2): the Q step with a' ~ π(·|s'), then the policy step on min Q.
+    fn update_with_twin_q_targets(&mut self) -> Result<(), AgentError> {
         let (alpha, gamma, b) = (self.config.alpha as f32, self.config.gamma as f32, self.batch.size());
         let inv_b = 1.0 / b as f32;
         let (s, a) = (self.obs_dim, self.action_dim);
@@ -381,7 +378,7 @@ impl Learner for Sac {
     }
 
     fn schedule(&self) -> TrainSchedule {
-        self.config.schedule()
+        self.config.train_schedule()
     }
 
     fn train(&mut self, iterations: usize, source: &mut dyn BatchSource) -> Result<(), AgentError> {
@@ -391,9 +388,9 @@ impl Learner for Sac {
         for _ in 0..iterations {
             self.iterations += 1;
             source.fill(&mut self.streams.sample, &mut self.batch);
-            match self.config.preset {
-                SacPreset::Spinup2018 => self.update_2018()?,
-                SacPreset::Spinup2020 => self.update_2020()?,
+            match self.config.critics {
+                SacCritics::ValueNetwork => self.update_with_value_network()?,
+                SacCritics::TwinQTargets => self.update_with_twin_q_targets()?,
             }
         }
         Ok(())

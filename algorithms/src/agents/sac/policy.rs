@@ -6,10 +6,10 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use crate::agents::squashed_gaussian::{LogStdMap, Samples, Squash, SquashedGaussian};
-use crate::nn::{Activation, Adam, Init, Mlp, Norm, Tape};
+use crate::agents::squashed_gaussian::{LogStdMap, Samples, SquashedGaussian};
+use crate::nn::{Activation, Adam, Mlp, Norm, Tape};
 
-use super::{SacConfig, SacPreset};
+use super::SacConfig;
 
 /// The policy network: trunk and the two heads, with their tapes and optimisers.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -41,18 +41,8 @@ impl GaussianPolicy {
         max_action: f64,
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> Self {
-        let (init, log_std, squash) = match config.preset {
-            SacPreset::Spinup2018 => (
-                Init::Glorot,
-                LogStdMap::TanhRescale { min: config.log_std_min, max: config.log_std_max },
-                Squash::Epsilon,
-            ),
-            SacPreset::Spinup2020 => (
-                Init::Torch,
-                LogStdMap::Clamp { min: config.log_std_min, max: config.log_std_max },
-                Squash::Softplus,
-            ),
-        };
+        let (init, squash) = (config.init, config.squash);
+        let log_std = LogStdMap::new(config.log_std, config.log_std_min, config.log_std_max);
         let sizes: Vec<usize> = std::iter::once(obs_dim).chain(config.hidden.iter().copied()).collect();
         let trunk = Mlp::with_sizes(&sizes, Activation::Relu, Norm::None, Activation::Relu, init, rng);
         let last = *sizes.last().expect("hidden sizes are not empty");

@@ -49,12 +49,35 @@ pub enum Td3Style {
     Cerl,
 }
 
+/// How the actor's delay counts iterations (`td3.delay_counter`, §3.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DelayCounter {
+    /// Within each training call: the actor and targets update on k = 0, d, 2d, … of the
+    /// call's iterations (paper2018's loop over the episode's length).
+    PerCall,
+    /// One counter over the agent's life, incremented before each iteration; the actor
+    /// updates when it is a multiple of d (the repositories' `total_it`).
+    Global,
+}
+
+/// When TD3 trains (`td3.schedule`, §3.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Td3Schedule {
+    /// At every episode end, as many iterations as the episode had steps (paper2018).
+    EndOfEpisode,
+    /// One iteration after every step from step index `start_steps` on (the repositories).
+    EveryStep,
+}
+
 /// TD3's hyper-parameters. Build one with [`Td3Config::preset`]; every field can then be
-/// overridden (`td3.*` keys of ALGORITHM.md §12).
+/// overridden (`td3.*` keys of ALGORITHM.md §12). The preset only chooses these defaults:
+/// no code reads it to decide what to do.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Td3Config {
-    /// Which published version this is; fixes the training schedule and delay counter.
+    /// The published version the defaults came from (a label for records and reports).
     pub preset: Td3Preset,
     /// Fujimoto's TD3 or CERL's (networks, action units, target updates).
     pub style: Td3Style,
@@ -79,6 +102,10 @@ pub struct Td3Config {
     pub noise_scaled_by_max_action: bool,
     /// Actor and target update every `policy_delay` iterations. 2.
     pub policy_delay: usize,
+    /// How that delay counts. paper2018: per call; repo: global.
+    pub delay_counter: DelayCounter,
+    /// When the agent trains. paper2018: at episode ends; repo: every step after warm-up.
+    pub schedule: Td3Schedule,
     /// Polyak τ. 0.005.
     pub tau: f64,
     /// Discount γ. 0.99.
@@ -104,11 +131,15 @@ impl Td3Config {
             noise_clip: 0.5,
             noise_scaled_by_max_action: false,
             policy_delay: 2,
+            delay_counter: DelayCounter::PerCall,
+            schedule: Td3Schedule::EndOfEpisode,
             tau: 0.005,
             gamma: 0.99,
             buffer: 1_000_000,
         };
         let repo = |start_steps| Self {
+            delay_counter: DelayCounter::Global,
+            schedule: Td3Schedule::EveryStep,
             hidden: vec![256, 256],
             actor_lr: 3e-4,
             critic_lr: 3e-4,
@@ -126,8 +157,9 @@ impl Td3Config {
 
     /// A learner of CERL's portfolio with discount `gamma` (§6.1–6.2, intel/cerl @ 3f6909f):
     /// 400-300, lr 1e-3, batch 256, τ = 5e-3, target noise 0.2 clipped to 0.5 in [0, 1] units,
-    /// delay 2 with a global counter (the repo presets' counter, hence `preset = repo2019`).
-    /// Its training calls come from the CERL method, not from a schedule of its own.
+    /// delay 2 with a global counter. Its training calls come from the CERL method, not from
+    /// its schedule. Labelled `repo2019`, whose counter it shares, as its cells were first
+    /// hashed.
     #[must_use]
     pub fn cerl(gamma: f64) -> Self {
         Self {
@@ -143,19 +175,36 @@ impl Td3Config {
             noise_clip: 0.5,
             noise_scaled_by_max_action: false,
             policy_delay: 2,
+            delay_counter: DelayCounter::Global,
+            schedule: Td3Schedule::EveryStep,
             tau: 5e-3,
             gamma,
             buffer: 1_000_000,
         }
     }
 
-    /// The preset's training schedule (§3.1).
+    /// The training schedule (§3.1).
     #[must_use]
-    pub fn schedule(&self) -> TrainSchedule {
-        match self.preset {
-            Td3Preset::Paper2018 => TrainSchedule::EndOfEpisode,
-            Td3Preset::Repo2019 | Td3Preset::Repo2023 => TrainSchedule::EveryStep { after: self.start_steps },
+    pub fn train_schedule(&self) -> TrainSchedule {
+        match self.schedule {
+            Td3Schedule::EndOfEpisode => TrainSchedule::EndOfEpisode,
+            Td3Schedule::EveryStep => TrainSchedule::EveryStep { after: self.start_steps },
         }
+    }
+
+    /// The keys, among those added after cells were first hashed, whose value is the
+    /// preset's: a cell's canonical record leaves them out, so that its hash is the one it
+    /// had before they existed.
+    #[must_use]
+    pub fn keys_as_preset(&self) -> Vec<&'static str> {
+        let preset = Self::preset(self.preset, "");
+        [
+            ("delay_counter", self.delay_counter == preset.delay_counter),
+            ("schedule", self.schedule == preset.schedule),
+        ]
+        .into_iter()
+        .filter_map(|(key, same)| same.then_some(key))
+        .collect()
     }
 }
 

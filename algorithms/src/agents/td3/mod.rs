@@ -33,7 +33,7 @@ use crate::env::ActionBounds;
 use crate::nn::{Activation, Adam, Init, Mlp, Norm, Tape, polyak_update};
 use crate::replay::Batch;
 
-pub use config::{Td3Config, Td3Preset, Td3Style, paper2018_start_steps};
+pub use config::{DelayCounter, Td3Config, Td3Preset, Td3Schedule, Td3Style, paper2018_start_steps};
 /// Buffers reused by every update, so that a gradient step does not allocate. All scratch:
 /// a checkpoint keeps their shapes only ([`crate::scratch`]).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -395,20 +395,20 @@ impl Learner for Td3 {
     }
 
     fn schedule(&self) -> TrainSchedule {
-        self.config.schedule()
+        self.config.train_schedule()
     }
 
-    /// paper2018 counts the delay within the call (actor on k = 0, 2, …); the repo presets
-    /// keep one global counter, incremented before each iteration (§3.1).
+    /// The actor's delay counted within the call (k = 0, 2, …) or over the agent's life,
+    /// incremented before each iteration (`td3.delay_counter`, §3.1).
     fn train(&mut self, iterations: usize, source: &mut dyn BatchSource) -> Result<(), AgentError> {
         if source.is_empty() {
             return Err(AgentError::EmptyMemory { agent: "td3", have: 0 });
         }
         let d = self.config.policy_delay.max(1);
         for k in 0..iterations {
-            let delayed = match self.config.preset {
-                Td3Preset::Paper2018 => k % d == 0,
-                Td3Preset::Repo2019 | Td3Preset::Repo2023 => (self.iterations + 1) % d as u64 == 0,
+            let delayed = match self.config.delay_counter {
+                DelayCounter::PerCall => k % d == 0,
+                DelayCounter::Global => (self.iterations + 1) % d as u64 == 0,
             };
             self.iterate(delayed, source)?;
         }

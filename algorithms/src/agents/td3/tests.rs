@@ -95,6 +95,28 @@ fn the_delay_counters_follow_each_preset() {
     assert_eq!((repo.iterations(), repo.actor_updates()), (9, 4));
 }
 
+/// The counter is a key of its own: paper2018's settings with the global counter count as
+/// the repositories do, and the schedule key alone decides when the agent trains.
+#[test]
+fn the_delay_counter_and_schedule_keys_override_their_preset() {
+    let memory = memory(1.0);
+    let config = Td3Config {
+        hidden: vec![8, 8],
+        batch_size: 4,
+        delay_counter: DelayCounter::Global,
+        schedule: Td3Schedule::EveryStep,
+        ..Td3Config::preset(Td3Preset::Paper2018, "hopper")
+    };
+    let bounds = ActionBounds { low: vec![-1.0; 2], high: vec![1.0; 2] };
+    let mut td3 = Td3::new(config, 3, bounds, AgentStreams::new(0, "td3"));
+    td3.train(5, &mut &memory).unwrap();
+    td3.train(4, &mut &memory).unwrap();
+    assert_eq!((td3.iterations(), td3.actor_updates()), (9, 4));
+    assert_eq!(td3.schedule(), TrainSchedule::EveryStep { after: 1_000 });
+    assert_eq!(td3.config().keys_as_preset(), Vec::<&str>::new(), "both keys differ from paper2018's");
+    assert_eq!(agent(Td3Preset::Repo2023).config().keys_as_preset(), ["delay_counter", "schedule"]);
+}
+
 #[test]
 fn a_diverging_critic_stops_training_with_an_error_naming_agent_step_and_quantity() {
     let memory = memory(1e38);

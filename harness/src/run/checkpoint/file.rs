@@ -27,7 +27,7 @@ const HEADER: usize = 24;
 /// The version of the format *and* of every serialised state in it: bump it whenever a state
 /// type changes shape (a field added, removed or reordered), so that old files are refused
 /// with a clear message instead of misread.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 /// Why a checkpoint file could not be used.
 #[derive(Debug, thiserror::Error)]

@@ -109,12 +109,12 @@ pub fn of_cell(cell: &ResolvedCell) -> Vec<Work> {
         MethodConfig::Td3(config) => {
             let me = work.part(Part::Td3(config.clone()));
             work.acting.push((me, total + eval_steps));
-            work.updates.push((me, iterations_over(config.schedule(), total)));
+            work.updates.push((me, iterations_over(config.train_schedule(), total)));
         }
         MethodConfig::Sac(config) => {
             let me = work.part(Part::Sac(config.clone()));
             work.acting.push((me, total + eval_steps));
-            work.updates.push((me, iterations_over(config.schedule(), total)));
+            work.updates.push((me, iterations_over(config.train_schedule(), total)));
         }
         MethodConfig::Ea(config) => {
             let me = work.part(Part::Ea(config.clone()));
@@ -152,8 +152,8 @@ fn c2hrl_work(c2hrl: &C2hrlConfig, (td3, sac, ea): (&Td3Config, &SacConfig, &EaC
     let initial = if c2hrl.init_fitness == InitFitness::EvalUntrained { fitness_steps } else { 0.0 };
     for (i, member) in c2hrl.agents.iter().enumerate() {
         let (part, schedule) = match member {
-            PoolMember::Td3 => (work.part(Part::Td3(td3.clone())), Some(td3.schedule())),
-            PoolMember::Sac => (work.part(Part::Sac(sac.clone())), Some(sac.schedule())),
+            PoolMember::Td3 => (work.part(Part::Td3(td3.clone())), Some(td3.train_schedule())),
+            PoolMember::Sac => (work.part(Part::Sac(sac.clone())), Some(sac.train_schedule())),
             PoolMember::Ea => (work.part(Part::Ea(ea.clone())), None),
         };
         let own = f64::from(u8::from((i as f64) < forced)) + if i == to { iterations - forced } else { 0.0 };

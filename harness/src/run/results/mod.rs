@@ -186,7 +186,7 @@ pub fn stale_difference(meta: Option<&CellMeta>, now: &crate::experiment::Resolv
             "written by an older c2hrl, before cells stored their resolved configuration; rerun it with --force".into()
         }
         stored => stored
-            .and_then(|stored| crate::experiment::resolve::first_difference(stored, &now.to_json()))
+            .and_then(|stored| crate::experiment::first_difference(stored, &now.to_json()))
             .map_or_else(
                 || "its configuration hash differs".into(),
                 |d| format!("first difference, stored → now: {d}"),

@@ -123,7 +123,8 @@ impl Learner {
     }
 
     /// `key ours vs theirs` for every configuration key whose value differs, and for SAC the
-    /// training schedule in place of the keys it is made of: spinup2018 trains at each
+    /// training schedule in place of the keys it is made of (`schedule`, `update_after`,
+    /// `update_every`): spinup2018 trains at each
     /// episode's end and never reads `update_after` or `update_every`, so those keys alone
     /// would misstate when it trains.
     fn differences(&self, theirs: &Self) -> Vec<String> {
@@ -143,7 +144,7 @@ impl Learner {
             })
             .collect();
         if let (Self::Sac(ours), Self::Sac(theirs)) = (self, theirs) {
-            let (ours, theirs) = (ours.schedule(), theirs.schedule());
+            let (ours, theirs) = (ours.train_schedule(), theirs.train_schedule());
             if ours != theirs {
                 differences.push(format!("updates {} vs {}", describe(ours), describe(theirs)));
             }
@@ -159,8 +160,9 @@ impl Learner {
         };
         let Ok(serde_json::Value::Object(mut keys)) = value else { return None };
         if let Self::Sac(_) = self {
-            keys.remove("update_after");
-            keys.remove("update_every");
+            for key in ["schedule", "update_after", "update_every"] {
+                keys.remove(key);
+            }
         }
         Some((prefix, keys))
     }
