@@ -268,7 +268,7 @@ pub(crate) struct ThreadArgs {
 /// A thread count from 1 to the maximum a cell may use.
 pub(crate) fn threads_per_cell(text: &str) -> Result<usize, String> {
     let threads: usize = text.parse().map_err(|_| format!("{text:?} is not a whole number"))?;
-    harness::experiment::check_threads_per_cell(threads)?;
+    harness::experiment::check_threads_per_cell(threads).map_err(|e| e.to_string())?;
     Ok(threads)
 }
 

@@ -3,6 +3,7 @@
 
 mod cli;
 mod commands;
+mod error_text;
 
 use std::process::ExitCode;
 
@@ -126,7 +127,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            eprintln!("error: {}", error_text::error_text(&error));
             ExitCode::FAILURE
         }
     }

@@ -13,12 +13,26 @@ pub trait Named: Copy + PartialEq + 'static {
     fn name(self) -> &'static str;
 }
 
-/// Parses `name` (case-insensitively, surrounding spaces ignored) into a [`Named`] value; the
-/// error names the unknown value and lists the known ones, the default marked.
-pub fn parse_named<T: Named>(name: &str) -> Result<T, String> {
+/// A name that is none of a [`Named`] enum's: the message names it and lists the known ones,
+/// the default marked.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown {kind} {name:?}; known: {}", known.join(", "))]
+pub struct UnknownName {
+    pub kind: &'static str,
+    pub name: String,
+    pub known: Vec<String>,
+}
+
+/// Parses `name` (case-insensitively, surrounding spaces ignored) into a [`Named`] value.
+///
+/// # Errors
+/// [`UnknownName`] if it is none of `T`'s names.
+pub fn parse_named<T: Named>(name: &str) -> Result<T, UnknownName> {
     let wanted = name.trim().to_ascii_lowercase();
-    T::ALL.iter().copied().find(|v| v.name() == wanted).ok_or_else(|| {
-        let known: Vec<String> = T::ALL
+    T::ALL.iter().copied().find(|v| v.name() == wanted).ok_or_else(|| UnknownName {
+        kind: T::KIND,
+        name: name.to_owned(),
+        known: T::ALL
             .iter()
             .enumerate()
             .map(|(i, v)| {
@@ -28,8 +42,7 @@ pub fn parse_named<T: Named>(name: &str) -> Result<T, String> {
                     v.name().to_owned()
                 }
             })
-            .collect();
-        format!("unknown {} {name:?}; known: {}", T::KIND, known.join(", "))
+            .collect(),
     })
 }
 
@@ -60,7 +73,11 @@ mod tests {
         assert_eq!(parse_named::<Colour>(" Blue "), Ok(Colour::Blue));
         assert_eq!(
             parse_named::<Colour>("green"),
-            Err("unknown colour \"green\"; known: red (default), blue".to_owned())
+            Err(UnknownName {
+                kind: "colour",
+                name: "green".to_owned(),
+                known: vec!["red (default)".to_owned(), "blue".to_owned()]
+            })
         );
     }
 }

@@ -302,7 +302,7 @@ pub fn run_cell(
 
 pub fn status(file: &Path, profile: &str, out: &Path, jobs: Option<usize>) -> Result<ExitCode> {
     let experiment = Experiment::load(file, profile)?;
-    let gathered = harness::output::gather::gather(&experiment, out).map_err(anyhow::Error::msg)?;
+    let gathered = harness::output::gather::gather(&experiment, out)?;
     let report = harness::output::status::StatusReport::from_cells(&gathered.cells)?;
     println!("{} ({} profile) in {}", experiment.name, experiment.profile, out.display());
     print!("{}", report.render(jobs.unwrap_or_else(default_jobs)));
@@ -325,8 +325,7 @@ pub fn report(
 ) -> Result<ExitCode> {
     let experiment = Experiment::load(file, profile)?;
     let dir = dir.map_or_else(|| Path::new("reports").join(&experiment.results_name), Path::to_owned);
-    let summary =
-        harness::output::report::render(&experiment, out, &dir, allow_stale).map_err(anyhow::Error::msg)?;
+    let summary = harness::output::report::render(&experiment, out, &dir, allow_stale)?;
     let tables: Vec<String> = summary.tables.iter().map(ToString::to_string).collect();
     println!(
         "report of {} in {}: {} ({} figures, PNG and SVG), from {} of {} cells",
@@ -356,8 +355,7 @@ pub fn export(
 ) -> Result<ExitCode> {
     let experiment = Experiment::load(file, profile)?;
     let to = to.map_or_else(|| Path::new("exports").join(&experiment.results_name), Path::to_owned);
-    let written = harness::output::export::export(&experiment, out, &to, format, allow_stale)
-        .map_err(anyhow::Error::msg)?;
+    let written = harness::output::export::export(&experiment, out, &to, format, allow_stale)?;
     println!(
         "{} ({} profile) from {} into {}:",
         experiment.name,
@@ -374,8 +372,7 @@ pub fn export(
 pub fn diagnostics(file: &Path, profile: &str, out: &Path, only: Option<&str>) -> Result<ExitCode> {
     let mut experiment = Experiment::load(file, profile)?;
     experiment.select(only, None)?;
-    let cells =
-        harness::output::diagnostics_summary::summarise(&experiment, out).map_err(anyhow::Error::msg)?;
+    let cells = harness::output::diagnostics_summary::summarise(&experiment, out)?;
     if cells.is_empty() {
         println!(
             "no complete cell of {} in {} yet (`c2hrl status` shows where they stand)",

@@ -83,7 +83,7 @@ pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
         scratch.path()
     };
     let start = Instant::now();
-    let result = harness::run::grid::train_in(&experiment, dir).map_err(anyhow::Error::msg)?;
+    let result = harness::run::grid::train_in(&experiment, dir)?;
     let seconds = start.elapsed().as_secs_f64();
     println!("{:>10} {:>12}", "env steps", "eval return");
     for point in &result.curve {
@@ -107,7 +107,7 @@ pub fn train(args: &crate::cli::TrainArgs) -> Result<ExitCode> {
 }
 
 pub fn eval(policy: &Path, request: &harness::run::saved_policy::EvalRequest) -> Result<ExitCode> {
-    let done = harness::run::saved_policy::evaluate(policy, request).map_err(anyhow::Error::msg)?;
+    let done = harness::run::saved_policy::evaluate(policy, request)?;
     let h = &done.header;
     let pool = h.pool_index.map_or_else(String::new, |i| format!(", pool agent {i}"));
     println!(
@@ -151,7 +151,7 @@ pub fn render(
     }
     let request =
         harness::run::video::RenderRequest { task, seed, seconds, width, height, ..Default::default() };
-    let rendered = harness::run::video::render(policy, out, &request).map_err(anyhow::Error::msg)?;
+    let rendered = harness::run::video::render(policy, out, &request)?;
     println!(
         "{}: {} frames of {} ({} steps, return {:.1}{}) written to {}",
         policy.display(),
@@ -166,7 +166,7 @@ pub fn render(
 }
 
 pub fn curves_summary(files: &[PathBuf]) -> Result<ExitCode> {
-    let summary = harness::output::curves_summary::summarise(files).map_err(anyhow::Error::msg)?;
+    let summary = harness::output::curves_summary::summarise(files)?;
     let (lines, (final_mean, final_std), (best_mean, best_std)) =
         (summary.lines, summary.final_mean_std, summary.best_mean_std);
     println!("{:<50} {:>10} {:>12} {:>12}", "curve", "env steps", "final eval", "best eval");

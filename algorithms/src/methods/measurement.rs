@@ -14,7 +14,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::diagnostics::Diagnostics;
-use super::{Advance, Every, MethodError, Observer, Pause, Resumable, evaluate_and_report};
+use super::{Advance, Every, ExtendError, MethodError, Observer, Pause, Resumable, evaluate_and_report};
 use crate::env::Env;
 use crate::evaluation::{EvalPoint, Evaluator};
 use crate::policy::DeterministicPolicy;
@@ -115,13 +115,13 @@ impl<R: Deployable> Measured<R> {
     /// # Errors
     /// If the method measures itself (its schedule has its own budget), or `budget` is below
     /// the steps already taken.
-    pub fn extend_to(&mut self, budget: usize) -> Result<(), String> {
+    pub fn extend_to(&mut self, budget: usize) -> Result<(), ExtendError> {
         let taken = self.run.env_steps();
         let Some(schedule) = self.schedule.as_mut() else {
-            return Err("a run measuring itself (eval.budget = finish_unit) ends at its own budget".into());
+            return Err(ExtendError::MeasuresItself);
         };
         if budget < taken {
-            return Err(format!("a run at step {taken} cannot stop at {budget}: budgets only grow"));
+            return Err(ExtendError::Shrinks { taken, budget });
         }
         schedule.budget = budget;
         Ok(())

@@ -188,6 +188,25 @@ pub enum MethodError {
     Eval(#[from] EvalError),
 }
 
+/// Why a complete run cannot be continued to a larger budget and be exactly the longer run
+/// (the cell's extension): something in its schedule depends on the budget besides where it
+/// stops.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ExtendError {
+    #[error("the EA's last episode ends at its budget")]
+    EaLastEpisode,
+    /// CERL or C2HRL finishes its unit (generation, iteration) past the budget unless the
+    /// key `unless` says otherwise.
+    #[error("{method} finishes its {unit} past the budget unless {unless}")]
+    FinishesItsUnit { method: &'static str, unit: &'static str, unless: &'static str },
+    #[error("a run measuring itself (eval.budget = finish_unit) ends at its own budget")]
+    MeasuresItself,
+    #[error("C2HRL's growth (Eq. 8) divides by the budget unless c2hrl.growth_horizon_steps is set")]
+    GrowthDividesByBudget,
+    #[error("a run at step {taken} cannot stop at {budget}: budgets only grow")]
+    Shrinks { taken: usize, budget: usize },
+}
+
 /// The methods, by the names experiment files and the CLI use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -241,7 +260,7 @@ impl std::fmt::Display for MethodName {
 }
 
 impl std::str::FromStr for MethodName {
-    type Err = String;
+    type Err = crate::named::UnknownName;
     fn from_str(name: &str) -> Result<Self, Self::Err> {
         parse_named(name)
     }

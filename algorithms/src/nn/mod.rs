@@ -26,7 +26,7 @@ pub use activation::Activation;
 pub use adam::Adam;
 pub use init::Init;
 pub use layer_norm::Norm;
-pub use mlp::{LayerSpec, Mlp, Tape, Tensor, TensorKind};
+pub use mlp::{LayerSpec, Mlp, ShapeError, Tape, Tensor, TensorKind};
 
 /// The scalar types networks are built on (`f32` for agents, `f64` for gradient checks).
 pub trait Float:

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use toml::{Table, Value};
 
-use super::{ConfigError, Experiment, PAPER_PROFILE, ResolvedCell};
+use super::{ConfigError, Experiment, Invalid, PAPER_PROFILE, ResolvedCell};
 
 /// What `c2hrl train` was asked to run.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,20 +49,16 @@ const ORIGIN: &str = "<command line>";
 impl Experiment {
     /// The experiment of one cell that `one` describes.
     pub fn one_cell(one: &OneCell<'_>) -> Result<Self, ConfigError> {
-        let invalid = |key: &str, message: String| ConfigError::Invalid {
-            path: ORIGIN.into(),
-            key: key.to_owned(),
-            message,
-        };
+        let invalid = Invalid { path: Path::new(ORIGIN) };
         let int = |n: usize, key: &str| {
-            i64::try_from(n).map(Value::Integer).map_err(|_| invalid(key, format!("{n} is too large")))
+            i64::try_from(n).map(Value::Integer).map_err(|_| invalid.at(key, format!("{n} is too large")))
         };
         let mut file = Table::new();
         file.insert("name".into(), Value::String("train".into()));
         file.insert("tasks".into(), Value::Array(vec![Value::String(one.task.into())]));
         file.insert("methods".into(), Value::Array(vec![Value::String(one.method.into())]));
-        let seed =
-            i64::try_from(one.seed).map_err(|_| invalid("--seed", format!("{} is too large", one.seed)))?;
+        let seed = i64::try_from(one.seed)
+            .map_err(|_| invalid.at("--seed", format!("{} is too large", one.seed)))?;
         file.insert("seeds".into(), Value::Array(vec![Value::Integer(seed)]));
         file.insert("total_steps".into(), int(one.total_steps, "--total-steps")?);
         let mut eval = Table::new();
@@ -76,7 +72,7 @@ impl Experiment {
         if let Some(preset) = one.preset {
             let section = one.method.trim().to_ascii_lowercase();
             if section != "td3" && section != "sac" {
-                return Err(invalid(
+                return Err(invalid.at(
                     "--preset",
                     format!("{:?} has no presets; only td3 and sac do (got {preset:?})", one.method),
                 ));

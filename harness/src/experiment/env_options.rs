@@ -12,7 +12,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use super::overrides::overlay;
+use super::overrides::{OverrideError, overlay};
 use crate::world::tasks::{self, Compat, TaskId, TaskOptions};
 
 /// The options of one task as an experiment sets them; the default is Gymnasium v4's.
@@ -50,22 +50,32 @@ impl EnvOptions {
     /// The options of `task` in an `env` section (a table of tables by task name), checked:
     /// an unknown task, an unknown key, or an option the task does not have is an error
     /// naming it.
-    pub fn for_task(section: &toml::Table, task: TaskId) -> Result<Self, (String, String)> {
+    pub fn for_task(section: &toml::Table, task: TaskId) -> Result<Self, (String, TaskOptionError)> {
         let mut options = Self::default();
         for (name, value) in section {
             let key = format!("env.{name}");
-            let named = TaskId::from_str(name).map_err(|e| (key.clone(), e.to_string()))?;
-            let table = value
-                .as_table()
-                .ok_or_else(|| (key.clone(), "must be a table of the task's options".to_owned()))?;
-            let parsed: Self = overlay(&Self::default(), table, &key).map_err(|e| (key.clone(), e))?;
-            tasks::check_options(named, parsed.task_options()).map_err(|e| (key.clone(), e.to_string()))?;
+            let named = TaskId::from_str(name).map_err(|e| (key.clone(), e.into()))?;
+            let table = value.as_table().ok_or_else(|| (key.clone(), TaskOptionError::NotATable))?;
+            let parsed: Self = overlay(&Self::default(), table, &key).map_err(|e| (key.clone(), e.into()))?;
+            tasks::check_options(named, parsed.task_options()).map_err(|e| (key.clone(), e.into()))?;
             if named == task {
                 options = parsed;
             }
         }
         Ok(options)
     }
+}
+
+/// Why a task's options (`env.<task>`) cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum TaskOptionError {
+    /// No such task, or an option the task does not have.
+    #[error(transparent)]
+    Task(#[from] tasks::TaskError),
+    #[error("must be a table of the task's options")]
+    NotATable,
+    #[error(transparent)]
+    Override(#[from] OverrideError),
 }
 
 #[cfg(test)]
@@ -86,13 +96,15 @@ mod tests {
         let hopper =
             EnvOptions::for_task(&section("[hopper]\ncompat = \"v2-mujoco-py-2.x\""), TaskId::Hopper)
                 .unwrap_err();
-        assert!(hopper.0 == "env.hopper" && hopper.1.contains("same as its v4"), "{hopper:?}");
+        assert!(hopper.0 == "env.hopper" && hopper.1.to_string().contains("same as its v4"), "{hopper:?}");
         let both = section("[ant]\ncompat = \"v2-mujoco-py-2.x\"\nuse_contact_forces = true");
-        assert!(EnvOptions::for_task(&both, TaskId::Ant).unwrap_err().1.contains("one or the other"));
+        assert!(
+            EnvOptions::for_task(&both, TaskId::Ant).unwrap_err().1.to_string().contains("one or the other")
+        );
         let typo = EnvOptions::for_task(&section("[ant]\ncontact = true"), TaskId::Ant).unwrap_err();
-        assert!(typo.1.contains("use_contact_forces"), "{typo:?}");
+        assert!(typo.1.to_string().contains("use_contact_forces"), "{typo:?}");
         let version = EnvOptions::for_task(&section("[ant]\ncompat = \"v3\""), TaskId::Ant).unwrap_err();
-        assert!(version.1.contains("v2-mujoco-py-2.x"), "{version:?}");
+        assert!(version.1.to_string().contains("v2-mujoco-py-2.x"), "{version:?}");
         let task = EnvOptions::for_task(&section("[ants]\nimpact_cost = true"), TaskId::Ant).unwrap_err();
         assert!(task.0 == "env.ants", "{task:?}");
     }

@@ -44,6 +44,7 @@ pub mod command_line;
 pub mod env_options;
 pub mod file;
 pub mod overrides;
+mod problem;
 pub mod resolve;
 mod sections;
 mod select;
@@ -59,12 +60,14 @@ use std::str::FromStr;
 
 use algorithms::evaluation::EvalConfig;
 use algorithms::methods::MethodName;
-use algorithms::named::Named as _;
+use algorithms::named::{Named as _, UnknownName};
 
 pub use canonical::{first_difference, lineage_of};
 pub use env_options::EnvOptions;
 pub use file::{ExperimentFile, Profile};
 use overrides::MethodOverrides;
+pub(crate) use problem::Invalid;
+pub use problem::Problem;
 pub use resolve::{MethodConfig, ResolveError, ResolvedCell, StepScale};
 use sections::{Sections, check_overrides, parse_overrides};
 pub use tables::{NormaliseTo, TableId};
@@ -145,23 +148,35 @@ pub enum ConfigError {
     Io { path: PathBuf, source: std::io::Error },
     #[error("{}: {message}", path.display())]
     Syntax { path: PathBuf, message: String },
-    #[error("{}: `{key}`: {message}", path.display())]
-    Invalid { path: PathBuf, key: String, message: String },
+    #[error("{}: `{key}`: {problem}", path.display())]
+    Invalid {
+        path: PathBuf,
+        key: String,
+        #[source]
+        problem: Problem,
+    },
 }
 
 /// Why `threads` cannot be a cell's thread count, if it cannot.
 ///
 /// # Errors
 /// If it is 0 or above [`file::MAX_THREADS_PER_CELL`].
-pub fn check_threads_per_cell(threads: usize) -> Result<(), String> {
+pub fn check_threads_per_cell(threads: usize) -> Result<(), ThreadCountError> {
     if (1..=file::MAX_THREADS_PER_CELL).contains(&threads) {
         Ok(())
     } else {
-        Err(format!(
-            "must be a number of threads from 1 to {} (1 runs each cell on one core), not {threads}",
-            file::MAX_THREADS_PER_CELL
-        ))
+        Err(ThreadCountError { threads })
     }
+}
+
+/// A thread count a cell cannot run with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "must be a number of threads from 1 to {} (1 runs each cell on one core), not {threads}",
+    file::MAX_THREADS_PER_CELL
+)]
+pub struct ThreadCountError {
+    pub threads: usize,
 }
 
 /// The built-in full-scale profile.
@@ -187,33 +202,27 @@ impl Experiment {
     pub fn parse(text: &str, path: &Path, profile: &str) -> Result<Self, ConfigError> {
         let file: ExperimentFile = toml::from_str(text)
             .map_err(|e| ConfigError::Syntax { path: path.to_owned(), message: e.to_string() })?;
-        let invalid = |key: &str, message: String| ConfigError::Invalid {
-            path: path.to_owned(),
-            key: key.to_owned(),
-            message,
-        };
+        let invalid = Invalid { path };
         if file.name.trim().is_empty() || file.name.contains(['/', '\\']) {
-            return Err(invalid(
-                "name",
-                "must be a non-empty name without slashes (it names the results folder)".into(),
-            ));
+            return Err(
+                invalid.at("name", "must be a non-empty name without slashes (it names the results folder)")
+            );
         }
-        let tasks =
-            parse_list(&file.tasks, "tasks", |t| TaskId::from_str(t).map_err(|e| e.to_string()), &invalid)?;
+        let tasks = parse_list(&file.tasks, "tasks", TaskId::from_str, &invalid)?;
         let variants = parse_variants(&file, &invalid)?;
         let methods = distinct(variants.iter().map(|v| v.method));
         let (iteration_steps, overrides) = parse_overrides(&Sections::of_file(&file), &invalid)?;
         check_overrides(&overrides, tasks[0], &invalid)?;
         check_profiles(&file.profiles, &invalid)?;
         check_threads_per_cell(file.run.threads_per_cell)
-            .map_err(|message| invalid("run.threads_per_cell", message))?;
+            .map_err(|problem| invalid.at("run.threads_per_cell", problem))?;
         let (scale, seeds) = if profile == PAPER_PROFILE {
             (1.0, file.seeds.clone())
         } else {
             let p = file.profiles.get(profile).ok_or_else(|| {
                 let mut known: Vec<&str> = vec![PAPER_PROFILE];
                 known.extend(file.profiles.keys().map(String::as_str));
-                invalid("profiles", format!("has no profile {profile:?}; known: {}", known.join(", ")))
+                invalid.at("profiles", format!("has no profile {profile:?}; known: {}", known.join(", ")))
             })?;
             (p.scale, p.seeds.clone().unwrap_or_else(|| file.seeds.clone()))
         };
@@ -346,15 +355,15 @@ fn results_name(name: &str, profile: &str) -> String {
 
 /// `report.tables` (default: every table whose methods and tasks the experiment runs) and
 /// `report.normalise_to`, with `metrics.std_ddof` checked.
-fn parse_report<E: Fn(&str, String) -> ConfigError>(
+fn parse_report(
     file: &ExperimentFile,
     methods: &[MethodName],
     tasks: &[TaskId],
-    invalid: &E,
+    invalid: &Invalid<'_>,
 ) -> Result<(Vec<TableId>, NormaliseTo), ConfigError> {
     let report = &file.report;
     if file.metrics.std_ddof > 1 {
-        return Err(invalid(
+        return Err(invalid.at(
             "metrics.std_ddof",
             format!("is {}; it must be 0 (the population std) or 1 (the sample std)", file.metrics.std_ddof),
         ));
@@ -364,7 +373,7 @@ fn parse_report<E: Fn(&str, String) -> ConfigError>(
         None => TableId::ALL.into_iter().filter(|t| t.applies_to(methods, tasks)).collect(),
     };
     let normalise_to = match &report.normalise_to {
-        Some(name) => name.parse().map_err(|e: String| invalid("report.normalise_to", e))?,
+        Some(name) => name.parse().map_err(|e: UnknownName| invalid.at("report.normalise_to", e))?,
         None => NormaliseTo::default(),
     };
     Ok((tables, normalise_to))
@@ -372,10 +381,7 @@ fn parse_report<E: Fn(&str, String) -> ConfigError>(
 
 /// The configurations of `file`: its plain `methods` (which may be left out when it declares
 /// `[[variants]]` or a `[sweep]`), its variants and its sweep's points.
-fn parse_variants<E: Fn(&str, String) -> ConfigError>(
-    file: &ExperimentFile,
-    invalid: &E,
-) -> Result<Vec<VariantSpec>, ConfigError> {
+fn parse_variants(file: &ExperimentFile, invalid: &Invalid<'_>) -> Result<Vec<VariantSpec>, ConfigError> {
     let declares_variants = !file.variants.is_empty() || file.sweep.is_some();
     let methods = if file.methods.is_empty() && declares_variants {
         Vec::new()
@@ -383,44 +389,40 @@ fn parse_variants<E: Fn(&str, String) -> ConfigError>(
         parse_list(&file.methods, "methods", MethodName::from_str, invalid)?
     };
     variants::declared(&methods, &file.variants, file.sweep.as_ref())
-        .map_err(|(key, message)| invalid(&key, message))
+        .map_err(|(key, message)| invalid.at(&key, message))
 }
 
 /// The profile's evaluation episodes and frequency where it sets them (else the evaluation
 /// sections' own, the frequency scaled), each checked positive.
-fn profile_evaluation<E: Fn(&str, String) -> ConfigError>(
+fn profile_evaluation(
     file: &ExperimentFile,
     profile: &str,
-    invalid: &E,
+    invalid: &Invalid<'_>,
 ) -> Result<(Option<usize>, Option<usize>), ConfigError> {
     let chosen = file.profiles.get(profile);
     // The profile's own 0 is its key's fault; the file's 0 is refused as `eval.episodes` by
     // the cells' check.
     if chosen.and_then(|p| p.eval_episodes) == Some(0) {
-        return Err(invalid(&format!("profiles.{profile}.eval_episodes"), "must be positive".into()));
+        return Err(invalid.at(&format!("profiles.{profile}.eval_episodes"), "must be positive"));
     }
     let episodes = chosen.and_then(|p| p.eval_episodes);
     let freq_steps = chosen.and_then(|p| p.eval_freq_steps);
     if freq_steps == Some(0) {
-        return Err(invalid(&format!("profiles.{profile}.eval_freq_steps"), "must be positive".into()));
+        return Err(invalid.at(&format!("profiles.{profile}.eval_freq_steps"), "must be positive"));
     }
     Ok((episodes, freq_steps))
 }
 
 /// Profiles other than the built-in `paper`, with scales in (0, 1].
-fn check_profiles<E: Fn(&str, String) -> ConfigError>(
-    profiles: &BTreeMap<String, Profile>,
-    invalid: &E,
-) -> Result<(), ConfigError> {
+fn check_profiles(profiles: &BTreeMap<String, Profile>, invalid: &Invalid<'_>) -> Result<(), ConfigError> {
     for (name, p) in profiles {
         if name == PAPER_PROFILE {
-            return Err(invalid(
-                "profiles.paper",
-                "is built in (the file as written) and cannot be redefined".into(),
-            ));
+            return Err(
+                invalid.at("profiles.paper", "is built in (the file as written) and cannot be redefined")
+            );
         }
         if !(p.scale > 0.0 && p.scale <= 1.0) {
-            return Err(invalid(
+            return Err(invalid.at(
                 &format!("profiles.{name}.scale"),
                 format!("is {}; a scale must lie in (0, 1]", p.scale),
             ));
@@ -445,11 +447,11 @@ struct VariantBase<'a> {
 
 /// Every cell resolved under its variant's sections (the file's, with the variant's keys
 /// merged over them); an error names the key.
-fn resolve_variants<E: Fn(&str, String) -> ConfigError>(
+fn resolve_variants(
     variants: &[VariantSpec],
     cells: &[Cell],
     base: &VariantBase<'_>,
-    invalid: &E,
+    invalid: &Invalid<'_>,
 ) -> Result<BTreeMap<Cell, ResolvedCell>, ConfigError> {
     let VariantBase { file, total_steps, eval, scaled, scale_eval, diagnostics_every_steps, scale } = *base;
     let mut resolved = BTreeMap::new();
@@ -459,7 +461,7 @@ fn resolve_variants<E: Fn(&str, String) -> ConfigError>(
         let variant_eval = match v.overrides.get("eval") {
             Some(toml::Value::Table(table)) => {
                 let eval = overrides::overlay(&file.eval, table, "eval")
-                    .map_err(|message| invalid(&format!("variant {}", v.name), message))?;
+                    .map_err(|message| invalid.at(&format!("variant {}", v.name), message))?;
                 scale_eval(&eval)
             }
             _ => eval.clone(),
@@ -483,38 +485,38 @@ fn resolve_variants<E: Fn(&str, String) -> ConfigError>(
 }
 
 /// Every cell resolved under `settings`; an error names the method's section.
-fn resolve_cells<E: Fn(&str, String) -> ConfigError>(
+fn resolve_cells(
     cells: &[Cell],
     settings: &resolve::Settings<'_>,
-    invalid: &E,
+    invalid: &Invalid<'_>,
 ) -> Result<BTreeMap<Cell, ResolvedCell>, ConfigError> {
     cells
         .iter()
         .map(|c| {
             let section = if c.method.c2hrl_variant().is_some() { "c2hrl" } else { c.method.name() };
             let config =
-                resolve::resolve(c.task, c.method, c.seed, settings).map_err(|e| invalid(section, e.0))?;
-            config.check().map_err(|e| invalid(&e.key, e.problem))?;
-            resolve::check_measurement(&config).map_err(|(key, message)| invalid(&key, message))?;
+                resolve::resolve(c.task, c.method, c.seed, settings).map_err(|e| invalid.at(section, e))?;
+            config.check().map_err(|e| invalid.out_of_range(e))?;
+            resolve::check_measurement(&config).map_err(|(key, message)| invalid.at(&key, message))?;
             Ok((c.clone(), config))
         })
         .collect()
 }
 
 /// Parses every name of a list key, refusing empty lists and duplicates.
-fn parse_list<T: PartialEq, E: Fn(&str, String) -> ConfigError>(
+fn parse_list<T: PartialEq, P: Into<Problem>>(
     names: &[String],
     key: &str,
-    parse: impl Fn(&str) -> Result<T, String>,
-    invalid: &E,
+    parse: impl Fn(&str) -> Result<T, P>,
+    invalid: &Invalid<'_>,
 ) -> Result<Vec<T>, ConfigError> {
     if names.is_empty() {
-        return Err(invalid(key, "must list at least one".into()));
+        return Err(invalid.at(key, "must list at least one"));
     }
     let values =
-        names.iter().map(|n| parse(n).map_err(|m| invalid(key, m))).collect::<Result<Vec<T>, _>>()?;
+        names.iter().map(|n| parse(n).map_err(|m| invalid.at(key, m))).collect::<Result<Vec<T>, _>>()?;
     match first_repeat(&values) {
-        Some(i) => Err(invalid(key, format!("lists {:?} twice", names[i]))),
+        Some(i) => Err(invalid.at(key, format!("lists {:?} twice", names[i]))),
         None => Ok(values),
     }
 }
@@ -535,16 +537,12 @@ fn first_repeat<T: PartialEq>(values: &[T]) -> Option<usize> {
     (0..values.len()).find(|&i| values[..i].contains(&values[i]))
 }
 
-fn check_unique<E: Fn(&str, String) -> ConfigError>(
-    seeds: &[u64],
-    key: &str,
-    invalid: &E,
-) -> Result<(), ConfigError> {
+fn check_unique(seeds: &[u64], key: &str, invalid: &Invalid<'_>) -> Result<(), ConfigError> {
     if seeds.is_empty() {
-        return Err(invalid(key, "must list at least one seed".into()));
+        return Err(invalid.at(key, "must list at least one seed"));
     }
     match first_repeat(seeds) {
-        Some(i) => Err(invalid(key, format!("lists seed {} twice", seeds[i]))),
+        Some(i) => Err(invalid.at(key, format!("lists seed {} twice", seeds[i]))),
         None => Ok(()),
     }
 }

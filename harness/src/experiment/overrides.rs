@@ -33,14 +33,40 @@ impl MethodOverrides {
 /// `base` with every key of `table` replacing its field (recursively for nested tables).
 /// An unknown key or a value of the wrong type is an error naming `section.key` and the
 /// allowed keys.
-pub fn overlay<T: Serialize + DeserializeOwned>(base: &T, table: &Table, section: &str) -> Result<T, String> {
-    let mut value =
-        Value::try_from(base).map_err(|e| format!("`{section}`: cannot represent the defaults: {e}"))?;
+pub fn overlay<T: Serialize + DeserializeOwned>(
+    base: &T,
+    table: &Table,
+    section: &str,
+) -> Result<T, OverrideError> {
+    let mut value = Value::try_from(base).map_err(|e| OverrideError::Unrepresentable {
+        section: section.to_owned(),
+        message: e.to_string(),
+    })?;
     merge(&mut value, table, section)?;
-    value.try_into().map_err(|e: toml::de::Error| {
-        let at = culprit(base, table, section).unwrap_or_else(|| section.to_owned());
-        format!("`{at}`: {}", e.message())
+    value.try_into().map_err(|e: toml::de::Error| OverrideError::Rejected {
+        path: culprit(base, table, section).unwrap_or_else(|| section.to_owned()),
+        message: e.message().to_owned(),
     })
+}
+
+/// Why an override cannot be applied.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OverrideError {
+    #[error("unknown key `{path}`; known: {}", known.join(", "))]
+    UnknownKey { path: String, known: Vec<String> },
+    #[error("`{path}` is a single value, not a table")]
+    NotATable { path: String },
+    #[error("`{path}` is a table of keys, not a single value")]
+    TableExpected { path: String },
+    #[error("`{path}` must be {expected} like its default {default}, not {given}")]
+    WrongType { path: String, expected: &'static str, default: String, given: String },
+    /// The value has the right type but is not allowed (a string that is none of an enum's
+    /// names, say), in the deserialiser's words.
+    #[error("`{path}`: {message}")]
+    Rejected { path: String, message: String },
+    /// A bug: the defaults do not fit in TOML.
+    #[error("`{section}`: cannot represent the defaults: {message}")]
+    Unrepresentable { section: String, message: String },
 }
 
 /// The dotted key of `table` that alone makes `base` fail to deserialise (a string that is
@@ -72,23 +98,27 @@ fn leaves(table: &Table, prefix: &[String]) -> Vec<(Vec<String>, Value)> {
         .collect()
 }
 
-fn merge(into: &mut Value, table: &Table, section: &str) -> Result<(), String> {
+fn merge(into: &mut Value, table: &Table, section: &str) -> Result<(), OverrideError> {
     let Some(fields) = into.as_table_mut() else {
-        return Err(format!("`{section}` is a single value, not a table"));
+        return Err(OverrideError::NotATable { path: section.to_owned() });
     };
     for (key, new) in table {
         let path = format!("{section}.{key}");
         let Some(old) = fields.get_mut(key) else {
-            let known: Vec<&str> = fields.keys().map(String::as_str).collect();
-            return Err(format!("unknown key `{path}`; known: {}", known.join(", ")));
+            return Err(OverrideError::UnknownKey { path, known: fields.keys().cloned().collect() });
         };
         match (old.is_table(), new) {
             (true, Value::Table(inner)) => merge(old, inner, &path)?,
-            (true, _) => return Err(format!("`{path}` is a table of keys, not a single value")),
+            (true, _) => return Err(OverrideError::TableExpected { path }),
             (false, _)
                 if std::mem::discriminant(old) != std::mem::discriminant(new) && !both_numbers(old, new) =>
             {
-                return Err(format!("`{path}` must be {} like its default {old}, not {new}", kind(old)));
+                return Err(OverrideError::WrongType {
+                    path,
+                    expected: kind(old),
+                    default: old.to_string(),
+                    given: new.to_string(),
+                });
             }
             (false, _) => *old = coerce(old, new),
         }
@@ -156,17 +186,23 @@ mod tests {
     fn bad_overrides_name_the_key_and_what_is_allowed() {
         let base = Td3Config::preset(Td3Preset::Paper2018, "hopper");
         let not_a_name = overlay(&base, &table("tau = 0.01\nschedule = \"sometimes\""), "td3").unwrap_err();
-        assert!(not_a_name.starts_with("`td3.schedule`: unknown variant `sometimes`"), "{not_a_name}");
+        assert!(
+            not_a_name.to_string().starts_with("`td3.schedule`: unknown variant `sometimes`"),
+            "{not_a_name}"
+        );
         let nested = overlay(&C2hrlConfig::default(), &table("[hm]\ncapacity = 5\nmix = \"all\""), "c2hrl")
             .unwrap_err();
-        assert!(nested.starts_with("`c2hrl.hm.mix`: unknown variant `all`"), "{nested}");
+        assert!(nested.to_string().starts_with("`c2hrl.hm.mix`: unknown variant `all`"), "{nested}");
         let unknown = overlay(&base, &table("hiden = [1]"), "td3").unwrap_err();
-        assert!(unknown.contains("unknown key `td3.hiden`") && unknown.contains("hidden"), "{unknown}");
+        assert!(
+            unknown.to_string().contains("unknown key `td3.hiden`") && unknown.to_string().contains("hidden"),
+            "{unknown}"
+        );
         let wrong = overlay(&base, &table("batch_size = \"big\""), "td3").unwrap_err();
-        assert!(wrong.contains("`td3.batch_size` must be an integer"), "{wrong}");
+        assert!(wrong.to_string().contains("`td3.batch_size` must be an integer"), "{wrong}");
         let negative = overlay(&base, &table("batch_size = -3"), "td3").unwrap_err();
-        assert!(negative.contains("td3"), "{negative}");
+        assert!(negative.to_string().contains("td3"), "{negative}");
         let style = overlay(&base, &table("style = \"keras\""), "td3").unwrap_err();
-        assert!(style.contains("fujimoto") && style.contains("cerl"), "{style}");
+        assert!(style.to_string().contains("fujimoto") && style.to_string().contains("cerl"), "{style}");
     }
 }

@@ -12,13 +12,14 @@ use algorithms::agents::ea::EaConfig;
 use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset};
 use algorithms::check::{self, ParamError};
 use algorithms::evaluation::{BudgetRule, EvalConfig};
-use algorithms::methods::MethodName;
 use algorithms::methods::c2hrl::{C2hrlConfig, Variant};
 use algorithms::methods::cerl::{CerlConfig, EaConstants};
+use algorithms::methods::{ExtendError, MethodName};
+use algorithms::named::UnknownName;
 use serde::{Deserialize, Serialize};
 
-use super::env_options::EnvOptions;
-use super::overrides::{MethodOverrides, overlay};
+use super::env_options::{EnvOptions, TaskOptionError};
+use super::overrides::{MethodOverrides, OverrideError, overlay};
 use super::variants::VariantName;
 use crate::world::tasks::TaskId;
 
@@ -155,19 +156,22 @@ impl ResolvedCell {
     /// For the EA (its last episode ends at its budget), a CERL or C2HRL run that finishes its
     /// unit past the budget (`eval.budget = finish_unit`), and C2HRL whose Eq. 8 divides by
     /// the budget (`c2hrl.growth_horizon_steps` unset).
-    pub fn extends(&self) -> Result<(), String> {
+    pub fn extends(&self) -> Result<(), ExtendError> {
         match &self.config {
-            MethodConfig::Ea(_) => Err("the EA's last episode ends at its budget".into()),
+            MethodConfig::Ea(_) => Err(ExtendError::EaLastEpisode),
             MethodConfig::Cerl { .. } if self.eval.budget == BudgetRule::Hard => Ok(()),
-            MethodConfig::Cerl { .. } => {
-                Err("CERL finishes its generation past the budget under eval.budget = finish_unit".into())
-            }
-            MethodConfig::C2hrl { c2hrl, .. } if !c2hrl.measured() => {
-                Err("C2HRL finishes its iteration past the budget unless c2hrl.eval_policy = deployed".into())
-            }
+            MethodConfig::Cerl { .. } => Err(ExtendError::FinishesItsUnit {
+                method: "CERL",
+                unit: "generation",
+                unless: "eval.budget = hard",
+            }),
+            MethodConfig::C2hrl { c2hrl, .. } if !c2hrl.measured() => Err(ExtendError::FinishesItsUnit {
+                method: "C2HRL",
+                unit: "iteration",
+                unless: "c2hrl.eval_policy = deployed",
+            }),
             MethodConfig::C2hrl { c2hrl, .. } if c2hrl.growth_horizon_steps == 0 => {
-                Err("C2HRL's growth (Eq. 8) divides by the budget unless c2hrl.growth_horizon_steps is set"
-                    .into())
+                Err(ExtendError::GrowthDividesByBudget)
             }
             MethodConfig::Td3(_) | MethodConfig::Sac(_) | MethodConfig::C2hrl { .. } => Ok(()),
         }
@@ -175,9 +179,21 @@ impl ResolvedCell {
 }
 
 /// A configuration that cannot be built, with the key at fault in the message.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{0}")]
-pub struct ResolveError(pub String);
+#[derive(Debug, thiserror::Error)]
+pub enum ResolveError {
+    #[error(transparent)]
+    Override(#[from] OverrideError),
+    /// `td3.preset` or `sac.preset` names no preset.
+    #[error(transparent)]
+    Preset(#[from] UnknownName),
+    /// A task option (`env.<task>.*`) that the task does not have or cannot take.
+    #[error("`{key}`: {source}")]
+    TaskOption { key: String, source: TaskOptionError },
+    #[error(
+        "`c2hrl.agents` is {agents:?}; the pool lists each of td3, sac and ea at most once, and at least one"
+    )]
+    PoolMembers { agents: Vec<&'static str> },
+}
 
 fn saves() -> bool {
     true
@@ -227,8 +243,8 @@ pub fn resolve(
         variant,
         env,
     } = *settings;
-    let env = EnvOptions::for_task(env, task)
-        .map_err(|(key, message)| ResolveError(format!("`{key}`: {message}")))?;
+    let env =
+        EnvOptions::for_task(env, task).map_err(|(key, source)| ResolveError::TaskOption { key, source })?;
     let c2hrl = |variant| -> Result<MethodConfig, ResolveError> {
         Ok(MethodConfig::C2hrl {
             c2hrl: c2hrl_config(variant, total_steps, iteration_steps, overrides, scale)?,
@@ -363,25 +379,23 @@ fn td3_config(
     overrides: &MethodOverrides,
     scale: StepScale,
 ) -> Result<Td3Config, ResolveError> {
-    let preset = MethodOverrides::preset(&overrides.td3)
-        .map_or(Ok(Td3Preset::Paper2018), Td3Preset::from_str)
-        .map_err(ResolveError)?;
+    let preset =
+        MethodOverrides::preset(&overrides.td3).map_or(Ok(Td3Preset::Paper2018), Td3Preset::from_str)?;
     let base = Td3Config::preset(preset, task.name());
-    Ok(scale.td3(overlay(&base, &without_preset(&overrides.td3), "td3").map_err(ResolveError)?))
+    Ok(scale.td3(overlay(&base, &without_preset(&overrides.td3), "td3")?))
 }
 
 /// SAC's configuration, as [`td3_config`] (default preset spinup2018).
 fn sac_config(overrides: &MethodOverrides, scale: StepScale) -> Result<SacConfig, ResolveError> {
-    let preset = MethodOverrides::preset(&overrides.sac)
-        .map_or(Ok(SacPreset::Spinup2018), SacPreset::from_str)
-        .map_err(ResolveError)?;
+    let preset =
+        MethodOverrides::preset(&overrides.sac).map_or(Ok(SacPreset::Spinup2018), SacPreset::from_str)?;
     let base = SacConfig::preset(preset);
-    Ok(scale.sac(overlay(&base, &without_preset(&overrides.sac), "sac").map_err(ResolveError)?))
+    Ok(scale.sac(overlay(&base, &without_preset(&overrides.sac), "sac")?))
 }
 
 /// The EA's configuration for `task` with the `ea.*` overrides.
 fn ea_config(task: TaskId, overrides: &MethodOverrides) -> Result<EaConfig, ResolveError> {
-    overlay(&EaConfig::for_task(task.name()), &overrides.ea, "ea").map_err(ResolveError)
+    Ok(overlay(&EaConfig::for_task(task.name()), &overrides.ea, "ea")?)
 }
 
 /// CERL's configuration with the `cerl.*` overrides, then the profile's scale.
@@ -391,7 +405,7 @@ fn cerl_config(
     scale: StepScale,
 ) -> Result<CerlConfig, ResolveError> {
     let base = CerlConfig { total_steps, ..CerlConfig::default() };
-    let config = overlay(&base, &overrides.cerl, "cerl").map_err(ResolveError)?;
+    let config = overlay(&base, &overrides.cerl, "cerl")?;
     Ok(scale.cerl(config, Td3Config::cerl(0.99).batch_size))
 }
 
@@ -405,15 +419,12 @@ fn c2hrl_config(
     scale: StepScale,
 ) -> Result<C2hrlConfig, ResolveError> {
     let base = C2hrlConfig::for_variant(variant);
-    let mut config = scale.c2hrl(overlay(&base, &overrides.c2hrl, "c2hrl").map_err(ResolveError)?);
+    let mut config = scale.c2hrl(overlay(&base, &overrides.c2hrl, "c2hrl")?);
     config.total_steps = total_steps;
     config.iteration_steps = iteration_steps;
     let members = &config.agents;
     if members.is_empty() || (1..members.len()).any(|i| members[..i].contains(&members[i])) {
-        return Err(ResolveError(format!(
-            "`c2hrl.agents` is {:?}; the pool lists each of td3, sac and ea at most once, and at least one",
-            members.iter().map(|m| m.name()).collect::<Vec<_>>()
-        )));
+        return Err(ResolveError::PoolMembers { agents: members.iter().map(|m| m.name()).collect() });
     }
     Ok(config)
 }

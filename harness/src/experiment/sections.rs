@@ -8,7 +8,7 @@ use algorithms::methods::c2hrl::C2hrlConfig;
 use algorithms::named::Named as _;
 
 use super::overrides::MethodOverrides;
-use super::{ConfigError, ExperimentFile, StepScale, resolve, variants};
+use super::{ConfigError, ExperimentFile, Invalid, StepScale, resolve, variants};
 use crate::world::tasks::TaskId;
 
 /// The override sections of an experiment file, or of one of its variants (the file's
@@ -50,26 +50,21 @@ impl Sections {
 }
 
 /// T (`c2hrl.iteration_steps`, unscaled) and the per-method override tables of `file`.
-pub(super) fn parse_overrides<E: Fn(&str, String) -> ConfigError>(
+pub(super) fn parse_overrides(
     file: &Sections,
-    invalid: &E,
+    invalid: &Invalid<'_>,
 ) -> Result<(usize, MethodOverrides), ConfigError> {
     let mut c2hrl = file.c2hrl.clone();
     let iteration_steps = match c2hrl.remove("iteration_steps") {
         None => C2hrlConfig::default().iteration_steps,
         Some(toml::Value::Integer(t)) if t > 0 => t as usize,
         Some(other) => {
-            return Err(invalid(
-                "c2hrl.iteration_steps",
-                format!("is {other}; T must be a positive number of steps"),
-            ));
+            return Err(invalid
+                .at("c2hrl.iteration_steps", format!("is {other}; T must be a positive number of steps")));
         }
     };
     if c2hrl.contains_key("total_steps") {
-        return Err(invalid(
-            "c2hrl.total_steps",
-            "is the experiment's `total_steps`; set that instead".into(),
-        ));
+        return Err(invalid.at("c2hrl.total_steps", "is the experiment's `total_steps`; set that instead"));
     }
     let overrides = MethodOverrides {
         td3: file.td3.clone(),
@@ -84,10 +79,10 @@ pub(super) fn parse_overrides<E: Fn(&str, String) -> ConfigError>(
 /// Resolves every method on `task` with `overrides`, so that a bad key or value is an error
 /// before anything runs, also for a section whose method this experiment does not run (the
 /// key is in the message: a misspelt key of `[td3]`, or `c2hrl.hm.capacity`).
-pub(super) fn check_overrides<E: Fn(&str, String) -> ConfigError>(
+pub(super) fn check_overrides(
     overrides: &MethodOverrides,
     task: TaskId,
-    invalid: &E,
+    invalid: &Invalid<'_>,
 ) -> Result<(), ConfigError> {
     let eval = EvalConfig::default();
     let settings = resolve::Settings {
@@ -107,8 +102,8 @@ pub(super) fn check_overrides<E: Fn(&str, String) -> ConfigError>(
     for &method in MethodName::ALL.iter().filter(|m| !matches!(m, MethodName::C2hrlHm | MethodName::C2hrlGc))
     {
         let section = if method.c2hrl_variant().is_some() { "c2hrl" } else { method.name() };
-        let cell = resolve::resolve(task, method, 0, &settings).map_err(|e| invalid(section, e.0))?;
-        cell.check().map_err(|e| invalid(&e.key, e.problem))?;
+        let cell = resolve::resolve(task, method, 0, &settings).map_err(|e| invalid.at(section, e))?;
+        cell.check().map_err(|e| invalid.out_of_range(e))?;
     }
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::str::FromStr;
 use algorithms::methods::MethodName;
 use algorithms::named::Named as _;
 
-use super::{ConfigError, Experiment};
+use super::{ConfigError, Experiment, Invalid};
 use crate::world::tasks::TaskId;
 
 impl Experiment {
@@ -14,20 +14,16 @@ impl Experiment {
     /// name), `seed`; several values of one key are
     /// alternatives) and, if given, the seeds listed in `seeds` (`0,1`).
     pub fn select(&mut self, only: Option<&str>, seeds: Option<&str>) -> Result<(), ConfigError> {
-        let invalid = |key: &str, message: String| ConfigError::Invalid {
-            path: self.path.clone(),
-            key: key.to_owned(),
-            message,
-        };
+        let invalid = Invalid { path: &self.path };
         let mut tasks = Vec::new();
         let mut methods = Vec::new();
         let mut seed_list = Vec::new();
         for pair in only.into_iter().flat_map(|o| o.split(',')).filter(|p| !p.trim().is_empty()) {
             let (key, value) = pair
                 .split_once('=')
-                .ok_or_else(|| invalid("--only", format!("{pair:?} is not key=value")))?;
+                .ok_or_else(|| invalid.at("--only", format!("{pair:?} is not key=value")))?;
             match key.trim() {
-                "task" => tasks.push(TaskId::from_str(value).map_err(|e| invalid("--only", e.to_string()))?),
+                "task" => tasks.push(TaskId::from_str(value).map_err(|e| invalid.at("--only", e))?),
                 "method" | "variant" => {
                     let value = value.trim();
                     let known = self.variants.iter().any(|v| v.name.as_str() == value)
@@ -35,7 +31,7 @@ impl Experiment {
                             .is_ok_and(|m| self.variants.iter().any(|v| v.method == m));
                     if !known {
                         let names: Vec<&str> = self.variants.iter().map(|v| v.name.as_str()).collect();
-                        return Err(invalid(
+                        return Err(invalid.at(
                             "--only",
                             format!(
                                 "{value:?} is neither a method nor a variant of this experiment; known: {}",
@@ -49,10 +45,10 @@ impl Experiment {
                     value
                         .trim()
                         .parse::<u64>()
-                        .map_err(|e| invalid("--only", format!("seed {value:?}: {e}")))?,
+                        .map_err(|e| invalid.at("--only", format!("seed {value:?}: {e}")))?,
                 ),
                 other => {
-                    return Err(invalid(
+                    return Err(invalid.at(
                         "--only",
                         format!("unknown key {other:?}; known: task, method (or variant), seed"),
                     ));
@@ -60,8 +56,9 @@ impl Experiment {
             }
         }
         for seed in seeds.into_iter().flat_map(|s| s.split(',')).filter(|s| !s.trim().is_empty()) {
-            seed_list
-                .push(seed.trim().parse::<u64>().map_err(|e| invalid("--seeds", format!("{seed:?}: {e}")))?);
+            seed_list.push(
+                seed.trim().parse::<u64>().map_err(|e| invalid.at("--seeds", format!("{seed:?}: {e}")))?,
+            );
         }
         self.cells.retain(|c| {
             (tasks.is_empty() || tasks.contains(&c.task))
@@ -70,7 +67,7 @@ impl Experiment {
                 && (seed_list.is_empty() || seed_list.contains(&c.seed))
         });
         if self.cells.is_empty() {
-            return Err(invalid("--only/--seeds", "selects no cell of this experiment".into()));
+            return Err(invalid.at("--only/--seeds", "selects no cell of this experiment"));
         }
         Ok(())
     }

@@ -6,6 +6,7 @@
 use std::str::FromStr;
 
 use algorithms::methods::MethodName;
+use algorithms::named::UnknownName;
 
 use crate::world::tasks::TaskId;
 
@@ -72,10 +73,14 @@ impl std::fmt::Display for TableId {
 }
 
 impl FromStr for TableId {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
         Self::ALL.into_iter().find(|t| t.to_string() == s.trim().to_ascii_lowercase()).ok_or_else(|| {
-            format!("unknown table {s:?}; known: table1, table2, table3, table4, fidelity, claims")
+            UnknownName {
+                kind: "table",
+                name: s.to_owned(),
+                known: Self::ALL.iter().map(ToString::to_string).collect(),
+            }
         })
     }
 }
@@ -113,13 +118,15 @@ impl NormaliseTo {
 }
 
 impl FromStr for NormaliseTo {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL.into_iter().find(|n| n.name() == s.trim()).ok_or_else(|| {
-            format!(
-                "unknown report.normalise_to {s:?}; known: best-baseline (the best of CERL, SAC and TD3 in the \
-                 paper's Table 2, per task), paper-c2hrl (C2HRL's value there)"
-            )
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        Self::ALL.into_iter().find(|n| n.name() == s.trim()).ok_or_else(|| UnknownName {
+            kind: "report.normalise_to",
+            name: s.to_owned(),
+            known: vec![
+                "best-baseline (the best of CERL, SAC and TD3 in the paper's Table 2, per task)".to_owned(),
+                "paper-c2hrl (C2HRL's value there)".to_owned(),
+            ],
         })
     }
 }

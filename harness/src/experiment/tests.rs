@@ -523,10 +523,18 @@ fn the_budget_rule_enters_only_the_cells_it_changes_and_extension_follows_the_li
     assert_ne!(soft.resolved(&c2hrl).hash(), measured.resolved(&c2hrl).hash());
     assert_eq!(measured.resolved(&c2hrl).eval_episodes(), 5, "deployed: the curve's episodes");
     assert!(measured.resolved(&c2hrl).extends().is_ok());
-    assert!(soft.resolved(&c2hrl).extends().unwrap_err().contains("eval_policy = deployed"));
+    assert!(soft.resolved(&c2hrl).extends().unwrap_err().to_string().contains("eval_policy = deployed"));
     let no_horizon =
         parse(&format!("{GOOD}{}", hard.replace("growth_horizon_steps = 1_000_000\n", "")), PAPER_PROFILE);
-    assert!(no_horizon.unwrap().resolved(&c2hrl).extends().unwrap_err().contains("growth_horizon_steps"));
+    assert!(
+        no_horizon
+            .unwrap()
+            .resolved(&c2hrl)
+            .extends()
+            .unwrap_err()
+            .to_string()
+            .contains("growth_horizon_steps")
+    );
     let longer =
         parse(&format!("{}{hard}", GOOD.replace("1_000_000\n", "2_000_000\n")), PAPER_PROFILE).unwrap();
     assert_eq!(longer.resolved(&c2hrl).lineage_hash(), measured.resolved(&c2hrl).lineage_hash());
@@ -680,4 +688,21 @@ sac.preset = "spinup2020"
             _ => assert_eq!(before.hash(), after.hash(), "{}", plain.variant),
         }
     }
+}
+
+/// An error names the file and the key, and keeps its cause typed: a program can match on
+/// it, and walk to it through `source()`.
+#[test]
+fn an_invalid_key_keeps_its_cause_typed_under_the_file_and_the_key() {
+    let err = parse(&format!("{GOOD}\n[td3]\npreset = \"paper2030\"\n"), PAPER_PROFILE).unwrap_err();
+    let ConfigError::Invalid { key, problem: Problem::Resolve(cause), .. } = &err else { panic!("{err:?}") };
+    let ResolveError::Preset(unknown) = cause.as_ref() else { panic!("{cause:?}") };
+    assert_eq!((key.as_str(), unknown.kind, unknown.name.as_str()), ("td3", "TD3 preset", "paper2030"));
+    let source = std::error::Error::source(&err).expect("the problem is the source");
+    assert_eq!(source.to_string(), unknown.to_string());
+    let range = parse(&format!("{GOOD}\n[td3]\ntau = 2.0\n"), PAPER_PROFILE).unwrap_err();
+    assert!(
+        matches!(&range, ConfigError::Invalid { key, problem: Problem::OutOfRange(_), .. } if key == "td3.tau"),
+        "{range:?}"
+    );
 }

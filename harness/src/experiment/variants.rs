@@ -27,6 +27,8 @@ use algorithms::methods::MethodName;
 use algorithms::named::Named as _;
 use toml::{Table, Value};
 
+use super::Problem;
+
 /// The name of the configuration a cell runs: a plain method's own name (`td3`), a declared
 /// variant's (`td3-repo2019`) or a sweep point's (`c2hrl[c=0.5,mu=0.1]`). It names the cell's
 /// folder, its rows in every table and figure, and its `variant` key column.
@@ -52,18 +54,23 @@ impl fmt::Display for VariantName {
     }
 }
 
+/// A variant name that cannot name a results folder.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{0:?} cannot name a variant: it names a results folder, so it must be non-empty, not . or .., and without \
+     slashes, spaces or control characters"
+)]
+pub struct BadVariantName(pub String);
+
 impl FromStr for VariantName {
-    type Err = String;
+    type Err = BadVariantName;
 
     /// A name that can be a folder and a table row: non-empty, without path separators,
     /// whitespace or control characters, and not `.` or `..`.
-    fn from_str(name: &str) -> Result<Self, String> {
+    fn from_str(name: &str) -> Result<Self, BadVariantName> {
         let bad = name.chars().find(|c| c.is_whitespace() || c.is_control() || matches!(c, '/' | '\\'));
         if name.is_empty() || name == "." || name == ".." || bad.is_some() {
-            return Err(format!(
-                "{name:?} cannot name a variant: it names a results folder, so it must be non-empty, \
-                 not . or .., and without slashes, spaces or control characters"
-            ));
+            return Err(BadVariantName(name.to_owned()));
         }
         Ok(Self(Arc::from(name)))
     }
@@ -113,7 +120,7 @@ impl VariantSpec {
 }
 
 /// An error in `[[variants]]` or `[sweep]`: the key at fault and what is wrong.
-pub type VariantError = (String, String);
+pub type VariantError = (String, Problem);
 
 /// Every variant of an experiment, in order: the plain `methods`, then `[[variants]]`, then
 /// the points of `[sweep]`. Names are unique.
@@ -142,7 +149,8 @@ pub fn declared(
                 format!(
                     "two configurations are named {:?}; every variant needs its own name",
                     v.name.as_str()
-                ),
+                )
+                .into(),
             ));
         }
     }
@@ -151,9 +159,9 @@ pub fn declared(
 
 fn parse_method(value: Option<&Value>, key: &str) -> Result<MethodName, VariantError> {
     let name = value.and_then(Value::as_str).ok_or_else(|| {
-        (key.to_owned(), "is required: the method this configures (td3, sac, ea, cerl, c2hrl, …)".to_owned())
+        (key.to_owned(), "is required: the method this configures (td3, sac, ea, cerl, c2hrl, …)".into())
     })?;
-    MethodName::from_str(name).map_err(|e| (key.to_owned(), e))
+    MethodName::from_str(name).map_err(|e| (key.to_owned(), e.into()))
 }
 
 /// Checks that every key of `sections` is a table of a known section that reaches `method`.
@@ -163,7 +171,8 @@ fn check_sections(sections: &Table, method: MethodName, key: &str) -> Result<(),
         if !SECTIONS.contains(&section.as_str()) {
             return Err((
                 at,
-                format!("is not a section a variant can set; known: name, method, {}", SECTIONS.join(", ")),
+                format!("is not a section a variant can set; known: name, method, {}", SECTIONS.join(", "))
+                    .into(),
             ));
         }
         if !value.is_table() {
@@ -172,7 +181,7 @@ fn check_sections(sections: &Table, method: MethodName, key: &str) -> Result<(),
         if !reaches(section, method) {
             return Err((
                 at,
-                format!("has no effect on {method}, whose cells do not use `{section}.*` keys"),
+                format!("has no effect on {method}, whose cells do not use `{section}.*` keys").into(),
             ));
         }
     }
@@ -184,12 +193,12 @@ fn declared_variant(table: &Table, key: &str) -> Result<VariantSpec, VariantErro
     let name = table.get("name").and_then(Value::as_str).ok_or_else(|| {
         (format!("{key}.name"), "is required: the variant's name, as tables and folders show it".into())
     })?;
-    let name = VariantName::from_str(name).map_err(|e| (format!("{key}.name"), e))?;
+    let name = VariantName::from_str(name).map_err(|e| (format!("{key}.name"), e.into()))?;
     let method = parse_method(table.get("method"), &format!("{key}.method"))?;
     if MethodName::from_str(name.as_str()).is_ok_and(|m| m != method) {
         return Err((
             format!("{key}.name"),
-            format!("{:?} is another method's name; choose a name of its own", name.as_str()),
+            format!("{:?} is another method's name; choose a name of its own", name.as_str()).into(),
         ));
     }
     let overrides: Table = table
@@ -278,7 +287,7 @@ fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
     }
     for (key, values) in &lists {
         if let Some(i) = (1..values.len()).find(|&i| values[..i].contains(&values[i])) {
-            return Err((format!("sweep.{key}"), format!("lists {} twice", values[i])));
+            return Err((format!("sweep.{key}"), format!("lists {} twice", values[i]).into()));
         }
     }
     let points = lists.iter().try_fold(1_usize, |n, (_, values)| n.checked_mul(values.len()));
@@ -289,7 +298,8 @@ fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
             format!(
                 "expands to more than {MAX_SWEEP_POINTS} configurations ({}); sweep fewer values",
                 sizes.join(" × ")
-            ),
+            )
+            .into(),
         ));
     }
     let method = if let Some(m) = sweep.get("method") {
@@ -298,7 +308,7 @@ fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
         let sections: Vec<&str> = keys.keys().map(String::as_str).collect();
         match sections.as_slice() {
             [only] if MethodName::from_str(only).is_ok() => {
-                MethodName::from_str(only).map_err(|e| ("sweep".to_owned(), e))?
+                MethodName::from_str(only).map_err(|e| ("sweep".to_owned(), e.into()))?
             }
             _ => {
                 return Err((
@@ -306,15 +316,13 @@ fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
                     format!(
                         "is required when the swept keys are not all in one method's section (they are in {})",
                         sections.join(", ")
-                    ),
+                    ).into(),
                 ));
             }
         }
     };
     let prefix = match sweep.get("name") {
-        Some(n) => {
-            n.as_str().ok_or_else(|| ("sweep.name".to_owned(), "must be a string".to_owned()))?.to_owned()
-        }
+        Some(n) => n.as_str().ok_or_else(|| ("sweep.name".to_owned(), "must be a string".into()))?.to_owned(),
         None => method.name().to_owned(),
     };
     let names: Vec<String> = lists.iter().map(|(k, _)| k.clone()).collect();
@@ -338,7 +346,7 @@ fn sweep_points(sweep: &Table) -> Result<Vec<VariantSpec>, VariantError> {
             let text: Vec<String> =
                 swept.iter().zip(&labels).map(|((_, v), l)| format!("{l}={}", short(v))).collect();
             let name = VariantName::from_str(&format!("{prefix}[{}]", text.join(",")))
-                .map_err(|e| ("sweep".to_owned(), e))?;
+                .map_err(|e| ("sweep".to_owned(), e.into()))?;
             let mut overrides = Table::new();
             for (key, value) in &swept {
                 insert_dotted(&mut overrides, key, value.clone());
@@ -429,13 +437,17 @@ mod tests {
             declared(&[], &[], Some(&lists)).unwrap().iter().map(|p| p.name.to_string()).collect();
         assert_eq!(names, ["td3[hidden=64x64]", "td3[hidden=400x300]"]);
         let twice = declared(&[], &[], Some(&table("td3.tau = [0.01, 0.01]"))).unwrap_err();
-        assert!(twice.0 == "sweep.td3.tau" && twice.1.contains("twice"), "{twice:?}");
+        assert!(twice.0 == "sweep.td3.tau" && twice.1.to_string().contains("twice"), "{twice:?}");
         let values: Vec<String> = (0..40).map(|i| i.to_string()).collect();
         let huge = table(&format!("td3.tau = [{0}]\ntd3.gamma = [{0}]", values.join(", ")));
         let huge = declared(&[], &[], Some(&huge)).unwrap_err();
-        assert!(huge.1.contains("more than 1000 configurations") && huge.1.contains("40 × "), "{huge:?}");
+        assert!(
+            huge.1.to_string().contains("more than 1000 configurations")
+                && huge.1.to_string().contains("40 × "),
+            "{huge:?}"
+        );
         let scalar = declared(&[], &[], Some(&table("td3.tau = 0.01"))).unwrap_err();
-        assert!(scalar.0 == "sweep.td3.tau" && scalar.1.contains("list"), "{scalar:?}");
+        assert!(scalar.0 == "sweep.td3.tau" && scalar.1.to_string().contains("list"), "{scalar:?}");
     }
 
     #[test]
@@ -446,19 +458,22 @@ mod tests {
         assert!(v[0].is_plain() && !v[1].is_plain());
         assert_eq!(v[1].overrides, table("td3.preset = \"repo2019\""));
         let twice = declared(&[], &[good.clone(), good], None).unwrap_err();
-        assert!(twice.1.contains("\"td3-repo2019\""), "{twice:?}");
+        assert!(twice.1.to_string().contains("\"td3-repo2019\""), "{twice:?}");
         let unused = table("name = \"x\"\nmethod = \"td3\"\nc2hrl.selection.mu = 0.1");
         let unused = declared(&[], &[unused], None).unwrap_err();
-        assert!(unused.0 == "variants[0].c2hrl" && unused.1.contains("no effect on td3"), "{unused:?}");
+        assert!(
+            unused.0 == "variants[0].c2hrl" && unused.1.to_string().contains("no effect on td3"),
+            "{unused:?}"
+        );
         let bad_name = table("name = \"a/b\"\nmethod = \"td3\"");
         assert_eq!(declared(&[], &[bad_name], None).unwrap_err().0, "variants[0].name");
         let stolen = table("name = \"sac\"\nmethod = \"td3\"");
-        assert!(declared(&[], &[stolen], None).unwrap_err().1.contains("another method's name"));
+        assert!(declared(&[], &[stolen], None).unwrap_err().1.to_string().contains("another method's name"));
         let no_method = declared(&[], &[table("name = \"x\"")], None).unwrap_err();
         assert_eq!(no_method.0, "variants[0].method");
         let unknown =
             declared(&[], &[table("name = \"x\"\nmethod = \"td3\"\nfoo.bar = 1")], None).unwrap_err();
-        assert!(unknown.1.contains("known: name, method, td3"), "{unknown:?}");
+        assert!(unknown.1.to_string().contains("known: name, method, td3"), "{unknown:?}");
         assert!(declared(&[], &[], None).is_err(), "an experiment needs a configuration");
     }
 

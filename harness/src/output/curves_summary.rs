@@ -6,18 +6,14 @@ use std::path::{Path, PathBuf};
 
 use algorithms::evaluation::EvalPoint;
 
+use super::error::OutputError;
 use crate::run::results::parquet::{CURVE_FILE, curve_from_frame, read_parquet};
 
 /// The curve of the cell folder or curve file at `path`.
-pub fn read_curve(path: &Path) -> Result<Vec<EvalPoint>, String> {
+pub fn read_curve(path: &Path) -> Result<Vec<EvalPoint>, OutputError> {
     let file = if path.is_dir() { path.join(CURVE_FILE) } else { path.to_owned() };
     let frame = read_parquet(&file)?;
-    curve_from_frame(&frame).map_err(|e| {
-        format!(
-            "{}: not a learning curve ({e}); give a curve.parquet file or the folder that holds one",
-            file.display()
-        )
-    })
+    curve_from_frame(&frame).map_err(|source| OutputError::NotACurve { path: file, source })
 }
 
 /// One curve as `c2hrl curves summary` reports it.
@@ -41,14 +37,14 @@ pub struct CurvesSummary {
 }
 
 /// Summarises the curves at `paths` (curve files or cell folders).
-pub fn summarise(paths: &[PathBuf]) -> Result<CurvesSummary, String> {
+pub fn summarise(paths: &[PathBuf]) -> Result<CurvesSummary, OutputError> {
     use super::report::stats::{max_average_return, mean, std_ddof0};
     let mut lines = Vec::with_capacity(paths.len());
     for path in paths {
         let curve = read_curve(path)?;
-        let last = curve.last().ok_or_else(|| format!("{} has no evaluations", path.display()))?;
-        let best = max_average_return(&curve)
-            .ok_or_else(|| format!("{} has no evaluation after step 0", path.display()))?;
+        let none = |after_step_0| OutputError::NoEvaluation { path: path.clone(), after_step_0 };
+        let last = curve.last().ok_or_else(|| none(false))?;
+        let best = max_average_return(&curve).ok_or_else(|| none(true))?;
         lines.push(CurveLine {
             path: path.clone(),
             last_env_steps: last.env_steps,
@@ -95,6 +91,6 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("x.csv");
         std::fs::write(&path, "a,b\n1,2\n").unwrap();
-        assert!(summarise(&[path]).unwrap_err().contains("x.csv"));
+        assert!(summarise(&[path]).unwrap_err().to_string().contains("x.csv"));
     }
 }

@@ -10,7 +10,8 @@ use std::path::Path;
 use polars::prelude::*;
 
 use crate::experiment::{Cell, Experiment};
-use crate::output::gather::read_keyed;
+use crate::output::error::OutputError;
+use crate::output::gather::{ResultFileError, read_keyed};
 use crate::run::results::keys::CellKeys;
 use crate::run::results::parquet::{EA_GENERATIONS_FILE, EPISODES_FILE, UPDATES_FILE};
 use crate::run::results::{CellState, cell_dir, cell_state, read_meta};
@@ -102,7 +103,7 @@ impl CellDiagnostics {
 
 /// The diagnostics of `experiment`'s complete cells in `out` (cells not complete are left
 /// out: they have none yet).
-pub fn summarise(experiment: &Experiment, out: &Path) -> Result<Vec<CellDiagnostics>, String> {
+pub fn summarise(experiment: &Experiment, out: &Path) -> Result<Vec<CellDiagnostics>, OutputError> {
     let mut cells = Vec::new();
     for cell in &experiment.cells {
         let dir = cell_dir(out, &experiment.results_name, cell);
@@ -110,20 +111,29 @@ pub fn summarise(experiment: &Experiment, out: &Path) -> Result<Vec<CellDiagnost
         let state = cell_state(&dir);
         if !state.complete_for(experiment.resolved(cell)) {
             if let CellState::Damaged { file, reason } = state {
-                return Err(format!("{cell}: {file} {reason}; `c2hrl run` moves it aside and reruns it"));
+                return Err(OutputError::Damaged { cell: cell.to_string(), file, reason });
             }
             continue;
         }
         let keys = CellKeys::of(experiment, cell);
-        let read = |name: &str| -> Result<Option<DataFrame>, String> {
-            if dir.join(name).exists() { read_keyed(&dir, name, &keys).map(Some) } else { Ok(None) }
+        let read = |name: &str| -> Result<Option<DataFrame>, OutputError> {
+            if !dir.join(name).exists() {
+                return Ok(None);
+            }
+            read_keyed(&dir, name, &keys)
+                .map(Some)
+                .map_err(|source| OutputError::ResultFile { cell: cell.to_string(), source })
         };
         let mut summaries: Vec<(String, Summary)> = Vec::new();
         let files: [(&str, Reader); 3] =
             [(EPISODES_FILE, episodes), (UPDATES_FILE, updates), (EA_GENERATIONS_FILE, generations)];
         for (name, summarise_file) in files {
             if let Some(frame) = read(name)? {
-                summaries.extend(summarise_file(&frame).map_err(|e| format!("{cell}: {name}: {e}"))?);
+                let source = |source| ResultFileError::Columns { file: name.to_owned(), source };
+                summaries.extend(
+                    summarise_file(&frame)
+                        .map_err(|e| OutputError::ResultFile { cell: cell.to_string(), source: source(e) })?,
+                );
             }
         }
         let mut agents: Vec<AgentDiagnostics> = Vec::new();

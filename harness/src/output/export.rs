@@ -16,7 +16,8 @@ use polars::prelude::*;
 
 use crate::experiment::{Cell, Experiment};
 use crate::files::write_atomically;
-use crate::output::gather::{Gathered, gather_with, read_keyed, status};
+use crate::output::error::OutputError;
+use crate::output::gather::{Gathered, ResultFileError, gather_with, read_keyed, status};
 use crate::output::report::runs::{RunKey, Runs};
 use crate::output::report::stats::{area_under_curve, final_return, max_average_return};
 use crate::run::results::cell_dir;
@@ -58,11 +59,12 @@ pub fn export(
     to: &Path,
     format: Format,
     allow_stale: bool,
-) -> Result<Vec<Exported>, String> {
-    let gathered = gather_with(experiment, out, allow_stale)?;
-    let mut frames = frames(experiment, &gathered).map_err(|e| format!("cannot build the export: {e}"))?;
+) -> Result<Vec<Exported>, OutputError> {
+    let gathered =
+        gather_with(experiment, out, allow_stale).map_err(OutputError::frame("gathering the results"))?;
+    let mut frames = frames(experiment, &gathered).map_err(OutputError::frame("building the export"))?;
     frames.extend(diagnostics(experiment, out, &gathered, allow_stale)?);
-    std::fs::create_dir_all(to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
+    std::fs::create_dir_all(to).map_err(|source| OutputError::CreateDir { path: to.to_owned(), source })?;
     let mut written = Vec::new();
     for (name, mut frame) in frames {
         let path = to.join(format!("{name}.{}", format.extension()));
@@ -70,7 +72,7 @@ pub fn export(
             Format::Parquet => write_parquet(&path, &mut frame),
             Format::Csv => csv_bytes(&frame).and_then(|bytes| write_atomically(&path, &bytes)),
         };
-        result.map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        result.map_err(|source| OutputError::Write { path: path.clone(), source })?;
         written.push(Exported { frame: name, path, rows: frame.height() });
     }
     Ok(written)
@@ -95,9 +97,12 @@ fn diagnostics(
     out: &Path,
     gathered: &Gathered,
     allow_stale: bool,
-) -> Result<Vec<(&'static str, DataFrame)>, String> {
-    let statuses =
-        gathered.cells.column("status").and_then(|c| c.str().cloned()).map_err(|e| e.to_string())?;
+) -> Result<Vec<(&'static str, DataFrame)>, OutputError> {
+    let statuses = gathered
+        .cells
+        .column("status")
+        .and_then(|c| c.str().cloned())
+        .map_err(OutputError::frame("reading the cells' status"))?;
     let complete: Vec<&Cell> = experiment
         .cells
         .iter()
@@ -113,13 +118,17 @@ fn diagnostics(
     let mut frames = Vec::new();
     for (frame, file, columns) in empty {
         let mut all = CellKeys::columns(&[]).into_iter().collect::<Vec<_>>();
-        all.extend(columns.map_err(|e| e.to_string())?.columns().iter().cloned());
-        let mut stacked = DataFrame::new(0, all).map_err(|e| e.to_string())?;
+        let frame_error = OutputError::frame("stacking the diagnostics");
+        all.extend(columns.map_err(&frame_error)?.columns().iter().cloned());
+        let mut stacked = DataFrame::new(0, all).map_err(&frame_error)?;
         for cell in &complete {
             let dir = cell_dir(out, &experiment.results_name, cell);
             if dir.join(file).exists() {
-                let keyed = read_keyed(&dir, file, &CellKeys::of(experiment, cell))?;
-                stacked.vstack_mut(&keyed).map_err(|e| format!("{}: {e}", dir.join(file).display()))?;
+                let at = |source| OutputError::ResultFile { cell: cell.to_string(), source };
+                let keyed = read_keyed(&dir, file, &CellKeys::of(experiment, cell)).map_err(at)?;
+                stacked
+                    .vstack_mut(&keyed)
+                    .map_err(|source| at(ResultFileError::Columns { file: file.to_owned(), source }))?;
             }
         }
         stacked.rechunk_mut();

@@ -7,8 +7,8 @@ use std::path::Path;
 use polars::prelude::*;
 
 use crate::experiment::{Cell, Experiment};
-use crate::run::results::keys::{CellKeys, KEY_COLUMNS};
-use crate::run::results::parquet::{self, CURVE_FILE, ITERATIONS_FILE, read_parquet};
+use crate::run::results::keys::{CellKeys, KEY_COLUMNS, KeyError};
+use crate::run::results::parquet::{self, CURVE_FILE, ITERATIONS_FILE, ReadError, read_parquet};
 use crate::run::results::{CellState, cell_dir, cell_state, read_meta, stale_difference};
 
 /// A cell's state as `cells.status` spells it.
@@ -119,7 +119,11 @@ fn cell_row(experiment: &Experiment, cell: &Cell, dir: &Path) -> CellRow {
 
 /// A verified cell's curve and (C2HRL) iteration log, with its key columns checked (or
 /// added, for files of an older c2hrl, whose iteration logs also held measured time).
-fn read_results(dir: &Path, keys: &CellKeys, cell: &Cell) -> Result<(DataFrame, Option<DataFrame>), String> {
+fn read_results(
+    dir: &Path,
+    keys: &CellKeys,
+    cell: &Cell,
+) -> Result<(DataFrame, Option<DataFrame>), ResultFileError> {
     let curve = read_keyed(dir, CURVE_FILE, keys)?;
     let log = if cell.method.c2hrl_variant().is_some() {
         Some(read_keyed(dir, ITERATIONS_FILE, keys)?)
@@ -131,9 +135,21 @@ fn read_results(dir: &Path, keys: &CellKeys, cell: &Cell) -> Result<(DataFrame, 
 
 /// The result file `name` of the cell folder `dir`, its key columns checked against `keys`
 /// (or added, for a file of an older c2hrl).
-pub fn read_keyed(dir: &Path, name: &str, keys: &CellKeys) -> Result<DataFrame, String> {
-    let frame = upgraded(read_parquet(&dir.join(name))?).map_err(|e| format!("{name}: {e}"))?;
-    keys.check_or_add(frame).map_err(|e| format!("{name} {e}"))
+pub fn read_keyed(dir: &Path, name: &str, keys: &CellKeys) -> Result<DataFrame, ResultFileError> {
+    let frame = upgraded(read_parquet(&dir.join(name))?)
+        .map_err(|source| ResultFileError::Columns { file: name.to_owned(), source })?;
+    keys.check_or_add(frame).map_err(|source| ResultFileError::Keys { file: name.to_owned(), source })
+}
+
+/// Why a complete cell's result file cannot be used (the cell shows as damaged).
+#[derive(Debug, thiserror::Error)]
+pub enum ResultFileError {
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    #[error("{file}: {source}")]
+    Columns { file: String, source: PolarsError },
+    #[error("{file} {source}")]
+    Keys { file: String, source: KeyError },
 }
 
 /// A result file of an older c2hrl in today's columns: its iteration log without the measured
@@ -184,13 +200,13 @@ fn empty_like(log: fn() -> PolarsResult<DataFrame>) -> PolarsResult<DataFrame> {
 /// Gathers every cell of `experiment` from `out`: complete cells' curves and logs, every
 /// cell's state. A cell whose files do not verify or do not parse is `damaged` (with the
 /// file and the reason), never an error: no single cell can stop a status or a report.
-pub fn gather(experiment: &Experiment, out: &Path) -> Result<Gathered, String> {
+pub fn gather(experiment: &Experiment, out: &Path) -> PolarsResult<Gathered> {
     gather_with(experiment, out, false)
 }
 
 /// [`gather`], with `stale` cells' results read as well (`report --allow-stale`); they keep
 /// their status, so every use can say they are there.
-pub fn gather_with(experiment: &Experiment, out: &Path, allow_stale: bool) -> Result<Gathered, String> {
+pub fn gather_with(experiment: &Experiment, out: &Path, allow_stale: bool) -> PolarsResult<Gathered> {
     let mut rows = Vec::with_capacity(experiment.cells.len());
     let mut curves = Vec::new();
     let mut selections = Vec::new();
@@ -205,7 +221,7 @@ pub fn gather_with(experiment: &Experiment, out: &Path, allow_stale: bool) -> Re
                 }
                 Err(reason) => {
                     row.status = status::DAMAGED;
-                    row.failure = Some(reason);
+                    row.failure = Some(reason.to_string());
                 }
             }
         }
@@ -244,14 +260,11 @@ pub fn gather_with(experiment: &Experiment, out: &Path, allow_stale: bool) -> Re
                 Column::new("config_hash".into(), text(&|r| r.config_hash.clone())),
             ])
             .collect(),
-    )
-    .map_err(|e| e.to_string())?;
-    let curves = stack(curves)
-        .and_then(|f| f.map_or_else(|| empty_like(|| parquet::curve_frame(&[])), Ok))
-        .map_err(|e| e.to_string())?;
+    )?;
+    let curves =
+        stack(curves).and_then(|f| f.map_or_else(|| empty_like(|| parquet::curve_frame(&[])), Ok))?;
     let selections = stack(selections)
-        .and_then(|f| f.map_or_else(|| empty_like(|| parquet::iterations_frame(&[])), Ok))
-        .map_err(|e| e.to_string())?;
+        .and_then(|f| f.map_or_else(|| empty_like(|| parquet::iterations_frame(&[])), Ok))?;
     Ok(Gathered { cells, curves, selections })
 }
 

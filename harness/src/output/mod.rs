@@ -5,6 +5,7 @@
 
 pub mod curves_summary;
 pub mod diagnostics_summary;
+pub mod error;
 pub mod export;
 pub mod gather;
 pub mod regression;

@@ -41,15 +41,19 @@ pub enum RegressionError {
     #[error(transparent)]
     Grid(#[from] GridError),
     #[error("{} cells failed, nothing to compare: {}", .0.len(), .0.iter().map(|(c, r)| format!("{c}: {r}")).collect::<Vec<_>>().join("; "))]
-    CellsFailed(Vec<(Cell, String)>),
+    CellsFailed(Vec<(Cell, crate::run::grid::CellFailure)>),
     #[error("cannot read the results: {0}")]
-    Results(String),
+    Results(#[from] polars::prelude::PolarsError),
+    #[error("no temporary folder for the run: {0}")]
+    TempDir(#[source] std::io::Error),
+    #[error("cannot write the records as JSON: {0}")]
+    Records(#[from] serde_json::Error),
     #[error("cannot read the golden file {} (create it with --update): {source}", path.display())]
     ReadGolden { path: PathBuf, source: std::io::Error },
     #[error("cannot write {}: {source}", path.display())]
     WriteGolden { path: PathBuf, source: std::io::Error },
-    #[error("{}: {message}", path.display())]
-    BadGolden { path: PathBuf, message: String },
+    #[error("{}: {source}", path.display())]
+    BadGolden { path: PathBuf, source: GoldenLineError },
     #[error(
         "the numbers moved, but RESULTS_VERSION is still {version} (the golden file's): a change meant to move \
          them bumps RESULTS_VERSION in harness/src/experiment/resolve.rs (its results are then stale, not mixed \
@@ -73,16 +77,14 @@ pub fn check(
     out: Option<&Path>,
     update: bool,
 ) -> Result<Outcome, RegressionError> {
-    let scratch =
-        tempfile::tempdir().map_err(|e| RegressionError::Results(format!("no temporary folder: {e}")))?;
+    let scratch = tempfile::tempdir().map_err(RegressionError::TempDir)?;
     let options = RunOptions { jobs, out: out.unwrap_or(scratch.path()).to_owned(), force: false };
     let summary = run_experiment(experiment, &options)?;
     if !summary.failed.is_empty() {
         return Err(RegressionError::CellsFailed(summary.failed));
     }
-    let gathered =
-        crate::output::gather::gather(experiment, &options.out).map_err(RegressionError::Results)?;
-    let runs = Runs::from_gathered(&gathered).map_err(|e| RegressionError::Results(e.to_string()))?;
+    let gathered = crate::output::gather::gather(experiment, &options.out)?;
+    let runs = Runs::from_gathered(&gathered)?;
     let now = records(&runs, &PlatformClass::this_machine());
     let path = golden.to_owned();
     let existing = match std::fs::read_to_string(golden) {
@@ -95,14 +97,14 @@ pub fn check(
             if let Some(Ok(existing)) = existing {
                 check_version_bump(&existing, &now)?;
             }
-            let text = golden_text(&now).map_err(|e| RegressionError::Results(e.to_string()))?;
+            let text = golden_text(&now)?;
             std::fs::write(golden, text).map_err(|source| RegressionError::WriteGolden { path, source })?;
             Ok(Outcome::Updated(now.len()))
         }
         (false, None) => {
             Err(RegressionError::ReadGolden { path, source: std::io::ErrorKind::NotFound.into() })
         }
-        (false, Some(Err(message))) => Err(RegressionError::BadGolden { path, message }),
+        (false, Some(Err(source))) => Err(RegressionError::BadGolden { path, source }),
         (false, Some(Ok(expected))) => Ok(compare_versioned(&expected, &now)),
     }
 }
@@ -245,12 +247,20 @@ pub fn golden_text(records: &[Record]) -> Result<String, serde_json::Error> {
 }
 
 /// Parses a golden file.
-pub fn parse_golden(text: &str) -> Result<Vec<Record>, String> {
+pub fn parse_golden(text: &str) -> Result<Vec<Record>, GoldenLineError> {
     text.lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(n, l)| serde_json::from_str(l).map_err(|e| format!("line {}: {e}", n + 1)))
+        .map(|(n, l)| serde_json::from_str(l).map_err(|source| GoldenLineError { line: n + 1, source }))
         .collect()
+}
+
+/// A line of a golden file that is not a record.
+#[derive(Debug, thiserror::Error)]
+#[error("line {line}: {source}")]
+pub struct GoldenLineError {
+    pub line: usize,
+    pub source: serde_json::Error,
 }
 
 /// `Ok` if `now` equals `golden` exactly (the headers' results versions, and every number to
@@ -324,7 +334,7 @@ mod tests {
             },
         ];
         assert_eq!(parse_golden(&golden_text(&records).unwrap()).unwrap(), records);
-        assert!(parse_golden("{\"kind\":\"evaluation\"}").unwrap_err().starts_with("line 1"));
+        assert!(parse_golden("{\"kind\":\"evaluation\"}").unwrap_err().to_string().starts_with("line 1"));
     }
 
     #[test]

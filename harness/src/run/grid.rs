@@ -20,6 +20,7 @@ use crate::experiment::{Cell, Experiment};
 use crate::run::checkpoint::{self, Schedule, signals};
 use crate::run::claim::{self, ClaimError};
 use crate::run::evaluation_taps::{EvaluationTaps, Tapped};
+pub use crate::run::outcome::{CellEnd, CellFailure, TrainInError};
 use crate::run::progress::ProgressObserver;
 use crate::run::results::heartbeat::Heartbeat;
 use crate::run::results::{self, CellState};
@@ -37,11 +38,11 @@ pub struct RunOptions {
 }
 
 /// What a run did.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Default)]
 pub struct RunSummary {
     pub ran: usize,
     pub skipped: usize,
-    pub failed: Vec<(Cell, String)>,
+    pub failed: Vec<(Cell, CellFailure)>,
     /// Cells stopped by a signal, with the step of the checkpoint they will resume from.
     pub interrupted: Vec<(Cell, usize)>,
     /// Cells not started because a stop was requested.
@@ -60,22 +61,6 @@ pub enum GridError {
     Pool { jobs: usize, message: String },
     #[error("{file}: there is no cell {index}; this experiment (with this profile) has cells 0 to {last}")]
     NoSuchCell { file: PathBuf, index: usize, last: usize },
-}
-
-/// How one cell's turn ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CellEnd {
-    /// It was complete already, with this configuration.
-    AlreadyComplete,
-    /// It ran to its end and its results are written.
-    Ran,
-    Failed(String),
-    /// Stopped by a signal; it resumes from its checkpoint at this step (0: none yet).
-    Interrupted(usize),
-    /// A stop was requested before it started.
-    NotStarted,
-    /// Another process has claimed it (its host and pid).
-    RunningElsewhere(String),
 }
 
 /// Runs cell `index` of `experiment` (its position in `experiment.cells`, the order of the
@@ -205,7 +190,7 @@ pub fn run_experiment(experiment: &Experiment, options: &RunOptions) -> Result<R
             CellEnd::NotStarted => summary.not_started += 1,
             // The second pass waits for every claim, so this is only a lock that could not wait.
             CellEnd::RunningElsewhere(holder) => {
-                summary.failed.push((cell, format!("still running elsewhere ({holder})")));
+                summary.failed.push((cell, CellFailure::Claim(ClaimError::Elsewhere { holder })));
             }
         }
     }
@@ -270,34 +255,27 @@ fn run_cell(
 /// # Errors
 /// If the cell fails, is stopped by a signal, is complete in `dir` already, or is claimed by
 /// another process; the text says which.
-pub fn train_in(experiment: &Experiment, dir: &Path) -> Result<TrainResult, String> {
+pub fn train_in(experiment: &Experiment, dir: &Path) -> Result<TrainResult, TrainInError> {
     let [cell] = experiment.cells.as_slice() else {
-        return Err(format!("a training run is one cell; this experiment has {}", experiment.cells.len()));
+        return Err(TrainInError::NotOneCell { cells: experiment.cells.len() });
     };
     // The grid's own guard: a complete run of another configuration is not run over.
     if let Some(difference) = stale_in(dir, experiment.resolved(cell)) {
-        return Err(format!(
-            "{} holds a complete run of another configuration ({difference}): choose another --out",
-            dir.display()
-        ));
+        return Err(TrainInError::OtherConfiguration { dir: dir.to_owned(), difference });
     }
     let bars = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
     match run_cell_in(experiment, cell, dir, &bars, (false, Claiming::Now, Events::Plain)) {
         (CellEnd::Ran, Some(result)) => Ok(result),
-        (CellEnd::AlreadyComplete, _) => Err(format!(
-            "{} holds a complete run of {cell} already: choose another --out, or remove it to rerun",
-            dir.display()
-        )),
-        (CellEnd::Failed(reason), _) => Err(reason),
-        (CellEnd::Interrupted(_) | CellEnd::NotStarted, _) => Err(match checkpoint::newest_step(dir) {
-            Some(step) => {
-                format!(
-                    "stopped by a signal; rerun the same command to resume from its checkpoint at step {step}"
-                )
-            }
-            None => "stopped by a signal before any checkpoint was kept; rerun to start again".to_owned(),
-        }),
-        (CellEnd::RunningElsewhere(holder), _) => Err(format!("{} is being run by {holder}", dir.display())),
+        (CellEnd::AlreadyComplete, _) => {
+            Err(TrainInError::AlreadyComplete { dir: dir.to_owned(), cell: cell.clone() })
+        }
+        (CellEnd::Failed(failure), _) => Err(failure.into()),
+        (CellEnd::Interrupted(_) | CellEnd::NotStarted, _) => {
+            Err(TrainInError::Interrupted { checkpoint: checkpoint::newest_step(dir) })
+        }
+        (CellEnd::RunningElsewhere(holder), _) => {
+            Err(TrainInError::RunningElsewhere { dir: dir.to_owned(), holder })
+        }
         (CellEnd::Ran, None) => unreachable!("a cell that ran has its result"),
     }
 }
@@ -324,7 +302,7 @@ fn run_cell_in(
     let _claim = match claimed {
         Ok(claim) => claim,
         Err(ClaimError::Elsewhere { holder }) => return (CellEnd::RunningElsewhere(holder), None),
-        Err(error) => return (CellEnd::Failed(error.to_string()), None),
+        Err(error) => return (CellEnd::Failed(error.into()), None),
     };
     if results::cell_state(&dir).complete_for(resolved) {
         return (CellEnd::AlreadyComplete, None);
@@ -338,9 +316,8 @@ fn run_cell_in(
                 "{file} {reason}; moved the folder to {} and running the cell afresh",
                 kept.display()
             )),
-            Err(e) => {
-                let reason = format!("{file} {reason}, and the folder cannot be moved aside: {e}");
-                return (CellEnd::Failed(reason), None);
+            Err(source) => {
+                return (CellEnd::Failed(CellFailure::DamagedAndStuck { file, reason, source }), None);
             }
         }
     }
@@ -357,9 +334,7 @@ fn run_cell_in(
     let threads = experiment.threads_per_cell;
     let cell_pool = match cell_pool(threads) {
         Ok(pool) => pool,
-        Err(e) => {
-            return (CellEnd::Failed(format!("cannot start the cell's {threads} threads: {e}")), None);
-        }
+        Err(source) => return (CellEnd::Failed(CellFailure::Threads { threads, source }), None),
     };
     // A panic inside one cell must not take the other cells down. The cell runs on its own
     // pool, entered from a plain thread: a worker of the grid's pool waiting for it would run
@@ -386,7 +361,7 @@ fn run_cell_in(
                     }
                     return (CellEnd::Ran, Some(result));
                 }
-                Err(e) => format!("cannot write results: {e}"),
+                Err(source) => CellFailure::WriteResults { source },
             }
         }
         Ok(Ok(None)) => return (CellEnd::Interrupted(checkpoint::newest_step(&dir).unwrap_or(0)), None),
@@ -396,12 +371,12 @@ fn run_cell_in(
                 .downcast_ref::<String>()
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|s| (*s).to_owned()));
-            format!("panicked: {}", message.unwrap_or_else(|| "(no message)".into()))
+            CellFailure::Panicked(message.unwrap_or_else(|| "(no message)".into()))
         }
     };
-    let meta = results::meta(experiment, cell, Some(failure.clone()), started);
-    if let Err(e) = results::write_failed(&dir, &meta) {
-        return (CellEnd::Failed(format!("{failure} (and its failure could not be recorded: {e})")), None);
+    let meta = results::meta(experiment, cell, Some(failure.to_string()), started);
+    if let Err(source) = results::write_failed(&dir, &meta) {
+        return (CellEnd::Failed(CellFailure::NotRecorded { failure: Box::new(failure), source }), None);
     }
     (CellEnd::Failed(failure), None)
 }
@@ -439,10 +414,10 @@ impl CellTraining<'_> {
         bars: &MultiProgress,
         stop: &std::sync::atomic::AtomicBool,
         warn: &mut dyn FnMut(String),
-    ) -> Result<Option<Finished>, String> {
-        let resumed = checkpoint::resume(self.dir, self.cell, self.force, warn).map_err(|e| e.to_string())?;
+    ) -> Result<Option<Finished>, CellFailure> {
+        let resumed = checkpoint::resume(self.dir, self.cell, self.force, warn)?;
         let extended = if resumed.is_none() && self.keep_final {
-            checkpoint::resume_extension(self.dir, self.cell, warn).map_err(|e| e.to_string())?
+            checkpoint::resume_extension(self.dir, self.cell, warn)?
         } else {
             None
         };
@@ -457,7 +432,7 @@ impl CellTraining<'_> {
             // A fresh start: policies of evaluations an earlier, abandoned run saved are not
             // this run's.
             let _ = std::fs::remove_dir_all(self.dir.join(results::policy_file::EVALUATED_DIR));
-            Session::new(self.cell).map_err(|e| e.to_string())?
+            Session::new(self.cell)?
         };
         let mut bar = ProgressObserver::new(label, self.cell.total_steps);
         bar.attach(bars, self.events == Events::Labelled);
@@ -472,7 +447,7 @@ impl CellTraining<'_> {
                 let policies = session.state().final_policies();
                 let keys = &self.keys;
                 results::policy_file::save_evaluated(self.dir, keys, self.cell, &policies, &point)
-                    .map_err(|e| format!("cannot save the policy of step {}: {e}", point.env_steps))?;
+                    .map_err(|source| CellFailure::SavePolicy { step: point.env_steps, source })?;
             }
             match advanced {
                 Ok(Advance::Done(result)) => {
@@ -501,7 +476,7 @@ impl CellTraining<'_> {
                 }
                 Err(error) => {
                     observer.inner.finish().finish();
-                    return Err(error.to_string());
+                    return Err(error.into());
                 }
             }
         }

@@ -16,7 +16,8 @@ use algorithms::methods::c2hrl::{C2hrl, C2hrlResult, IterationRecord, PoolAgent,
 use algorithms::methods::cerl::{Cerl, CerlResult, CerlStreams, GenerationRecord};
 use algorithms::methods::diagnostics::Diagnostics;
 use algorithms::methods::{
-    Advance, Deployable, Evolution, Measured, MethodError, Observer, Pause, Resumable, Standalone,
+    Advance, Deployable, Evolution, ExtendError, Measured, MethodError, Observer, Pause, Resumable,
+    Standalone,
 };
 use algorithms::named::Named as _;
 use algorithms::policy::DeterministicPolicy;
@@ -274,11 +275,11 @@ impl MethodState {
     ///
     /// # Errors
     /// If the method cannot be extended (the EA, or a method measuring itself).
-    pub fn extend_to(&mut self, total_steps: usize) -> Result<(), String> {
+    pub fn extend_to(&mut self, total_steps: usize) -> Result<(), ExtendError> {
         match self {
             Self::Td3(run) => run.extend_to(total_steps),
             Self::Sac(run) => run.extend_to(total_steps),
-            Self::Ea(_) => Err("the EA's last episode ends at its budget".into()),
+            Self::Ea(_) => Err(ExtendError::EaLastEpisode),
             Self::Cerl(run) => run.extend_to(total_steps),
             Self::C2hrl(run) => run.extend_to(total_steps),
         }

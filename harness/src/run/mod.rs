@@ -12,6 +12,7 @@ pub mod estimate;
 pub mod evaluation_taps;
 pub mod grid;
 pub mod method_state;
+pub mod outcome;
 pub mod probe;
 pub mod progress;
 pub mod results;

@@ -3,15 +3,15 @@
 //! states come from seed + 100). At the cell's own settings it reproduces the evaluation the
 //! cell recorded, to the bit.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use algorithms::env::Env;
-use algorithms::evaluation::{EvalPoint, Evaluator, StartStates};
+use algorithms::evaluation::{EvalError, EvalPoint, Evaluator, StartStates};
 use algorithms::policy::DeterministicPolicy;
 
-use crate::run::results::policy_file::{self, PolicyHeader};
-use crate::world::tasks::{self, LocomotionEnv, TaskId, TaskOptions};
+use crate::run::results::policy_file::{self, PolicyFileError, PolicyHeader};
+use crate::world::tasks::{self, LocomotionEnv, TaskError, TaskId, TaskOptions};
 
 /// What to evaluate; `None` keeps the policy's own (its task, the cell's episodes and seed).
 #[derive(Debug, Clone, Default)]
@@ -43,39 +43,61 @@ pub struct Loaded {
     pub env: LocomotionEnv,
 }
 
+/// Why a saved policy cannot be loaded into a task, or evaluated there.
+#[derive(Debug, thiserror::Error)]
+pub enum SavedPolicyError {
+    #[error(transparent)]
+    File(#[from] PolicyFileError),
+    #[error(transparent)]
+    Task(#[from] TaskError),
+    #[error(
+        "{}: a policy for {trained_on} ({} observations, {} actions) cannot act in {task} ({} observations, {} actions)",
+        path.display(), policy.0, policy.1, task_sizes.0, task_sizes.1
+    )]
+    OtherSizes {
+        path: PathBuf,
+        trained_on: String,
+        policy: (usize, usize),
+        task: TaskId,
+        task_sizes: (usize, usize),
+    },
+    #[error("--episodes must be at least 1")]
+    NoEpisodes,
+    #[error(transparent)]
+    Evaluation(#[from] EvalError),
+}
+
 /// Loads the policy at `path` and makes the task it acts in: `task` if given, else its own,
 /// with the task options it was trained with (another task gets Gymnasium v4's defaults); a
 /// task of other observation or action sizes is an error naming both.
-pub fn load(path: &Path, task: Option<&str>) -> Result<Loaded, String> {
+pub fn load(path: &Path, task: Option<&str>) -> Result<Loaded, SavedPolicyError> {
     let (policy, header) = policy_file::load(path)?;
-    let task = TaskId::from_str(task.unwrap_or(&header.task)).map_err(|e| e.to_string())?;
+    let task = TaskId::from_str(task.unwrap_or(&header.task))?;
     let options = if task.name() == header.task { header.env.task_options() } else { TaskOptions::default() };
-    let env = tasks::make(task, options).map_err(|e| e.to_string())?;
+    let env = tasks::make(task, options)?;
     let dims = (env.observation_dim(), env.action_dim());
     if dims != (header.observation_dim, header.action_dim) {
-        return Err(format!(
-            "{}: a policy for {} ({} observations, {} actions) cannot act in {task} ({} observations, {} actions)",
-            path.display(),
-            header.task,
-            header.observation_dim,
-            header.action_dim,
-            dims.0,
-            dims.1
-        ));
+        return Err(SavedPolicyError::OtherSizes {
+            path: path.to_owned(),
+            trained_on: header.task,
+            policy: (header.observation_dim, header.action_dim),
+            task,
+            task_sizes: dims,
+        });
     }
     Ok(Loaded { policy, header, task, env })
 }
 
 /// Loads the policy at `path` and evaluates it.
-pub fn evaluate(path: &Path, request: &EvalRequest) -> Result<PolicyEvaluation, String> {
+pub fn evaluate(path: &Path, request: &EvalRequest) -> Result<PolicyEvaluation, SavedPolicyError> {
     let Loaded { policy, header, task, env } = load(path, request.task.as_deref())?;
     let episodes = request.episodes.unwrap_or(header.eval_episodes);
     if episodes == 0 {
-        return Err("--episodes must be at least 1".into());
+        return Err(SavedPolicyError::NoEpisodes);
     }
     let seed = request.seed.unwrap_or(header.seed);
     let mut evaluator = Evaluator::new(Box::new(env), episodes, StartStates::SameEachEvaluation, seed);
-    let point = evaluator.evaluate(header.env_steps, &policy).map_err(|e| e.to_string())?;
+    let point = evaluator.evaluate(header.env_steps, &policy)?;
     let same_settings = task.name() == header.task
         && episodes == header.eval_episodes
         && seed == header.seed

@@ -150,7 +150,7 @@ impl Session {
     ///
     /// # Errors
     /// If the method cannot be extended.
-    pub fn extend_to(&mut self, total_steps: usize) -> Result<(), String> {
+    pub fn extend_to(&mut self, total_steps: usize) -> Result<(), algorithms::methods::ExtendError> {
         self.state.extend_to(total_steps)
     }
 

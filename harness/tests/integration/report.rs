@@ -343,7 +343,12 @@ fn the_random_policys_return_is_measured_the_same_way_every_time() {
     let n = Normaliser::measure(NormaliseTo::BestBaseline, &["hopper"]).unwrap();
     assert_eq!(n.anchors["hopper"].random.to_bits(), first.to_bits());
     assert_eq!(n.score("hopper", first), Some(0.0));
-    assert!(Normaliser::measure(NormaliseTo::BestBaseline, &["pendulum"]).unwrap_err().contains("pendulum"));
+    assert!(
+        Normaliser::measure(NormaliseTo::BestBaseline, &["pendulum"])
+            .unwrap_err()
+            .to_string()
+            .contains("pendulum")
+    );
 }
 
 #[test]

@@ -31,7 +31,7 @@ impl Named for SacPreset {
 }
 
 impl FromStr for SacPreset {
-    type Err = String;
+    type Err = crate::named::UnknownName;
     fn from_str(name: &str) -> Result<Self, Self::Err> {
         parse_named(name)
     }

@@ -31,7 +31,7 @@ impl Named for Td3Preset {
 }
 
 impl FromStr for Td3Preset {
-    type Err = String;
+    type Err = crate::named::UnknownName;
     fn from_str(name: &str) -> Result<Self, Self::Err> {
         parse_named(name)
     }

@@ -163,28 +163,36 @@ fn layout(specs: &[LayerSpec]) -> (Vec<Layer>, usize) {
     (layers, offset)
 }
 
+/// Why layers and parameters read from a file make no network.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ShapeError {
+    #[error("a network needs at least one layer")]
+    NoLayers,
+    #[error("layer sizes do not chain: {outputs} outputs feed {inputs} inputs")]
+    Unchained { outputs: usize, inputs: usize },
+    #[error("these layers have {expected} parameters, not {found}")]
+    ParameterCount { expected: usize, found: usize },
+}
+
 impl<T: Float> Mlp<T> {
     /// A network of the given layers with the given parameters (in [`Self::params`]' order):
     /// the inverse of [`Self::layer_specs`] and [`Self::params`], for networks read from a file.
-    pub fn from_parts(specs: &[LayerSpec], params: Vec<T>) -> Result<Self, String> {
+    pub fn from_parts(specs: &[LayerSpec], params: Vec<T>) -> Result<Self, ShapeError> {
         if specs.is_empty() {
-            return Err("a network needs at least one layer".into());
+            return Err(ShapeError::NoLayers);
         }
         if let Some(pair) = specs.windows(2).find(|p| p[0].outputs != p[1].inputs) {
-            return Err(format!(
-                "layer sizes do not chain: {} outputs feed {} inputs",
-                pair[0].outputs, pair[1].inputs
-            ));
+            return Err(ShapeError::Unchained { outputs: pair[0].outputs, inputs: pair[1].inputs });
         }
         let (layers, len) = layout(specs);
         if params.len() != len {
-            return Err(format!("these layers have {len} parameters, not {}", params.len()));
+            return Err(ShapeError::ParameterCount { expected: len, found: params.len() });
         }
         Ok(Self { layers, params })
     }
 
     /// A network of the given layers with every parameter 0 (to be filled in).
-    pub fn zeros(specs: &[LayerSpec]) -> Result<Self, String> {
+    pub fn zeros(specs: &[LayerSpec]) -> Result<Self, ShapeError> {
         Self::from_parts(specs, vec![T::lit(0.0); layout(specs).1])
     }
 

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use crate::experiment::{Experiment, MethodConfig, TableId};
 use crate::files::write_atomically;
+use crate::output::error::OutputError;
 use crate::output::gather::gather_with;
+use crate::run::video::VideoError;
 
 pub mod aggregate;
 pub mod aggregate_tables;
@@ -87,14 +89,10 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
     }
 }
 
-fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, String> {
+fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, OutputError> {
     let scope = scope(experiment, id);
     if scope.tasks.is_empty() || scope.methods.is_empty() || scope.seeds.is_empty() {
-        return Err(format!(
-            "{}: {id} needs cells of the tasks and methods it reports, and this experiment has none; \
-             remove it from `report.tables`",
-            experiment.path.display()
-        ));
+        return Err(OutputError::EmptyTable { path: experiment.path.clone(), table: id.to_string() });
     }
     Ok(match id {
         TableId::Table1 => tables::table1(runs, &scope),
@@ -104,7 +102,7 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Str
         TableId::Fidelity => {
             fidelity::fidelity_table(runs, &scope, &|variant, task| learner_of(experiment, variant, task))
         }
-        TableId::Claims => return Err("the claims are a section of their own, not a table".into()),
+        TableId::Claims => return Err(OutputError::NotATable { table: id.to_string() }),
     })
 }
 
@@ -204,15 +202,16 @@ fn task_versions(experiment: &Experiment) -> String {
 }
 
 /// A table as `<stem>.md`, `<stem>.csv` and `<stem>.tex` (labelled `label`) in `dir`.
-fn write_table(dir: &Path, stem: &str, table: &Table, label: &str) -> Result<(), String> {
+fn write_table(dir: &Path, stem: &str, table: &Table, label: &str) -> Result<(), OutputError> {
     let path = dir.join(stem);
     write(&path.with_extension("md"), &table.markdown())?;
-    write(&path.with_extension("csv"), &table.csv().map_err(|e| e.to_string())?)?;
+    write(&path.with_extension("csv"), &table.csv()?)?;
     write(&path.with_extension("tex"), &table.latex(label))
 }
 
-fn write(path: &Path, text: &str) -> Result<(), String> {
-    write_atomically(path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))
+fn write(path: &Path, text: &str) -> Result<(), OutputError> {
+    write_atomically(path, text.as_bytes())
+        .map_err(|source| OutputError::Write { path: path.to_owned(), source })
 }
 
 /// Every table of the report into `dir` and `readme`; returns the comparison tables (2 and
@@ -222,7 +221,7 @@ fn tables_section(
     runs: &Runs,
     dir: &Path,
     readme: &mut String,
-) -> Result<(Vec<TableId>, Option<Normaliser>), String> {
+) -> Result<(Vec<TableId>, Option<Normaliser>), OutputError> {
     let comparisons: Vec<TableId> = experiment
         .tables
         .iter()
@@ -264,7 +263,7 @@ fn tables_section(
                 let _ =
                     writeln!(readme, "### {title}: probability of improvement\n\n{}", improvement.markdown());
             }
-            let scores = aggregate_tables::scores_csv(runs, &scope, normaliser).map_err(|e| e.to_string())?;
+            let scores = aggregate_tables::scores_csv(runs, &scope, normaliser)?;
             write(&dir.join(format!("{id}-scores.csv")), &scores)?;
             let _ = writeln!(
                 readme,
@@ -281,7 +280,7 @@ fn claims_section(
     experiment: &Experiment,
     dir: &Path,
     readme: &mut String,
-) -> Result<(), String> {
+) -> Result<(), OutputError> {
     let scope = scope(experiment, TableId::Claims);
     let grid = (experiment.total_steps, experiment.eval.freq_steps);
     let fair = claims::claims(runs, &scope.tasks, grid, claims::Reading::Fair);
@@ -310,11 +309,12 @@ pub fn render(
     out: &Path,
     dir: &Path,
     allow_stale: bool,
-) -> Result<ReportSummary, String> {
-    let gathered = gather_with(experiment, out, allow_stale)?;
+) -> Result<ReportSummary, OutputError> {
+    let gathered =
+        gather_with(experiment, out, allow_stale).map_err(OutputError::frame("gathering the results"))?;
     let runs =
-        Runs::from_gathered(&gathered).map_err(|e| format!("cannot read the gathered results: {e}"))?;
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        Runs::from_gathered(&gathered).map_err(OutputError::frame("cannot read the gathered results"))?;
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir { path: dir.to_owned(), source })?;
     let complete = runs.cells - runs.incomplete.len() - runs.stale.len();
     let mut readme = format!("# {}: report\n\n", experiment.name);
     if !runs.stale.is_empty() {
@@ -373,6 +373,9 @@ pub fn render(
         let rows =
             fidelity::fidelity_rows(&runs, &scope, &|variant, task| learner_of(experiment, variant, task));
         figures.extend(report_figures::fidelity(&rows, experiment.total_steps, dir, &mut readme)?);
+    }
+    if experiment.tables.contains(&TableId::Claims) {
+        figures.extend(report_figures::claims(experiment, &runs, dir, &mut readme)?);
     }
     if let Some(normaliser) = &normaliser {
         for &id in &comparisons {
@@ -442,7 +445,7 @@ fn video(
     runs: &Runs,
     task: &str,
     method: &str,
-) -> Option<Result<(u64, PathBuf), String>> {
+) -> Option<Result<(u64, PathBuf), VideoError>> {
     let (seed, _) = runs
         .of(task, method)
         .filter_map(|(seed, curve)| Some((seed, stats::max_average_return(curve)?)))

@@ -12,6 +12,7 @@ use algorithms::seeding::stream;
 
 use super::paper;
 use crate::experiment::NormaliseTo;
+use crate::output::error::OutputError;
 use crate::world::demo::random_episode;
 use crate::world::tasks::{self, TaskId, TaskOptions};
 
@@ -36,8 +37,8 @@ pub struct Normaliser {
 }
 
 /// The mean return of [`RANDOM_EPISODES`] uniform-random episodes of `task`.
-pub fn random_policy_return(task: TaskId) -> Result<f64, String> {
-    let fail = |e: tasks::TaskError| format!("cannot measure the random policy's return on {task}: {e}");
+pub fn random_policy_return(task: TaskId) -> Result<f64, OutputError> {
+    let fail = |source| OutputError::RandomPolicy { task: task.to_string(), source };
     let mut env = tasks::make(task, TaskOptions::default()).map_err(fail)?;
     let mut rng = stream(0, &format!("report/random-policy/{task}"));
     let mut total = 0.0;
@@ -63,12 +64,13 @@ pub fn reference(to: NormaliseTo, task: &str) -> Option<(f64, &'static str)> {
 
 impl Normaliser {
     /// Measures the random policy on each of `tasks` and looks up its reference.
-    pub fn measure(to: NormaliseTo, tasks: &[&str]) -> Result<Self, String> {
+    pub fn measure(to: NormaliseTo, tasks: &[&str]) -> Result<Self, OutputError> {
         let mut anchors = BTreeMap::new();
         for &name in tasks {
-            let task: TaskId = name.parse().map_err(|e| format!("{e}"))?;
+            let task: TaskId =
+                name.parse().map_err(|source| OutputError::RandomPolicy { task: name.to_owned(), source })?;
             let (reference, reference_method) =
-                reference(to, name).ok_or_else(|| format!("the paper's Table 2 has no {name} row"))?;
+                reference(to, name).ok_or_else(|| OutputError::NoReference { task: name.to_owned() })?;
             anchors.insert(
                 name.to_owned(),
                 Anchors { random: random_policy_return(task)?, reference, reference_method },

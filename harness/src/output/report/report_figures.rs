@@ -9,9 +9,11 @@ use algorithms::seeding::stream;
 
 use super::aggregate::{self, Interval, RESAMPLES};
 use super::aggregate_tables::{ScoreKind, improvement_pairs, normalised_strata};
+use super::claims;
 use super::fidelity::FidelityRow;
 use super::figures::aggregates::{Bands, Improvements, IntervalEstimates};
 use super::figures::curves::{Panel, TaskCurves, grid};
+use super::figures::difference::DifferenceCurve;
 use super::figures::fidelity::{DifferenceRow, Differences};
 use super::figures::selection::Timeline;
 use super::figures::sensitivity::{Sensitivity, Series};
@@ -22,6 +24,7 @@ use super::stats::{max_average_return, on_grid};
 use super::tables::Scope;
 use crate::experiment::variants::short;
 use crate::experiment::{Experiment, VariantSpec};
+use crate::output::error::OutputError;
 
 /// Thresholds of a performance profile.
 const PROFILE_POINTS: usize = 101;
@@ -34,7 +37,7 @@ fn add(
     figure: &impl Figure,
     readme: &mut String,
     files: &mut Vec<PathBuf>,
-) -> Result<(), String> {
+) -> Result<(), OutputError> {
     files.extend(render(&dir.join(stem), figure)?);
     let _ = writeln!(readme, "![{alt}]({stem}.png) ([SVG]({stem}.svg))\n");
     Ok(())
@@ -46,7 +49,7 @@ pub fn per_task(
     runs: &Runs,
     dir: &Path,
     readme: &mut String,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, OutputError> {
     let mut files = Vec::new();
     let methods: Vec<String> = experiment.variant_names().iter().map(ToString::to_string).collect();
     let methods: Vec<&str> = methods.iter().map(String::as_str).collect();
@@ -107,7 +110,7 @@ pub fn fidelity(
     budget: usize,
     dir: &Path,
     readme: &mut String,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, OutputError> {
     let rows: Vec<DifferenceRow> = rows
         .iter()
         .filter_map(|row| {
@@ -146,7 +149,7 @@ pub fn sensitivity(
     runs: &Runs,
     dir: &Path,
     readme: &mut String,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, OutputError> {
     let points: Vec<&VariantSpec> = experiment.variants.iter().filter(|v| !v.swept.is_empty()).collect();
     let Some(first) = points.first() else { return Ok(Vec::new()) };
     let keys: Vec<String> = first.swept.iter().map(|(k, _)| k.clone()).collect();
@@ -233,7 +236,7 @@ pub fn aggregates(
     normaliser: &Normaliser,
     readme: &mut String,
     dir: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, OutputError> {
     let mut files = Vec::new();
     let _ = writeln!(
         readme,
@@ -255,7 +258,7 @@ fn score_figures(
     scope: &Scope,
     normaliser: &Normaliser,
     (dir, readme, files): (&Path, &mut String, &mut Vec<PathBuf>),
-) -> Result<(), String> {
+) -> Result<(), OutputError> {
     let strata: Vec<(String, Vec<Vec<f64>>)> = scope
         .methods
         .iter()
@@ -330,7 +333,7 @@ fn sample_efficiency(
     scope: &Scope,
     normaliser: &Normaliser,
     (dir, readme, files): (&Path, &mut String, &mut Vec<PathBuf>),
-) -> Result<(), String> {
+) -> Result<(), OutputError> {
     let steps = grid(scope.total_steps, scope.freq_steps);
     let methods: Vec<(String, Vec<Interval>)> = scope
         .methods
@@ -369,4 +372,61 @@ fn sample_efficiency(
         add(dir, &format!("{stem}-sample-efficiency"), "sample efficiency", &figure, readme, files)?;
     }
     Ok(())
+}
+
+/// The claims' figures, per task up to the budget: the paper's Figure 3 (C2HRL against the
+/// baselines), its Figure 4 (C2HRL against its ablations), and C2HRL − the paper's best
+/// baseline on that task (C3's evidence for "better at the end", reported, not tested).
+pub fn claims(
+    experiment: &Experiment,
+    runs: &Runs,
+    dir: &Path,
+    readme: &mut String,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let names: Vec<String> = experiment.variant_names().iter().map(ToString::to_string).collect();
+    let present = |wanted: &[&'static str]| -> Vec<&'static str> {
+        wanted.iter().copied().filter(|w| names.iter().any(|n| n == w)).collect()
+    };
+    let figure3 = present(&["c2hrl", "td3", "sac", "cerl"]);
+    let figure4 = present(&["c2hrl", "c2hrl-hm", "c2hrl-gc"]);
+    let grid = grid(experiment.total_steps, experiment.eval.freq_steps);
+    let x_end = experiment.total_steps as f64;
+    let mut files = Vec::new();
+    let _ = writeln!(
+        readme,
+        "## The claims' figures\n\nPer task, up to the budget and under the fair reading (every curve measured by one \
+         rule): C2HRL against the baselines (the paper's Figure 3), C2HRL against its ablations (its Figure 4), and \
+         C2HRL − the paper's best baseline on that task (Table 2: SAC on Hopper, TD3 on Walker2d) with a 95% \
+         stratified-bootstrap band ({RESAMPLES} resamples of whole runs, each method's on their own): C3's \
+         evidence for \"better at the end\", reported and not tested.\n"
+    );
+    for task in experiment.tasks() {
+        let task = task.name();
+        for (stem, methods, what) in
+            [("figure3", &figure3, "against the baselines"), ("figure4", &figure4, "against its ablations")]
+        {
+            if let Some(c) = TaskCurves::of(runs, task, methods, grid.clone(), x_end) {
+                add(
+                    dir,
+                    &format!("claims-{stem}-{task}"),
+                    &format!("{task}: C2HRL {what}"),
+                    &c,
+                    readme,
+                    &mut files,
+                )?;
+            }
+        }
+        let best = claims::PAPER_BEST_BASELINE.iter().find(|(t, _)| *t == task).map(|(_, b)| *b);
+        if let Some(d) = best.and_then(|b| DifferenceCurve::of(runs, task, ("c2hrl", b), &grid)) {
+            add(
+                dir,
+                &format!("claims-difference-{task}"),
+                &format!("{task}: C2HRL − {}", d.subtrahend),
+                &d,
+                readme,
+                &mut files,
+            )?;
+        }
+    }
+    Ok(files)
 }

@@ -181,16 +181,13 @@ pub fn resume_extension(
     let kept: FinalState<MethodState> = file::read(&path).map_err(CheckpointError::from)?;
     let lineage = cell.lineage_hash();
     if kept.lineage_hash != lineage || kept.total_steps >= cell.total_steps {
-        return Err(ResumeError::NotExtension {
-            path,
-            detail: if kept.lineage_hash == lineage {
-                format!("its budget {} is not below this cell's {}", kept.total_steps, cell.total_steps)
-            } else {
-                "it is another cell's (its configuration, budget aside, differs)".into()
-            },
+        return Err(if kept.lineage_hash == lineage {
+            ResumeError::KeptBudgetNotBelow { path, kept: kept.total_steps, budget: cell.total_steps }
+        } else {
+            ResumeError::KeptOtherCell { path }
         });
     }
-    cell.extends().map_err(|why| ResumeError::NotExtension { path: path.clone(), detail: why })?;
+    cell.extends().map_err(|source| ResumeError::NotExtension { path: path.clone(), source })?;
     let build = env!("C2HRL_GIT_COMMIT");
     if kept.git_commit != build {
         warn(format!(
@@ -201,7 +198,7 @@ pub fn resume_extension(
     }
     let checkpoint = kept.checkpoint;
     let mut session = Session::restore(cell, checkpoint.state, &checkpoint.env)?;
-    session.extend_to(cell.total_steps).map_err(|why| ResumeError::NotExtension { path, detail: why })?;
+    session.extend_to(cell.total_steps).map_err(|source| ResumeError::NotExtension { path, source })?;
     session.history = checkpoint.history;
     session.history.resumed_from.push(checkpoint.env_steps);
     Ok(Some(session))
@@ -250,8 +247,15 @@ pub enum ResumeError {
     Checkpoint(#[from] CheckpointError),
     #[error(transparent)]
     Train(#[from] TrainError),
-    #[error("{}: cannot extend this cell from its kept final state: {detail}", path.display())]
-    NotExtension { path: PathBuf, detail: String },
+    #[error("{}: cannot extend this cell from its kept final state: {source}", path.display())]
+    NotExtension { path: PathBuf, source: algorithms::methods::ExtendError },
+    #[error("{}: cannot extend this cell from its kept final state: its budget {kept} is not below this cell's {budget}", path.display())]
+    KeptBudgetNotBelow { path: PathBuf, kept: usize, budget: usize },
+    #[error(
+        "{}: cannot extend this cell from its kept final state: it is another cell's (its configuration, budget aside, differs)",
+        path.display()
+    )]
+    KeptOtherCell { path: PathBuf },
 }
 
 /// Deletes a cell's checkpoints (it finished, or they belong to a replaced configuration).

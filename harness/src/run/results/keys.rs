@@ -73,23 +73,34 @@ impl CellKeys {
     /// `frame` (read from this cell's folder) with its key columns checked against these
     /// keys; a file of an older c2hrl, written without them, gets them. The error names the
     /// first key that differs: a folder copied or moved from another cell.
-    pub fn check_or_add(&self, frame: DataFrame) -> Result<DataFrame, String> {
+    pub fn check_or_add(&self, frame: DataFrame) -> Result<DataFrame, KeyError> {
         if frame.column("experiment").is_err() {
-            return self.prepend(frame).map_err(|e| e.to_string());
+            return Ok(self.prepend(frame)?);
         }
-        let expected = self.prepend(DataFrame::empty_with_height(1)).map_err(|e| e.to_string())?;
+        let expected = self.prepend(DataFrame::empty_with_height(1))?;
         for name in KEY_COLUMNS {
-            let stored = frame.column(name).map_err(|e| e.to_string())?;
-            let want = expected.column(name).map_err(|e| e.to_string())?;
+            let stored = frame.column(name)?;
+            let want = expected.column(name)?;
             let want_value = want.get(0).unwrap_or(AnyValue::Null);
             if let Some(found) = stored.as_materialized_series().iter().find(|v| *v != want_value) {
-                return Err(format!(
-                    "holds the results of {name} {found}, not {want_value} (a folder copied from another cell?)"
-                ));
+                return Err(KeyError::OtherCell {
+                    key: name,
+                    found: found.to_string(),
+                    expected: want_value.to_string(),
+                });
             }
         }
         Ok(frame)
     }
+}
+
+/// Why a result file's key columns are not its cell's.
+#[derive(Debug, thiserror::Error)]
+pub enum KeyError {
+    #[error("holds the results of {key} {found}, not {expected} (a folder copied from another cell?)")]
+    OtherCell { key: &'static str, found: String, expected: String },
+    #[error(transparent)]
+    Frame(#[from] PolarsError),
 }
 
 #[cfg(test)]
@@ -118,7 +129,9 @@ mod tests {
         assert_eq!(keys("table2").check_or_add(frame).unwrap(), keyed);
         let error = keys("table4").check_or_add(keyed).unwrap_err();
         assert!(
-            error.contains("experiment") && error.contains("table2") && error.contains("table4"),
+            error.to_string().contains("experiment")
+                && error.to_string().contains("table2")
+                && error.to_string().contains("table4"),
             "{error}"
         );
     }

@@ -174,12 +174,24 @@ pub fn write_parquet(path: &Path, frame: &mut DataFrame) -> std::io::Result<()> 
     write_atomically(path, &bytes)
 }
 
+/// Why a result file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("cannot read {}: {source}", path.display())]
+    Io { path: std::path::PathBuf, source: std::io::Error },
+    #[error("{}: not a readable Parquet file: {source}", path.display())]
+    Parquet { path: std::path::PathBuf, source: PolarsError },
+}
+
 /// Reads a Parquet file written by [`write_parquet`].
-pub fn read_parquet(path: &Path) -> Result<DataFrame, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+///
+/// # Errors
+/// If the file cannot be read or is not Parquet.
+pub fn read_parquet(path: &Path) -> Result<DataFrame, ReadError> {
+    let bytes = std::fs::read(path).map_err(|source| ReadError::Io { path: path.to_owned(), source })?;
     ParquetReader::new(Cursor::new(bytes))
         .finish()
-        .map_err(|e| format!("{}: not a readable Parquet file: {e}", path.display()))
+        .map_err(|source| ReadError::Parquet { path: path.to_owned(), source })
 }
 
 /// The learning curve stored in `frame` (the inverse of [`curve_frame`]). Curves of an older

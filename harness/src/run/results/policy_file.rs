@@ -9,10 +9,10 @@
 //! SCHEMA.md documents it for readers outside c2hrl.
 
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use algorithms::evaluation::EvalPoint;
-use algorithms::nn::{LayerSpec, Mlp, Tensor, TensorKind};
+use algorithms::nn::{LayerSpec, Mlp, ShapeError, Tensor, TensorKind};
 use algorithms::policy::{ActionMap, DeterministicPolicy};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
@@ -222,39 +222,74 @@ fn shape(tensor: &Tensor) -> Vec<usize> {
     if tensor.kind == TensorKind::Weight { vec![tensor.rows, tensor.cols] } else { vec![tensor.rows] }
 }
 
-/// Reads a policy file: the policy and its header. Every error names the file and what is
-/// wrong with it.
-pub fn load(path: &Path) -> Result<(DeterministicPolicy, PolicyHeader), String> {
-    let what = |e: String| format!("{}: {e}", path.display());
-    let bytes = std::fs::read(path).map_err(|e| what(format!("cannot read it: {e}")))?;
-    let (_, metadata) = SafeTensors::read_metadata(&bytes).map_err(|e| {
-        what(format!(
-            "not a safetensors file ({e:?}); c2hrl saves policies as policy*.safetensors in a cell folder"
-        ))
-    })?;
+/// Why a file is not a policy this build can load. Each message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum PolicyFileError {
+    #[error("{}: cannot read it: {source}", path.display())]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error(
+        "{}: not a safetensors file ({source}); c2hrl saves policies as policy*.safetensors in a cell folder",
+        path.display()
+    )]
+    NotSafetensors { path: PathBuf, source: safetensors::SafeTensorError },
+    #[error("{}: a safetensors file, but not a c2hrl policy (no `c2hrl` header)", path.display())]
+    NoHeader { path: PathBuf },
+    #[error("{}: its c2hrl header does not parse: {source}", path.display())]
+    Header { path: PathBuf, source: serde_json::Error },
+    #[error("{}: format {found} (this c2hrl reads {FORMAT})", path.display())]
+    Format { path: PathBuf, found: String },
+    #[error("{}: network {network}: {source}", path.display())]
+    Layers { path: PathBuf, network: usize, source: ShapeError },
+    #[error("{}: tensor {name}: {source}", path.display())]
+    Tensor { path: PathBuf, name: String, source: safetensors::SafeTensorError },
+    #[error("{}: tensor {name} is {found}, the header's layers make it F32 {expected:?}", path.display())]
+    TensorShape { path: PathBuf, name: String, found: String, expected: Vec<usize> },
+    #[error("{}: its first layer does not read {observation_dim} observations", path.display())]
+    ObservationDim { path: PathBuf, observation_dim: usize },
+}
+
+/// Reads a policy file: the policy and its header.
+///
+/// # Errors
+/// If the file cannot be read, or is not a c2hrl policy of this format whose tensors match
+/// its header's layers.
+pub fn load(path: &Path) -> Result<(DeterministicPolicy, PolicyHeader), PolicyFileError> {
+    let path_buf = || path.to_owned();
+    let bytes = std::fs::read(path).map_err(|source| PolicyFileError::Read { path: path_buf(), source })?;
+    let (_, metadata) = SafeTensors::read_metadata(&bytes)
+        .map_err(|source| PolicyFileError::NotSafetensors { path: path_buf(), source })?;
     let text = metadata
         .metadata()
         .as_ref()
         .and_then(|m| m.get("c2hrl"))
-        .ok_or_else(|| what("a safetensors file, but not a c2hrl policy (no `c2hrl` header)".into()))?;
+        .ok_or_else(|| PolicyFileError::NoHeader { path: path_buf() })?;
     let header: PolicyHeader =
-        serde_json::from_str(text).map_err(|e| what(format!("its c2hrl header does not parse: {e}")))?;
+        serde_json::from_str(text).map_err(|source| PolicyFileError::Header { path: path_buf(), source })?;
     if header.format != FORMAT {
-        return Err(what(format!("format {} (this c2hrl reads {FORMAT})", header.format)));
+        return Err(PolicyFileError::Format { path: path_buf(), found: header.format.clone() });
     }
-    let tensors = SafeTensors::deserialize(&bytes).map_err(|e| what(format!("{e:?}")))?;
+    let tensors = SafeTensors::deserialize(&bytes)
+        .map_err(|source| PolicyFileError::NotSafetensors { path: path_buf(), source })?;
     let mut networks = Vec::with_capacity(header.networks.len());
     for (n, specs) in header.networks.iter().enumerate() {
-        let mut network = Mlp::<f32>::zeros(specs).map_err(&what)?;
+        let mut network = Mlp::<f32>::zeros(specs).map_err(|source| PolicyFileError::Layers {
+            path: path_buf(),
+            network: n,
+            source,
+        })?;
         for (name, tensor) in named_tensors(n, &network) {
-            let view = tensors.tensor(&name).map_err(|e| what(format!("tensor {name}: {e:?}")))?;
+            let view = tensors.tensor(&name).map_err(|source| PolicyFileError::Tensor {
+                path: path_buf(),
+                name: name.clone(),
+                source,
+            })?;
             if view.dtype() != Dtype::F32 || view.shape() != shape(&tensor).as_slice() {
-                return Err(what(format!(
-                    "tensor {name} is {:?} {:?}, the header's layers make it F32 {:?}",
-                    view.dtype(),
-                    view.shape(),
-                    shape(&tensor)
-                )));
+                return Err(PolicyFileError::TensorShape {
+                    path: path_buf(),
+                    name,
+                    found: format!("{:?} {:?}", view.dtype(), view.shape()),
+                    expected: shape(&tensor),
+                });
             }
             let values = view.data().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]));
             let params = network.params_mut();
@@ -265,7 +300,10 @@ pub fn load(path: &Path) -> Result<(DeterministicPolicy, PolicyHeader), String> 
         networks.push(network);
     }
     if networks.first().map(Mlp::input_dim) != Some(header.observation_dim) {
-        return Err(what(format!("its first layer does not read {} observations", header.observation_dim)));
+        return Err(PolicyFileError::ObservationDim {
+            path: path_buf(),
+            observation_dim: header.observation_dim,
+        });
     }
     let policy =
         DeterministicPolicy { agent: header.agent.clone(), networks, map: header.action_map.clone() };

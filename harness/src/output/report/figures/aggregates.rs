@@ -9,8 +9,8 @@ use plotters::prelude::*;
 use super::super::aggregate::{Interval, Metric};
 use super::super::style::{colour, display_name};
 use super::{
-    COLUMN_INCHES, Figure, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height, pixels,
-    plot_error, row_label, steps_label, text_px, title_px,
+    COLUMN_INCHES, Figure, FigureError, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height,
+    pixels, plot_error, row_label, steps_label, text_px, title_px,
 };
 
 /// Decimals that tell apart the ticks of an axis spanning `span`.
@@ -49,7 +49,7 @@ pub(super) fn interval_rows<DB: DrawingBackend>(
     x: (f64, f64),
     reference: Option<f64>,
     label_width: u32,
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     let px = text_px();
     let mut chart = ChartBuilder::on(area)
         .caption(title, font(px))
@@ -115,7 +115,7 @@ impl Figure for IntervalEstimates {
         (pixels(TEXT_INCHES), pixels(1.2) + pixels(0.35) * self.methods.len() as u32)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (title, body) = root.split_vertically(title_px() * 2);
         title
             .draw(&Text::new(
@@ -169,7 +169,7 @@ impl Figure for Improvements {
         (pixels(COLUMN_INCHES), pixels(1.0) + pixels(0.35) * self.pairs.len() as u32)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let labels: Vec<String> =
             self.pairs.iter().map(|(x, y, _)| format!("{} > {}", display_name(x), display_name(y))).collect();
         let rows: Vec<(String, Interval)> = self.pairs.iter().map(|(x, _, i)| (x.clone(), *i)).collect();
@@ -204,7 +204,7 @@ impl Figure for Bands {
         (width, pixels(2.4) + legend_height(&self.legend(), width))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (area, legend) = root.split_vertically(pixels(2.4));
         let px = text_px();
         let (lo, hi) = range(self.methods.iter().flat_map(|(_, v)| v.iter().copied()));

@@ -12,8 +12,8 @@ use super::super::runs::Runs;
 use super::super::stats::{mean, on_grid};
 use super::super::style::{colour, display_name};
 use super::{
-    COLUMN_INCHES, Figure, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height, pixels,
-    plot_error, steps_label, text_px, title_px,
+    COLUMN_INCHES, Figure, FigureError, LegendEntry, Swatch, TEXT_INCHES, draw_legend, legend_height, pixels,
+    plot_error, point_line, shade, steps_chart, text_px,
 };
 use algorithms::seeding::stream;
 
@@ -114,40 +114,12 @@ impl TaskCurves {
         &self,
         area: &DrawingArea<DB, Shift>,
         y_desc: &str,
-    ) -> Result<(), String> {
-        let (lo, hi) = self.y_range();
+    ) -> Result<(), FigureError> {
         let px = text_px();
-        let mut chart = ChartBuilder::on(area)
-            .caption(&self.task, font(title_px()))
-            .margin(px / 2)
-            .margin_right(px)
-            .x_label_area_size(px * 2)
-            .y_label_area_size(px * 3 + if y_desc.is_empty() { 0 } else { px })
-            .build_cartesian_2d(0.0..self.x_end, lo..hi)
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_labels(5)
-            .y_labels(5)
-            .x_desc("environment steps")
-            .y_desc(y_desc)
-            .x_label_formatter(&|x| steps_label(*x))
-            .y_label_formatter(&|y| format!("{y:.0}"))
-            .label_style(font(px))
-            .axis_desc_style(font(px))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(plot_error)?;
+        let mut chart = steps_chart(area, &self.task, self.x_end, self.y_range(), y_desc)?;
         for m in &self.methods {
             let c = colour(&m.method);
-            let upper = m.band.iter().map(|p| (p.0, p.3));
-            let lower = m.band.iter().rev().map(|p| (p.0, p.2));
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    upper.chain(lower).collect::<Vec<_>>(),
-                    c.mix(0.2),
-                )))
-                .map_err(plot_error)?;
+            shade(&mut chart, &m.band, c)?;
             if m.runs.len() < FEW_RUNS {
                 for run in &m.runs {
                     let points = self.grid.iter().zip(run).filter_map(|(&x, v)| v.map(|v| (x as f64, v)));
@@ -156,9 +128,7 @@ impl TaskCurves {
                         .map_err(plot_error)?;
                 }
             }
-            chart
-                .draw_series(LineSeries::new(m.band.iter().map(|p| (p.0, p.1)), c.stroke_width(3)))
-                .map_err(plot_error)?;
+            point_line(&mut chart, &m.band, c)?;
             if m.band.len() <= MARKED_POINTS {
                 chart
                     .draw_series(m.band.iter().map(|p| Circle::new((p.0, p.1), px as i32 / 6, c.filled())))
@@ -178,7 +148,7 @@ impl Figure for TaskCurves {
         (width, pixels(2.4) + legend_height(&self.legend(), width))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (chart, legend) = root.split_vertically(pixels(2.4));
         self.draw_chart(&chart, Y_DESC)?;
         draw_legend(&legend, &self.legend())
@@ -237,7 +207,7 @@ impl Figure for Panel {
         (width, self.rows() * pixels(2.2) + legend_height(&self.legend(), width))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (plots, legend) = root.split_vertically(self.rows() * pixels(2.2));
         let areas = plots.split_evenly((self.rows() as usize, self.columns()));
         for (i, (task, area)) in self.tasks.iter().zip(&areas).enumerate() {

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use super::super::aggregate::Interval;
 use super::aggregates::{interval_rows, label_width, range};
-use super::{Figure, TEXT_INCHES, pixels};
+use super::{Figure, FigureError, TEXT_INCHES, pixels};
 
 /// One row: its label, the name it is coloured by, and the difference in percent.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,7 +50,7 @@ impl Figure for Differences {
         (pixels(TEXT_INCHES), pixels(1.0) + pixels(0.3) * self.rows.len() as u32)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         // The chart counts rows from the bottom; the first row goes on top.
         let labels: Vec<String> = self.rows.iter().rev().map(|r| r.label.clone()).collect();
         let rows: Vec<(String, Interval)> =

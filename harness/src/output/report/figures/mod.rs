@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
@@ -22,6 +23,7 @@ use super::style::colour;
 
 pub mod aggregates;
 pub mod curves;
+pub mod difference;
 pub mod fidelity;
 pub mod selection;
 pub mod sensitivity;
@@ -91,18 +93,89 @@ pub(super) fn row_label(labels: &[String], y: f64) -> String {
     }
 }
 
-pub(super) fn plot_error(e: impl std::fmt::Display) -> String {
-    format!("cannot draw figure: {e}")
+/// A figure that could not be drawn or written, in its backend's words (the backends'
+/// error types are their own, generic in the drawing code).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("cannot draw figure: {message}")]
+pub struct FigureError {
+    pub message: String,
+}
+
+pub(super) fn plot_error(e: impl std::fmt::Display) -> FigureError {
+    FigureError { message: e.to_string() }
+}
+
+/// The chart of every curve over environment steps: titled, x from 0 to `x_end`, y in
+/// `lo..hi`, its mesh drawn.
+pub(super) fn steps_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    x_end: f64,
+    (lo, hi): (f64, f64),
+    y_desc: &str,
+) -> Result<StepsChart<'a, DB>, FigureError> {
+    let px = text_px();
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, font(title_px()))
+        .margin(px / 2)
+        .margin_right(px)
+        .x_label_area_size(px * 2)
+        .y_label_area_size(px * 3 + if y_desc.is_empty() { 0 } else { px })
+        .build_cartesian_2d(0.0..x_end, lo..hi)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_labels(5)
+        .y_labels(5)
+        .x_desc("environment steps")
+        .y_desc(y_desc)
+        .x_label_formatter(&|x| steps_label(*x))
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .label_style(font(px))
+        .axis_desc_style(font(px))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(plot_error)?;
+    Ok(chart)
+}
+
+/// A chart of [`steps_chart`].
+pub(super) type StepsChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A band's interval shaded: `band` is (x, point, low, high).
+pub(super) fn shade<DB: DrawingBackend>(
+    chart: &mut StepsChart<'_, DB>,
+    band: &[(f64, f64, f64, f64)],
+    c: RGBColor,
+) -> Result<(), FigureError> {
+    let upper = band.iter().map(|p| (p.0, p.3));
+    let lower = band.iter().rev().map(|p| (p.0, p.2));
+    chart
+        .draw_series(std::iter::once(Polygon::new(upper.chain(lower).collect::<Vec<_>>(), c.mix(0.2))))
+        .map_err(plot_error)?;
+    Ok(())
+}
+
+/// A band's points as a thick line.
+pub(super) fn point_line<DB: DrawingBackend>(
+    chart: &mut StepsChart<'_, DB>,
+    band: &[(f64, f64, f64, f64)],
+    c: RGBColor,
+) -> Result<(), FigureError> {
+    chart
+        .draw_series(LineSeries::new(band.iter().map(|p| (p.0, p.1)), c.stroke_width(3)))
+        .map_err(plot_error)?;
+    Ok(())
 }
 
 /// A figure: its size in pixels and how to draw it on any backend.
 pub trait Figure {
     fn size(&self) -> (u32, u32);
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError>;
 }
 
 /// Draws `figure` into `<stem>.png` and `<stem>.svg`; returns both paths.
-pub fn render(stem: &Path, figure: &impl Figure) -> Result<[PathBuf; 2], String> {
+pub fn render(stem: &Path, figure: &impl Figure) -> Result<[PathBuf; 2], FigureError> {
     register_font_once();
     let (png, svg) = (stem.with_extension("png"), stem.with_extension("svg"));
     {
@@ -170,7 +243,7 @@ fn entry_width(entry: &LegendEntry) -> u32 {
 pub fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     let (width, _) = area.dim_in_pixel();
     let px = text_px();
     for (r, row) in legend_rows(entries, width).into_iter().enumerate() {

@@ -9,8 +9,8 @@ use super::super::runs::{Iteration, Runs};
 use super::super::style::{colour, display_name};
 use super::super::table3::POOL;
 use super::{
-    Figure, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height, pixels, plot_error,
-    row_label, steps_label, text_px, title_px,
+    Figure, FigureError, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height, pixels,
+    plot_error, row_label, steps_label, text_px, title_px,
 };
 
 /// The C2HRL-family runs of one task.
@@ -63,7 +63,7 @@ impl Figure for Timeline {
         (width, self.plot_height() + legend_height(&Self::legend(), width))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (area, legend) = root.split_vertically(self.plot_height());
         let px = text_px();
         let labels: Vec<String> =

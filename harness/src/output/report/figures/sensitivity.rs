@@ -10,8 +10,8 @@ use plotters::prelude::*;
 use super::super::aggregate::Interval;
 use super::super::style::colour;
 use super::{
-    COLUMN_INCHES, Figure, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height, pixels,
-    plot_error, row_label, text_px, title_px,
+    COLUMN_INCHES, Figure, FigureError, LegendEntry, Swatch, TEXT_INCHES, draw_legend, font, legend_height,
+    pixels, plot_error, row_label, text_px, title_px,
 };
 
 /// One line: a setting of the other swept keys, with a point per swept value (`None` where
@@ -57,7 +57,7 @@ impl Sensitivity {
         area: &DrawingArea<DB, Shift>,
         task: &str,
         lines: &[Series],
-    ) -> Result<(), String> {
+    ) -> Result<(), FigureError> {
         let px = text_px();
         let intervals = lines.iter().flat_map(|s| s.points.iter().flatten());
         let (lo, hi) = intervals
@@ -134,7 +134,7 @@ impl Figure for Sensitivity {
         (width, title_px() * 2 + rows * pixels(2.2) + legend_height(&self.legend(), width))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (width, height) = root.dim_in_pixel();
         let legend = self.legend();
         let (title, rest) = root.split_vertically(title_px() * 2);

@@ -1,0 +1,120 @@
+//! The paper's claims C1–C6, each decided by the test `experiments/claims.toml`'s header fixed
+//! before the results existed: per-seed statistics of the curves, Welch's (or the paired)
+//! t-test with Holm's correction within each claim, and a verdict. C2HRL is read two ways:
+//! its fair curve (the deployed agent evaluated afresh) and the paper's reading (the best
+//! latest FITNESS, from the iteration log); a claim counts as supported only under the first.
+
+mod comparison;
+mod decisions;
+mod per_seed;
+#[cfg(test)]
+mod tests;
+
+use std::fmt::Write as _;
+
+use super::inference::holm;
+use super::runs::Runs;
+pub use comparison::{Comparison, Verdict};
+use decisions::{c1, c2, c3, c4, c5, c6};
+pub use per_seed::PerSeed;
+use per_seed::statistics;
+
+/// The baselines of the primary analysis (fixed in the protocol).
+pub const BASELINES: [&str; 2] = ["td3", "sac"];
+/// The ablations of C4.
+pub const ABLATIONS: [&str; 2] = ["c2hrl-hm", "c2hrl-gc"];
+/// C3's best baseline per task, from the paper's Table 2 (Hopper: SAC 3599; Walker2d: TD3 4778),
+/// and the other one, reported beside it.
+pub const PAPER_BEST_BASELINE: [(&str, &str); 2] = [("hopper", "sac"), ("walker2d", "td3")];
+pub(super) const OTHER_BASELINE: [(&str, &str); 2] = [("hopper", "td3"), ("walker2d", "sac")];
+/// Seeds per method and task: the protocol's n, below which a comparison is missing.
+pub(super) const SEEDS: usize = 5;
+/// Evaluations in the primary statistic `final`.
+pub(super) const FINAL_EVALUATIONS: usize = 10;
+/// C5's share (a run is dominated above it, computed on whole steps) and C6's thresholds
+/// (Hopper's return for standing still is about 1,000).
+pub(super) const DOMINANT_SHARE: f64 = 0.5;
+pub(super) const TD3_FAILS_BELOW: f64 = 1_000.0;
+pub(super) const TD3_LEARNS_ABOVE: f64 = 2_000.0;
+
+/// How C2HRL's runs are read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reading {
+    Fair,
+    Paper,
+}
+
+/// A claim's row: its comparisons and its verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClaimResult {
+    pub id: &'static str,
+    pub verdict: Verdict,
+    pub comparisons: Vec<Comparison>,
+    pub note: String,
+}
+
+/// Holm's step over the claim's comparisons, in place.
+fn adjust(comparisons: &mut [Comparison]) {
+    let adjusted = holm(&comparisons.iter().map(|c| c.p).collect::<Vec<_>>());
+    for (c, p) in comparisons.iter_mut().zip(adjusted) {
+        c.p_adjusted = p;
+    }
+}
+
+/// Every claim under `reading`, from the runs of a claims experiment on `tasks`.
+#[must_use]
+pub fn claims(
+    runs: &Runs,
+    tasks: &[&str],
+    (total, freq): (usize, usize),
+    reading: Reading,
+) -> Vec<ClaimResult> {
+    let stats = statistics(runs, total, freq, reading);
+    vec![
+        c1(&stats, tasks),
+        c2(&stats, tasks),
+        c3(&stats, tasks),
+        c4(&stats, tasks),
+        c5(runs, tasks),
+        c6(runs, &stats),
+    ]
+}
+
+/// The claims table in Markdown: a row per claim, both readings, then every comparison.
+#[must_use]
+pub fn markdown(fair: &[ClaimResult], paper_reading: &[ClaimResult]) -> String {
+    let mut text = String::from(
+        "| claim | verdict (fair reading) | verdict (paper's reading) | note |\n| --- | --- | --- | --- |\n",
+    );
+    for (f, p) in fair.iter().zip(paper_reading) {
+        let _ = writeln!(text, "| {} | {} | {} | {} |", f.id, f.verdict.word(), p.verdict.word(), f.note);
+    }
+    text.push_str(
+        "\n| claim | comparison | n | difference [95% CI] | p | p (Holm) | p (exact permutation) | P(X > Y) [95% CI] | \
+         detectable: a priori | post hoc |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
+    );
+    for claim in fair {
+        for c in &claim.comparisons {
+            let _ = writeln!(
+                text,
+                "| {} | {} | {} vs {} | {:.0} [{:.0}, {:.0}] | {:.3} | {:.3} | {:.3} | {:.2} [{:.2}, {:.2}] | {:.0} | {:.0} |",
+                claim.id,
+                c.what,
+                c.n.0,
+                c.n.1,
+                c.difference,
+                c.interval.0,
+                c.interval.1,
+                c.p,
+                c.p_adjusted,
+                c.permutation_p,
+                c.improvement.point,
+                c.improvement.low,
+                c.improvement.high,
+                c.detectable,
+                c.detectable_observed
+            );
+        }
+    }
+    text
+}

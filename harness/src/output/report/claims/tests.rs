@@ -1,0 +1,142 @@
+//! The claims' tests: each claim's decision on synthetic runs built to support or contradict it.
+
+use super::per_seed::paper_reading;
+use super::*;
+use crate::output::report::runs::{Iteration, RunKey};
+use algorithms::evaluation::EvalPoint;
+
+const TOTAL: usize = 300_000;
+const FREQ: usize = 5_000;
+
+/// A curve on the grid from `value(step)`, with a per-seed wobble so that no test is
+/// degenerate.
+fn curve(value: impl Fn(usize) -> f64, wobble: f64) -> Vec<EvalPoint> {
+    (0..=TOTAL / FREQ)
+        .map(|k| EvalPoint {
+            env_steps: k * FREQ,
+            mean_return: value(k * FREQ) + wobble,
+            episode_returns: vec![],
+            episode_lengths: vec![],
+        })
+        .collect()
+}
+
+/// C2HRL rising from 0 to 3,000, its ablations flat at 2,000, SAC (the paper's best
+/// baseline there) flat at 1,500 on Hopper and TD3 at 1,000, TD3 and SAC the other way round
+/// on Walker2d; C2HRL's pool gives TD3 90% of Walker2d
+/// and alternates between TD3 and SAC on Hopper.
+fn runs() -> Runs {
+    let mut runs = Runs::default();
+    for task in ["hopper", "walker2d"] {
+        for seed in 0..5_u64 {
+            let w = |salt: u64| ((seed * 7 + salt * 3) % 5) as f64 * 20.0;
+            let (td3, sac) = if task == "hopper" { (1_000.0, 1_500.0) } else { (1_500.0, 1_000.0) };
+            let rising = |x: usize| 3_000.0 * x as f64 / TOTAL as f64;
+            let rows: [(&str, Vec<EvalPoint>); 5] = [
+                ("c2hrl", curve(rising, w(1))),
+                ("c2hrl-hm", curve(|_| 2_000.0, w(2))),
+                ("c2hrl-gc", curve(|_| 2_000.0, w(3))),
+                ("td3", curve(|_| td3, w(4))),
+                ("sac", curve(|_| sac, w(5))),
+            ];
+            for (variant, points) in rows {
+                runs.curves.insert(RunKey::new(task, variant, seed), points);
+            }
+            let top = if task == "walker2d" || seed % 2 == 0 { "td3" } else { "sac" };
+            let log: Vec<Iteration> = (1..=30_u64)
+                .map(|k| {
+                    let agent = match k {
+                        1 => "td3",
+                        2 => "sac",
+                        3 => "ea",
+                        _ => top,
+                    };
+                    Iteration {
+                        agent_name: agent.into(),
+                        forced: k <= 3,
+                        steps: 10_000,
+                        total_steps: k * 10_000,
+                        fitness: 100.0 * k as f64 + w(6),
+                    }
+                })
+                .collect();
+            runs.selections.insert(RunKey::new(task, "c2hrl", seed), log);
+        }
+    }
+    runs
+}
+
+#[test]
+fn each_claim_follows_its_pre_registered_test() {
+    let results = claims(&runs(), &["hopper", "walker2d"], (TOTAL, FREQ), Reading::Fair);
+    let verdict = |id: &str| results.iter().find(|r| r.id == id).unwrap().verdict;
+    assert_eq!(verdict("C1"), Verdict::Supported, "C2HRL ends near 3,000, the baselines at 1,000-1,500");
+    assert_eq!(verdict("C2"), Verdict::Supported, "SAC leads on Hopper, TD3 on Walker2d");
+    assert_eq!(verdict("C3 (slower early)"), Verdict::Supported, "C2HRL is near 1,000 at 100k, below 1,500");
+    assert_eq!(verdict("C4"), Verdict::Supported, "ablations at 2,000: ahead at 100k, behind at 300k");
+    assert_eq!(verdict("C5"), Verdict::Supported, "every run's top agent holds 27 of 30 iterations or more");
+    assert!(results.iter().find(|r| r.id == "C5").unwrap().note.contains("C5b supported"));
+    assert_eq!(verdict("C6"), Verdict::Descriptive);
+    let c4 = &results.iter().find(|r| r.id == "C4").unwrap().note;
+    assert!(c4.contains("ratio") && !c4.contains("NaN"), "{c4}");
+    let c1 = &results[0].comparisons;
+    assert_eq!(c1.len(), 8, "four on final, four on auc");
+    let c1 = &c1[..4];
+    assert!(c1.iter().all(|c| c.n == (5, 5) && c.permutation_p < 0.01 && c.detectable.is_finite()));
+    assert!(c1.iter().all(|c| c.improvement.point == 1.0 && c.detectable_observed < c.difference));
+}
+
+/// The paper's reading replaces C2HRL's curve by the best latest FITNESS of its log
+/// (here rising to 3,000 at 300k as well), and a reversed world reverses C1.
+#[test]
+fn the_paper_s_reading_comes_from_the_iteration_log_and_reversals_are_named() {
+    let runs = runs();
+    let log = &runs.selections[&RunKey::new("hopper", "c2hrl", 0)];
+    let read = paper_reading(log, TOTAL, FREQ).unwrap();
+    // FITNESS 100·k + 60 after iteration k (seed 0's wobble): at 255k, 260k, ..., 300k the
+    // latest is iteration 25, 26, 26, 27, ..., 30.
+    assert!((read.final_return - 2_810.0).abs() < 1e-9, "{read:?}");
+    let mut reversed = runs.clone();
+    for (key, curve) in &mut reversed.curves {
+        if key.variant == "c2hrl" {
+            for p in curve.iter_mut() {
+                p.mean_return = 100.0 + p.mean_return / 100.0;
+            }
+        }
+    }
+    let results = claims(&reversed, &["hopper", "walker2d"], (TOTAL, FREQ), Reading::Fair);
+    assert_eq!(results[0].verdict, Verdict::Reversed);
+    assert_eq!(results[3].verdict, Verdict::Contradicted, "C2HRL below its ablations at 300k");
+    let mut missing = runs;
+    missing.curves.retain(|k, _| k.variant != "sac");
+    assert_eq!(
+        claims(&missing, &["hopper", "walker2d"], (TOTAL, FREQ), Reading::Fair)[0].verdict,
+        Verdict::Missing
+    );
+}
+
+/// The claims' figures for the claims experiment: per task the Figure 3 and Figure 4 shapes
+/// and the difference curve against the paper's best baseline, each as PNG and SVG, named in
+/// the README text.
+#[test]
+fn the_claims_figures_are_drawn_for_every_task() {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/claims.toml");
+    let experiment = crate::experiment::Experiment::load(&file, crate::experiment::PAPER_PROFILE).unwrap();
+    // C2HRL_KEEP_FIGURES=<folder> keeps them, to look at.
+    let temp = tempfile::tempdir().unwrap();
+    let dir = std::env::var_os("C2HRL_KEEP_FIGURES")
+        .map_or_else(|| temp.path().to_owned(), std::path::PathBuf::from);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut readme = String::new();
+    let files =
+        crate::output::report::report_figures::claims(&experiment, &runs(), &dir, &mut readme).unwrap();
+    for task in ["hopper", "walker2d"] {
+        for stem in ["figure3", "figure4", "difference"] {
+            for extension in ["png", "svg"] {
+                let path = dir.join(format!("claims-{stem}-{task}.{extension}"));
+                assert!(files.contains(&path) && path.exists(), "{}", path.display());
+            }
+            assert!(readme.contains(&format!("claims-{stem}-{task}.png")), "{readme}");
+        }
+    }
+}
