@@ -13,7 +13,8 @@ impl ResolvedCell {
         lineage_of(self.to_json())
     }
 
-    /// The configuration as canonical JSON (fields in declaration order, floats in their
+    /// The configuration as canonical JSON (keys sorted: serde_json's map without its
+    /// `preserve_order` feature, which no dependency may turn on; floats in their
     /// shortest round-trip form): what `meta.json` stores and [`Self::hash`] digests.
     ///
     /// # Panics

@@ -80,8 +80,7 @@ impl Experiment {
             let table = Table::from_iter([("preset".to_owned(), Value::String(preset.into()))]);
             file.insert(section, Value::Table(table));
         }
-        let text = toml::to_string(&file)
-            .map_err(|e| ConfigError::Syntax { path: ORIGIN.into(), message: e.to_string() })?;
+        let text = toml::to_string(&file).map_err(|source| ConfigError::CommandLine { source })?;
         Self::parse(&text, Path::new(ORIGIN), PAPER_PROFILE)
     }
 

@@ -146,8 +146,11 @@ pub struct Experiment {
 pub enum ConfigError {
     #[error("cannot read experiment file {}: {source}", path.display())]
     Io { path: PathBuf, source: std::io::Error },
-    #[error("{}: {message}", path.display())]
-    Syntax { path: PathBuf, message: String },
+    #[error("{}: {source}", path.display())]
+    Syntax { path: PathBuf, source: toml::de::Error },
+    /// A bug: the command line's one cell could not be written as an experiment file.
+    #[error("cannot write the command line's cell as an experiment: {source}")]
+    CommandLine { source: toml::ser::Error },
     #[error("{}: `{key}`: {problem}", path.display())]
     Invalid {
         path: PathBuf,
@@ -200,8 +203,8 @@ impl Experiment {
 
     /// Parses and validates the text of an experiment file (`path` is for messages).
     pub fn parse(text: &str, path: &Path, profile: &str) -> Result<Self, ConfigError> {
-        let file: ExperimentFile = toml::from_str(text)
-            .map_err(|e| ConfigError::Syntax { path: path.to_owned(), message: e.to_string() })?;
+        let file: ExperimentFile =
+            toml::from_str(text).map_err(|source| ConfigError::Syntax { path: path.to_owned(), source })?;
         let invalid = Invalid { path };
         if file.name.trim().is_empty() || file.name.contains(['/', '\\']) {
             return Err(

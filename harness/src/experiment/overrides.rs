@@ -43,9 +43,11 @@ pub fn overlay<T: Serialize + DeserializeOwned>(
         message: e.to_string(),
     })?;
     merge(&mut value, table, section)?;
-    value.try_into().map_err(|e: toml::de::Error| OverrideError::Rejected {
-        path: culprit(base, table, section).unwrap_or_else(|| section.to_owned()),
-        message: e.message().to_owned(),
+    value.try_into().map_err(|e: toml::de::Error| {
+        culprit(base, table, section).unwrap_or_else(|| OverrideError::Rejected {
+            path: section.to_owned(),
+            message: e.message().to_owned(),
+        })
     })
 }
 
@@ -69,9 +71,9 @@ pub enum OverrideError {
     Unrepresentable { section: String, message: String },
 }
 
-/// The dotted key of `table` that alone makes `base` fail to deserialise (a string that is
-/// not one of an enum's names, say), for the message.
-fn culprit<T: Serialize + DeserializeOwned>(base: &T, table: &Table, section: &str) -> Option<String> {
+/// The first key of `table` that alone makes `base` fail to deserialise (a string that is not
+/// one of an enum's names, say), with its own message.
+fn culprit<T: Serialize + DeserializeOwned>(base: &T, table: &Table, section: &str) -> Option<OverrideError> {
     leaves(table, &[]).into_iter().find_map(|(path, value)| {
         let one = path
             .iter()
@@ -80,7 +82,11 @@ fn culprit<T: Serialize + DeserializeOwned>(base: &T, table: &Table, section: &s
         let Value::Table(one) = one else { return None };
         let mut merged = Value::try_from(base).ok()?;
         merge(&mut merged, &one, section).ok()?;
-        merged.try_into::<T>().is_err().then(|| format!("{section}.{}", path.join(".")))
+        let error = merged.try_into::<T>().err()?;
+        Some(OverrideError::Rejected {
+            path: format!("{section}.{}", path.join(".")),
+            message: error.message().to_owned(),
+        })
     })
 }
 
@@ -193,6 +199,10 @@ mod tests {
         let nested = overlay(&C2hrlConfig::default(), &table("[hm]\ncapacity = 5\nmix = \"all\""), "c2hrl")
             .unwrap_err();
         assert!(nested.to_string().starts_with("`c2hrl.hm.mix`: unknown variant `all`"), "{nested}");
+        // Two bad values: the key named is the one its message is about.
+        let two =
+            overlay(&base, &table("delay_counter = \"x\"\nschedule = \"y\""), "td3").unwrap_err().to_string();
+        assert!(two.starts_with("`td3.delay_counter`: unknown variant `x`"), "{two}");
         let unknown = overlay(&base, &table("hiden = [1]"), "td3").unwrap_err();
         assert!(
             unknown.to_string().contains("unknown key `td3.hiden`") && unknown.to_string().contains("hidden"),

@@ -328,6 +328,12 @@ fn values_a_run_cannot_use_as_meant_are_warnings() {
     assert!(all.contains("`td3.start_steps` is 1000, as long as the budget (900 steps)"), "{all}");
     assert_eq!(e.warnings.len(), 2, "once per key: {all}");
     assert!(parse(GOOD, PAPER_PROFILE).unwrap().warnings.is_empty());
+    let per_step = parse(&format!("{GOOD}\n[td3]\nschedule = \"every_step\"\n"), PAPER_PROFILE).unwrap();
+    assert!(
+        per_step.warnings.iter().any(|w| w.contains("`td3.policy_delay` has no effect")),
+        "{:?}",
+        per_step.warnings
+    );
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! instead of one per file): the tasks against Gymnasium's rollouts, their behaviour, the
 //! reports against hand-computed values and snapshots, and bit-identical resume.
 
+mod committed;
 mod conformance;
 mod documentation;
 mod estimate;

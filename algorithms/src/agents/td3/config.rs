@@ -197,6 +197,7 @@ impl Td3Config {
     /// had before they existed.
     #[must_use]
     pub fn keys_as_preset(&self) -> Vec<&'static str> {
+        // The task changes only paper2018's warm-up, not these keys.
         let preset = Self::preset(self.preset, "");
         [
             ("delay_counter", self.delay_counter == preset.delay_counter),

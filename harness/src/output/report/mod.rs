@@ -312,8 +312,7 @@ pub fn render(
 ) -> Result<ReportSummary, OutputError> {
     let gathered =
         gather_with(experiment, out, allow_stale).map_err(OutputError::frame("gathering the results"))?;
-    let runs =
-        Runs::from_gathered(&gathered).map_err(OutputError::frame("cannot read the gathered results"))?;
+    let runs = Runs::from_gathered(&gathered).map_err(OutputError::frame("reading the gathered results"))?;
     std::fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir { path: dir.to_owned(), source })?;
     let complete = runs.cells - runs.incomplete.len() - runs.stale.len();
     let mut readme = format!("# {}: report\n\n", experiment.name);

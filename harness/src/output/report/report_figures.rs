@@ -387,6 +387,9 @@ pub fn claims(
     let present = |wanted: &[&'static str]| -> Vec<&'static str> {
         wanted.iter().copied().filter(|w| names.iter().any(|n| n == w)).collect()
     };
+    if !names.iter().any(|n| n == "c2hrl") {
+        return Ok(Vec::new());
+    }
     let figure3 = present(&["c2hrl", "td3", "sac", "cerl"]);
     let figure4 = present(&["c2hrl", "c2hrl-hm", "c2hrl-gc"]);
     let grid = grid(experiment.total_steps, experiment.eval.freq_steps);
@@ -396,9 +399,10 @@ pub fn claims(
         readme,
         "## The claims' figures\n\nPer task, up to the budget and under the fair reading (every curve measured by one \
          rule): C2HRL against the baselines (the paper's Figure 3), C2HRL against its ablations (its Figure 4), and \
-         C2HRL − the paper's best baseline on that task (Table 2: SAC on Hopper, TD3 on Walker2d) with a 95% \
-         stratified-bootstrap band ({RESAMPLES} resamples of whole runs, each method's on their own): C3's \
-         evidence for \"better at the end\", reported and not tested.\n"
+         C2HRL − the paper's best baseline on that task (Table 2: SAC on Hopper, TD3 on Walker2d) with Welch's \
+         95% t-interval at each step (pointwise, the interval the claims table gives each comparison; a step \
+         needs 2 runs of each): C3's evidence for \"better at the end\", reported and not tested. The curve's \
+         points are single evaluations, not the claims' `final` or `at(x)` (means of several).\n"
     );
     for task in experiment.tasks() {
         let task = task.name();
@@ -417,7 +421,7 @@ pub fn claims(
             }
         }
         let best = claims::PAPER_BEST_BASELINE.iter().find(|(t, _)| *t == task).map(|(_, b)| *b);
-        if let Some(d) = best.and_then(|b| DifferenceCurve::of(runs, task, ("c2hrl", b), &grid)) {
+        if let Some(d) = best.and_then(|b| DifferenceCurve::of(runs, task, ("c2hrl", b), &grid, x_end)) {
             add(
                 dir,
                 &format!("claims-difference-{task}"),

@@ -238,6 +238,8 @@ pub enum PolicyFileError {
     Header { path: PathBuf, source: serde_json::Error },
     #[error("{}: format {found} (this c2hrl reads {FORMAT})", path.display())]
     Format { path: PathBuf, found: String },
+    #[error("{}: its tensors do not read: {source}", path.display())]
+    Tensors { path: PathBuf, source: safetensors::SafeTensorError },
     #[error("{}: network {network}: {source}", path.display())]
     Layers { path: PathBuf, network: usize, source: ShapeError },
     #[error("{}: tensor {name}: {source}", path.display())]
@@ -269,7 +271,7 @@ pub fn load(path: &Path) -> Result<(DeterministicPolicy, PolicyHeader), PolicyFi
         return Err(PolicyFileError::Format { path: path_buf(), found: header.format.clone() });
     }
     let tensors = SafeTensors::deserialize(&bytes)
-        .map_err(|source| PolicyFileError::NotSafetensors { path: path_buf(), source })?;
+        .map_err(|source| PolicyFileError::Tensors { path: path_buf(), source })?;
     let mut networks = Vec::with_capacity(header.networks.len());
     for (n, specs) in header.networks.iter().enumerate() {
         let mut network = Mlp::<f32>::zeros(specs).map_err(|source| PolicyFileError::Layers {

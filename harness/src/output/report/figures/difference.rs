@@ -1,20 +1,22 @@
-//! The difference of two methods' mean curves on one task, with a 95% stratified-bootstrap
-//! band (each method's runs resampled on their own, whole runs), and the line of no
-//! difference: the claims report's evidence for "better at the end" (C3: C2HRL − the paper's
-//! best baseline on that task), which the protocol reports and does not test.
+//! The difference of two methods' mean curves on one task, with a pointwise 95% Welch
+//! t-interval at each evaluation step (the interval the claims table gives each comparison,
+//! so the band and the table agree), and the line of no difference: the claims report's
+//! evidence for "better at the end" (C3: C2HRL − the paper's best baseline on that task),
+//! which the protocol reports and does not test. Pointwise: the band holds each step's
+//! difference at 95%, not the whole curve at once. A step where either method has fewer than
+//! 2 runs, or neither varies, has no interval and is left out.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::super::aggregate::{RESAMPLES, stratified_bootstrap};
+use super::super::inference::welch_of;
 use super::super::runs::Runs;
-use super::super::stats::{mean, on_grid};
+use super::super::stats::{ALPHA, on_grid};
 use super::super::style::{colour, display_name};
 use super::{
     COLUMN_INCHES, Figure, FigureError, LegendEntry, Swatch, draw_legend, legend_height, pixels, plot_error,
     point_line, shade, steps_chart,
 };
-use algorithms::seeding::stream;
 
 /// `minuend − subtrahend` on one task.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,37 +32,31 @@ pub struct DifferenceCurve {
 }
 
 impl DifferenceCurve {
-    /// The difference on `grid` (`None` if either method has no complete run on `task`).
+    /// The difference on `grid`, drawn to `x_end` (`None` if no step has an interval: either
+    /// method has fewer than 2 complete runs on `task`).
     #[must_use]
-    pub fn of(runs: &Runs, task: &str, (minuend, subtrahend): (&str, &str), grid: &[usize]) -> Option<Self> {
+    pub fn of(
+        runs: &Runs,
+        task: &str,
+        (minuend, subtrahend): (&str, &str),
+        grid: &[usize],
+        x_end: f64,
+    ) -> Option<Self> {
         let curves = |method: &str| -> Vec<Vec<Option<f64>>> {
             runs.of(task, method).map(|(_, c)| on_grid(c, grid)).collect()
         };
         let (a, b) = (curves(minuend), curves(subtrahend));
-        if a.is_empty() || b.is_empty() {
-            return None;
-        }
-        let strata = [a.iter().map(Vec::as_slice).collect::<Vec<_>>(), b.iter().map(Vec::as_slice).collect()];
-        let difference_at = |drawn: &[Vec<&[Option<f64>]>]| -> Vec<f64> {
-            (0..grid.len())
-                .map(|i| {
-                    let at =
-                        |runs: &Vec<&[Option<f64>]>| runs.iter().map(|r| r[i]).collect::<Option<Vec<f64>>>();
-                    match (at(&drawn[0]), at(&drawn[1])) {
-                        (Some(x), Some(y)) => mean(&x) - mean(&y),
-                        _ => f64::NAN,
-                    }
-                })
-                .collect()
-        };
-        let mut rng = stream(0, &format!("report/difference-band/{task}/{minuend}-{subtrahend}"));
-        let band = grid
+        let at =
+            |runs: &[Vec<Option<f64>>], i: usize| runs.iter().map(|r| r[i]).collect::<Option<Vec<f64>>>();
+        let band: Vec<(f64, f64, f64, f64)> = grid
             .iter()
-            .zip(stratified_bootstrap(&strata, RESAMPLES, &mut rng, difference_at))
-            .filter(|(_, i)| i.point.is_finite())
-            .map(|(&x, i)| (x as f64, i.point, i.low, i.high))
-            .collect::<Vec<_>>();
-        let x_end = grid.last().map_or(0.0, |&x| x as f64);
+            .enumerate()
+            .filter_map(|(i, &x)| {
+                let test = welch_of(&at(&a, i)?, &at(&b, i)?)?;
+                let (low, high) = test.interval(ALPHA);
+                Some((x as f64, test.difference, low, high)).filter(|_| low.is_finite() && high.is_finite())
+            })
+            .collect();
         (!band.is_empty()).then(|| Self {
             task: task.to_owned(),
             minuend: minuend.to_owned(),
@@ -75,7 +71,7 @@ impl DifferenceCurve {
         vec![LegendEntry {
             colour_of: self.minuend.clone(),
             label: format!(
-                "{} (n={}) − {} (n={}), 95% CI",
+                "{} (n={}) − {} (n={}), pointwise 95% CI",
                 display_name(&self.minuend),
                 self.n.0,
                 display_name(&self.subtrahend),
@@ -134,7 +130,7 @@ mod tests {
     fn runs() -> Runs {
         let mut runs = Runs::default();
         for seed in 0..3_u64 {
-            for (variant, offset) in [("c2hrl", 50.0 + seed as f64), ("sac", 0.0)] {
+            for (variant, offset) in [("c2hrl", 50.0 + seed as f64), ("sac", 10.0 * seed as f64)] {
                 let key = RunKey { task: "hopper".into(), variant: variant.into(), seed };
                 runs.curves.insert(key, curve(offset));
             }
@@ -142,24 +138,39 @@ mod tests {
         runs
     }
 
-    /// The difference of the means at each step, and a band around it.
+    fn grid() -> Vec<usize> {
+        (0..=4).map(|k| k * 1_000).collect()
+    }
+
+    /// At each step, the difference of the means with Welch's interval: C2HRL's runs at
+    /// 50, 51, 52 (+100 per step), SAC's at 0, 10, 20 (the same slope), so the difference is 41
+    /// everywhere, with standard error √(1/3 + 100/3) and Welch's degrees of freedom.
     #[test]
-    fn the_curve_is_the_difference_of_the_means_with_its_band() {
-        let grid: Vec<usize> = (0..=4).map(|k| k * 1_000).collect();
-        let d = DifferenceCurve::of(&runs(), "hopper", ("c2hrl", "sac"), &grid).unwrap();
+    fn the_curve_is_the_difference_of_the_means_with_welch_s_interval() {
+        let d = DifferenceCurve::of(&runs(), "hopper", ("c2hrl", "sac"), &grid(), 4_000.0).unwrap();
         assert_eq!(d.n, (3, 3));
         assert_eq!(d.band.len(), 5);
+        let (va, vb): (f64, f64) = (1.0 / 3.0, 100.0 / 3.0);
+        let df = (va + vb) * (va + vb) / (va * va / 2.0 + vb * vb / 2.0);
+        let half = crate::output::report::stats::t_interval(0.0, (va + vb).sqrt(), df, ALPHA).1;
         for &(_, point, low, high) in &d.band {
-            assert!((point - 51.0).abs() < 1e-9, "{point}");
-            assert!(low <= point && point <= high && high - low <= 2.0 + 1e-9, "{low} {high}");
+            assert!((point - 41.0).abs() < 1e-9, "{point}");
+            assert!((high - point - half).abs() < 1e-9 && (point - low - half).abs() < 1e-9, "{low} {high}");
         }
-        assert!(DifferenceCurve::of(&runs(), "hopper", ("c2hrl", "td3"), &grid).is_none());
+        assert!(DifferenceCurve::of(&runs(), "hopper", ("c2hrl", "td3"), &grid(), 4_000.0).is_none());
+    }
+
+    /// One run on a side gives no interval, so no curve (today's state of most cells).
+    #[test]
+    fn a_side_with_one_run_has_no_band() {
+        let mut one = runs();
+        one.curves.retain(|k, _| k.variant == "c2hrl" || k.seed == 0);
+        assert!(DifferenceCurve::of(&one, "hopper", ("c2hrl", "sac"), &grid(), 4_000.0).is_none());
     }
 
     #[test]
     fn it_draws() {
-        let grid: Vec<usize> = (0..=4).map(|k| k * 1_000).collect();
-        let d = DifferenceCurve::of(&runs(), "hopper", ("c2hrl", "sac"), &grid).unwrap();
+        let d = DifferenceCurve::of(&runs(), "hopper", ("c2hrl", "sac"), &grid(), 4_000.0).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let [png, svg] = super::super::render(&dir.path().join("difference"), &d).unwrap();
         assert!(png.exists() && svg.exists());
