@@ -290,12 +290,22 @@ fn claims_section(
         |k| scope.expects(k),
         scope.tasks.len() * scope.methods.len() * scope.seeds.len(),
     );
-    let text = format!(
+    let mut text = format!(
         "Each claim decided by the test `{}`'s header fixed before the results existed; a claim counts as \
          supported only under the fair reading (every method's curve measured by one rule).{missing}\n\n{}",
         experiment.path.display(),
         claims::markdown(&fair, &paper_reading)
     );
+    let cerl_fair = claims::cerl_secondary(runs, &scope.tasks, grid, claims::Reading::Fair);
+    if !cerl_fair.is_empty() {
+        let cerl_paper = claims::cerl_secondary(runs, &scope.tasks, grid, claims::Reading::Paper);
+        let _ = write!(
+            text,
+            "\n### Secondary analysis: CERL\n\nC1–C3 against CERL, by the same rules, as the header fixed them before \
+             any CERL cell ran; reported apart, never changing a verdict above.\n\n{}",
+            claims::markdown(&cerl_fair, &cerl_paper)
+        );
+    }
     write(&dir.join("claims.md"), &text)?;
     let _ = writeln!(readme, "## {}\n\n{text}", TableId::Claims.title());
     Ok(())

@@ -7,6 +7,7 @@
 mod comparison;
 mod decisions;
 mod per_seed;
+mod secondary;
 #[cfg(test)]
 mod tests;
 
@@ -77,6 +78,26 @@ pub fn claims(
         c4(&stats, tasks),
         c5(runs, tasks),
         c6(runs, &stats),
+    ]
+}
+
+/// CERL's secondary analysis of C1–C3 under `reading` (empty if no CERL run is complete):
+/// reported apart from [`claims`], never changing its verdicts.
+#[must_use]
+pub fn cerl_secondary(
+    runs: &Runs,
+    tasks: &[&str],
+    (total, freq): (usize, usize),
+    reading: Reading,
+) -> Vec<ClaimResult> {
+    if !runs.curves.keys().any(|k| k.variant == "cerl") {
+        return Vec::new();
+    }
+    let stats = statistics(runs, total, freq, reading);
+    vec![
+        secondary::c1_cerl(&stats, tasks),
+        secondary::c2_cerl(&stats, tasks),
+        secondary::c3_cerl(&stats, tasks),
     ]
 }
 

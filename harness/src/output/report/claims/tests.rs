@@ -140,3 +140,26 @@ fn the_claims_figures_are_drawn_for_every_task() {
         }
     }
 }
+
+/// CERL's secondary analysis: absent without CERL's runs; with CERL flat at 2,500 on both
+/// tasks (above TD3 and SAC everywhere, below C2HRL's end near 3,000, above its 100k value
+/// near 1,000), C1-CERL is supported, C2-CERL contradicted, C3-CERL supported.
+#[test]
+fn cerl_s_secondary_analysis_follows_its_pre_registered_tests() {
+    let mut runs = runs();
+    let grid = (TOTAL, FREQ);
+    assert!(cerl_secondary(&runs, &["hopper", "walker2d"], grid, Reading::Fair).is_empty());
+    for task in ["hopper", "walker2d"] {
+        for seed in 0..5_u64 {
+            let wobble = ((seed * 7 + 11) % 5) as f64 * 20.0;
+            runs.curves.insert(RunKey::new(task, "cerl", seed), curve(|_| 2_500.0, wobble));
+        }
+    }
+    let results = cerl_secondary(&runs, &["hopper", "walker2d"], grid, Reading::Fair);
+    let verdict = |id: &str| results.iter().find(|r| r.id.starts_with(id)).unwrap().verdict;
+    assert_eq!(verdict("C1-CERL"), Verdict::Supported);
+    assert_eq!(verdict("C2-CERL"), Verdict::Contradicted);
+    assert_eq!(verdict("C3-CERL"), Verdict::Supported);
+    let primary = claims(&runs, &["hopper", "walker2d"], grid, Reading::Fair);
+    assert_eq!(primary[1].verdict, Verdict::Supported, "CERL never changes the primary C2");
+}
