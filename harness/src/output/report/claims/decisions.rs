@@ -19,6 +19,42 @@ pub(super) fn pairs<'a>(
     tasks.iter().flat_map(move |t| others.iter().map(move |o| (*t, *o)))
 }
 
+/// The verdict of "C2HRL above the other in each of `expected` comparisons" (C1, C1-CERL):
+/// supported if every one is significant upward at 0.05 (an intersection-union test, no Holm
+/// step), reversed if some is significant downward after Holm's step, which it applies in
+/// place; missing if a comparison is.
+pub(super) fn above_in_every_comparison(comparisons: &mut [Comparison], expected: usize) -> Verdict {
+    let complete = comparisons.len() == expected;
+    let all_up = complete && comparisons.iter().all(|c| c.p < ALPHA && c.difference > 0.0);
+    adjust(comparisons);
+    if !complete {
+        Verdict::Missing
+    } else if all_up {
+        Verdict::Supported
+    } else if comparisons.iter().any(|c| c.significant() && c.difference < 0.0) {
+        Verdict::Reversed
+    } else {
+        Verdict::Inconclusive
+    }
+}
+
+/// The verdict of "C2HRL behind the other in each of `expected` comparisons" (C3's "slower
+/// early", C3-CERL), after Holm's step, which it applies in place: supported if every one is
+/// significant downward, contradicted if any is significant upward; missing if a
+/// comparison is.
+pub(super) fn behind_in_every_comparison(comparisons: &mut [Comparison], expected: usize) -> Verdict {
+    adjust(comparisons);
+    if comparisons.len() < expected {
+        Verdict::Missing
+    } else if comparisons.iter().any(|c| c.significant() && c.difference > 0.0) {
+        Verdict::Contradicted
+    } else if comparisons.iter().all(|c| c.significant() && c.difference < 0.0) {
+        Verdict::Supported
+    } else {
+        Verdict::Inconclusive
+    }
+}
+
 /// C1: C2HRL above every baseline on each task.
 pub(super) fn c1(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     let final_of = |t: &str, v: &str| values(stats, t, v, |s| s.final_return);
@@ -34,18 +70,7 @@ pub(super) fn c1(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
             )
         })
         .collect();
-    let complete = c1.len() == tasks.len() * BASELINES.len();
-    let all_up = complete && c1.iter().all(|c| c.p < ALPHA && c.difference > 0.0);
-    adjust(&mut c1);
-    let verdict = if !complete {
-        Verdict::Missing
-    } else if all_up {
-        Verdict::Supported
-    } else if c1.iter().any(|c| c.significant() && c.difference < 0.0) {
-        Verdict::Reversed
-    } else {
-        Verdict::Inconclusive
-    };
+    let verdict = above_in_every_comparison(&mut c1, tasks.len() * BASELINES.len());
     // The secondary statistic beside it, descriptive (no Holm step, no verdict).
     let auc_of = |t: &str, v: &str| values(stats, t, v, |s| s.auc);
     c1.extend(pairs(tasks, &BASELINES).filter_map(|(t, b)| {
@@ -111,16 +136,7 @@ pub(super) fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
             )
         })
         .collect();
-    adjust(&mut c3);
-    let early = if c3.len() < 2 {
-        Verdict::Missing
-    } else if c3.iter().any(|c| c.significant() && c.difference > 0.0) {
-        Verdict::Contradicted
-    } else if c3.iter().all(|c| c.significant() && c.difference < 0.0) {
-        Verdict::Supported
-    } else {
-        Verdict::Inconclusive
-    };
+    let early = behind_in_every_comparison(&mut c3, 2);
     // Descriptive: the same baseline later, and the other baseline at every third.
     let best_later =
         PAPER_BEST_BASELINE.iter().flat_map(|(t, b)| [(1, "200k"), (2, "300k")].map(|(k, x)| (t, b, k, x)));

@@ -2,8 +2,8 @@
 //! written before any CERL cell ran): by the primary's rules (per-seed `final` and `at(x)`,
 //! Welch's test, Holm within each claim), reported apart, never changing a primary verdict.
 
-use super::super::stats::ALPHA;
 use super::comparison::{Comparison, Verdict, compare, pooled, values};
+use super::decisions::{above_in_every_comparison, behind_in_every_comparison};
 use super::per_seed::Statistics;
 use super::{ClaimResult, adjust};
 
@@ -20,18 +20,7 @@ pub(super) fn c1_cerl(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
             compare(what, &final_of(t, "c2hrl"), &final_of(t, CERL), false, pooled(t, "c2hrl", CERL), 1)
         })
         .collect();
-    let complete = comparisons.len() == tasks.len();
-    let all_up = complete && comparisons.iter().all(|c| c.p < ALPHA && c.difference > 0.0);
-    adjust(&mut comparisons);
-    let verdict = if !complete {
-        Verdict::Missing
-    } else if all_up {
-        Verdict::Supported
-    } else if comparisons.iter().any(|c| c.significant() && c.difference < 0.0) {
-        Verdict::Reversed
-    } else {
-        Verdict::Inconclusive
-    };
+    let verdict = above_in_every_comparison(&mut comparisons, tasks.len());
     let note = "each at 0.05 (intersection-union); reversed uses Holm over the tasks".into();
     ClaimResult { id: "C1-CERL", verdict, comparisons, note }
 }
@@ -75,16 +64,7 @@ pub(super) fn c3_cerl(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
             compare(what, &x, &y, false, pooled(t, "c2hrl", CERL), tasks.len())
         })
         .collect();
-    adjust(&mut comparisons);
-    let verdict = if comparisons.len() < tasks.len() {
-        Verdict::Missing
-    } else if comparisons.iter().any(|c| c.significant() && c.difference > 0.0) {
-        Verdict::Contradicted
-    } else if comparisons.iter().all(|c| c.significant() && c.difference < 0.0) {
-        Verdict::Supported
-    } else {
-        Verdict::Inconclusive
-    };
+    let verdict = behind_in_every_comparison(&mut comparisons, tasks.len());
     comparisons.extend(
         tasks.iter().flat_map(|t| [(1, "200k"), (2, "300k")].map(|(k, x)| (*t, k, x))).filter_map(
             |(t, k, x)| {
