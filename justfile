@@ -120,12 +120,15 @@ test: setup
     cargo clippy --workspace --all-targets --quiet -- -D warnings
     cargo test --workspace
 
-# The reports' LaTeX tables compiled by pdflatex in a two-column article (installs TeX Live's
-# base and recommended packages first; `just test` skips this check without pdflatex).
+# Every kind of report table compiled by pdflatex in a two-column article, its page read back
+# (pdftotext) and rendered to PNG (pdftoppm; C2HRL_KEEP_FIGURES=<dir> keeps the pages): no "¿"
+# for a ">", no caption with two "Table" labels, nothing overfull or shrunk below 8 pt. Installs
+# TeX Live's base and recommended packages and poppler-utils first; `just test` skips the
+# check where pdflatex is missing, this recipe fails.
 [group('test')]
 test-latex:
     bash scripts/setup.sh --latex
-    cargo test --package harness --test integration report::table2_renders -- --nocapture
+    C2HRL_REQUIRE_LATEX=1 cargo test --package harness --test integration report:: -- --nocapture
 
 # Environment throughput against a bare mj_step loop (figures go to reports/benchmarks.md).
 [group('bench')]

@@ -7,9 +7,9 @@
 #      assets/mujoco/ (git-ignored), each checked against scripts/mujoco-assets.sha256;
 #   3. `just`, from PyPI's rust-just wheel (about 1 s; `cargo install just` takes minutes),
 #      linked next to `cargo` so that it is on PATH.
-# With --latex, also pdflatex and the booktabs/graphicx packages (texlive-latex-base,
-# texlive-latex-recommended), for the test that compiles the reports' LaTeX tables; not
-# needed otherwise.
+# With --latex, also pdflatex and the booktabs/array packages (texlive-latex-base,
+# texlive-latex-recommended) and poppler-utils (pdftotext, pdftoppm), for the test that
+# compiles the reports' LaTeX tables and reads their page back; not needed otherwise.
 # Needs: a Rust toolchain (rustup), root or sudo for apt-get, and access to Debian's and
 # PyPI's package servers.
 set -euo pipefail
@@ -58,7 +58,7 @@ command -v cargo >/dev/null || die "cargo not found: install a Rust toolchain wi
 apt_install libmujoco-dev ca-certificates libegl1 libegl-mesa0 libgl1-mesa-dri
 [ -e /usr/lib/x86_64-linux-gnu/libmujoco.so ] || [ -n "${MUJOCO_LIB_DIR:-}" ] || \
   die "libmujoco.so still missing after installing libmujoco-dev"
-if $latex; then apt_install texlive-latex-base texlive-latex-recommended; fi
+if $latex; then apt_install texlive-latex-base texlive-latex-recommended poppler-utils; fi
 
 # A Python venv is only needed to fetch from PyPI; make one lazily.
 venv_python() {

@@ -80,6 +80,38 @@ fn scope<'a>(tasks: &[&'a str], methods: &[&'a str], seeds: &[u64]) -> Scope<'a>
     }
 }
 
+/// A fidelity table of five made-up TD3 runs on Hopper at 100k steps against the TD3 paper's
+/// seeds: the widest table of the reports.
+fn fidelity_fixture_table() -> harness::output::report::table::Table {
+    use algorithms::agents::{Td3Config, Td3Preset};
+    use harness::output::report::fidelity::{Learner, fidelity_table};
+    let mut runs = Runs::default();
+    for seed in 0..5_u64 {
+        let curve = (0..=20)
+            .map(|k| {
+                let r = 40.0 * k as f64 + 15.0 * seed as f64;
+                EvalPoint {
+                    env_steps: k * 5_000,
+                    mean_return: r,
+                    episode_returns: vec![r],
+                    episode_lengths: vec![1000],
+                }
+            })
+            .collect();
+        runs.curves.insert(RunKey::new("hopper", "td3-paper2018", seed), curve);
+    }
+    runs.cells = 5;
+    let scope = Scope {
+        total_steps: 100_000,
+        freq_steps: 5_000,
+        method_of: [("td3-paper2018", "td3")].into_iter().collect(),
+        seeds: (0..5).collect(),
+        ..scope(&["hopper"], &["td3-paper2018"], &[0])
+    };
+    let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
+    fidelity_table(&runs, &scope, &learner)
+}
+
 /// Anchors for the fixture: random 0 on both tasks, references 1,000 and 1,500.
 fn normaliser() -> Normaliser {
     let anchors = [("hopper", 1_000.0), ("walker2d", 1_500.0)]
@@ -103,37 +135,79 @@ fn check_snapshot(name: &str, text: &str) {
     );
 }
 
-/// Compiles `table` in a two-column article, the layout of AAMAS and NeurIPS submissions,
-/// with `pdflatex` where it is installed (`scripts/setup.sh --latex`, `just test-latex`);
-/// elsewhere says that it is skipped.
-fn compiles_with_pdflatex(table: &str) {
-    if std::process::Command::new("pdflatex").arg("--version").output().is_err() {
+/// Compiles `tables` in a two-column article, the layout of AAMAS and NeurIPS submissions,
+/// with `pdflatex` where it is installed (`scripts/setup.sh --latex`, `just test-latex`, which
+/// sets `C2HRL_REQUIRE_LATEX` so that a missing pdflatex fails); elsewhere says that it is
+/// skipped. The page is read back as text (`pdftotext`) and rendered to PNG (`pdftoppm`, kept
+/// in `C2HRL_KEEP_FIGURES` when set, to be looked at): no glyph a text-mode `>` prints as
+/// ("¿"), no caption whose own text starts with another "Table N" label, nothing overfull, and
+/// every label resolves.
+fn compiles_with_pdflatex(tables: &str) {
+    let has = |tool: &str| std::process::Command::new(tool).arg("-v").output().is_ok();
+    if !has("pdflatex") || !has("pdftotext") || !has("pdftoppm") {
+        assert!(
+            std::env::var_os("C2HRL_REQUIRE_LATEX").is_none(),
+            "pdflatex, pdftotext or pdftoppm is missing: run scripts/setup.sh --latex"
+        );
         eprintln!(
             "skipping the LaTeX compile check: pdflatex is not installed (just test-latex installs it)"
         );
         return;
     }
     let dir = tempfile::tempdir().unwrap();
+    let labels: Vec<&str> =
+        tables.lines().filter_map(|l| l.strip_prefix("\\label{")).map(|l| l.trim_end_matches('}')).collect();
+    let references: Vec<String> = labels.iter().map(|l| format!("Table~\\ref{{{l}}}")).collect();
+    let references = references.join(", ");
     let document = format!(
-        "\\documentclass[twocolumn]{{article}}\n\\usepackage{{booktabs}}\n\\usepackage{{graphicx}}\n\
-         \\begin{{document}}\nAs Table~\\ref{{tab:table2}} shows.\n{table}\\end{{document}}\n"
+        "\\documentclass[twocolumn]{{article}}\n\\usepackage{{booktabs}}\n\\usepackage{{array}}\n\
+         \\begin{{document}}\nAs {references} show.\n{tables}\\end{{document}}\n"
     );
     std::fs::write(dir.path().join("paper.tex"), document).unwrap();
-    let run = || {
-        std::process::Command::new("pdflatex")
-            .args(["-interaction=nonstopmode", "-halt-on-error", "paper.tex"])
-            .current_dir(dir.path())
-            .output()
-            .unwrap()
+    let run = |tool: &str, args: &[&str]| {
+        std::process::Command::new(tool).args(args).current_dir(dir.path()).output().unwrap()
     };
     // Twice, so that \ref resolves.
-    let (_, second) = (run(), run());
+    let latex = ["-interaction=nonstopmode", "-halt-on-error", "paper.tex"];
+    let (_, second) = (run("pdflatex", &latex), run("pdflatex", &latex));
     let log = String::from_utf8_lossy(&second.stdout);
     assert!(second.status.success(), "pdflatex failed:\n{log}");
-    assert!(dir.path().join("paper.pdf").exists());
     let aux = std::fs::read_to_string(dir.path().join("paper.aux")).unwrap();
-    assert!(aux.contains("\\newlabel{tab:table2}{{1}"), "the label is table 1 of the paper:\n{aux}");
-    assert!(!log.contains("Overfull \\hbox"), "the table overflows its column:\n{log}");
+    for label in &labels {
+        assert!(
+            aux.contains(&format!("\\newlabel{{{label}}}")),
+            "{label} is not a label of the paper:\n{aux}"
+        );
+    }
+    // Rendered (and kept, to be looked at) before the checks, so that a failure can be seen.
+    assert!(run("pdftoppm", &["-png", "-r", "100", "paper.pdf", "page"]).status.success());
+    let page = dir.path().join("page-1.png");
+    assert!(std::fs::metadata(&page).unwrap().len() > 1_000, "the first page rendered");
+    keep_pages(dir.path());
+    assert!(!log.contains("Overfull \\hbox"), "a table overflows its column or page:\n{log}");
+    assert!(
+        !tables.contains("resizebox") && !tables.contains("\\tiny") && !tables.contains("\\scriptsize"),
+        "no table shrunk below 8 pt"
+    );
+    assert!(run("pdftotext", &["paper.pdf", "paper.txt"]).status.success());
+    let text = std::fs::read_to_string(dir.path().join("paper.txt")).unwrap();
+    assert!(!text.contains('¿'), "a bare > printed as ¿:\n{text}");
+    let doubled = text.lines().find(|l| {
+        let rest = l.strip_prefix("Table ").and_then(|r| r.split_once(": ")).map(|(_, rest)| rest);
+        rest.is_some_and(|r| r.starts_with("Table "))
+    });
+    assert!(doubled.is_none(), "a caption with two Table labels: {doubled:?}");
+}
+
+/// With `C2HRL_KEEP_FIGURES` set, copies the LaTeX source and its rendered pages there.
+fn keep_pages(dir: &Path) {
+    let Some(keep) = std::env::var_os("C2HRL_KEEP_FIGURES") else { return };
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        let name = entry.file_name();
+        if name.to_string_lossy().starts_with("page-") || name == "paper.tex" {
+            std::fs::copy(entry.path(), Path::new(&keep).join(name)).unwrap();
+        }
+    }
 }
 
 #[test]
@@ -179,7 +253,7 @@ fn table2_numbers_are_the_hand_computed_statistics() {
 fn the_sample_std_is_printed_under_std_ddof_1() {
     let sample = Scope { std_ddof: 1, ..scope(&["hopper"], &["c2hrl"], &[0, 1, 2]) };
     let table = comparison_table(&fixture(), &sample, "Table 2", paper::TABLE2);
-    assert!(table.caption.contains("mean ± std (ddof 1)"), "{}", table.caption);
+    assert!(table.notes.contains("mean ± std (ddof 1)"), "{}", table.notes);
     assert_eq!(table.rows[0][3].display, "1225 ± 30");
     let population =
         comparison_table(&fixture(), &scope(&["hopper"], &["c2hrl"], &[0, 1, 2]), "Table 2", paper::TABLE2);
@@ -199,14 +273,14 @@ fn at_the_papers_budget_table2_tests_the_difference_and_bolds_only_a_separated_l
     // Hopper: C2HRL 1225 ± 24.5 against TD3 ~815 ± 16 over 3 runs each: Welch separates
     // them, so C2HRL is bold; the quick profile's table has no Δ column at all.
     let hopper_c2hrl =
-        table.rows.iter().find(|r| r[0].display == "hopper" && r[1].display == "c2hrl").unwrap();
+        table.rows.iter().find(|r| r[0].display == "hopper" && r[1].raw[0] == "c2hrl").unwrap();
     assert!(hopper_c2hrl[3].bold, "{:?}", hopper_c2hrl[3]);
     let p: f64 = hopper_c2hrl[6].raw[0].parse().unwrap();
     assert!(p < 1e-3, "1225 ± 24 against the paper's 3741 ± 125 over 5: {p}");
     let quick =
         comparison_table(&runs, &scope(&["hopper"], &["c2hrl", "td3"], &[0, 1, 2]), "Table 2", paper::TABLE2);
     assert!(quick.columns.iter().all(|c| c.heading != "Δ vs paper"));
-    assert!(quick.caption.contains("No Δ vs paper") && quick.caption.contains("No per-cell IQM"));
+    assert!(quick.notes.contains("No Δ vs paper") && quick.notes.contains("No per-cell IQM"));
     // A single run per method cannot be tested: no bold.
     let mut single = runs.clone();
     single.curves.retain(|k, _| k.seed == 0);
@@ -226,7 +300,7 @@ fn aggregate_and_improvement_tables_are_the_hand_computed_values() {
     let row = &table.rows[0];
     assert_eq!(
         (row[0].display.as_str(), row[1].display.as_str(), row[2].display.as_str()),
-        ("max average return", "c2hrl", "6")
+        ("max average return", "C2HRL", "6")
     );
     let iqm: f64 = row[3].raw[0].parse().unwrap();
     assert!((iqm - ((1_795.0 + 1_840.0) / 1_500.0 + 1.225 + 1.255) / 4.0).abs() < 1e-12, "{iqm}");
@@ -238,12 +312,13 @@ fn aggregate_and_improvement_tables_are_the_hand_computed_values() {
     let t3_runs = table3_runs(&runs, &scope(&["walker2d", "hopper"], &["c2hrl"], &[0, 1, 2]));
     // Every new table's caption (α, ≥, −, τ, …) compiles, each float after the first.
     compiles_with_pdflatex(&format!(
-        "{}{}{}{}{}",
+        "{}{}{}{}{}{}",
         comparison_table(&runs, &s, "Table 2", paper::TABLE2).latex("tab:table2"),
         table.latex("tab:a"),
         improvement.latex("tab:b"),
         t3.latex("tab:c"),
-        t3_runs.latex("tab:d")
+        t3_runs.latex("tab:d"),
+        fidelity_fixture_table().latex("tab:e"),
     ));
     let p: f64 = improvement.rows[0][3].raw[0].parse().unwrap();
     assert_eq!(p, 1.0, "every C2HRL run beats every TD3 run on both tasks");
@@ -280,8 +355,8 @@ fn check_figure(dir: &Path, name: &str, figure: &impl Figure, text: &str) {
 #[test]
 fn figures_render_as_png_and_svg_at_column_and_text_width() {
     let dir = tempfile::tempdir().unwrap();
-    let dir =
-        std::env::var_os("KEEP_FIGURES").map_or_else(|| dir.path().to_owned(), std::path::PathBuf::from);
+    let dir = std::env::var_os("C2HRL_KEEP_FIGURES")
+        .map_or_else(|| dir.path().to_owned(), std::path::PathBuf::from);
     let dir = &dir;
     std::fs::create_dir_all(dir).unwrap();
     let runs = fixture();
@@ -307,6 +382,7 @@ fn figures_render_as_png_and_svg_at_column_and_text_width() {
     let estimates = IntervalEstimates {
         title: "fixture".into(),
         methods: vec![("c2hrl".into(), aggregate::aggregates(&strata, 500, &mut rng))],
+        runs: vec![6],
     };
     check_figure(dir, "aggregates", &estimates, "optimality gap");
     let poi = aggregate::improvement_interval(&strata, &strata, 500, &mut rng);
@@ -356,8 +432,8 @@ fn a_sweep_s_sensitivity_figure_renders_every_task_and_setting() {
     use harness::output::report::aggregate::Interval;
     use harness::output::report::figures::sensitivity::{Sensitivity, Series};
     let dir = tempfile::tempdir().unwrap();
-    let dir =
-        std::env::var_os("KEEP_FIGURES").map_or_else(|| dir.path().to_owned(), std::path::PathBuf::from);
+    let dir = std::env::var_os("C2HRL_KEEP_FIGURES")
+        .map_or_else(|| dir.path().to_owned(), std::path::PathBuf::from);
     std::fs::create_dir_all(&dir).unwrap();
     let line = |label: &str, shift: f64| Series {
         label: label.into(),

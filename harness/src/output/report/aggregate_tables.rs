@@ -72,14 +72,17 @@ fn entry(i: Interval) -> Entry {
 #[must_use]
 pub fn aggregate_table(runs: &Runs, scope: &Scope, normaliser: &Normaliser, title: &str) -> Table {
     let caption = format!(
-        "{title}, aggregated over tasks (Agarwal et al. 2021): IQM (25% trimmed mean of all runs), mean and median \
-         over tasks of the per-task mean, and optimality gap (1 minus the mean of min(score, 1)), of normalised \
-         scores, each with a 95% stratified-bootstrap interval ({RESAMPLES} resamples of the runs within each \
-         task). {} Lower optimality gap is better. With fewer than {MIN_RUNS} runs on a task the intervals \
-         understate the uncertainty (a bootstrap redraws only the runs there are). {}.{}",
-        normaliser.describe(),
+        "Aggregates over tasks of {title}: IQM, mean, median and optimality gap of normalised scores, with 95% \
+         stratified-bootstrap intervals. {}.{}",
         scope.describe(),
         completeness(runs, |k| scope.expects(k), scope.cells())
+    );
+    let notes = format!(
+        "How to read it (Agarwal et al. 2021): IQM is the 25% trimmed mean of all runs; mean and median are over \
+         tasks of the per-task mean; the optimality gap is 1 minus the mean of min(score, 1), lower is better. Each \
+         interval resamples the runs within each task ({RESAMPLES} resamples). {} With fewer than {MIN_RUNS} runs on \
+         a task the intervals understate the uncertainty (a bootstrap redraws only the runs there are).",
+        normaliser.describe(),
     );
     let mut columns = vec![
         ColumnSpec::new("score", &["score"]),
@@ -102,14 +105,14 @@ pub fn aggregate_table(runs: &Runs, scope: &Scope, normaliser: &Normaliser, titl
                 continue;
             }
             let mut rng = stream(0, &format!("report/aggregate/{method}/{}", kind.field()));
-            let mut row = vec![Entry::text(kind.name()), Entry::text(*method), Entry::text(n.to_string())];
+            let mut row = vec![Entry::text(kind.name()), Entry::name(method), Entry::text(n.to_string())];
             row.extend(
                 aggregate::aggregates(&strata, RESAMPLES, &mut rng).into_iter().map(|(_, i)| entry(i)),
             );
             rows.push(row);
         }
     }
-    Table { caption, columns, rows }
+    Table { caption, notes, columns, rows }
 }
 
 /// The pairs whose probability of improvement a report gives: C2HRL over each baseline, and
@@ -128,15 +131,17 @@ pub fn improvement_pairs<'a>(methods: &[&'a str]) -> Vec<(&'a str, &'a str)> {
 #[must_use]
 pub fn improvement_table(runs: &Runs, scope: &Scope, normaliser: &Normaliser, title: &str) -> Table {
     let caption = format!(
-        "{title}, probability of improvement (Agarwal et al. 2021): P(X > Y), the chance that a run of X on a task \
-         scores above a run of Y (the Mann–Whitney U statistic over all pairs of runs, a tie counting one half), \
-         averaged over tasks, with a 95% interval from resampling X's and Y's runs independently within each task \
-         ({RESAMPLES} resamples). 0.5 is no difference. Bold where the interval excludes 0.5 and both sides have \
-         at least {MIN_RUNS} runs on every task; with fewer, a bootstrap can only redraw the few runs there are and \
-         its interval understates the uncertainty, so read it as descriptive. Normalising (increasing per task) \
-         does not change P. {}.{}",
+        "Probability of improvement in {title}: P(X > Y) of each pair of methods over tasks, with 95% intervals. {}.{}",
         scope.describe(),
         completeness(runs, |k| scope.expects(k), scope.cells())
+    );
+    let notes = format!(
+        "How to read it (Agarwal et al. 2021): P(X > Y) is the chance that a run of X on a task scores above a run \
+         of Y (the Mann–Whitney U statistic over all pairs of runs, a tie counting one half), averaged over tasks; \
+         its interval resamples X's and Y's runs independently within each task ({RESAMPLES} resamples). 0.5 is no \
+         difference. Bold where the interval excludes 0.5 and both sides have at least {MIN_RUNS} runs on every \
+         task; with fewer, a bootstrap can only redraw the few runs there are and its interval understates the \
+         uncertainty, so read it as descriptive. Normalising (increasing per task) does not change P."
     );
     let columns = vec![
         ColumnSpec::new("score", &["score"]),
@@ -162,15 +167,15 @@ pub fn improvement_table(runs: &Runs, scope: &Scope, normaliser: &Normaliser, ti
             let fewest = sx.iter().chain(&sy).map(Vec::len).filter(|&n| n > 0).min().unwrap_or(0);
             rows.push(vec![
                 Entry::text(kind.name()),
-                Entry::text(x),
-                Entry::text(y),
+                Entry::name(x),
+                Entry::name(y),
                 entry(i).bold(excludes && fewest >= MIN_RUNS),
                 Entry::text(if excludes { "yes" } else { "no" }),
                 Entry::text(fewest.to_string()),
             ]);
         }
     }
-    Table { caption, columns, rows }
+    Table { caption, notes, columns, rows }
 }
 
 /// Every complete run of `scope` as one CSV row: its keys, scores, and normalised scores

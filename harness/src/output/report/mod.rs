@@ -89,6 +89,27 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
     }
 }
 
+/// The fidelity table's rows (none without one) and each row's reference curves, once per
+/// task and reference, to draw on that task's figure.
+fn fidelity_parts(
+    experiment: &Experiment,
+    runs: &Runs,
+) -> (Vec<fidelity::FidelityRow>, Vec<report_figures::ReferenceCurves>) {
+    if !experiment.tables.contains(&TableId::Fidelity) {
+        return (Vec::new(), Vec::new());
+    }
+    let scope = scope(experiment, TableId::Fidelity);
+    let rows = fidelity::fidelity_rows(runs, &scope, &|variant, task| learner_of(experiment, variant, task));
+    let mut references: Vec<report_figures::ReferenceCurves> = Vec::new();
+    for row in &rows {
+        let label = row.reference.short().to_owned();
+        if !references.iter().any(|r| r.0 == row.task && r.1 == label) {
+            references.push((row.task.clone(), label, fidelity::reference_curves(row.reference, &row.task)));
+        }
+    }
+    (rows, references)
+}
+
 fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, OutputError> {
     let scope = scope(experiment, id);
     if scope.tasks.is_empty() || scope.methods.is_empty() || scope.seeds.is_empty() {
@@ -375,13 +396,11 @@ pub fn render(
         let _ = writeln!(readme, "Computed by c2hrl at commit(s) {}.\n", commits.join(", "));
     }
     let (comparisons, normaliser) = tables_section(experiment, &runs, dir, &mut readme)?;
-    let mut figures = report_figures::per_task(experiment, &runs, dir, &mut readme)?;
+    let (fidelity_rows, references) = fidelity_parts(experiment, &runs);
+    let mut figures = report_figures::per_task(experiment, &runs, &references, dir, &mut readme)?;
     figures.extend(report_figures::sensitivity(experiment, &runs, dir, &mut readme)?);
-    if experiment.tables.contains(&TableId::Fidelity) {
-        let scope = scope(experiment, TableId::Fidelity);
-        let rows =
-            fidelity::fidelity_rows(&runs, &scope, &|variant, task| learner_of(experiment, variant, task));
-        figures.extend(report_figures::fidelity(&rows, experiment.total_steps, dir, &mut readme)?);
+    if !fidelity_rows.is_empty() {
+        figures.extend(report_figures::fidelity(&fidelity_rows, experiment.total_steps, dir, &mut readme)?);
     }
     if experiment.tables.contains(&TableId::Claims) {
         figures.extend(report_figures::claims(experiment, &runs, dir, &mut readme)?);

@@ -10,9 +10,10 @@ use algorithms::seeding::stream;
 use super::aggregate::{self, Interval, RESAMPLES};
 use super::aggregate_tables::{ScoreKind, improvement_pairs, normalised_strata};
 use super::claims;
-use super::fidelity::FidelityRow;
+use super::fidelity::Curve;
+use super::fidelity::{FidelityRow, MARGIN_SHARE};
 use super::figures::aggregates::{Bands, Improvements, IntervalEstimates};
-use super::figures::curves::{Panel, TaskCurves, grid};
+use super::figures::curves::{MethodCurves, Panel, TaskCurves, grid};
 use super::figures::difference::DifferenceCurve;
 use super::figures::fidelity::{DifferenceRow, Differences};
 use super::figures::selection::Timeline;
@@ -20,7 +21,7 @@ use super::figures::sensitivity::{Sensitivity, Series};
 use super::figures::{Figure, render};
 use super::normalise::Normaliser;
 use super::runs::Runs;
-use super::stats::{max_average_return, on_grid};
+use super::stats::{ALPHA, max_average_return, on_grid};
 use super::tables::Scope;
 use crate::experiment::variants::short;
 use crate::experiment::{Experiment, VariantSpec};
@@ -43,10 +44,14 @@ fn add(
     Ok(())
 }
 
-/// The curves and timelines of every task.
+/// A published reference's seeds on a task, drawn with our curves: (task, label, curves).
+pub type ReferenceCurves = (String, String, Vec<Curve>);
+
+/// The curves and timelines of every task, with `references`' curves on their task's figure.
 pub fn per_task(
     experiment: &Experiment,
     runs: &Runs,
+    references: &[ReferenceCurves],
     dir: &Path,
     readme: &mut String,
 ) -> Result<Vec<PathBuf>, OutputError> {
@@ -69,13 +74,18 @@ pub fn per_task(
         // Curves and timelines share the x-axis; an iteration may end past the budget (D-3).
         let x_end = timeline.as_ref().map_or(total, |t| t.last_step().max(total));
         let timeline = timeline.map(|t| Timeline { x_end, ..t });
-        if let Some(c) = TaskCurves::of(
-            runs,
-            task,
-            &methods,
-            grid(experiment.total_steps, experiment.eval.freq_steps),
-            x_end,
-        ) {
+        let grid = grid(experiment.total_steps, experiment.eval.freq_steps);
+        if let Some(mut c) = TaskCurves::of(runs, task, &methods, grid.clone(), x_end) {
+            for (_, label, seeds) in references.iter().filter(|r| r.0 == task) {
+                let on_grid: Vec<Vec<Option<f64>>> = seeds
+                    .iter()
+                    .map(|seed| grid.iter().map(|&s| seed.iter().find(|p| p.0 == s).map(|p| p.1)).collect())
+                    .collect();
+                c.methods.extend(
+                    MethodCurves::of(label, on_grid, &grid, task)
+                        .map(|m| MethodCurves { reference: true, ..m }),
+                );
+            }
             curves.push(c);
         }
         timelines.extend(timeline);
@@ -84,7 +94,13 @@ pub fn per_task(
         readme,
         "## Training curves\n\nEvaluation return over environment steps: the mean over runs, a 95% bootstrap interval \
          of the mean shaded ({RESAMPLES} resamples of whole runs), and each run as a thin line when there are fewer \
-         than 5.\n"
+         than 5 (with so few, the band is close to the runs' envelope, not a 95% interval to rely on).{}\n",
+        if references.is_empty() {
+            ""
+        } else {
+            " Dashed: the published references, the mean of their seeds with the same band, at the same environment \
+             steps as ours (Tianshou's count starts after its random warm-up)."
+        }
     );
     if curves.len() > 1 {
         add(dir, "curves-panel", "all tasks", &Panel { tasks: curves.clone() }, readme, &mut files)?;
@@ -104,7 +120,7 @@ pub fn per_task(
     Ok(files)
 }
 
-/// The fidelity table's differences as one figure (none if no row has a test yet).
+/// The fidelity table's primary differences as one figure (none if no row has a test yet).
 pub fn fidelity(
     rows: &[FidelityRow],
     budget: usize,
@@ -114,26 +130,36 @@ pub fn fidelity(
     let rows: Vec<DifferenceRow> = rows
         .iter()
         .filter_map(|row| {
-            let reference_mean = row.theirs?.max.mean;
+            let reference_mean = row.reference_mean()?;
             let label = format!("{} · {}", row.task, row.variant);
-            DifferenceRow::new(label, row.variant.clone(), row.difference()?, reference_mean)
+            let note = format!(
+                "n {} vs {} · {}",
+                row.ours.final_window.len(),
+                row.theirs.final_window.len(),
+                row.verdict()
+            );
+            let intervals = (row.difference(2.0 * ALPHA)?, row.difference(ALPHA)?);
+            DifferenceRow::new(label, row.variant.clone(), intervals, reference_mean, note)
         })
         .collect();
     if rows.is_empty() {
         return Ok(Vec::new());
     }
+    let margin = 100.0 * MARGIN_SHARE;
     let _ = writeln!(
         readme,
-        "## Ours against the references\n\nEach configuration's max ≤ {budget} minus its reference's, with the 95% \
-         confidence interval of Welch's test, in percent of the reference's mean (so that tasks share one axis). An \
-         interval across 0 is the table's \"consistent\"; its width is how large a difference the seeds could have \
-         shown.\n"
+        "## Ours against the references\n\nEach configuration's mean return over the last 10% of the budget minus its \
+         reference's, in percent of the reference's mean (so that tasks share one axis): the 90% interval thick, the 95% \
+         interval thin, the ±{margin:.0}% equivalence margin shaded. A 90% interval inside the margin is *equivalent* \
+         (before Holm's adjustment, which the verdict beside each row includes); a 95% interval clear of 0 is *different*.\n"
     );
     let figure = Differences {
         title: format!(
-            "ours − reference, max ≤ {}, % of the reference's mean (95% CI)",
+            "Ours − reference at {}, last 10% of the budget",
             super::figures::steps_label(budget as f64)
         ),
+        x_desc: "ours − reference, % of the reference's mean".to_owned(),
+        margin_percent: margin,
         rows,
     };
     let mut files = Vec::new();
@@ -269,7 +295,8 @@ fn score_figures(
         return Ok(());
     }
     let estimates = IntervalEstimates {
-        title: format!("{title}, {} (normalised)", kind.name()),
+        title: format!("{title}, {} (normalised), 95% CIs", kind.name()),
+        runs: strata.iter().map(|(_, s)| s.iter().map(Vec::len).sum()).collect(),
         methods: strata
             .iter()
             .map(|(m, s)| {
@@ -313,7 +340,11 @@ fn score_figures(
         })
         .collect();
     if !pairs.is_empty() {
-        let figure = Improvements { title: format!("P(X > Y), {}", kind.name()), pairs };
+        let runs: Vec<usize> = strata.iter().map(|(_, s)| s.iter().map(Vec::len).sum()).collect();
+        let (fewest, most) =
+            (runs.iter().min().copied().unwrap_or(0), runs.iter().max().copied().unwrap_or(0));
+        let n = if fewest == most { format!("n={most}") } else { format!("n={fewest}–{most}") };
+        let figure = Improvements { title: format!("P(X > Y), {} ({n} runs a method)", kind.name()), pairs };
         add(
             dir,
             &format!("{stem}-improvement-{}", kind.field()),

@@ -81,7 +81,8 @@ impl Summary {
     }
 
     /// The unbiased variance (ddof 1) the t-test needs, from the printed std.
-    fn sample_variance(self) -> f64 {
+    #[must_use]
+    pub fn sample_variance(self) -> f64 {
         self.std_ddof0 * self.std_ddof0 * self.n as f64 / (self.n as f64 - 1.0)
     }
 }

@@ -3,6 +3,8 @@
 
 use std::fmt::Write as _;
 
+use super::style::display_name;
+
 /// One entry: what people read, what tools read, and whether it is the best of its group.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Entry {
@@ -17,6 +19,12 @@ impl Entry {
     pub fn text(text: impl Into<String>) -> Self {
         let text = text.into();
         Self { raw: vec![text.clone()], display: text, bold: false }
+    }
+
+    /// A method or variant: shown by its paper name ([`display_name`]), written by its id.
+    #[must_use]
+    pub fn name(id: &str) -> Self {
+        Self { display: display_name(id), raw: vec![id.to_owned()], bold: false }
     }
 
     /// A number shown rounded to `decimals`.
@@ -92,21 +100,104 @@ impl ColumnSpec {
     }
 }
 
-/// A table with its caption.
+/// A table with its caption, and the notes that explain how it is computed and read: the
+/// caption is what a paper's float carries, so it stays short; the notes follow the table in
+/// the report's README.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
     pub caption: String,
+    pub notes: String,
     pub columns: Vec<ColumnSpec>,
     pub rows: Vec<Vec<Entry>>,
 }
 
+/// The widths a LaTeX float is laid out for, in points: a two-column article's column and
+/// text width (10 pt; AAMAS's and NeurIPS's are a little wider, so a table that fits here
+/// fits there).
+const COLUMN_PT: f64 = 229.0;
+const TEXT_PT: f64 = 469.0;
+/// The width of a character at 8 pt (half an em: digits are exactly that, letters average
+/// a little less; `±`, set in math, counts as two) and a column's padding (`\tabcolsep` on
+/// both sides).
+const CHAR_PT: f64 = 4.0;
+const PADDING_PT: f64 = 12.0;
+/// A text column whose longest entry is longer than this wraps in a paragraph column of
+/// [`WRAP_SHARE`] of the float's width.
+const LATEX_WRAP_CHARS: usize = 32;
+const WRAP_SHARE: f64 = 0.22;
+/// The share of a float's width its columns are packed to: the character widths above are
+/// estimates (capitals are wider), and an overfull table is the failure to avoid.
+const FILL: f64 = 0.9;
+
+/// Whether an entry reads as text (left-aligned) rather than as a number (right-aligned).
+fn is_text(display: &str) -> bool {
+    display.chars().next().is_some_and(|c| c.is_alphabetic() && c != '–')
+}
+
+/// `text` escaped for LaTeX: its special characters, and the Unicode our entries use set in
+/// math mode where text mode has no glyph (a bare `>` prints as "¿" in OT1).
+fn latex_escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut previous: Option<char> = None;
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        let next_is_digit = chars.peek().is_some_and(char::is_ascii_digit);
+        let starts_number = previous.is_none_or(|p| p == ' ' || p == '[' || p == '(');
+        match c {
+            '\\' => out.push_str(r"\textbackslash{}"),
+            '&' | '%' | '_' | '#' | '$' | '{' | '}' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '>' => out.push_str("$>$"),
+            '<' => out.push_str("$<$"),
+            '|' => out.push_str(r"$|$"),
+            '~' => out.push_str(r"\textasciitilde{}"),
+            '^' => out.push_str(r"\textasciicircum{}"),
+            // A hyphen that starts a number is a minus sign.
+            '-' if next_is_digit && starts_number => out.push_str("$-$"),
+            '±' => out.push_str(r"$\pm$"),
+            '–' => out.push_str("--"),
+            'Δ' => out.push_str(r"$\Delta$"),
+            '§' => out.push_str(r"\S{}"),
+            'α' => out.push_str(r"$\alpha$"),
+            'γ' => out.push_str(r"$\gamma$"),
+            'τ' => out.push_str(r"$\tau$"),
+            'μ' => out.push_str(r"$\mu$"),
+            'σ' => out.push_str(r"$\sigma$"),
+            'θ' => out.push_str(r"$\theta$"),
+            '≥' => out.push_str(r"$\geq$"),
+            '≤' => out.push_str(r"$\leq$"),
+            '≈' => out.push_str(r"$\approx$"),
+            '−' => out.push_str("$-$"),
+            '×' => out.push_str(r"$\times$"),
+            '·' => out.push_str(r"$\cdot$"),
+            '⌊' => out.push_str(r"$\lfloor$"),
+            '⌋' => out.push_str(r"$\rfloor$"),
+            '√' => out.push_str(r"$\surd$"),
+            '→' => out.push_str(r"$\rightarrow$"),
+            '“' | '”' => out.push('"'),
+            '’' => out.push('\''),
+            other => out.push(other),
+        }
+        previous = Some(c);
+    }
+    out
+}
+
 impl Table {
+    /// Column `i`'s alignment: text columns left, numbers right.
+    fn is_text_column(&self, i: usize) -> bool {
+        i == 0 || self.rows.iter().any(|row| row.get(i).is_some_and(|e| is_text(&e.display)))
+    }
+
     #[must_use]
     pub fn markdown(&self) -> String {
         let mut text = format!("{}\n\n", self.caption);
         let headings: Vec<&str> = self.columns.iter().map(|c| c.heading.as_str()).collect();
         let _ = writeln!(text, "| {} |", headings.join(" | "));
-        let rules: Vec<&str> = (0..self.columns.len()).map(|i| if i == 0 { "---" } else { "---:" }).collect();
+        let rules: Vec<&str> =
+            (0..self.columns.len()).map(|i| if self.is_text_column(i) { "---" } else { "---:" }).collect();
         let _ = writeln!(text, "| {} |", rules.join(" | "));
         for row in &self.rows {
             let cells: Vec<String> = row
@@ -114,6 +205,9 @@ impl Table {
                 .map(|e| if e.bold { format!("**{}**", e.display) } else { e.display.clone() })
                 .collect();
             let _ = writeln!(text, "| {} |", cells.join(" | "));
+        }
+        if !self.notes.is_empty() {
+            let _ = writeln!(text, "\n{}", self.notes);
         }
         text
     }
@@ -128,62 +222,113 @@ impl Table {
         String::from_utf8(bytes).map_err(|e| csv::Error::from(std::io::Error::other(e)))
     }
 
-    #[must_use]
-    /// The table as a LaTeX `table` float that compiles in an AAMAS or NeurIPS template:
-    /// booktabs rules, scaled to the column width, labelled `label` for `\ref`. The document
-    /// numbers the table itself, so the caption drops a leading "Table N: ".
-    pub fn latex(&self, label: &str) -> String {
-        let escape = |s: &str| {
-            s.replace('\\', r"\textbackslash{}")
-                .replace('&', r"\&")
-                .replace('%', r"\%")
-                .replace('_', r"\_")
-                .replace('#', r"\#")
-                .replace('±', r"$\pm$")
-                .replace('–', "--")
-                .replace('Δ', r"$\Delta$")
-                .replace('§', r"\S{}")
-                .replace('α', r"$\alpha$")
-                .replace('γ', r"$\gamma$")
-                .replace('τ', r"$\tau$")
-                .replace('μ', r"$\mu$")
-                .replace('≥', r"$\geq$")
-                .replace('≤', r"$\leq$")
-                .replace('−', r"$-$")
-                .replace('×', r"$\times$")
-                .replace('·', r"$\cdot$")
-                .replace('⌊', r"$\lfloor$")
-                .replace('⌋', r"$\rfloor$")
-        };
-        let caption = match self.caption.split_once(": ") {
+    /// The caption a LaTeX float carries: the document numbers the table itself, so a
+    /// leading "Table N: " is dropped.
+    fn float_caption(&self) -> &str {
+        match self.caption.split_once(": ") {
             Some((head, rest)) if head.starts_with("Table ") && head.len() <= "Table 10".len() => rest,
             _ => self.caption.as_str(),
+        }
+    }
+
+    /// The longest entry of column `i`, heading included, in characters (see [`CHAR_PT`]).
+    fn longest(&self, i: usize) -> usize {
+        let width = |text: &str| text.chars().map(|c| if c == '±' { 2 } else { 1 }).sum::<usize>();
+        let entries = self.rows.iter().filter_map(|r| r.get(i)).map(|e| width(&e.display));
+        entries.chain([width(&self.columns[i].heading)]).max().unwrap_or(0)
+    }
+
+    /// Whether column `i` wraps its entries in a paragraph column.
+    fn wraps(&self, i: usize) -> bool {
+        self.is_text_column(i) && self.longest(i) > LATEX_WRAP_CHARS
+    }
+
+    /// Column `i`'s width in points at 8 pt, in a float `float_pt` wide.
+    fn width_pt(&self, i: usize, float_pt: f64) -> f64 {
+        if self.wraps(i) {
+            WRAP_SHARE * float_pt + PADDING_PT
+        } else {
+            self.longest(i) as f64 * CHAR_PT + PADDING_PT
+        }
+    }
+
+    /// The columns of each LaTeX part, and whether it spans the page: the whole table where
+    /// it fits a column or the page, else its leading text columns (the rows' names, at most
+    /// two) repeated in front of as many of the rest as fit the page.
+    fn latex_parts(&self) -> Vec<(Vec<usize>, bool)> {
+        let n = self.columns.len();
+        let total = |columns: &[usize], float_pt: f64| {
+            columns.iter().map(|&i| self.width_pt(i, float_pt)).sum::<f64>()
         };
+        let all: Vec<usize> = (0..n).collect();
+        if total(&all, COLUMN_PT) <= FILL * COLUMN_PT {
+            return vec![(all, false)];
+        }
+        let keys: Vec<usize> = (0..n).take_while(|&i| self.is_text_column(i)).take(2).collect();
+        let keys = if keys.is_empty() { vec![0] } else { keys };
+        let mut parts: Vec<(Vec<usize>, bool)> = Vec::new();
+        let mut part = keys.clone();
+        for i in keys.len()..n {
+            if part.len() > keys.len() && total(&part, TEXT_PT) + self.width_pt(i, TEXT_PT) > FILL * TEXT_PT {
+                parts.push((std::mem::replace(&mut part, keys.clone()), true));
+            }
+            part.push(i);
+        }
+        parts.push((part, true));
+        parts
+    }
+
+    #[must_use]
+    /// The table as LaTeX floats that compile in an AAMAS or NeurIPS template: booktabs
+    /// rules, 8 pt (`\footnotesize` in a 10 pt document) and never smaller; a table wider
+    /// than a column is set across the page (`table*`), and one wider than the page is split
+    /// into parts that repeat the rows' names. Labelled `label` (parts `label-2`, …).
+    pub fn latex(&self, label: &str) -> String {
+        let parts = self.latex_parts();
         let mut text = String::from(
-            "% Needs \\usepackage{booktabs} (the rules) and \\usepackage{graphicx} (\\resizebox).\n\
-             \\begin{table}[t]\n\\centering\n",
+            "% Needs \\usepackage{booktabs} (the rules) and \\usepackage{array} (wrapped columns).\n",
         );
-        let _ = writeln!(text, "\\caption{{{}}}\n\\label{{{label}}}", escape(caption));
-        // Nine columns do not fit a two-column page's column: scale the whole tabular to it.
-        text.push_str("\\resizebox{\\columnwidth}{!}{%\n");
-        let align: String = (0..self.columns.len()).map(|i| if i == 0 { 'l' } else { 'r' }).collect();
-        let _ = writeln!(text, "\\begin{{tabular}}{{{align}}}\n\\toprule");
-        let headings: Vec<String> = self.columns.iter().map(|c| escape(&c.heading)).collect();
-        let _ = writeln!(text, "{} \\\\\n\\midrule", headings.join(" & "));
-        for row in &self.rows {
-            let cells: Vec<String> =
-                row.iter()
+        for (k, (columns, wide)) in parts.iter().enumerate() {
+            let float = if *wide { "table*" } else { "table" };
+            let caption = if parts.len() == 1 {
+                latex_escape(self.float_caption())
+            } else {
+                format!("{} (part {} of {})", latex_escape(self.float_caption()), k + 1, parts.len())
+            };
+            let part_label = if k == 0 { label.to_owned() } else { format!("{label}-{}", k + 1) };
+            let _ = writeln!(
+                text,
+                "\\begin{{{float}}}[t]\n\\centering\n\\footnotesize\n\\caption{{{caption}}}\n\\label{{{part_label}}}"
+            );
+            let width = if *wide { "\\textwidth" } else { "\\columnwidth" };
+            let align: String = columns
+                .iter()
+                .map(|&i| match (self.wraps(i), self.is_text_column(i)) {
+                    (true, _) => format!(">{{\\raggedright\\arraybackslash}}p{{{WRAP_SHARE}{width}}}"),
+                    (false, true) => "l".to_owned(),
+                    (false, false) => "r".to_owned(),
+                })
+                .collect();
+            let _ = writeln!(text, "\\begin{{tabular}}{{{align}}}\n\\toprule");
+            let headings: Vec<String> =
+                columns.iter().map(|&i| latex_escape(&self.columns[i].heading)).collect();
+            let _ = writeln!(text, "{} \\\\\n\\midrule", headings.join(" & "));
+            for row in &self.rows {
+                let cells: Vec<String> = columns
+                    .iter()
+                    .filter_map(|&i| row.get(i))
                     .map(|e| {
                         if e.bold {
-                            format!("\\textbf{{{}}}", escape(&e.display))
+                            format!("\\textbf{{{}}}", latex_escape(&e.display))
                         } else {
-                            escape(&e.display)
+                            latex_escape(&e.display)
                         }
                     })
                     .collect();
-            let _ = writeln!(text, "{} \\\\", cells.join(" & "));
+                let _ = writeln!(text, "{} \\\\", cells.join(" & "));
+            }
+            let _ = writeln!(text, "\\bottomrule\n\\end{{tabular}}\n\\end{{{float}}}");
         }
-        text.push_str("\\bottomrule\n\\end{tabular}}\n\\end{table}\n");
         text
     }
 }
@@ -195,6 +340,7 @@ mod tests {
     fn table() -> Table {
         Table {
             caption: "Table X: returns & more".into(),
+            notes: String::new(),
             columns: vec![ColumnSpec::new("task", &["task"]), ColumnSpec::new("return", &["mean", "std"])],
             rows: vec![
                 vec![Entry::text("hopper"), Entry::mean_std(Some((3741.4, 125.0))).bold(true)],
@@ -217,10 +363,61 @@ mod tests {
             "the float numbers itself: {latex}"
         );
         assert!(
-            latex.contains("\\resizebox{\\columnwidth}{!}{%") && latex.contains("\\end{tabular}}"),
-            "{latex}"
+            latex.contains("\\begin{table}[t]")
+                && latex.contains("\\footnotesize")
+                && !latex.contains("resizebox"),
+            "two columns fit a column at 8 pt, never shrunk: {latex}"
         );
+        assert!(latex.contains("\\begin{tabular}{lr}"), "text left, numbers right: {latex}");
         assert!(latex.contains("hopper & \\textbf{3741 $\\pm$ 125} \\\\"), "{latex}");
         assert!(latex.contains("ant & -- \\\\"), "{latex}");
+        assert!(t.markdown().contains("| --- | ---: |"));
+    }
+
+    #[test]
+    fn latex_sets_comparisons_and_minus_signs_in_math_and_keeps_hyphens() {
+        assert_eq!(latex_escape("P(X > Y)"), "P(X $>$ Y)");
+        assert_eq!(latex_escape("-137 [-633, 359]"), "$-$137 [$-$633, 359]");
+        assert_eq!(
+            latex_escape("td3-repo2019 c2hrl-gc"),
+            "td3-repo2019 c2hrl-gc",
+            "a hyphen in a name stays"
+        );
+        assert_eq!(latex_escape("ours − ref."), "ours $-$ ref.");
+        assert_eq!(latex_escape("50% & a_b"), "50\\% \\& a\\_b");
+    }
+
+    #[test]
+    fn a_wide_table_spans_the_page_and_a_wider_one_is_split_repeating_its_names() {
+        // Two name columns (32 pt each) and nine of 92 pt (a 20-character heading): three of
+        // those fit beside the names in 90% of a 469 pt page, so three parts.
+        let table = |numbers: usize| {
+            let columns: Vec<ColumnSpec> = (0..2 + numbers)
+                .map(|i| {
+                    if i < 2 {
+                        ColumnSpec::new(&format!("name{i}"), &["x"])
+                    } else {
+                        ColumnSpec::new(&format!("a long heading {i:>5}"), &["x"])
+                    }
+                })
+                .collect();
+            let row: Vec<Entry> = (0..2 + numbers)
+                .map(
+                    |i| if i < 2 { Entry::text(format!("row{i}")) } else { Entry::number(Some(i as f64), 0) },
+                )
+                .collect();
+            Table { caption: "Table 2: wide".into(), notes: String::new(), columns, rows: vec![row] }
+        };
+        let page = table(3).latex("tab:p");
+        assert_eq!(
+            (page.matches("\\begin{table*}").count(), page.matches("\\begin{table}").count()),
+            (1, 0),
+            "{page}"
+        );
+        let latex = table(9).latex("tab:w");
+        assert_eq!(latex.matches("\\begin{table*}").count(), 3, "{latex}");
+        assert!(latex.contains("\\label{tab:w-3}") && latex.contains("wide (part 3 of 3)"), "{latex}");
+        assert_eq!(latex.matches("name0 & name1").count(), 3, "each part names its rows");
+        assert!(!latex.contains("Table 2"), "the document numbers its floats");
     }
 }

@@ -101,12 +101,15 @@ fn caption_scope(runs: &Runs, scope: &Scope) -> String {
 #[must_use]
 pub fn table3(runs: &Runs, scope: &Scope) -> Table {
     let caption = format!(
-        "Table 3: C2HRL's resource distribution rate (share of a run's environment steps run by each agent, forced \
-         phase included, as the paper's rate counts every step), per task: the runs each agent dominated (largest share; a tie counts for each) and \
-         its mean ± std (ddof {}) share, over our n runs and the paper's 5. Per-run shares, also of iterations and \
-         of UCB choices, are in table3-runs. {}",
-        scope.std_ddof,
+        "Table 3: C2HRL's resource distribution rate, each agent's share of a run's environment steps, ours beside \
+         the paper's 5 runs. {}",
         caption_scope(runs, scope)
+    );
+    let notes = format!(
+        "How to read it. The share counts every step, the forced phase included, as the paper's rate does. Per task: \
+         the runs each agent dominated (largest share; a tie counts for each) and its mean ± std (ddof {}) share, over \
+         our n runs and the paper's 5. Per-run shares, also of iterations and of UCB choices, are in table3-runs.",
+        scope.std_ddof,
     );
     // A configuration column only where the experiment runs several C2HRL configurations.
     let several = scope.methods.len() > 1;
@@ -157,7 +160,7 @@ pub fn table3(runs: &Runs, scope: &Scope) -> Table {
             };
             let mut row = vec![Entry::text(*task)];
             if several {
-                row.push(Entry::text(*variant));
+                row.push(Entry::name(variant));
             }
             row.extend([
                 Entry::text(agent.to_uppercase()),
@@ -169,7 +172,7 @@ pub fn table3(runs: &Runs, scope: &Scope) -> Table {
             rows.push(row);
         }
     }
-    Table { caption, columns, rows }
+    Table { caption, notes, columns, rows }
 }
 
 /// Table 3's detail: every C2HRL run's shares of environment steps (Table 3's rate), of
@@ -177,11 +180,12 @@ pub fn table3(runs: &Runs, scope: &Scope) -> Table {
 #[must_use]
 pub fn table3_runs(runs: &Runs, scope: &Scope) -> Table {
     let caption = format!(
-        "C2HRL's resource distribution per run: each agent's share of the run's environment steps (Table 3's rate), \
-         of its iterations, and of the UCB choices after the forced phase (– when the budget ended inside \
-         it). {}",
+        "C2HRL's resource distribution per run: each agent's share of steps, iterations and UCB choices. {}",
         caption_scope(runs, scope)
     );
+    let notes = "How to read it. Each agent's share of the run's environment steps (Table 3's rate), of its \
+                 iterations, and of the UCB choices after the forced phase (– when the budget ended inside it)."
+        .to_owned();
     let several = scope.methods.len() > 1;
     let mut columns = vec![ColumnSpec::new("task", &["task"])];
     if several {
@@ -201,7 +205,7 @@ pub fn table3_runs(runs: &Runs, scope: &Scope) -> Table {
         let d = distribution(log);
         let mut row = vec![Entry::text(task)];
         if several {
-            row.push(Entry::text(variant));
+            row.push(Entry::name(variant));
         }
         row.push(Entry::text(seed.to_string()));
         for shares in [&d.steps, &d.iterations, &d.ucb_choices] {
@@ -213,7 +217,7 @@ pub fn table3_runs(runs: &Runs, scope: &Scope) -> Table {
         }
         rows.push(row);
     }
-    Table { caption, columns, rows }
+    Table { caption, notes, columns, rows }
 }
 
 #[cfg(test)]

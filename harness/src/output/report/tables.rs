@@ -181,32 +181,35 @@ pub fn comparison_table(
         .collect();
     let show_iqm = all.iter().flatten().all(|(_, c)| c.as_ref().is_none_or(|c| c.seeds >= MIN_RUNS_FOR_IQM));
     let mut caption = format!(
-        "{title}: max average return, mean ± std (ddof {}) over n runs of each run's best evaluation (the paper's statistic: a \
-         run's highest evaluation, the untrained one at step 0 excluded), beside the paper's (5 runs); also the mean ± std of each run's last 10 evaluations, and the maximum of the runs' mean \
-         curve with the std there (the other reading of the paper's number). Bold: the task's largest mean, only where Welch's two-sided t-test puts it \
-         above every other method's at α = {ALPHA} (n ≥ 2 on both sides). {}.",
+        "{title}: max average return, mean ± std over n runs, beside the paper's (5 runs). {}.",
+        scope.describe()
+    );
+    caption.push_str(&completeness(runs, |k| scope.expects(k), scope.cells()));
+    let mut notes = format!(
+        "How to read it. Max average return is each run's best evaluation (the paper's statistic: a run's highest \
+         evaluation, the untrained one at step 0 excluded), mean ± std (ddof {}) over the runs; also the mean ± std of \
+         each run's last 10 evaluations, and the maximum of the runs' mean curve with the std there (the other reading \
+         of the paper's number). Bold: the task's largest mean, only where Welch's two-sided t-test puts it above every \
+         other method's at α = {ALPHA} (n ≥ 2 on both sides).",
         scope.std_ddof,
-        scope.describe(),
     );
     if show_iqm {
-        let _ = write!(caption, " IQM with a 95% bootstrap interval over the runs ({RESAMPLES} resamples).");
+        let _ = write!(notes, " IQM with a 95% bootstrap interval over the runs ({RESAMPLES} resamples).");
     } else {
         let _ = write!(
-            caption,
+            notes,
             " No per-cell IQM: with fewer than {MIN_RUNS_FOR_IQM} runs it trims nothing and its bootstrap interval is \
              no estimate (the aggregate table pools all tasks instead)."
         );
     }
     if scope.paper_profile {
-        caption.push_str(
+        notes.push_str(
             " Δ vs paper: our mean minus the paper's, with the p-value of Welch's t-test from both sides' mean, std \
              and n.",
         );
     } else {
-        caption
-            .push_str(" No Δ vs paper: this profile's budget is not the paper's, so the gap is not a test.");
+        notes.push_str(" No Δ vs paper: this profile's budget is not the paper's, so the gap is not a test.");
     }
-    caption.push_str(&completeness(runs, |k| scope.expects(k), scope.cells()));
     let mut columns = vec![
         ColumnSpec::new("task", &["task"]),
         ColumnSpec::new("method", &["method"]),
@@ -243,7 +246,7 @@ pub fn comparison_table(
             let theirs = paper::mean_std(published, task, scope.method_of(method));
             let mut row = vec![
                 Entry::text(*task),
-                Entry::text(*method),
+                Entry::name(method),
                 Entry::text(s.as_ref().map_or(0, |s| s.seeds).to_string()),
                 Entry::mean_std(shown(ours)).bold(bold.is_some_and(|(b, _)| b == i)),
                 Entry::mean_std(theirs),
@@ -265,7 +268,7 @@ pub fn comparison_table(
             rows.push(row);
         }
     }
-    Table { caption, columns, rows }
+    Table { caption, notes, columns, rows }
 }
 
 /// Table 1: one run (seed 0) of each method; best per task in bold.
@@ -296,12 +299,12 @@ pub fn table1(runs: &Runs, scope: &Scope) -> Table {
             let theirs = paper::table1(task, scope.method_of(method));
             rows.push(vec![
                 Entry::text(*task),
-                Entry::text(method),
+                Entry::name(method),
                 Entry::number(value, 0).bold(value.is_some() && value == best),
                 Entry::number(theirs, 0),
                 Entry::number(value.zip(theirs).map(|(o, p)| o - p), 0),
             ]);
         }
     }
-    Table { caption, columns, rows }
+    Table { caption, notes: String::new(), columns, rows }
 }

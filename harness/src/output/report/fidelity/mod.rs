@@ -1,60 +1,26 @@
 //! The fidelity table: each TD3 and SAC configuration of an experiment against published
-//! per-seed curves cut at the experiment's budget (100k or 300k environment steps), with a
-//! stated test and a verdict per configuration × task ([`references`] holds the references).
-
-mod references;
-mod tianshou;
+//! per-seed curves cut at the experiment's budget (100k or 300k environment steps), by the
+//! protocol `experiments/fidelity.toml`'s header fixed in advance ([`protocol`]): per-seed
+//! statistics computed identically on both sides, an equivalence test against a declared
+//! margin with Holm's correction across the rows, and one of three verdicts.
 
 use std::fmt::Write as _;
 
-use references::anchor;
+mod protocol;
+mod reference_runs;
+mod references;
+
+pub use protocol::{Curve, Equivalence, MARGIN_SHARE, PerSeed, Verdict};
+pub use reference_runs::curves as reference_curves;
 pub use references::{Learner, Reference};
 
 use super::aggregate::Interval;
 use super::runs::Runs;
-use super::stats::{ALPHA, Summary, Welch, mean, std_ddof0, welch};
+use super::stats::{ALPHA, Summary, Welch, welch};
 use super::table::{ColumnSpec, Entry, Table};
-use super::tables::{Scope, best_mean_point, completeness, scores_on_grid};
+use super::tables::{Scope, completeness};
 
-/// The verdict of Welch's two-sided test at α on max ≤ budget (`—` where there is no test).
-#[must_use]
-pub fn verdict(test: Option<Welch>) -> &'static str {
-    match test {
-        None => "—",
-        Some(w) if w.p >= ALPHA => "consistent",
-        Some(w) if w.t < 0.0 => "below",
-        Some(_) => "above",
-    }
-}
-
-/// `mean ± std` of a sample; one run has no spread to show, and no runs no value.
-fn sample_entry(sample: Option<Summary>) -> Entry {
-    match sample {
-        Some(s) if s.n == 1 => Entry {
-            display: format!("{:.0} (one run)", s.mean),
-            raw: vec![format!("{:?}", s.mean), String::new()],
-            bold: false,
-        },
-        Some(s) if s.n > 1 => Entry::mean_std(Some((s.mean, s.std_ddof0))),
-        _ => Entry::missing(2),
-    }
-}
-
-/// The seeds' grid curves up to `budget` (step `freq`): the maximum over evaluations after
-/// step 0 of their mean, with the std there; and the mean ± std of the evaluation at the budget.
-fn our_statistics(runs: &Runs, task: &str, variant: &str, budget: usize, freq: usize) -> Option<Statistics> {
-    let n = runs.of(task, variant).count();
-    if n == 0 {
-        return None;
-    }
-    let points = scores_on_grid(runs, task, variant, (budget, freq));
-    let best = best_mean_point(&points)?;
-    let last = points.last()?;
-    let summary = |v: &[f64]| Summary { mean: mean(v), std_ddof0: std_ddof0(v), n };
-    Some(Statistics { max: summary(best), at_budget: summary(last) })
-}
-
-/// A sample's two statistics: max ≤ budget and the evaluation at the budget.
+/// A sample's old statistics: max ≤ budget and the evaluation at the budget.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Statistics {
     pub max: Summary,
@@ -68,73 +34,158 @@ pub struct FidelityRow {
     pub learner: Learner,
     pub task: String,
     pub reference: Reference,
-    /// `None` without a finished run.
-    pub ours: Option<Statistics>,
-    /// `None` where the reference has no number at this budget.
-    pub theirs: Option<Statistics>,
-    /// Welch's test of max ≤ budget, where both sides allow one.
-    pub test: Option<Welch>,
+    /// Both sides' per-seed statistics (empty without runs or a reference there).
+    pub ours: PerSeed,
+    pub theirs: PerSeed,
+    /// The primary test, Holm-adjusted across the table; `None` where a side has < 2 seeds.
+    pub equivalence: Option<Equivalence>,
+    /// Welch's test of the area under the curve (secondary, unadjusted).
+    pub auc_test: Option<Welch>,
+    /// The old statistic (secondary): max of the mean curve ≤ budget, and Welch's test of it.
+    pub ours_old: Option<Statistics>,
+    pub theirs_old: Option<Statistics>,
+    pub old_test: Option<Welch>,
 }
 
 impl FidelityRow {
-    /// consistent, below, above, or `—` without a test.
+    /// The protocol's verdict, or `—` without a test.
     #[must_use]
-    pub fn verdict(&self) -> &'static str {
-        verdict(self.test)
+    pub fn verdict(&self) -> String {
+        self.equivalence.map_or_else(|| "—".to_owned(), |e| e.verdict().to_string())
     }
 
-    /// Ours − theirs on max ≤ budget, with its 95% confidence interval.
+    /// Ours − theirs on the primary statistic, with its two-sided `1 − alpha` interval.
     #[must_use]
-    pub fn difference(&self) -> Option<Interval> {
-        self.test.map(|w| {
-            let (low, high) = w.interval(ALPHA);
-            Interval { point: w.difference, low, high }
+    pub fn difference(&self, alpha: f64) -> Option<Interval> {
+        self.equivalence.map(|e| {
+            let (low, high) = e.test.interval(alpha);
+            Interval { point: e.test.difference, low, high }
         })
+    }
+
+    /// The reference's mean of the primary statistic.
+    #[must_use]
+    pub fn reference_mean(&self) -> Option<f64> {
+        (!self.theirs.final_window.is_empty()).then(|| Summary::of(&self.theirs.final_window).mean)
     }
 }
 
+/// Our seeds' curves of `variant` on `task`, as (environment steps, return) pairs.
+fn our_curves(runs: &Runs, task: &str, variant: &str) -> Vec<Curve> {
+    runs.of(task, variant).map(|(_, c)| c.iter().map(|p| (p.env_steps, p.mean_return)).collect()).collect()
+}
+
 /// Every TD3 and SAC configuration of `scope` on each of its tasks, in the scope's order, with
-/// the configuration `learner_of(variant, task)` says the variant's cells ran there.
+/// the configuration `learner_of(variant, task)` says the variant's cells ran there, and the
+/// primary tests Holm-adjusted across them.
 #[must_use]
 pub fn fidelity_rows(
     runs: &Runs,
     scope: &Scope,
     learner_of: &dyn Fn(&str, &str) -> Option<Learner>,
 ) -> Vec<FidelityRow> {
-    let budget = scope.total_steps;
+    let (budget, freq) = (scope.total_steps, scope.freq_steps);
+    let window = protocol::final_window(budget, freq);
     let mut rows = Vec::new();
     for &variant in &scope.methods {
         for &task in &scope.tasks {
             let Some(learner) = learner_of(variant, task) else { continue };
             let reference = learner.reference();
-            let ours = our_statistics(runs, task, variant, budget, scope.freq_steps);
-            let theirs = anchor(reference, task, budget);
-            let test = ours.zip(theirs).and_then(|(o, t)| welch(o.max, t.max));
+            let (ours, theirs) = (our_curves(runs, task, variant), reference_runs::curves(reference, task));
+            let span = protocol::auc_span(&theirs, budget, freq);
+            let (ours_seeds, theirs_seeds) =
+                (PerSeed::of(&ours, &window, &span), PerSeed::of(&theirs, &window, &span));
+            let (ours_old, theirs_old) =
+                (protocol::max_of_mean_curve(&ours, 0, budget), references::anchor(reference, task, budget));
             rows.push(FidelityRow {
                 variant: variant.to_owned(),
                 learner,
                 task: task.to_owned(),
                 reference,
-                ours,
-                theirs,
-                test,
+                equivalence: Equivalence::test(&ours_seeds.final_window, &theirs_seeds.final_window),
+                auc_test: welch(Summary::of(&ours_seeds.auc), Summary::of(&theirs_seeds.auc)),
+                old_test: ours_old.zip(theirs_old).and_then(|(o, t)| welch(o.max, t.max)),
+                ours: ours_seeds,
+                theirs: theirs_seeds,
+                ours_old,
+                theirs_old,
             });
         }
+    }
+    let mut tests: Vec<Option<Equivalence>> = rows.iter().map(|r| r.equivalence).collect();
+    protocol::adjust(&mut tests);
+    for (row, test) in rows.iter_mut().zip(tests) {
+        row.equivalence = test;
     }
     rows
 }
 
-/// A reference's own step after `budget` environment steps, as the caption prints it.
-fn own_step_text(reference: Reference, budget: usize) -> String {
-    reference.own_step(budget).map_or_else(|| "none".to_owned(), |step| step.to_string())
-}
-
-/// The reference's name, and its own step where its count differs from ours.
+/// The reference's name, and its own steps where its count differs from ours.
 fn reference_label(reference: Reference, budget: usize) -> String {
     match reference.own_step(budget) {
         Some(step) if step != budget => format!("{}, its step {step}", reference.describe()),
         _ => reference.describe().to_owned(),
     }
+}
+
+/// `mean ± std` of a per-seed sample; one seed as its value, none as missing.
+fn sample_entry(values: &[f64]) -> Entry {
+    let s = Summary::of(values);
+    match s.n {
+        0 => Entry::missing(2),
+        1 => Entry {
+            display: format!("{:.0}", s.mean),
+            raw: vec![format!("{:?}", s.mean), String::new()],
+            bold: false,
+        },
+        _ => Entry::mean_std(Some((s.mean, s.std_ddof0))),
+    }
+}
+
+/// The seeds on each side, `ours / reference`.
+fn seeds_entry(row: &FidelityRow) -> Entry {
+    let (ours, theirs) = (row.ours.final_window.len(), row.theirs.final_window.len());
+    Entry {
+        display: format!("{ours} / {theirs}"),
+        raw: vec![ours.to_string(), theirs.to_string()],
+        bold: false,
+    }
+}
+
+/// The old statistic's `mean ± std`.
+fn old_entry(statistics: Option<Statistics>) -> Entry {
+    Entry::mean_std(statistics.filter(|s| s.max.n > 1).map(|s| (s.max.mean, s.max.std_ddof0)))
+}
+
+/// How the table is computed and read, for the report beside it: the protocol in words.
+fn method_notes(budget: usize, freq: usize) -> String {
+    let window = protocol::final_window(budget, freq);
+    let steps: Vec<String> = window.iter().map(ToString::to_string).collect();
+    format!(
+        "How to read it. The protocol was fixed before the statistics were computed (`experiments/fidelity.toml`'s \
+         header). Per seed, on both sides, at the same environment steps: the primary statistic is the mean of the \
+         evaluations in the last {share:.0}% of the budget (steps {steps}); the secondary one is the area under the \
+         curve, the trapezoid mean of the evaluations from step {freq} (or from the reference's first evaluation, where \
+         its warm-up is longer) to {budget}. Tianshou's step count starts after its random warm-up ({td3} steps for TD3, \
+         {sac} for SAC), so its curves are read at its own step minus those; the TD3 paper's code counts every step, as \
+         ours does. Test: the two one-sided Welch tests of equivalence (TOST) within ±{margin:.0}% of the reference's \
+         mean, and the two-sided Welch test, each Holm-adjusted across the table's rows. Verdict: *equivalent* where \
+         TOST rejects at {ALPHA} (the 90% interval lies inside the margin), else *different* where the two-sided test \
+         rejects at {ALPHA} (the 95% interval excludes 0), else *undecided*: the seeds can rule out neither. \
+         \"detectable\" is the smallest difference the two samples detect with power {power:.0}% at {ALPHA} (pooled \
+         per-seed std); a margin below it could not have been shown. The secondary columns are unadjusted: the area's \
+         Welch p, and the old statistic, the maximum of the mean curve up to {budget} (step 0 excluded) ± the std over \
+         seeds there (TD3's max average return, which picks its step by looking at the curve). Settings vs reference: \
+         every configuration key whose value differs from the reference's settings written in our keys (the TD3 \
+         paper's code is our td3 paper2018, Tianshou's TD3 our td3 repo2023, Tianshou's SAC our sac spinup2020 with \
+         batch_size 256, update_after 10000 and update_every 1).",
+        share = 100.0 * protocol::FINAL_SHARE,
+        steps = steps.join(", "),
+        td3 = Reference::TianshouTd3.uncounted_steps(),
+        sac = Reference::TianshouSac.uncounted_steps(),
+        margin = 100.0 * protocol::MARGIN_SHARE,
+        power = 100.0 * protocol::POWER,
+    )
 }
 
 /// The fidelity table of `scope`, with each row's learner from `learner_of`.
@@ -145,91 +196,88 @@ pub fn fidelity_table(
     learner_of: &dyn Fn(&str, &str) -> Option<Learner>,
 ) -> Table {
     let budget = scope.total_steps;
-    let mut caption = format!(
-        "Fidelity at {budget} steps: each TD3 and SAC configuration against the published curves whose settings are closest \
-         to its preset (10 seeds each). max ≤ {budget}: the largest mean over seeds of the evaluations up to {budget} steps \
-         (step 0 excluded), ± the std over seeds at that evaluation, as the references define max average return; at {budget}: \
-         the evaluation at the budget. Test: Welch's two-sided t-test on max ≤ {budget} from both sides' mean, std and n, \
-         α = {ALPHA}, with the 95% confidence interval of the difference of the two means it implies; verdict consistent where \
-         p ≥ α (the interval holds 0), else below or above. Settings vs reference: every configuration key whose value \
-         differs from the reference's settings written in our keys (the TD3 paper's code is our td3 paper2018, Tianshou's TD3 \
-         our td3 repo2023, Tianshou's SAC our sac spinup2020 with batch_size 256, update_after 10000 and update_every 1); for \
-         SAC, when it updates in place of update_after and update_every, which sac spinup2018 does not read (it updates at \
-         each episode's end). Steps are environment steps on both sides: Tianshou's count starts after its random \
-         warm-up ({} steps for TD3, {} for SAC), so its curves are read at its own step {} (TD3) and {} (SAC), which \
-         follow {budget} environment steps as ours do; the TD3 paper's code counts every step. {}.",
-        Reference::TianshouTd3.uncounted_steps(),
-        Reference::TianshouSac.uncounted_steps(),
-        own_step_text(Reference::TianshouTd3, budget),
-        own_step_text(Reference::TianshouSac, budget),
-        scope.describe()
-    );
     let rows = fidelity_rows(runs, scope, learner_of);
-    if rows.iter().all(|row| row.theirs.is_none()) {
+    let mut caption = format!(
+        "Fidelity at {budget} steps: each configuration's mean return over the last {:.0}% of the budget against its \
+         published reference, per seed; equivalence within ±{:.0}% of the reference (TOST, Holm-adjusted).",
+        100.0 * protocol::FINAL_SHARE,
+        100.0 * protocol::MARGIN_SHARE,
+    );
+    if rows.iter().all(|row| row.theirs.final_window.is_empty()) {
         let _ = write!(
             caption,
-            " No reference has a number at {budget} steps on these tasks (the TD3 paper's at 100000 and 300000, \
-             Tianshou's up to 300000 of its own steps), so there is no verdict."
+            " No reference evaluated at {budget} steps on these tasks, so there is no verdict."
         );
     }
     caption.push_str(&completeness(runs, |k| scope.expects(k), scope.cells()));
     let columns = vec![
         ColumnSpec::new("configuration", &["variant"]),
-        ColumnSpec::new("preset", &["preset"]),
         ColumnSpec::new("task", &["task"]),
-        ColumnSpec::new("n", &["n"]),
-        ColumnSpec::new("ours max ≤", &["ours_max_mean", "ours_max_std"]),
-        ColumnSpec::new("reference", &["reference"]),
-        ColumnSpec::new("ref. max ≤", &["reference_max_mean", "reference_max_std"]),
-        ColumnSpec::new("p (Welch)", &["p"]),
-        ColumnSpec::new("ours − ref. [95% CI]", &["difference", "difference_low", "difference_high"]),
+        ColumnSpec::new("n", &["ours_n", "reference_n"]),
+        ColumnSpec::new("ours, last 10%", &["ours_mean", "ours_std"]),
+        ColumnSpec::new("ref., last 10%", &["reference_mean", "reference_std"]),
+        ColumnSpec::new("ours − ref. [90% CI]", &["difference", "difference_low90", "difference_high90"]),
+        ColumnSpec::new("95% CI", &["difference_low95", "difference_high95"]),
+        ColumnSpec::new("margin ±", &["margin"]),
+        ColumnSpec::new("detectable", &["detectable"]),
+        ColumnSpec::new("p TOST (Holm)", &["p_tost_holm"]),
+        ColumnSpec::new("p diff. (Holm)", &["p_difference_holm"]),
         ColumnSpec::new("verdict", &["verdict"]),
-        ColumnSpec::new("ours at budget", &["ours_at_mean", "ours_at_std"]),
-        ColumnSpec::new("ref. at budget", &["reference_at_mean", "reference_at_std"]),
+        ColumnSpec::new("ours AUC", &["ours_auc_mean", "ours_auc_std"]),
+        ColumnSpec::new("ref. AUC", &["reference_auc_mean", "reference_auc_std"]),
+        ColumnSpec::new("p AUC", &["p_auc"]),
+        ColumnSpec::new("ours max ≤", &["ours_max_mean", "ours_max_std"]),
+        ColumnSpec::new("ref. max ≤", &["reference_max_mean", "reference_max_std"]),
+        ColumnSpec::new("p max", &["p_max"]),
+        ColumnSpec::new("reference", &["reference"]),
         ColumnSpec::new("settings vs reference", &["settings"]),
     ];
     let rows = rows
         .into_iter()
         .map(|row| {
-            let pair = |s: Option<Summary>| s.map(|s| (s.mean, s.std_ddof0));
+            let e = row.equivalence;
+            let interval = |alpha| row.difference(alpha).map(|i| (i.point, i.low, i.high));
+            let ci95 = interval(ALPHA).map_or_else(
+                || Entry::missing(2),
+                |(_, low, high)| Entry {
+                    display: format!("[{low:.0}, {high:.0}]"),
+                    raw: vec![format!("{low:?}"), format!("{high:?}")],
+                    bold: false,
+                },
+            );
             vec![
-                Entry::text(&row.variant),
-                Entry::text(row.learner.name()),
+                Entry::name(&row.variant),
                 Entry::text(&row.task),
-                Entry::text(row.ours.map_or(0, |o| o.max.n).to_string()),
-                sample_entry(row.ours.map(|o| o.max)),
-                Entry::text(reference_label(row.reference, budget)),
-                Entry::mean_std(pair(row.theirs.map(|t| t.max))),
-                Entry::number(row.test.map(|w| w.p), 3),
-                Entry::interval(row.difference().map(|i| (i.point, i.low, i.high))),
+                seeds_entry(&row),
+                sample_entry(&row.ours.final_window),
+                sample_entry(&row.theirs.final_window),
+                Entry::interval(interval(2.0 * ALPHA)),
+                ci95,
+                Entry::number(e.map(|e| e.margin), 0),
+                Entry::number(e.map(|e| e.detectable), 0),
+                Entry::number(e.map(|e| e.p_tost_holm), 3),
+                Entry::number(e.map(|e| e.p_difference_holm), 3),
                 Entry::text(row.verdict()),
-                sample_entry(row.ours.map(|o| o.at_budget)),
-                Entry::mean_std(pair(row.theirs.map(|t| t.at_budget))),
+                sample_entry(&row.ours.auc),
+                sample_entry(&row.theirs.auc),
+                Entry::number(row.auc_test.map(|w| w.p), 3),
+                old_entry(row.ours_old),
+                old_entry(row.theirs_old),
+                Entry::number(row.old_test.map(|w| w.p), 3),
+                Entry::text(reference_label(row.reference, budget)),
                 Entry::text(row.learner.settings_against_reference(&row.task)),
             ]
         })
         .collect();
-    Table { caption, columns, rows }
+    Table { caption, notes: method_notes(budget, scope.freq_steps), columns, rows }
 }
 
 #[cfg(test)]
 mod tests {
     use algorithms::agents::{Td3Config, Td3Preset};
 
+    use super::super::figures::curves::{MethodCurves, TaskCurves, grid};
     use super::*;
-
-    fn summary(mean: f64, std_ddof0: f64, n: usize) -> Summary {
-        Summary { mean, std_ddof0, n }
-    }
-
-    #[test]
-    fn the_verdict_follows_welch_s_test_on_both_samples() {
-        let reference = summary(827.0, 621.0, 10);
-        assert_eq!(verdict(welch(summary(900.0, 500.0, 5), reference)), "consistent");
-        assert_eq!(verdict(welch(summary(100.0, 20.0, 5), reference)), "below");
-        assert_eq!(verdict(welch(summary(3000.0, 100.0, 5), reference)), "above");
-        assert_eq!(verdict(welch(summary(3000.0, 100.0, 1), reference)), "—", "one run is no sample");
-    }
 
     /// Five Hopper runs whose curves rise linearly to `top` at 100k steps (seed k adds 10·k).
     fn runs(variant: &str, top: f64) -> Runs {
@@ -268,39 +316,44 @@ mod tests {
         }
     }
 
+    fn display(table: &Table, row: usize) -> Vec<&str> {
+        table.rows[row].iter().map(|e| e.display.as_str()).collect()
+    }
+
     #[test]
-    fn a_row_holds_our_statistic_the_preset_s_reference_and_the_verdict() {
+    fn a_row_holds_both_sides_per_seed_statistics_the_tests_and_the_verdict() {
         let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
         let table = fidelity_table(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner);
-        let row: Vec<&str> = table.rows[0].iter().map(|e| e.display.as_str()).collect();
-        // Our max ≤ 100k is the last evaluation: mean 100 + 20, std over seeds √200.
-        assert_eq!(row[..5], ["td3-paper2018", "td3 paper2018", "hopper", "5", "120 ± 14"]);
-        assert_eq!((row[5], row[6], row[9]), ("TD3 paper curves (gym v1)", "827 ± 621", "below"));
-        // Welch's interval of 120 − 827 excludes 0, as "below" says.
-        let difference = &table.rows[0][8].raw;
-        let (low, high) = (difference[1].parse::<f64>().unwrap(), difference[2].parse::<f64>().unwrap());
-        assert!(low < -707.0 && -707.0 < high && high < 0.0, "{difference:?}");
-        let consistent =
-            fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 100_000), &learner);
-        assert_eq!(consistent.rows[0][9].display, "consistent");
-        let elsewhere =
-            fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 50_000), &learner);
-        assert_eq!(elsewhere.rows[0][9].display, "—");
-        assert!(
-            elsewhere.caption.contains("No reference has a number at 50000 steps"),
-            "{}",
-            elsewhere.caption
-        );
+        let row = display(&table, 0);
+        // Our last 10%: steps 90k, 95k, 100k of a line to 100, mean 95, + 10·seed: 115 ± 14.
+        assert_eq!(row[..4], ["td3-paper2018", "hopper", "5 / 10", "115 ± 14"]);
+        // The TD3 paper's Hopper seeds at 90k-100k, from its per-seed curves.
+        let reference: f64 = table.rows[0][4].raw[0].parse().unwrap();
+        assert!((600.0..800.0).contains(&reference), "{reference}");
+        assert_eq!(row[11], "different", "115 against about 700 over 10 seeds");
+        let margin: f64 = table.rows[0][7].raw[0].parse().unwrap();
+        assert!((margin - 0.15 * reference).abs() < 1e-9);
+        // A single row: Holm leaves its p as it is, and the 90% interval lies inside the 95%.
+        let (low90, high90): (f64, f64) =
+            (table.rows[0][5].raw[1].parse().unwrap(), table.rows[0][5].raw[2].parse().unwrap());
+        let (low95, high95): (f64, f64) =
+            (table.rows[0][6].raw[0].parse().unwrap(), table.rows[0][6].raw[1].parse().unwrap());
+        assert!(low95 < low90 && high90 < high95 && high95 < 0.0);
+        // The old statistic stays as a secondary column: our max of the mean curve is 120 ± 14.
+        assert_eq!(row[15], "120 ± 14");
+        assert!(table.notes.contains("steps 90000, 95000, 100000") && table.caption.len() < 300);
         // Tianshou's curves are read at the same environment steps as ours: after our 100,000,
         // its TD3 has counted 75,000 (its 25,000 random steps are not in its count).
         let repo = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Repo2019, task)));
-        let tianshou = fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 100_000), &repo);
-        let cells: Vec<&str> = tianshou.rows[0].iter().map(|e| e.display.as_str()).collect();
-        assert_eq!((cells[5], cells[6]), ("Tianshou TD3 (gym v3), its step 75000", "461 ± 233"));
+        let tianshou = fidelity_table(&runs("td3-paper2018", 300.0), &scope("td3-paper2018", 100_000), &repo);
+        assert_eq!(display(&tianshou, 0)[18], "Tianshou TD3 (gym v3), its step 75000");
+        let elsewhere =
+            fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 500_000), &learner);
+        assert_eq!(display(&elsewhere, 0)[11], "—");
         assert!(
-            tianshou.caption.contains("its own step 75000 (TD3) and 90000 (SAC)"),
+            elsewhere.caption.contains("No reference evaluated at 500000 steps"),
             "{}",
-            tianshou.caption
+            elsewhere.caption
         );
         // A configuration with one run so far, and a task with none: no spread, no value.
         let mut one = runs("td3-paper2018", 800.0);
@@ -308,15 +361,33 @@ mod tests {
         let mut two_tasks = scope("td3-paper2018", 100_000);
         two_tasks.tasks.push("walker2d");
         let partial = fidelity_table(&one, &two_tasks, &learner);
-        let cells =
-            |row: usize| -> Vec<String> { partial.rows[row].iter().map(|e| e.display.clone()).collect() };
         assert_eq!(
-            (cells(0)[3].as_str(), cells(0)[4].as_str(), cells(0)[9].as_str()),
-            ("1", "800 (one run)", "—")
+            (display(&partial, 0)[2], display(&partial, 0)[3], display(&partial, 0)[11]),
+            ("1 / 10", "760", "—")
         );
-        assert_eq!((cells(1)[3].as_str(), cells(1)[4].as_str(), cells(1)[10].as_str()), ("0", "–", "–"));
+        assert_eq!(
+            (display(&partial, 1)[2], display(&partial, 1)[3], display(&partial, 1)[5]),
+            ("0 / 10", "–", "–")
+        );
         let none = fidelity_table(&runs("cerl", 800.0), &scope("cerl", 100_000), &|_, _| None);
         assert!(none.rows.is_empty(), "only TD3 and SAC configurations have references");
+    }
+
+    #[test]
+    fn holm_adjusts_the_primary_tests_across_the_rows() {
+        let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
+        let mut two_tasks = scope("td3-paper2018", 100_000);
+        two_tasks.tasks.push("walker2d");
+        let mut both = runs("td3-paper2018", 100.0);
+        for (key, curve) in runs("td3-paper2018", 100.0).curves {
+            both.curves.insert(super::super::runs::RunKey::new("walker2d", &key.variant, key.seed), curve);
+        }
+        let rows = fidelity_rows(&both, &two_tasks, &learner);
+        let tests: Vec<Equivalence> = rows.iter().map(|r| r.equivalence.unwrap()).collect();
+        let raw: Vec<f64> = tests.iter().map(|t| t.test.p).collect();
+        let expected = super::super::inference::holm(&raw);
+        assert_eq!(tests.iter().map(|t| t.p_difference_holm).collect::<Vec<_>>(), expected);
+        assert!(tests.iter().all(|t| t.p_tost_holm >= t.p_tost));
     }
 
     #[test]
@@ -326,8 +397,13 @@ mod tests {
         two_tasks.tasks.push("walker2d");
         let rows = fidelity_rows(&runs("td3-paper2018", 100.0), &two_tasks, &learner);
         assert_eq!(rows.len(), 2);
-        assert!(rows[0].difference().is_some() && rows[1].difference().is_none(), "no walker2d runs");
-        let dir = std::env::temp_dir().join(format!("c2hrl-fidelity-report-{}", std::process::id()));
+        assert!(rows[0].difference(0.05).is_some() && rows[1].difference(0.05).is_none(), "no walker2d runs");
+        // C2HRL_KEEP_FIGURES=<folder> keeps the figures, to look at.
+        let kept = std::env::var_os("C2HRL_KEEP_FIGURES");
+        let dir = kept.as_ref().map_or_else(
+            || std::env::temp_dir().join(format!("c2hrl-fidelity-report-{}", std::process::id())),
+            std::path::PathBuf::from,
+        );
         std::fs::create_dir_all(&dir).unwrap();
         let mut readme = String::new();
         let files = super::super::report_figures::fidelity(&rows, 100_000, &dir, &mut readme).unwrap();
@@ -337,11 +413,33 @@ mod tests {
         );
         let svg = std::fs::read_to_string(dir.join("fidelity-differences.svg")).unwrap();
         assert!(svg.contains("hopper · td3-paper2018") && !svg.contains("walker2d"), "only rows with a test");
+        assert!(svg.contains("n 5 vs 10 · different"), "each row's seeds and verdict beside it");
         let mut none = String::new();
         assert!(
             super::super::report_figures::fidelity(&rows[1..], 100_000, &dir, &mut none).unwrap().is_empty()
         );
         assert!(none.is_empty());
-        std::fs::remove_dir_all(&dir).unwrap();
+        // Our curves with the reference's seeds, dashed, on the figure of their task.
+        let grid = grid(100_000, 5_000);
+        let mut curves = TaskCurves::of(
+            &runs("td3-paper2018", 100.0),
+            "hopper",
+            &["td3-paper2018"],
+            grid.clone(),
+            100_000.0,
+        )
+        .unwrap();
+        let seeds: Vec<Vec<Option<f64>>> = reference_curves(Reference::Td3Paper, "hopper")
+            .iter()
+            .map(|c| grid.iter().map(|&s| c.iter().find(|p| p.0 == s).map(|p| p.1)).collect())
+            .collect();
+        let reference = MethodCurves::of(Reference::Td3Paper.short(), seeds, &grid, "hopper").unwrap();
+        curves.methods.push(MethodCurves { reference: true, ..reference });
+        let [_, svg] = super::super::figures::render(&dir.join("fidelity-curves-hopper"), &curves).unwrap();
+        let svg = std::fs::read_to_string(svg).unwrap();
+        assert!(svg.contains("TD3 paper (n=10, dashed)"), "the reference in the legend");
+        if kept.is_none() {
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
     }
 }

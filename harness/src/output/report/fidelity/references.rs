@@ -3,29 +3,22 @@
 //!
 //! The references (10 seeds each, every 5,000 steps, 10 deterministic episodes each):
 //! - TD3's paper curves (Fujimoto et al. 2018, gym v1): the paper's own code, as the
-//!   `paper2018` preset runs it; their numbers at 100k and 300k steps below were computed
-//!   from the repository's per-seed `learning_curves`;
+//!   `paper2018` preset runs it, from the repository's per-seed `learning_curves`;
 //! - Tianshou's TD3 (gym v3): 256-256, Adam 3e-4, batch 256, 25,000 random steps, as the
 //!   `repo2023` preset (`repo2019` differs in acting randomly for 10,000 steps);
 //! - Tianshou's SAC (gym v3): 256-256, lr 1e-3, fixed α = 0.2, batch 256, 10,000 random
 //!   steps, one update per step.
 //!
-//! Tianshou's numbers come from its published curves ([`super::tianshou`]), read at the same
-//! number of environment steps as ours: its step count starts after its random warm-up, so
-//! at our budget B its curve is read at its own step B − warm-up.
-//!
-//! Their statistics: "max ≤ budget" is the largest mean over seeds of the evaluations up to
-//! the budget, with the std over seeds at that evaluation (TD3's definition of max average
-//! return); "at budget" is the mean ± std of the evaluation at the budget.
+//! Every number comes from the references' per-seed curves ([`super::reference_runs`]),
+//! read at the same number of environment steps as ours: Tianshou's step count starts after
+//! its random warm-up, so at our budget B its curve is read at its own step B − warm-up.
 
 use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset, TrainSchedule};
 use algorithms::named::Named as _;
 
-use super::{Statistics, tianshou};
-use crate::output::report::stats::Summary;
-
-/// Seeds of every reference curve set.
-const REFERENCE_RUNS: usize = 10;
+use super::Statistics;
+use super::protocol::max_of_mean_curve;
+use super::reference_runs;
 
 /// A published reference.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,6 +35,16 @@ impl Reference {
             Self::Td3Paper => "TD3 paper curves (gym v1)",
             Self::TianshouTd3 => "Tianshou TD3 (gym v3)",
             Self::TianshouSac => "Tianshou SAC (gym v3)",
+        }
+    }
+
+    /// The name a figure's legend gives it.
+    #[must_use]
+    pub fn short(self) -> &'static str {
+        match self {
+            Self::Td3Paper => "TD3 paper",
+            Self::TianshouTd3 => "Tianshou TD3",
+            Self::TianshouSac => "Tianshou SAC",
         }
     }
 
@@ -63,23 +66,6 @@ impl Reference {
         env_steps.checked_sub(self.uncounted_steps()).filter(|&step| step > 0)
     }
 }
-
-/// The TD3 paper's numbers on one task at one budget: (at budget, max ≤ budget), each mean
-/// and std over its 10 seeds.
-type Anchor = (&'static str, usize, (f64, f64), (f64, f64));
-
-/// The TD3 paper's curves at 100k and 300k steps (mean ± std over 10 seeds), as computed from
-/// the TD3 repository's per-seed `learning_curves` (gym v1).
-const TD3_PAPER_ANCHORS: &[Anchor] = &[
-    ("hopper", 100_000, (659.0, 752.0), (827.0, 621.0)),
-    ("walker2d", 100_000, (770.0, 586.0), (860.0, 671.0)),
-    ("halfcheetah", 100_000, (5514.0, 554.0), (5514.0, 554.0)),
-    ("ant", 100_000, (586.0, 185.0), (586.0, 185.0)),
-    ("hopper", 300_000, (2410.0, 900.0), (2710.0, 682.0)),
-    ("walker2d", 300_000, (3335.0, 957.0), (3343.0, 545.0)),
-    ("halfcheetah", 300_000, (7697.0, 727.0), (7697.0, 727.0)),
-    ("ant", 300_000, (1953.0, 1014.0), (1953.0, 1014.0)),
-];
 
 /// The learner configuration of a row, as its cells resolved it.
 #[derive(Debug, Clone, PartialEq)]
@@ -211,23 +197,19 @@ fn setting(value: &serde_json::Value) -> String {
     }
 }
 
-/// A reference's numbers on `task` after `budget` environment steps, if it published any
-/// there: Tianshou's read at its own step `budget` − its warm-up.
+/// A reference's old statistics on `task` after `budget` environment steps, from its
+/// per-seed curves, if it published any there: over its evaluations after its warm-up (its own
+/// step 0 excluded, as TD3's max average return excludes step 0), at the same environment
+/// steps as ours.
 #[must_use]
 pub fn anchor(reference: Reference, task: &str, budget: usize) -> Option<Statistics> {
-    match reference {
-        Reference::Td3Paper => TD3_PAPER_ANCHORS.iter().find(|a| a.0 == task && a.1 == budget).map(|a| {
-            let s = |(mean, std_ddof0): (f64, f64)| Summary { mean, std_ddof0, n: REFERENCE_RUNS };
-            Statistics { max: s(a.3), at_budget: s(a.2) }
-        }),
-        Reference::TianshouTd3 => tianshou::statistics("td3", task, reference.own_step(budget)?),
-        Reference::TianshouSac => tianshou::statistics("sac", task, reference.own_step(budget)?),
-    }
+    max_of_mean_curve(&reference_runs::curves(reference, task), reference.uncounted_steps(), budget)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::output::report::stats::Summary;
 
     #[test]
     fn every_preset_has_a_reference_at_both_budgets_on_the_fidelity_tasks() {
@@ -249,14 +231,64 @@ mod tests {
         // At our 100,000 steps Tianshou's SAC has counted 90,000 (its 10,000 random steps are
         // not in its count): its best mean up to there is at its step 85,000.
         let reference = anchor(Reference::TianshouSac, "hopper", 100_000).unwrap();
-        assert_eq!(
-            (reference.max.mean, reference.at_budget.mean, reference.max.n),
-            (1787.7521, 1765.9052, 10)
+        assert!(
+            (reference.max.mean - 1787.7521).abs() < 1e-3
+                && (reference.at_budget.mean - 1765.9052).abs() < 1e-3
         );
+        assert_eq!(reference.max.n, 10);
         let paper = anchor(Reference::Td3Paper, "hopper", 100_000).unwrap();
-        assert_eq!((paper.max.mean, paper.at_budget.mean), (827.0, 659.0), "the TD3 paper counts every step");
+        let rounded = |s: Summary| (s.mean.round() as i64, s.std_ddof0.round() as i64);
+        assert_eq!(
+            (rounded(paper.max), rounded(paper.at_budget)),
+            ((827, 621), (659, 752)),
+            "the TD3 paper counts every step"
+        );
         assert_eq!(Reference::TianshouTd3.own_step(100_000), Some(75_000));
         assert!(anchor(Reference::TianshouTd3, "hopper", 25_000).is_none(), "its warm-up has no count");
+    }
+
+    /// REFERENCE_RESULTS C.3's anchors, computed there from Tianshou's published means at its
+    /// own steps 100,000 and 300,000, and the TD3 paper's at 100k and 300k: (at, max ≤) as
+    /// mean and std, rounded. The per-seed curves give the same numbers.
+    #[test]
+    fn the_per_seed_curves_reproduce_the_published_anchors() {
+        let tianshou = [
+            (Reference::TianshouTd3, "hopper", [(597, 288), (711, 550), (1583, 639), (1697, 968)]),
+            (Reference::TianshouTd3, "walker2d", [(483, 174), (483, 174), (1663, 445), (1663, 445)]),
+            (Reference::TianshouTd3, "halfcheetah", [(5336, 376), (5336, 376), (7546, 717), (7652, 744)]),
+            (Reference::TianshouTd3, "ant", [(828, 224), (919, 227), (2836, 523), (2978, 827)]),
+            (Reference::TianshouTd3, "humanoid", [(503, 43), (503, 43), (2311, 776), (2311, 776)]),
+            (Reference::TianshouTd3, "swimmer", [(45, 7), (45, 6), (59, 17), (59, 17)]),
+            (Reference::TianshouSac, "hopper", [(2613, 991), (2613, 991), (3388, 115), (3403, 95)]),
+            (Reference::TianshouSac, "walker2d", [(1305, 795), (1305, 795), (3387, 1182), (3583, 1225)]),
+            (Reference::TianshouSac, "halfcheetah", [(6515, 514), (6515, 514), (9059, 1051), (9150, 1051)]),
+            (Reference::TianshouSac, "ant", [(1020, 450), (1020, 450), (3561, 780), (3599, 707)]),
+            (Reference::TianshouSac, "humanoid", [(629, 106), (644, 102), (2045, 1311), (2045, 1311)]),
+            (Reference::TianshouSac, "swimmer", [(40, 1), (40, 1), (41, 2), (43, 1)]),
+        ];
+        let rounded = |s: Summary| (s.mean.round() as i64, s.std_ddof0.round() as i64);
+        for (reference, task, expected) in tianshou {
+            let at = |own: usize| anchor(reference, task, own + reference.uncounted_steps()).unwrap();
+            let (a, b) = (at(100_000), at(300_000));
+            let got = [rounded(a.at_budget), rounded(a.max), rounded(b.at_budget), rounded(b.max)];
+            assert_eq!(got, expected, "{reference:?} {task}");
+        }
+        let paper = [
+            ("walker2d", 100_000, (770, 586), (860, 671)),
+            ("halfcheetah", 100_000, (5514, 554), (5514, 554)),
+            ("ant", 100_000, (586, 185), (586, 185)),
+            ("hopper", 300_000, (2410, 900), (2710, 682)),
+            ("walker2d", 300_000, (3335, 957), (3343, 545)),
+            ("halfcheetah", 300_000, (7697, 727), (7697, 727)),
+            ("ant", 300_000, (1953, 1014), (1953, 1014)),
+        ];
+        for (task, budget, at_budget, max) in paper {
+            let got = anchor(Reference::Td3Paper, task, budget).unwrap();
+            assert_eq!((rounded(got.at_budget), rounded(got.max)), (at_budget, max), "{task} {budget}");
+        }
+        assert!(anchor(Reference::TianshouSac, "hopper", 10_000).is_none());
+        assert!(anchor(Reference::TianshouSac, "hopper", 315_000).is_none(), "past its last evaluation");
+        assert!(anchor(Reference::TianshouSac, "reacher", 100_000).is_none());
     }
 
     #[test]

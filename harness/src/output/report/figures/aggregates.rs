@@ -40,13 +40,22 @@ fn method_entries<'a>(methods: impl Iterator<Item = &'a String>) -> Vec<LegendEn
         .collect()
 }
 
-/// Rows of horizontal intervals in `area`, labelled by `labels`, coloured by `colours`.
+/// Whether an interval has no width: every resample gave the same value, so it is drawn
+/// as a point, not as a bar that would look like certainty.
+fn zero_width(i: Interval, span: f64) -> bool {
+    (i.high - i.low).abs() <= 1e-9 * span.abs().max(1e-12)
+}
+
+/// Rows of horizontal intervals in `area`, labelled by `labels`, coloured by `colours`, the
+/// x-axis described by `x_desc`.
+#[allow(clippy::too_many_arguments)] // one chart's parts, each from the caller
 pub(super) fn interval_rows<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     labels: &[String],
     rows: &[(String, Interval)],
     x: (f64, f64),
+    x_desc: &str,
     reference: Option<f64>,
     label_width: u32,
 ) -> Result<(), FigureError> {
@@ -55,18 +64,20 @@ pub(super) fn interval_rows<DB: DrawingBackend>(
         .caption(title, font(px))
         .margin(px / 2)
         .margin_right(px)
-        .x_label_area_size(px * 2)
+        .x_label_area_size(px * 3)
         .y_label_area_size(label_width)
         .build_cartesian_2d(x.0..x.1, -0.5..rows.len() as f64 - 0.5)
         .map_err(plot_error)?;
     chart
         .configure_mesh()
         .disable_y_mesh()
-        .x_labels(3)
+        .x_labels(5)
         .y_labels(rows.len())
         .y_label_formatter(&|y| row_label(labels, *y))
         .x_label_formatter(&|v| format!("{v:.places$}", places = decimals(x.1 - x.0)))
+        .x_desc(x_desc)
         .label_style(font(px))
+        .axis_desc_style(font(px))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(plot_error)?;
@@ -80,6 +91,15 @@ pub(super) fn interval_rows<DB: DrawingBackend>(
     }
     for (row, (method, i)) in rows.iter().enumerate() {
         let (y, c) = (row as f64, colour(method));
+        if zero_width(*i, x.1 - x.0) {
+            chart
+                .draw_series(std::iter::once(Circle::new((i.point, y), px as i32 / 3, c.filled())))
+                .map_err(plot_error)?;
+            chart
+                .draw_series(std::iter::once(Circle::new((i.point, y), px as i32 / 3, BLACK.stroke_width(2))))
+                .map_err(plot_error)?;
+            continue;
+        }
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(i.low, y - 0.3), (i.high, y + 0.3)],
@@ -108,6 +128,8 @@ pub(super) fn label_width(labels: &[String]) -> u32 {
 pub struct IntervalEstimates {
     pub title: String,
     pub methods: Vec<(String, Vec<(Metric, Interval)>)>,
+    /// Each method's runs over all tasks, in `methods`' order (its label says n).
+    pub runs: Vec<usize>,
 }
 
 impl Figure for IntervalEstimates {
@@ -124,7 +146,15 @@ impl Figure for IntervalEstimates {
                 font(title_px()),
             ))
             .map_err(plot_error)?;
-        let labels: Vec<String> = self.methods.iter().map(|(m, _)| display_name(m)).collect();
+        let labels: Vec<String> = self
+            .methods
+            .iter()
+            .enumerate()
+            .map(|(k, (m, _))| match self.runs.get(k) {
+                Some(n) => format!("{} (n={n})", display_name(m)),
+                None => display_name(m),
+            })
+            .collect();
         let first = label_width(&labels);
         let (width, _) = body.dim_in_pixel();
         let panel = (width - first) / 4;
@@ -147,6 +177,7 @@ impl Figure for IntervalEstimates {
                 &names,
                 &rows,
                 x,
+                "normalised score",
                 None,
                 if k == 0 { first } else { text_px() / 2 },
             )?;
@@ -175,7 +206,16 @@ impl Figure for Improvements {
         let rows: Vec<(String, Interval)> = self.pairs.iter().map(|(x, _, i)| (x.clone(), *i)).collect();
         let (lo, hi) = range(rows.iter().map(|r| r.1));
         let x = (lo.clamp(0.0, 0.45), hi.clamp(0.55, 1.0));
-        interval_rows(root, &self.title, &labels, &rows, x, Some(0.5), label_width(&labels))
+        interval_rows(
+            root,
+            &self.title,
+            &labels,
+            &rows,
+            x,
+            "P(X > Y), 95% CI",
+            Some(0.5),
+            label_width(&labels),
+        )
     }
 }
 

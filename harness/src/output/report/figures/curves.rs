@@ -23,7 +23,7 @@ pub const FEW_RUNS: usize = 5;
 /// Evaluation points are marked when a curve has at most this many.
 pub const MARKED_POINTS: usize = 30;
 
-/// One method's curves on a task.
+/// One method's curves on a task (or a published reference's, drawn dashed).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodCurves {
     pub method: String,
@@ -31,6 +31,37 @@ pub struct MethodCurves {
     pub runs: Vec<Vec<Option<f64>>>,
     /// (step, mean, low, high) where every run has a score.
     pub band: Vec<(f64, f64, f64, f64)>,
+    /// A published reference's seeds rather than runs of ours.
+    pub reference: bool,
+}
+
+impl MethodCurves {
+    /// The curves of `runs` (each on `grid`) with the mean's 95% bootstrap band over runs;
+    /// `None` without runs.
+    #[must_use]
+    pub fn of(method: &str, runs: Vec<Vec<Option<f64>>>, grid: &[usize], task: &str) -> Option<Self> {
+        if runs.is_empty() {
+            return None;
+        }
+        let slices: Vec<&[Option<f64>]> = runs.iter().map(Vec::as_slice).collect();
+        let mean_at = |drawn: &[Vec<&[Option<f64>]>]| -> Vec<f64> {
+            (0..grid.len())
+                .map(|i| {
+                    let v: Option<Vec<f64>> = drawn[0].iter().map(|r| r[i]).collect();
+                    v.map_or(f64::NAN, |v| mean(&v))
+                })
+                .collect()
+        };
+        let mut rng = stream(0, &format!("report/curve-band/{task}/{method}"));
+        let intervals = stratified_bootstrap(&[slices], RESAMPLES, &mut rng, mean_at);
+        let band = grid
+            .iter()
+            .zip(intervals)
+            .filter(|(_, i)| i.point.is_finite())
+            .map(|(&x, i)| (x as f64, i.point, i.low, i.high))
+            .collect();
+        Some(Self { method: method.to_owned(), runs, band, reference: false })
+    }
 }
 
 /// Every method's curves on one task.
@@ -58,27 +89,7 @@ impl TaskCurves {
             .filter_map(|method| {
                 let curves: Vec<Vec<Option<f64>>> =
                     runs.of(task, method).map(|(_, c)| on_grid(c, &grid)).collect();
-                if curves.is_empty() {
-                    return None;
-                }
-                let slices: Vec<&[Option<f64>]> = curves.iter().map(Vec::as_slice).collect();
-                let mean_at = |drawn: &[Vec<&[Option<f64>]>]| -> Vec<f64> {
-                    (0..grid.len())
-                        .map(|i| {
-                            let v: Option<Vec<f64>> = drawn[0].iter().map(|r| r[i]).collect();
-                            v.map_or(f64::NAN, |v| mean(&v))
-                        })
-                        .collect()
-                };
-                let mut rng = stream(0, &format!("report/curve-band/{task}/{method}"));
-                let intervals = stratified_bootstrap(&[slices], RESAMPLES, &mut rng, mean_at);
-                let band = grid
-                    .iter()
-                    .zip(intervals)
-                    .filter(|(_, i)| i.point.is_finite())
-                    .map(|(&x, i)| (x as f64, i.point, i.low, i.high))
-                    .collect();
-                Some(MethodCurves { method: (*method).to_owned(), runs: curves, band })
+                MethodCurves::of(method, curves, &grid, task)
             })
             .collect();
         (!methods.iter().all(|m| m.band.is_empty())).then(|| Self {
@@ -94,15 +105,21 @@ impl TaskCurves {
             .iter()
             .map(|m| LegendEntry {
                 colour_of: m.method.clone(),
-                label: format!("{} (n={})", display_name(&m.method), m.runs.len()),
+                label: if m.reference {
+                    format!("{} (n={}, dashed)", m.method, m.runs.len())
+                } else {
+                    format!("{} (n={})", display_name(&m.method), m.runs.len())
+                },
                 swatch: Swatch::Line,
             })
             .collect()
     }
 
     fn y_range(&self) -> (f64, f64) {
+        // A reference's seeds are not drawn one by one, so they do not stretch the axis.
         let values = self.methods.iter().flat_map(|m| {
-            m.band.iter().flat_map(|p| [p.2, p.3]).chain(m.runs.iter().flatten().flatten().copied())
+            let drawn = if m.reference { &[][..] } else { &m.runs[..] };
+            m.band.iter().flat_map(|p| [p.2, p.3]).chain(drawn.iter().flatten().flatten().copied())
         });
         let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
         let margin = ((hi - lo) * 0.05).max(1.0);
@@ -120,6 +137,17 @@ impl TaskCurves {
         for m in &self.methods {
             let c = colour(&m.method);
             shade(&mut chart, &m.band, c)?;
+            if m.reference {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        m.band.iter().map(|p| (p.0, p.1)),
+                        12,
+                        8,
+                        c.stroke_width(3),
+                    ))
+                    .map_err(plot_error)?;
+                continue;
+            }
             if m.runs.len() < FEW_RUNS {
                 for run in &m.runs {
                     let points = self.grid.iter().zip(run).filter_map(|(&x, v)| v.map(|v| (x as f64, v)));
@@ -139,8 +167,17 @@ impl TaskCurves {
     }
 }
 
-/// The y-axis of every curve figure.
-const Y_DESC: &str = "return (mean, 95% CI)";
+impl TaskCurves {
+    /// The y-axis: the band is a 95% interval only with [`FEW_RUNS`] runs or more of every
+    /// method; with fewer, it is close to the runs' envelope, and the axis says "runs".
+    fn y_desc(&self) -> &'static str {
+        if self.methods.iter().all(|m| m.runs.len() >= FEW_RUNS) {
+            "return (mean, 95% CI)"
+        } else {
+            "return (mean, runs)"
+        }
+    }
+}
 
 impl Figure for TaskCurves {
     fn size(&self) -> (u32, u32) {
@@ -150,7 +187,7 @@ impl Figure for TaskCurves {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (chart, legend) = root.split_vertically(pixels(2.4));
-        self.draw_chart(&chart, Y_DESC)?;
+        self.draw_chart(&chart, self.y_desc())?;
         draw_legend(&legend, &self.legend())
     }
 }

@@ -1,6 +1,9 @@
 //! Table 3 as a picture: one row per run of each C2HRL variant on a task (C2HRL and its
 //! ablations, whose selection rule is what they change), each iteration a bar coloured by the
-//! agent that ran it, over the same environment-step axis as the training curves.
+//! agent that ran it, over the same environment-step axis as the training curves. The forced
+//! phase (each agent run once before UCB chooses, Algorithm 1) is drawn lighter with an
+//! outline, and the budget as a dashed line (an iteration finishes its episode, so the last
+//! may pass it).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -20,13 +23,15 @@ pub struct Timeline {
     /// (variant, seed, log), variants in the experiment's order, then seeds.
     pub rows: Vec<(String, u64, Vec<Iteration>)>,
     pub x_end: f64,
+    /// The runs' budget in environment steps.
+    pub budget: f64,
 }
 
 impl Timeline {
     /// The runs on `task` of `methods`, configurations of C2HRL or its ablations (`None` if
     /// there are none).
     #[must_use]
-    pub fn of(runs: &Runs, task: &str, methods: &[&str], x_end: f64) -> Option<Self> {
+    pub fn of(runs: &Runs, task: &str, methods: &[&str], budget: f64) -> Option<Self> {
         let rows: Vec<(String, u64, Vec<Iteration>)> = methods
             .iter()
             .flat_map(|m| {
@@ -36,7 +41,7 @@ impl Timeline {
                     .map(|(k, log)| (k.variant.clone(), k.seed, log.clone()))
             })
             .collect();
-        (!rows.is_empty()).then(|| Self { task: task.to_owned(), rows, x_end })
+        (!rows.is_empty()).then(|| Self { task: task.to_owned(), rows, x_end: budget, budget })
     }
 
     /// The last step any iteration reached (it may pass the budget: an iteration finishes
@@ -70,10 +75,16 @@ impl Figure for Timeline {
             self.rows.iter().map(|(m, s, _)| format!("{} seed {s}", display_name(m))).collect();
         let widest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as u32;
         let mut chart = ChartBuilder::on(&area)
-            .caption(format!("{}: the agent each iteration ran", self.task), font(title_px()))
+            .caption(
+                format!(
+                    "{}: the agent each iteration ran (forced phase pale, outlined; dashed: budget)",
+                    self.task
+                ),
+                font(title_px()),
+            )
             .margin(px / 2)
             .margin_right(px)
-            .x_label_area_size(px * 2)
+            .x_label_area_size(px * 3)
             .y_label_area_size(widest * px * 3 / 5 + px)
             // Row i is centred on y = i, so that its label sits on an integer tick.
             .build_cartesian_2d(0.0..self.x_end.max(self.last_step()), -0.5..self.rows.len() as f64 - 0.5)
@@ -92,16 +103,33 @@ impl Figure for Timeline {
             .map_err(plot_error)?;
         for (row, (_, _, log)) in self.rows.iter().enumerate() {
             let y = row as f64;
+            let bar = |it: &Iteration| {
+                let start = it.total_steps.saturating_sub(it.steps) as f64;
+                [(start, y - 0.35), (it.total_steps as f64, y + 0.35)]
+            };
             chart
                 .draw_series(log.iter().map(|it| {
-                    let start = it.total_steps.saturating_sub(it.steps) as f64;
-                    Rectangle::new(
-                        [(start, y - 0.35), (it.total_steps as f64, y + 0.35)],
-                        colour(&it.agent_name).filled(),
-                    )
+                    let c = colour(&it.agent_name);
+                    Rectangle::new(bar(it), if it.forced { c.mix(0.4).filled() } else { c.filled() })
                 }))
                 .map_err(plot_error)?;
+            chart
+                .draw_series(
+                    log.iter()
+                        .filter(|it| it.forced)
+                        .map(|it| Rectangle::new(bar(it), BLACK.stroke_width(2))),
+                )
+                .map_err(plot_error)?;
         }
+        let top = self.rows.len() as f64 - 0.5;
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(self.budget, -0.5), (self.budget, top)],
+                10,
+                6,
+                BLACK.stroke_width(2),
+            ))
+            .map_err(plot_error)?;
         draw_legend(&legend, &Self::legend())
     }
 }
