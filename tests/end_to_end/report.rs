@@ -62,7 +62,7 @@ fn the_table2_smoke_run_renders_every_table_and_figure() {
     let scores = std::fs::read_to_string(dir.join("table2-scores.csv")).unwrap();
     assert_eq!(scores.lines().count(), 1 + 24, "a row per run");
     let aggregates = std::fs::read_to_string(dir.join("table2-aggregates.md")).unwrap();
-    assert!(aggregates.contains("| final (last 10) | c2hrl | 6 |"), "{aggregates}");
+    assert!(aggregates.contains("| final (last 10) | C2HRL | 6 |"), "{aggregates}");
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
     assert!(
         readme.contains("**24 of 24 cells complete.**")

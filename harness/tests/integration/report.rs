@@ -320,6 +320,10 @@ fn aggregate_and_improvement_tables_are_the_hand_computed_values() {
         t3_runs.latex("tab:d"),
         fidelity_fixture_table().latex("tab:e"),
     ));
+    // Table 4's title has words after its number; the float keeps only the words.
+    let table4 = comparison_table(&runs, &s, "Table 4 (ablations)", paper::TABLE4).latex("tab:f");
+    assert!(table4.contains("\\caption{Ablations: max average return"), "{table4}");
+    compiles_with_pdflatex(&table4);
     let p: f64 = improvement.rows[0][3].raw[0].parse().unwrap();
     assert_eq!(p, 1.0, "every C2HRL run beats every TD3 run on both tasks");
     let csv = scores_csv(&runs, &s, &normaliser()).unwrap();

@@ -150,15 +150,17 @@ pub fn fidelity(
         readme,
         "## Ours against the references\n\nEach configuration's mean return over the last 10% of the budget minus its \
          reference's, in percent of the reference's mean (so that tasks share one axis): the 90% interval thick, the 95% \
-         interval thin, the ±{margin:.0}% equivalence margin shaded. A 90% interval inside the margin is *equivalent* \
-         (before Holm's adjustment, which the verdict beside each row includes); a 95% interval clear of 0 is *different*.\n"
+         interval thin, the estimate a black tick, the ±{margin:.0}% equivalence margin shaded. The intervals are \
+         unadjusted; the verdict beside each row is the table's, Holm-adjusted across the rows, so a 90% interval inside \
+         the margin or a 95% interval clear of 0 may still read *undecided*.\n"
     );
     let figure = Differences {
         title: format!(
             "Ours − reference at {}, last 10% of the budget",
             super::figures::steps_label(budget as f64)
         ),
-        x_desc: "ours − reference, % of the reference's mean".to_owned(),
+        x_desc: "ours − reference, % of the reference's mean (bar 90% CI, line 95% CI, tick estimate)"
+            .to_owned(),
         margin_percent: margin,
         rows,
     };

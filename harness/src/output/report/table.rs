@@ -154,6 +154,9 @@ fn latex_escape(text: &str) -> String {
             '|' => out.push_str(r"$|$"),
             '~' => out.push_str(r"\textasciitilde{}"),
             '^' => out.push_str(r"\textasciicircum{}"),
+            // A straight double quote: opening after a space or at the start, else closing.
+            '"' if previous.is_none_or(|p| p == ' ' || p == '(') => out.push_str("``"),
+            '"' | '”' => out.push_str("''"),
             // A hyphen that starts a number is a minus sign.
             '-' if next_is_digit && starts_number => out.push_str("$-$"),
             '±' => out.push_str(r"$\pm$"),
@@ -176,7 +179,7 @@ fn latex_escape(text: &str) -> String {
             '⌋' => out.push_str(r"$\rfloor$"),
             '√' => out.push_str(r"$\surd$"),
             '→' => out.push_str(r"$\rightarrow$"),
-            '“' | '”' => out.push('"'),
+            '“' => out.push_str("``"),
             '’' => out.push('\''),
             other => out.push(other),
         }
@@ -223,11 +226,29 @@ impl Table {
     }
 
     /// The caption a LaTeX float carries: the document numbers the table itself, so a
-    /// leading "Table N: " is dropped.
-    fn float_caption(&self) -> &str {
-        match self.caption.split_once(": ") {
-            Some((head, rest)) if head.starts_with("Table ") && head.len() <= "Table 10".len() => rest,
-            _ => self.caption.as_str(),
+    /// leading "Table N: " is dropped, and a label with words after its number ("Table 4
+    /// (ablations): ") keeps only the words ("Ablations: "), so that no caption reads
+    /// "Table 6: Table 4".
+    fn float_caption(&self) -> String {
+        let caption = self.unlabelled_caption();
+        let mut chars = caption.chars();
+        chars.next().map_or_else(String::new, |first| format!("{}{}", first.to_uppercase(), chars.as_str()))
+    }
+
+    /// The caption without a leading "Table N" label (see [`Self::float_caption`]).
+    fn unlabelled_caption(&self) -> String {
+        let Some((head, rest)) = self.caption.split_once(": ") else { return self.caption.clone() };
+        let Some(after) = head.strip_prefix("Table ") else { return self.caption.clone() };
+        // A label is a short number or letter ("2", "10", "X"), perhaps followed by words.
+        let (number, words) = after.split_once(' ').unwrap_or((after, ""));
+        if number.is_empty() || number.len() > 3 || number.chars().any(char::is_lowercase) {
+            return self.caption.clone();
+        }
+        let words = words.trim().trim_start_matches('(').trim_end_matches(')');
+        let mut chars = words.chars();
+        match chars.next() {
+            Some(first) => format!("{}{}: {rest}", first.to_uppercase(), chars.as_str()),
+            None => rest.to_owned(),
         }
     }
 
@@ -279,28 +300,28 @@ impl Table {
     }
 
     #[must_use]
-    /// The table as LaTeX floats that compile in an AAMAS or NeurIPS template: booktabs
-    /// rules, 8 pt (`\footnotesize` in a 10 pt document) and never smaller; a table wider
-    /// than a column is set across the page (`table*`), and one wider than the page is split
-    /// into parts that repeat the rows' names. Labelled `label` (parts `label-2`, …).
+    /// The table as one LaTeX float that compiles in an AAMAS or NeurIPS template: booktabs
+    /// rules, at 8 pt whatever the document class (`\fontsize{8}{9.5}`) and never shrunk; a
+    /// table wider than a column is set across the page (`table*`), and one wider than the
+    /// page in parts, stacked in the same float, that repeat the rows' names. The notes
+    /// (what each column means) follow the table in the float, so that none is undefined.
     pub fn latex(&self, label: &str) -> String {
         let parts = self.latex_parts();
+        let wide = parts.iter().any(|(_, wide)| *wide);
+        let float = if wide { "table*" } else { "table" };
+        let width = if wide { "\\textwidth" } else { "\\columnwidth" };
         let mut text = String::from(
             "% Needs \\usepackage{booktabs} (the rules) and \\usepackage{array} (wrapped columns).\n",
         );
-        for (k, (columns, wide)) in parts.iter().enumerate() {
-            let float = if *wide { "table*" } else { "table" };
-            let caption = if parts.len() == 1 {
-                latex_escape(self.float_caption())
-            } else {
-                format!("{} (part {} of {})", latex_escape(self.float_caption()), k + 1, parts.len())
-            };
-            let part_label = if k == 0 { label.to_owned() } else { format!("{label}-{}", k + 1) };
-            let _ = writeln!(
-                text,
-                "\\begin{{{float}}}[t]\n\\centering\n\\footnotesize\n\\caption{{{caption}}}\n\\label{{{part_label}}}"
-            );
-            let width = if *wide { "\\textwidth" } else { "\\columnwidth" };
+        let _ = writeln!(
+            text,
+            "\\begin{{{float}}}[t]\n\\centering\n\\fontsize{{8}}{{9.5}}\\selectfont\n\\caption{{{}}}\n\\label{{{label}}}",
+            latex_escape(&self.float_caption())
+        );
+        for (k, (columns, _)) in parts.iter().enumerate() {
+            if k > 0 {
+                text.push_str("\\par\\medskip\n");
+            }
             let align: String = columns
                 .iter()
                 .map(|&i| match (self.wraps(i), self.is_text_column(i)) {
@@ -327,8 +348,16 @@ impl Table {
                     .collect();
                 let _ = writeln!(text, "{} \\\\", cells.join(" & "));
             }
-            let _ = writeln!(text, "\\bottomrule\n\\end{{tabular}}\n\\end{{{float}}}");
+            text.push_str("\\bottomrule\n\\end{tabular}\n");
         }
+        if !self.notes.is_empty() {
+            let _ = writeln!(
+                text,
+                "\\par\\smallskip\n\\parbox{{{width}}}{{\\raggedright {}}}",
+                latex_escape(&self.notes.replace(['*', '`'], ""))
+            );
+        }
+        let _ = writeln!(text, "\\end{{{float}}}");
         text
     }
 }
@@ -359,12 +388,12 @@ mod tests {
         assert_eq!(t.csv().unwrap(), "task,mean,std\nhopper,3741.4,125.0\nant,,\n");
         let latex = t.latex("tab:x");
         assert!(
-            latex.contains("\\caption{returns \\& more}\n\\label{tab:x}"),
+            latex.contains("\\caption{Returns \\& more}\n\\label{tab:x}"),
             "the float numbers itself: {latex}"
         );
         assert!(
             latex.contains("\\begin{table}[t]")
-                && latex.contains("\\footnotesize")
+                && latex.contains("\\fontsize{8}{9.5}")
                 && !latex.contains("resizebox"),
             "two columns fit a column at 8 pt, never shrunk: {latex}"
         );
@@ -385,6 +414,7 @@ mod tests {
         );
         assert_eq!(latex_escape("ours − ref."), "ours $-$ ref.");
         assert_eq!(latex_escape("50% & a_b"), "50\\% \\& a\\_b");
+        assert_eq!(latex_escape("\"detectable\" is “x”"), "``detectable'' is ``x''");
     }
 
     #[test]
@@ -415,9 +445,20 @@ mod tests {
             "{page}"
         );
         let latex = table(9).latex("tab:w");
-        assert_eq!(latex.matches("\\begin{table*}").count(), 3, "{latex}");
-        assert!(latex.contains("\\label{tab:w-3}") && latex.contains("wide (part 3 of 3)"), "{latex}");
+        assert_eq!(table(9).latex_parts().len(), 3);
+        assert_eq!(
+            (latex.matches("\\begin{table*}").count(), latex.matches("\\caption").count()),
+            (1, 1),
+            "one float: {latex}"
+        );
+        assert_eq!(latex.matches("\\begin{tabular}").count(), 3, "{latex}");
         assert_eq!(latex.matches("name0 & name1").count(), 3, "each part names its rows");
         assert!(!latex.contains("Table 2"), "the document numbers its floats");
+        let ablations = Table { caption: "Table 4 (ablations): returns".into(), ..table(1) };
+        assert_eq!(ablations.float_caption(), "Ablations: returns");
+        let lower = Table { caption: "Table 1: max average return".into(), ..table(1) };
+        assert_eq!(lower.float_caption(), "Max average return", "a caption starts with a capital");
+        let plain = Table { caption: "Tables: none".into(), ..table(1) };
+        assert_eq!(plain.float_caption(), "Tables: none", "not a table label");
     }
 }

@@ -95,8 +95,12 @@ pub fn fidelity_rows(
             let span = protocol::auc_span(&theirs, budget, freq);
             let (ours_seeds, theirs_seeds) =
                 (PerSeed::of(&ours, &window, &span), PerSeed::of(&theirs, &window, &span));
-            let (ours_old, theirs_old) =
-                (protocol::max_of_mean_curve(&ours, 0, budget), references::anchor(reference, task, budget));
+            // The old statistic over the same steps on both sides: after the reference's warm-up.
+            let after = reference.uncounted_steps();
+            let (ours_old, theirs_old) = (
+                protocol::max_of_mean_curve(&ours, after, budget),
+                references::anchor(reference, task, budget),
+            );
             rows.push(FidelityRow {
                 variant: variant.to_owned(),
                 learner,
@@ -168,14 +172,20 @@ fn method_notes(budget: usize, freq: usize) -> String {
          curve, the trapezoid mean of the evaluations from step {freq} (or from the reference's first evaluation, where \
          its warm-up is longer) to {budget}. Tianshou's step count starts after its random warm-up ({td3} steps for TD3, \
          {sac} for SAC), so its curves are read at its own step minus those; the TD3 paper's code counts every step, as \
-         ours does. Test: the two one-sided Welch tests of equivalence (TOST) within ±{margin:.0}% of the reference's \
-         mean, and the two-sided Welch test, each Holm-adjusted across the table's rows. Verdict: *equivalent* where \
-         TOST rejects at {ALPHA} (the 90% interval lies inside the margin), else *different* where the two-sided test \
-         rejects at {ALPHA} (the 95% interval excludes 0), else *undecided*: the seeds can rule out neither. \
-         \"detectable\" is the smallest difference the two samples detect with power {power:.0}% at {ALPHA} (pooled \
-         per-seed std); a margin below it could not have been shown. The secondary columns are unadjusted: the area's \
-         Welch p, and the old statistic, the maximum of the mean curve up to {budget} (step 0 excluded) ± the std over \
-         seeds there (TD3's max average return, which picks its step by looking at the curve). Settings vs reference: \
+         ours does (the TD3 paper's code evaluated at the first episode end after each 5,000 steps, so its \
+         evaluations come up to one episode later than their step says). Test: the two one-sided Welch tests of \
+         equivalence (TOST) within ±{margin:.0}% of the reference's mean, the margin taken as the estimate it is (each \
+         bound tests ours − (1 ± {share_margin})·reference), and the two-sided Welch test, each Holm-adjusted across the \
+         table's rows. Verdict: *equivalent* where TOST rejects at {ALPHA} after Holm, else *different* where the \
+         two-sided test rejects at {ALPHA} after Holm, else *undecided*: the seeds can rule out neither. The 90% and \
+         95% intervals are unadjusted and descriptive: with several rows, a 90% interval inside the margin or a 95% \
+         interval clear of 0 can still be *undecided*. \"detectable\" is the smallest difference the two-sided test \
+         detects with power {power:.0}% at {ALPHA} unadjusted (pooled per-seed std), as the protocol declared it; \
+         \"TOST reach\" is the smallest margin TOST could establish were the difference 0 (t(0.95) times its standard \
+         error): where it exceeds the margin, *equivalent* was out of reach. The tests assume roughly normal per-seed \
+         means, which bimodal tasks (some seeds stuck) strain at n = 10. The secondary columns are unadjusted: the area's \
+         Welch p, and the old statistic, the maximum of the mean curve up to {budget} (over the same steps on both \
+         sides: step 0 and the reference's warm-up excluded) ± the std over seeds there (TD3's max average return, which picks its step by looking at the curve). Settings vs reference: \
          every configuration key whose value differs from the reference's settings written in our keys (the TD3 \
          paper's code is our td3 paper2018, Tianshou's TD3 our td3 repo2023, Tianshou's SAC our sac spinup2020 with \
          batch_size 256, update_after 10000 and update_every 1).",
@@ -184,6 +194,7 @@ fn method_notes(budget: usize, freq: usize) -> String {
         td3 = Reference::TianshouTd3.uncounted_steps(),
         sac = Reference::TianshouSac.uncounted_steps(),
         margin = 100.0 * protocol::MARGIN_SHARE,
+        share_margin = protocol::MARGIN_SHARE,
         power = 100.0 * protocol::POWER,
     )
 }
@@ -220,6 +231,7 @@ pub fn fidelity_table(
         ColumnSpec::new("95% CI", &["difference_low95", "difference_high95"]),
         ColumnSpec::new("margin ±", &["margin"]),
         ColumnSpec::new("detectable", &["detectable"]),
+        ColumnSpec::new("TOST reach", &["tost_reach"]),
         ColumnSpec::new("p TOST (Holm)", &["p_tost_holm"]),
         ColumnSpec::new("p diff. (Holm)", &["p_difference_holm"]),
         ColumnSpec::new("verdict", &["verdict"]),
@@ -255,6 +267,7 @@ pub fn fidelity_table(
                 ci95,
                 Entry::number(e.map(|e| e.margin), 0),
                 Entry::number(e.map(|e| e.detectable), 0),
+                Entry::number(e.map(|e| e.reach), 0),
                 Entry::number(e.map(|e| e.p_tost_holm), 3),
                 Entry::number(e.map(|e| e.p_difference_holm), 3),
                 Entry::text(row.verdict()),
@@ -330,7 +343,7 @@ mod tests {
         // The TD3 paper's Hopper seeds at 90k-100k, from its per-seed curves.
         let reference: f64 = table.rows[0][4].raw[0].parse().unwrap();
         assert!((600.0..800.0).contains(&reference), "{reference}");
-        assert_eq!(row[11], "different", "115 against about 700 over 10 seeds");
+        assert_eq!(row[12], "different", "115 against about 700 over 10 seeds");
         let margin: f64 = table.rows[0][7].raw[0].parse().unwrap();
         assert!((margin - 0.15 * reference).abs() < 1e-9);
         // A single row: Holm leaves its p as it is, and the 90% interval lies inside the 95%.
@@ -340,16 +353,16 @@ mod tests {
             (table.rows[0][6].raw[0].parse().unwrap(), table.rows[0][6].raw[1].parse().unwrap());
         assert!(low95 < low90 && high90 < high95 && high95 < 0.0);
         // The old statistic stays as a secondary column: our max of the mean curve is 120 ± 14.
-        assert_eq!(row[15], "120 ± 14");
+        assert_eq!(row[16], "120 ± 14");
         assert!(table.notes.contains("steps 90000, 95000, 100000") && table.caption.len() < 300);
         // Tianshou's curves are read at the same environment steps as ours: after our 100,000,
         // its TD3 has counted 75,000 (its 25,000 random steps are not in its count).
         let repo = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Repo2019, task)));
         let tianshou = fidelity_table(&runs("td3-paper2018", 300.0), &scope("td3-paper2018", 100_000), &repo);
-        assert_eq!(display(&tianshou, 0)[18], "Tianshou TD3 (gym v3), its step 75000");
+        assert_eq!(display(&tianshou, 0)[19], "Tianshou TD3 (gym v3), its step 75000");
         let elsewhere =
             fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 500_000), &learner);
-        assert_eq!(display(&elsewhere, 0)[11], "—");
+        assert_eq!(display(&elsewhere, 0)[12], "—");
         assert!(
             elsewhere.caption.contains("No reference evaluated at 500000 steps"),
             "{}",
@@ -362,7 +375,7 @@ mod tests {
         two_tasks.tasks.push("walker2d");
         let partial = fidelity_table(&one, &two_tasks, &learner);
         assert_eq!(
-            (display(&partial, 0)[2], display(&partial, 0)[3], display(&partial, 0)[11]),
+            (display(&partial, 0)[2], display(&partial, 0)[3], display(&partial, 0)[12]),
             ("1 / 10", "760", "—")
         );
         assert_eq!(
@@ -437,7 +450,7 @@ mod tests {
         curves.methods.push(MethodCurves { reference: true, ..reference });
         let [_, svg] = super::super::figures::render(&dir.join("fidelity-curves-hopper"), &curves).unwrap();
         let svg = std::fs::read_to_string(svg).unwrap();
-        assert!(svg.contains("TD3 paper (n=10, dashed)"), "the reference in the legend");
+        assert!(svg.contains("TD3 paper (n=10)"), "the reference in the legend");
         if kept.is_none() {
             std::fs::remove_dir_all(&dir).unwrap();
         }

@@ -7,7 +7,10 @@
 //!   evaluations over the span both sides evaluate (from step 5,000, or from the reference's
 //!   first evaluation where its warm-up is longer, to the budget);
 //! - equivalence by two one-sided Welch tests (TOST) within ±15% of the reference's mean of
-//!   the primary statistic, Holm-adjusted across the table's rows; the two-sided Welch test,
+//!   the primary statistic, Holm-adjusted across the table's rows. The margin is a share of
+//!   an estimated mean, so each one-sided test is of ours − (1 ± 0.15)·reference, whose
+//!   standard error carries the reference's variance scaled by (1 ± 0.15)² ([`ratio_tost`]);
+//!   the two-sided Welch test,
 //!   Holm-adjusted the same way; the verdict *equivalent* where TOST rejects at 0.05,
 //!   *different* where the difference test rejects at 0.05, *undecided* otherwise;
 //! - the 90% and 95% intervals of the difference, and the smallest difference the design
@@ -15,7 +18,7 @@
 
 use std::fmt;
 
-use super::super::inference::{detectable_difference, holm, tost};
+use super::super::inference::{detectable_difference, holm};
 use super::super::stats::{ALPHA, Summary, Welch, mean, welch};
 use super::Statistics;
 
@@ -134,6 +137,34 @@ impl fmt::Display for Verdict {
     }
 }
 
+/// TOST of `a` within ±`share` of `b`'s mean, the margin taken as the estimate it is: "ours
+/// is within ±share of the reference" is (1 − share)·μb < μa < (1 + share)·μb (for μb > 0),
+/// and each bound is one Welch test of the linear contrast a − k·b, with standard error
+/// √(s²a/na + k²·s²b/nb) and its Welch–Satterthwaite degrees of freedom (the test for a ratio
+/// of means of Sasabuchi 1980 and Berger & Hsu 1996). The larger of the two p-values; NaN
+/// where a side has fewer than 2 runs or no spread.
+#[must_use]
+pub fn ratio_tost(a: Summary, b: Summary, share: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    if a.n < 2 || b.n < 2 {
+        return f64::NAN;
+    }
+    let sign = b.mean.signum();
+    // One-sided p of "μa − k·μb ≤ 0" (upper = false) or "≥ 0" (upper = true).
+    let one_sided = |k: f64, upper: bool| -> f64 {
+        let (va, vb) = (a.sample_variance() / a.n as f64, k * k * b.sample_variance() / b.n as f64);
+        if va + vb <= 0.0 {
+            return f64::NAN;
+        }
+        let df = (va + vb).powi(2) / (va * va / (a.n as f64 - 1.0) + vb * vb / (b.n as f64 - 1.0));
+        let t = (a.mean - k * b.mean) / (va + vb).sqrt();
+        StudentsT::new(0.0, 1.0, df).map_or(f64::NAN, |d| if upper { d.cdf(t) } else { d.sf(t) })
+    };
+    // For a negative reference mean the lower bound is (1 + share)·μb.
+    let (low, high) = (1.0 - sign * share, 1.0 + sign * share);
+    one_sided(low, false).max(one_sided(high, true))
+}
+
 /// The primary test of one row, before and after Holm's adjustment across the table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Equivalence {
@@ -146,8 +177,12 @@ pub struct Equivalence {
     pub p_tost_holm: f64,
     /// The two-sided test's p-value, Holm-adjusted across the rows.
     pub p_difference_holm: f64,
-    /// The smallest |difference| the design detects with power [`POWER`] at [`ALPHA`].
+    /// The smallest |difference| the design detects with power [`POWER`] at [`ALPHA`]
+    /// (two-sided, unadjusted, the pooled per-seed std: as the protocol declared it).
     pub detectable: f64,
+    /// The smallest margin TOST could establish at [`ALPHA`] were the observed difference 0:
+    /// t(1 − α) times the difference's standard error. A margin below it was out of reach.
+    pub reach: f64,
 }
 
 impl Equivalence {
@@ -163,10 +198,11 @@ impl Equivalence {
         Some(Self {
             test,
             margin,
-            p_tost: tost(&test, margin),
+            p_tost: ratio_tost(a, b, MARGIN_SHARE),
             p_tost_holm: f64::NAN,
             p_difference_holm: f64::NAN,
             detectable: detectable_difference(pooled, a.n, b.n, ALPHA, POWER),
+            reach: t_quantile(1.0 - ALPHA, test.df) * test.standard_error,
         })
     }
 
@@ -181,6 +217,12 @@ impl Equivalence {
             Verdict::Undecided
         }
     }
+}
+
+/// The `q` quantile of Student's t with `df` degrees of freedom (NaN where undefined).
+fn t_quantile(q: f64, df: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    StudentsT::new(0.0, 1.0, df).map_or(f64::NAN, |t| t.inverse_cdf(q))
 }
 
 /// Holm's adjustment of both families (TOST and the difference test) across the rows that
@@ -251,10 +293,30 @@ mod tests {
         assert!((close.margin - 150.0).abs() < 1e-9);
         // Holm over three tests: the adjusted p is at least the raw one, and at most 3 times it.
         assert!(close.p_tost_holm >= close.p_tost && close.p_tost_holm <= 3.0 * close.p_tost + 1e-15);
-        // The noisy sample's detectable difference is larger than the margin: it could not
-        // have shown equivalence, which is what "undecided" says.
+        // The noisy sample's reach is wider than the margin: TOST could not have shown
+        // equivalence even at a zero difference, which is what "undecided" says here.
         let noisy = tests[2].unwrap();
-        assert!(noisy.detectable > noisy.margin, "{noisy:?}");
+        assert!(noisy.reach > noisy.margin, "{noisy:?}");
+        assert!(close.reach < close.margin);
+    }
+
+    #[test]
+    fn the_ratio_tost_carries_the_reference_s_variance_scaled_by_the_bound() {
+        // The margin is estimated: against the fixed-margin TOST on the same samples, the
+        // upper bound's standard error grows with 1.15², so its p is larger (less liberal).
+        let a = Summary { mean: 1100.0, std_ddof0: 100.0, n: 10 };
+        let b = Summary { mean: 1000.0, std_ddof0: 300.0, n: 10 };
+        let fixed = super::super::super::inference::tost(&welch(a, b).unwrap(), 150.0);
+        let ratio = ratio_tost(a, b, 0.15);
+        assert!(ratio > fixed && ratio < 1.0, "{ratio} against {fixed}");
+        // A difference far inside the margin with tight samples is equivalent; one outside is not.
+        let tight = Summary { mean: 1000.0, std_ddof0: 10.0, n: 10 };
+        assert!(ratio_tost(Summary { mean: 1010.0, ..tight }, tight, 0.15) < 1e-6);
+        assert!(ratio_tost(Summary { mean: 1300.0, ..tight }, tight, 0.15) > 0.99);
+        // A negative reference mean swaps the bounds (−1000 ± 150).
+        let negative = Summary { mean: -1000.0, ..tight };
+        assert!(ratio_tost(Summary { mean: -1010.0, ..tight }, negative, 0.15) < 1e-6);
+        assert!(ratio_tost(Summary { mean: 1.0, n: 1, std_ddof0: 0.0 }, tight, 0.15).is_nan());
     }
 
     #[test]

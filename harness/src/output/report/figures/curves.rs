@@ -105,12 +105,8 @@ impl TaskCurves {
             .iter()
             .map(|m| LegendEntry {
                 colour_of: m.method.clone(),
-                label: if m.reference {
-                    format!("{} (n={}, dashed)", m.method, m.runs.len())
-                } else {
-                    format!("{} (n={})", display_name(&m.method), m.runs.len())
-                },
-                swatch: Swatch::Line,
+                label: format!("{} (n={})", display_name(&m.method), m.runs.len()),
+                swatch: if m.reference { Swatch::Dashed } else { Swatch::Line },
             })
             .collect()
     }
@@ -220,7 +216,7 @@ impl Panel {
                     entries.push(LegendEntry {
                         colour_of: m.method.clone(),
                         label: format!("{} ({n})", display_name(&m.method)),
-                        swatch: Swatch::Line,
+                        swatch: if m.reference { Swatch::Dashed } else { Swatch::Line },
                     });
                 }
             }

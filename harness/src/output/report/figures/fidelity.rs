@@ -2,8 +2,8 @@
 //! on the protocol's primary statistic (the mean return over the last 10% of the budget), in
 //! percent of the reference's mean so that tasks of different return scales share one axis:
 //! the 90% interval (TOST's) thick, the 95% interval thin, the equivalence margin shaded, and
-//! beside each row its seeds on each side and its verdict. A 90% interval inside the shaded
-//! margin is *equivalent*; a 95% interval clear of 0 is *different*.
+//! beside each row its seeds on each side and its verdict (the table's, Holm-adjusted across
+//! the rows; the intervals drawn are unadjusted).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -197,6 +197,8 @@ pub fn render(stem: &Path, figure: &impl Figure) -> Result<[PathBuf; 2], FigureE
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Swatch {
     Line,
+    /// A dashed line: a published reference drawn beside our runs.
+    Dashed,
     Block,
 }
 
@@ -255,6 +257,17 @@ pub fn draw_legend<DB: DrawingBackend>(
             let swatch = 3 * px as i32 / 2;
             match entry.swatch {
                 Swatch::Line => area.draw(&PathElement::new([(x, y), (x + swatch, y)], c.stroke_width(4))),
+                Swatch::Dashed => {
+                    let dash = swatch / 5;
+                    for k in [0, 2, 4] {
+                        area.draw(&PathElement::new(
+                            [(x + k * dash, y), (x + (k + 1) * dash, y)],
+                            c.stroke_width(4),
+                        ))
+                        .map_err(plot_error)?;
+                    }
+                    Ok(())
+                }
                 Swatch::Block => area.draw(&Rectangle::new(
                     [(x, y - px as i32 / 3), (x + swatch, y + px as i32 / 3)],
                     c.filled(),
