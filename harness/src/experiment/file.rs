@@ -166,6 +166,10 @@ pub struct ReportSection {
     /// What a normalised score of 1 is in the aggregates over tasks: `best-baseline`
     /// (default) or `paper-c2hrl`.
     pub normalise_to: Option<String>,
+    /// The fidelity table's confirmatory seeds: those its protocol, written after the other
+    /// seeds were read, could not have been fitted to. Their verdict (the same tests, on
+    /// these seeds alone, Holm-adjusted across the rows) stands beside the all-seeds one.
+    pub confirmatory_seeds: Option<Vec<u64>>,
 }
 
 /// A named reduction of the experiment.

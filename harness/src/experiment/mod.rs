@@ -26,6 +26,7 @@
 //! [report]
 //! tables = ["table2"]        # optional: default, every table whose methods are run
 //! normalise_to = "best-baseline"  # optional: 1 on the aggregates' scale (or "paper-c2hrl")
+//! confirmatory_seeds = [5, 6]     # optional: the fidelity table's seeds its protocol was not fitted to
 //! ```
 //!
 //! Results of a profile other than `paper` go to `<out>/<name>-<profile>/`, so a reduced
@@ -126,6 +127,9 @@ pub struct Experiment {
     pub videos: bool,
     /// `report.normalise_to`: the reference of normalised scores.
     pub normalise_to: NormaliseTo,
+    /// `report.confirmatory_seeds`: the fidelity table's seeds its protocol could not have
+    /// been fitted to (empty: none declared).
+    pub confirmatory_seeds: Vec<u64>,
     /// `metrics.std_ddof`: 0 (population) or 1 (sample) for every std the tables print.
     pub std_ddof: usize,
     /// Environment steps between a cell's checkpoints (0 = only on a stop request).
@@ -271,6 +275,16 @@ impl Experiment {
         let resolved = resolve_variants(&variants, &cells, &base, &invalid)?;
         let warnings = warnings::of(resolved.values());
         let (tables, normalise_to) = parse_report(&file, &methods, &tasks, &invalid)?;
+        let confirmatory_seeds = file.report.confirmatory_seeds.clone().unwrap_or_default();
+        if let Some(seed) = confirmatory_seeds.iter().find(|s| !file.seeds.contains(s)) {
+            return Err(invalid.at(
+                "report.confirmatory_seeds",
+                format!("lists seed {seed}, which is not one of the file's seeds; list only seeds the experiment runs"),
+            ));
+        }
+        if !confirmatory_seeds.is_empty() {
+            check_unique(&confirmatory_seeds, "report.confirmatory_seeds", &invalid)?;
+        }
         Ok(Self {
             results_name: results_name(&file.name, profile),
             name: file.name,
@@ -286,6 +300,7 @@ impl Experiment {
             tables,
             videos: file.report.videos,
             normalise_to,
+            confirmatory_seeds,
             std_ddof: file.metrics.std_ddof,
             checkpoint_every: file.checkpoint.every_steps,
             keep_final: file.checkpoint.keep_final,

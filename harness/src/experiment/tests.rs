@@ -337,6 +337,19 @@ fn values_a_run_cannot_use_as_meant_are_warnings() {
 }
 
 #[test]
+fn confirmatory_seeds_must_be_seeds_of_the_file() {
+    assert!(parse(GOOD, PAPER_PROFILE).unwrap().confirmatory_seeds.is_empty());
+    let seed = parse(GOOD, PAPER_PROFILE).unwrap().seeds()[0];
+    let declared =
+        parse(&format!("{GOOD}\n[report]\nconfirmatory_seeds = [{seed}]\n"), PAPER_PROFILE).unwrap();
+    assert_eq!(declared.confirmatory_seeds, [seed]);
+    let stray = error(&format!("{GOOD}\n[report]\nconfirmatory_seeds = [977]\n"));
+    assert!(stray.contains("report.confirmatory_seeds") && stray.contains("seed 977"), "{stray}");
+    let twice = error(&format!("{GOOD}\n[report]\nconfirmatory_seeds = [{seed}, {seed}]\n"));
+    assert!(twice.contains("report.confirmatory_seeds"), "{twice}");
+}
+
+#[test]
 fn the_normalisation_reference_is_one_of_the_named_choices() {
     assert_eq!(parse(GOOD, PAPER_PROFILE).unwrap().normalise_to, NormaliseTo::BestBaseline);
     let chosen =

@@ -109,7 +109,7 @@ fn fidelity_fixture_table() -> harness::output::report::table::Table {
         ..scope(&["hopper"], &["td3-paper2018"], &[0])
     };
     let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
-    fidelity_table(&runs, &scope, &learner)
+    fidelity_table(&runs, &scope, &learner, &[3, 4])
 }
 
 /// Anchors for the fixture: random 0 on both tasks, references 1,000 and 1,500.

@@ -99,7 +99,12 @@ fn fidelity_parts(
         return (Vec::new(), Vec::new());
     }
     let scope = scope(experiment, TableId::Fidelity);
-    let rows = fidelity::fidelity_rows(runs, &scope, &|variant, task| learner_of(experiment, variant, task));
+    let rows = fidelity::fidelity_rows(
+        runs,
+        &scope,
+        &|variant, task| learner_of(experiment, variant, task),
+        &experiment.confirmatory_seeds,
+    );
     let mut references: Vec<report_figures::ReferenceCurves> = Vec::new();
     for row in &rows {
         let label = row.reference.short().to_owned();
@@ -120,9 +125,12 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Out
         TableId::Table2 => tables::comparison_table(runs, &scope, "Table 2", paper::TABLE2),
         TableId::Table3 => table3::table3(runs, &scope),
         TableId::Table4 => tables::comparison_table(runs, &scope, "Table 4 (ablations)", paper::TABLE4),
-        TableId::Fidelity => {
-            fidelity::fidelity_table(runs, &scope, &|variant, task| learner_of(experiment, variant, task))
-        }
+        TableId::Fidelity => fidelity::fidelity_table(
+            runs,
+            &scope,
+            &|variant, task| learner_of(experiment, variant, task),
+            &experiment.confirmatory_seeds,
+        ),
         TableId::Claims => return Err(OutputError::NotATable { table: id.to_string() }),
     })
 }

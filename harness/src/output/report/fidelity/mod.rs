@@ -39,6 +39,11 @@ pub struct FidelityRow {
     pub theirs: PerSeed,
     /// The primary test, Holm-adjusted across the table; `None` where a side has < 2 seeds.
     pub equivalence: Option<Equivalence>,
+    /// The same test on the confirmatory seeds alone (`report.confirmatory_seeds`), its own
+    /// Holm family; `None` without them.
+    pub confirmatory: Option<Equivalence>,
+    /// Our confirmatory seeds with a primary statistic.
+    pub confirmatory_n: usize,
     /// Welch's test of the area under the curve (secondary, unadjusted).
     pub auc_test: Option<Welch>,
     /// The old statistic (secondary): max of the mean curve ≤ budget, and Welch's test of it.
@@ -70,19 +75,25 @@ impl FidelityRow {
     }
 }
 
-/// Our seeds' curves of `variant` on `task`, as (environment steps, return) pairs.
-fn our_curves(runs: &Runs, task: &str, variant: &str) -> Vec<Curve> {
-    runs.of(task, variant).map(|(_, c)| c.iter().map(|p| (p.env_steps, p.mean_return)).collect()).collect()
+/// Our seeds' curves of `variant` on `task` among `seeds` (all, if `None`), as (environment
+/// steps, return) pairs.
+fn our_curves(runs: &Runs, task: &str, variant: &str, seeds: Option<&[u64]>) -> Vec<Curve> {
+    runs.of(task, variant)
+        .filter(|(seed, _)| seeds.is_none_or(|s| s.contains(seed)))
+        .map(|(_, c)| c.iter().map(|p| (p.env_steps, p.mean_return)).collect())
+        .collect()
 }
 
 /// Every TD3 and SAC configuration of `scope` on each of its tasks, in the scope's order, with
 /// the configuration `learner_of(variant, task)` says the variant's cells ran there, and the
-/// primary tests Holm-adjusted across them.
+/// primary tests Holm-adjusted across them; with `confirmatory` seeds, the same tests on
+/// those alone, a family of their own.
 #[must_use]
 pub fn fidelity_rows(
     runs: &Runs,
     scope: &Scope,
     learner_of: &dyn Fn(&str, &str) -> Option<Learner>,
+    confirmatory: &[u64],
 ) -> Vec<FidelityRow> {
     let (budget, freq) = (scope.total_steps, scope.freq_steps);
     let window = protocol::final_window(budget, freq);
@@ -91,7 +102,8 @@ pub fn fidelity_rows(
         for &task in &scope.tasks {
             let Some(learner) = learner_of(variant, task) else { continue };
             let reference = learner.reference();
-            let (ours, theirs) = (our_curves(runs, task, variant), reference_runs::curves(reference, task));
+            let (ours, theirs) =
+                (our_curves(runs, task, variant, None), reference_runs::curves(reference, task));
             let span = protocol::auc_span(&theirs, budget, freq);
             let (ours_seeds, theirs_seeds) =
                 (PerSeed::of(&ours, &window, &span), PerSeed::of(&theirs, &window, &span));
@@ -101,7 +113,13 @@ pub fn fidelity_rows(
                 protocol::max_of_mean_curve(&ours, after, budget),
                 references::anchor(reference, task, budget),
             );
+            let confirmed = (!confirmatory.is_empty()).then(|| {
+                PerSeed::of(&our_curves(runs, task, variant, Some(confirmatory)), &window, &span).final_window
+            });
+            let confirmatory_n = confirmed.as_ref().map_or(0, Vec::len);
             rows.push(FidelityRow {
+                confirmatory: confirmed.and_then(|c| Equivalence::test(&c, &theirs_seeds.final_window)),
+                confirmatory_n,
                 variant: variant.to_owned(),
                 learner,
                 task: task.to_owned(),
@@ -118,8 +136,11 @@ pub fn fidelity_rows(
     }
     let mut tests: Vec<Option<Equivalence>> = rows.iter().map(|r| r.equivalence).collect();
     protocol::adjust(&mut tests);
-    for (row, test) in rows.iter_mut().zip(tests) {
+    let mut confirmatory_tests: Vec<Option<Equivalence>> = rows.iter().map(|r| r.confirmatory).collect();
+    protocol::adjust(&mut confirmatory_tests);
+    for ((row, test), confirmed) in rows.iter_mut().zip(tests).zip(confirmatory_tests) {
         row.equivalence = test;
+        row.confirmatory = confirmed;
     }
     rows
 }
@@ -153,6 +174,23 @@ fn seeds_entry(row: &FidelityRow) -> Entry {
         display: format!("{ours} / {theirs}"),
         raw: vec![ours.to_string(), theirs.to_string()],
         bold: false,
+    }
+}
+
+/// The confirmatory verdict, with its seeds: `undecided (n 5)`, or `–` without a test.
+fn confirmatory_entry(row: &FidelityRow) -> Entry {
+    match row.confirmatory {
+        Some(e) => Entry {
+            display: format!("{} (n {})", e.verdict(), row.confirmatory_n),
+            raw: vec![
+                e.verdict().to_string(),
+                row.confirmatory_n.to_string(),
+                format!("{:?}", e.p_tost_holm),
+                format!("{:?}", e.p_difference_holm),
+            ],
+            bold: false,
+        },
+        None => Entry::missing(4),
     }
 }
 
@@ -199,29 +237,9 @@ fn method_notes(budget: usize, freq: usize) -> String {
     )
 }
 
-/// The fidelity table of `scope`, with each row's learner from `learner_of`.
-#[must_use]
-pub fn fidelity_table(
-    runs: &Runs,
-    scope: &Scope,
-    learner_of: &dyn Fn(&str, &str) -> Option<Learner>,
-) -> Table {
-    let budget = scope.total_steps;
-    let rows = fidelity_rows(runs, scope, learner_of);
-    let mut caption = format!(
-        "Fidelity at {budget} steps: each configuration's mean return over the last {:.0}% of the budget against its \
-         published reference, per seed; equivalence within ±{:.0}% of the reference (TOST, Holm-adjusted).",
-        100.0 * protocol::FINAL_SHARE,
-        100.0 * protocol::MARGIN_SHARE,
-    );
-    if rows.iter().all(|row| row.theirs.final_window.is_empty()) {
-        let _ = write!(
-            caption,
-            " No reference evaluated at {budget} steps on these tasks, so there is no verdict."
-        );
-    }
-    caption.push_str(&completeness(runs, |k| scope.expects(k), scope.cells()));
-    let columns = vec![
+/// The table's columns; the confirmatory verdict's only with `confirmatory` seeds.
+fn columns(confirmatory: &[u64]) -> Vec<ColumnSpec> {
+    let mut columns = vec![
         ColumnSpec::new("configuration", &["variant"]),
         ColumnSpec::new("task", &["task"]),
         ColumnSpec::new("n", &["ours_n", "reference_n"]),
@@ -235,6 +253,20 @@ pub fn fidelity_table(
         ColumnSpec::new("p TOST (Holm)", &["p_tost_holm"]),
         ColumnSpec::new("p diff. (Holm)", &["p_difference_holm"]),
         ColumnSpec::new("verdict", &["verdict"]),
+    ];
+    if !confirmatory.is_empty() {
+        let seeds: Vec<String> = confirmatory.iter().map(ToString::to_string).collect();
+        columns.push(ColumnSpec::new(
+            &format!("verdict, seeds {}", seeds.join(",")),
+            &[
+                "confirmatory_verdict",
+                "confirmatory_n",
+                "confirmatory_p_tost_holm",
+                "confirmatory_p_difference_holm",
+            ],
+        ));
+    }
+    columns.extend([
         ColumnSpec::new("ours AUC", &["ours_auc_mean", "ours_auc_std"]),
         ColumnSpec::new("ref. AUC", &["reference_auc_mean", "reference_auc_std"]),
         ColumnSpec::new("p AUC", &["p_auc"]),
@@ -243,46 +275,91 @@ pub fn fidelity_table(
         ColumnSpec::new("p max", &["p_max"]),
         ColumnSpec::new("reference", &["reference"]),
         ColumnSpec::new("settings vs reference", &["settings"]),
+    ]);
+    columns
+}
+
+/// One row's entries, in [`columns`]' order.
+fn row_entries(row: &FidelityRow, budget: usize, confirmatory: bool) -> Vec<Entry> {
+    let e = row.equivalence;
+    let interval = |alpha| row.difference(alpha).map(|i| (i.point, i.low, i.high));
+    let ci95 = interval(ALPHA).map_or_else(
+        || Entry::missing(2),
+        |(_, low, high)| Entry {
+            display: format!("[{low:.0}, {high:.0}]"),
+            raw: vec![format!("{low:?}"), format!("{high:?}")],
+            bold: false,
+        },
+    );
+    let mut entries = vec![
+        Entry::name(&row.variant),
+        Entry::text(&row.task),
+        seeds_entry(row),
+        sample_entry(&row.ours.final_window),
+        sample_entry(&row.theirs.final_window),
+        Entry::interval(interval(2.0 * ALPHA)),
+        ci95,
+        Entry::number(e.map(|e| e.margin), 0),
+        Entry::number(e.map(|e| e.detectable), 0),
+        Entry::number(e.map(|e| e.reach), 0),
+        Entry::number(e.map(|e| e.p_tost_holm), 3),
+        Entry::number(e.map(|e| e.p_difference_holm), 3),
+        Entry::text(row.verdict()),
     ];
-    let rows = rows
-        .into_iter()
-        .map(|row| {
-            let e = row.equivalence;
-            let interval = |alpha| row.difference(alpha).map(|i| (i.point, i.low, i.high));
-            let ci95 = interval(ALPHA).map_or_else(
-                || Entry::missing(2),
-                |(_, low, high)| Entry {
-                    display: format!("[{low:.0}, {high:.0}]"),
-                    raw: vec![format!("{low:?}"), format!("{high:?}")],
-                    bold: false,
-                },
-            );
-            vec![
-                Entry::name(&row.variant),
-                Entry::text(&row.task),
-                seeds_entry(&row),
-                sample_entry(&row.ours.final_window),
-                sample_entry(&row.theirs.final_window),
-                Entry::interval(interval(2.0 * ALPHA)),
-                ci95,
-                Entry::number(e.map(|e| e.margin), 0),
-                Entry::number(e.map(|e| e.detectable), 0),
-                Entry::number(e.map(|e| e.reach), 0),
-                Entry::number(e.map(|e| e.p_tost_holm), 3),
-                Entry::number(e.map(|e| e.p_difference_holm), 3),
-                Entry::text(row.verdict()),
-                sample_entry(&row.ours.auc),
-                sample_entry(&row.theirs.auc),
-                Entry::number(row.auc_test.map(|w| w.p), 3),
-                old_entry(row.ours_old),
-                old_entry(row.theirs_old),
-                Entry::number(row.old_test.map(|w| w.p), 3),
-                Entry::text(reference_label(row.reference, budget)),
-                Entry::text(row.learner.settings_against_reference(&row.task)),
-            ]
-        })
-        .collect();
-    Table { caption, notes: method_notes(budget, scope.freq_steps), columns, rows }
+    if confirmatory {
+        entries.push(confirmatory_entry(row));
+    }
+    entries.extend([
+        sample_entry(&row.ours.auc),
+        sample_entry(&row.theirs.auc),
+        Entry::number(row.auc_test.map(|w| w.p), 3),
+        old_entry(row.ours_old),
+        old_entry(row.theirs_old),
+        Entry::number(row.old_test.map(|w| w.p), 3),
+        Entry::text(reference_label(row.reference, budget)),
+        Entry::text(row.learner.settings_against_reference(&row.task)),
+    ]);
+    entries
+}
+
+/// The fidelity table of `scope`, with each row's learner from `learner_of` and, with
+/// `confirmatory` seeds, their verdict beside the all-seeds one.
+#[must_use]
+pub fn fidelity_table(
+    runs: &Runs,
+    scope: &Scope,
+    learner_of: &dyn Fn(&str, &str) -> Option<Learner>,
+    confirmatory: &[u64],
+) -> Table {
+    let budget = scope.total_steps;
+    let rows = fidelity_rows(runs, scope, learner_of, confirmatory);
+    let mut caption = format!(
+        "Fidelity at {budget} steps: each configuration's mean return over the last {:.0}% of the budget against its \
+         published reference, per seed; equivalence within ±{:.0}% of the reference (TOST, Holm-adjusted).",
+        100.0 * protocol::FINAL_SHARE,
+        100.0 * protocol::MARGIN_SHARE,
+    );
+    if rows.iter().all(|row| row.theirs.final_window.is_empty()) {
+        let _ = write!(
+            caption,
+            " No reference evaluated at {budget} steps on these tasks, so there is no verdict."
+        );
+    }
+    caption.push_str(&completeness(runs, |k| scope.expects(k), scope.cells()));
+    let columns = columns(confirmatory);
+    let rows: Vec<Vec<Entry>> =
+        rows.iter().map(|row| row_entries(row, budget, !confirmatory.is_empty())).collect();
+    let mut notes = method_notes(budget, scope.freq_steps);
+    if !confirmatory.is_empty() {
+        let _ = write!(
+            notes,
+            " The confirmatory verdict applies the same tests to our seeds {} alone, against all the reference's, Holm-adjusted \
+             across the rows as a family of its own: the protocol was written after the other seeds had been read, so only \
+             these could not have shaped it.",
+            confirmatory.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")
+        );
+    }
+    Table { caption, notes, columns, rows }
 }
 
 #[cfg(test)]
@@ -336,7 +413,8 @@ mod tests {
     #[test]
     fn a_row_holds_both_sides_per_seed_statistics_the_tests_and_the_verdict() {
         let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
-        let table = fidelity_table(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner);
+        let table =
+            fidelity_table(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner, &[]);
         let row = display(&table, 0);
         // Our last 10%: steps 90k, 95k, 100k of a line to 100, mean 95, + 10·seed: 115 ± 14.
         assert_eq!(row[..4], ["td3-paper2018", "hopper", "5 / 10", "115 ± 14"]);
@@ -358,10 +436,11 @@ mod tests {
         // Tianshou's curves are read at the same environment steps as ours: after our 100,000,
         // its TD3 has counted 75,000 (its 25,000 random steps are not in its count).
         let repo = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Repo2019, task)));
-        let tianshou = fidelity_table(&runs("td3-paper2018", 300.0), &scope("td3-paper2018", 100_000), &repo);
+        let tianshou =
+            fidelity_table(&runs("td3-paper2018", 300.0), &scope("td3-paper2018", 100_000), &repo, &[]);
         assert_eq!(display(&tianshou, 0)[19], "Tianshou TD3 (gym v3), its step 75000");
         let elsewhere =
-            fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 500_000), &learner);
+            fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 500_000), &learner, &[]);
         assert_eq!(display(&elsewhere, 0)[12], "—");
         assert!(
             elsewhere.caption.contains("No reference evaluated at 500000 steps"),
@@ -373,7 +452,7 @@ mod tests {
         one.curves.retain(|key, _| key.seed == 0);
         let mut two_tasks = scope("td3-paper2018", 100_000);
         two_tasks.tasks.push("walker2d");
-        let partial = fidelity_table(&one, &two_tasks, &learner);
+        let partial = fidelity_table(&one, &two_tasks, &learner, &[]);
         assert_eq!(
             (display(&partial, 0)[2], display(&partial, 0)[3], display(&partial, 0)[12]),
             ("1 / 10", "760", "—")
@@ -382,8 +461,37 @@ mod tests {
             (display(&partial, 1)[2], display(&partial, 1)[3], display(&partial, 1)[5]),
             ("0 / 10", "–", "–")
         );
-        let none = fidelity_table(&runs("cerl", 800.0), &scope("cerl", 100_000), &|_, _| None);
+        let none = fidelity_table(&runs("cerl", 800.0), &scope("cerl", 100_000), &|_, _| None, &[]);
         assert!(none.rows.is_empty(), "only TD3 and SAC configurations have references");
+    }
+
+    #[test]
+    fn confirmatory_seeds_get_their_own_verdict_beside_the_all_seeds_one() {
+        let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
+        let plain =
+            fidelity_table(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner, &[]);
+        assert!(
+            plain.columns.iter().all(|c| !c.heading.starts_with("verdict, seeds")),
+            "none declared, no column"
+        );
+        let confirmed = fidelity_table(
+            &runs("td3-paper2018", 100.0),
+            &scope("td3-paper2018", 100_000),
+            &learner,
+            &[3, 4],
+        );
+        let k = confirmed.columns.iter().position(|c| c.heading == "verdict, seeds 3,4").unwrap();
+        assert_eq!(
+            confirmed.rows[0][k].display, "different (n 2)",
+            "seeds 3 and 4 alone, against the reference's 10"
+        );
+        assert_eq!(confirmed.rows[0].len(), confirmed.columns.len());
+        assert!(confirmed.notes.contains("our seeds 3, 4 alone"));
+        let rows =
+            fidelity_rows(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner, &[3, 4]);
+        let (all, two) = (rows[0].equivalence.unwrap(), rows[0].confirmatory.unwrap());
+        // Seeds 3 and 4 average 95 + 35 over the window, the five 95 + 20: the same reference.
+        assert!((two.test.difference - all.test.difference - 15.0).abs() < 1e-9, "{two:?} {all:?}");
     }
 
     #[test]
@@ -395,7 +503,7 @@ mod tests {
         for (key, curve) in runs("td3-paper2018", 100.0).curves {
             both.curves.insert(super::super::runs::RunKey::new("walker2d", &key.variant, key.seed), curve);
         }
-        let rows = fidelity_rows(&both, &two_tasks, &learner);
+        let rows = fidelity_rows(&both, &two_tasks, &learner, &[]);
         let tests: Vec<Equivalence> = rows.iter().map(|r| r.equivalence.unwrap()).collect();
         let raw: Vec<f64> = tests.iter().map(|t| t.test.p).collect();
         let expected = super::super::inference::holm(&raw);
@@ -408,7 +516,7 @@ mod tests {
         let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
         let mut two_tasks = scope("td3-paper2018", 100_000);
         two_tasks.tasks.push("walker2d");
-        let rows = fidelity_rows(&runs("td3-paper2018", 100.0), &two_tasks, &learner);
+        let rows = fidelity_rows(&runs("td3-paper2018", 100.0), &two_tasks, &learner, &[]);
         assert_eq!(rows.len(), 2);
         assert!(rows[0].difference(0.05).is_some() && rows[1].difference(0.05).is_none(), "no walker2d runs");
         // C2HRL_KEEP_FIGURES=<folder> keeps the figures, to look at.
