@@ -309,6 +309,15 @@ mod tests {
         let fixed = super::super::super::inference::tost(&welch(a, b).unwrap(), 150.0);
         let ratio = ratio_tost(a, b, 0.15);
         assert!(ratio > fixed && ratio < 1.0, "{ratio} against {fixed}");
+        // The same test by SciPy (stats.t.cdf/sf on the two contrasts, Welch's df):
+        // 0.342326879177869 here, 0.040168133037175 for 1050 ± 80 against 1000 ± 120.
+        assert!((ratio - 0.342_326_879_177_869).abs() < 1e-9, "{ratio}");
+        let closer = ratio_tost(
+            Summary { mean: 1050.0, std_ddof0: 80.0, n: 10 },
+            Summary { mean: 1000.0, std_ddof0: 120.0, n: 10 },
+            0.15,
+        );
+        assert!((closer - 0.040_168_133_037_175).abs() < 1e-9, "{closer}");
         // A difference far inside the margin with tight samples is equivalent; one outside is not.
         let tight = Summary { mean: 1000.0, std_ddof0: 10.0, n: 10 };
         assert!(ratio_tost(Summary { mean: 1010.0, ..tight }, tight, 0.15) < 1e-6);
