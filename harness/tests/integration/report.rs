@@ -371,6 +371,8 @@ fn figures_render_as_png_and_svg_at_column_and_text_width() {
     assert!(band.iter().all(|p| p.2 <= p.1 && p.1 <= p.3), "the interval brackets the mean: {band:?}");
     assert_eq!(figures::pixels(figures::COLUMN_INCHES), curves.size().0, "a column wide");
     check_figure(dir, "curves", &curves, "C2HRL (n=3)");
+    // Three runs: the band is close to their envelope, and the axis does not call it a 95% CI.
+    check_figure(dir, "curves", &curves, "return (mean, runs)");
     let walker = TaskCurves::of(&runs, "walker2d", &methods, grid(4_000, 1_000), 4_500.0).unwrap();
     check_figure(dir, "panel", &Panel { tasks: vec![curves.clone(), walker] }, "walker2d");
     assert!(
@@ -381,6 +383,17 @@ fn figures_render_as_png_and_svg_at_column_and_text_width() {
     assert_eq!(timeline.rows.len(), 3);
     assert_eq!(timeline.last_step(), 4_500.0, "500 + 600 + … + 1000");
     check_figure(dir, "timeline", &timeline, "C2HRL seed 2");
+    check_figure(dir, "timeline", &timeline, "forced phase pale, outlined; dashed: budget");
+    // The forced phase is outlined: one black rectangle per forced iteration of each run.
+    let svg = std::fs::read_to_string(dir.join("timeline.svg")).unwrap();
+    let outlines =
+        svg.lines().filter(|l| l.starts_with("<rect") && l.contains(r##"fill="none" stroke="#000000""##));
+    assert_eq!(outlines.count(), 9, "3 runs x 3 forced");
+    // The budget, dashed: short black segments at one x, the budget's.
+    let dashes = svg
+        .lines()
+        .filter(|l| l.starts_with("<polyline") && l.contains(r##"stroke="#000000" stroke-width="2""##));
+    assert!(dashes.count() >= 5, "a dashed line at the budget");
     let strata = vec![vec![0.2, 0.4, 0.5], vec![0.9, 1.1]];
     let mut rng = algorithms::seeding::stream(0, "figure");
     let estimates = IntervalEstimates {
@@ -389,6 +402,8 @@ fn figures_render_as_png_and_svg_at_column_and_text_width() {
         runs: vec![6],
     };
     check_figure(dir, "aggregates", &estimates, "optimality gap");
+    check_figure(dir, "aggregates", &estimates, "C2HRL (n=6)");
+    check_figure(dir, "aggregates", &estimates, "normalised score");
     let poi = aggregate::improvement_interval(&strata, &strata, 500, &mut rng);
     check_figure(
         dir,
@@ -396,6 +411,16 @@ fn figures_render_as_png_and_svg_at_column_and_text_width() {
         &Improvements { title: "P".into(), pairs: vec![("c2hrl".into(), "td3".into(), poi)] },
         "C2HRL &gt; TD3",
     );
+    check_figure(
+        dir,
+        "improvement",
+        &Improvements { title: "P".into(), pairs: vec![("c2hrl".into(), "td3".into(), poi)] },
+        "P(X &gt; Y), 95% CI",
+    );
+    // An interval of zero width (every resample the same) is a point, not a bar.
+    let certain = aggregate::Interval { point: 1.0, low: 1.0, high: 1.0 };
+    let point = Improvements { title: "P".into(), pairs: vec![("c2hrl".into(), "td3".into(), certain)] };
+    check_figure(dir, "improvement-point", &point, "<circle");
     let taus = vec![0.0, 0.5, 1.0];
     let profile = Bands {
         title: "profile".into(),

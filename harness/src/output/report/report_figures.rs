@@ -269,7 +269,9 @@ pub fn aggregates(
     let _ = writeln!(
         readme,
         "### {title}: figures over all tasks\n\nNormalised scores (0 = uniform random policy, 1 = {} in the paper's \
-         Table 2), 95% stratified-bootstrap intervals.\n",
+         Table 2), 95% stratified-bootstrap intervals; n is each method's runs over all tasks. An interval drawn as a \
+         dot has zero width: every resample gave the same value (with so few runs, or all of them past the reference), \
+         which is no certainty.\n",
         normaliser.to.describe()
     );
     for kind in ScoreKind::ALL {
