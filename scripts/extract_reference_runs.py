@@ -6,7 +6,11 @@
 Tianshou (thu-ml/tianshou, MIT): examples/mujoco/benchmark/<Task>-v3/<algo>/test_rew_10seeds.csv at
 the commit below holds, beside each evaluation's mean and std, one column per seed. The TD3 paper's
 repository (sfujim/TD3, MIT): learning_curves/<Task>/TD3_<Task>-v1_<seed>.npy, one float64 array
-per seed, an evaluation every 5,000 steps from step 0. Both are read with `git show`, so a bare
+per seed, an evaluation every 5,000 steps from step 0. The repository's README at that commit
+says these are the paper's original results, 201 evaluations (10 episodes each, no
+exploration) over 1M steps; the files last changed in its camera-ready commit bc98e62. Its
+2018 code evaluated at the first episode end after each 5,000 steps, so an evaluation may
+follow up to one episode later than its step. Both are read with `git show`, so a bare
 clone will do; only the standard library is used (the .npy header is parsed here).
 """
 import ast
@@ -29,7 +33,21 @@ def show(git_dir, commit, path):
                           check=True, capture_output=True).stdout
 
 
+# The random warm-up each Tianshou script collects before its trainer's step count starts; the
+# report reads its curves at budget minus these (harness/src/output/report/fidelity/references.rs).
+TIANSHOU_WARM_UP = {"td3": 25_000, "sac": 10_000}
+
+
+def check_warm_ups(git_dir):
+    """The scripts at the pinned commit still default to the warm-ups the report assumes."""
+    for algorithm, steps in TIANSHOU_WARM_UP.items():
+        script = show(git_dir, TIANSHOU_COMMIT, f"examples/mujoco/mujoco_{algorithm}.py").decode()
+        expected = f'parser.add_argument("--start-timesteps", type=int, default={steps})'
+        assert expected in script, f"mujoco_{algorithm}.py no longer defaults --start-timesteps to {steps}"
+
+
 def tianshou(git_dir):
+    check_warm_ups(git_dir)
     rows = []
     for algorithm in ["td3", "sac"]:
         for task, name in TASKS.items():
@@ -65,6 +83,7 @@ def td3_paper(git_dir):
         file_task = "Walker2d" if name == "Walker" else name
         for seed in range(10):
             curve = npy(show(git_dir, TD3_COMMIT, f"learning_curves/{name}/TD3_{file_task}-v1_{seed}.npy"))
+            assert len(curve) == 201, f"{name} seed {seed}: {len(curve)} evaluations, not the README's 201"
             for i, value in enumerate(curve):
                 if i * 5000 <= LAST_STEP:
                     rows.append((task, i * 5000, seed, repr(value)))

@@ -50,7 +50,9 @@ impl Reference {
 
     /// Random-action steps the reference takes before its step count starts: Tianshou's
     /// scripts collect them before they call the trainer, whose count starts at 0 (TD3 25,000,
-    /// SAC 10,000); the TD3 paper's code counts every step, as we do.
+    /// SAC 10,000: the `--start-timesteps` defaults of `examples/mujoco/mujoco_td3.py` and
+    /// `mujoco_sac.py` at the benchmark's commit, which `scripts/extract_reference_runs.py`
+    /// checks); the TD3 paper's code counts every step, as we do.
     #[must_use]
     pub fn uncounted_steps(self) -> usize {
         match self {
