@@ -43,7 +43,8 @@ def check_warm_ups(git_dir):
     for algorithm, steps in TIANSHOU_WARM_UP.items():
         script = show(git_dir, TIANSHOU_COMMIT, f"examples/mujoco/mujoco_{algorithm}.py").decode()
         expected = f'parser.add_argument("--start-timesteps", type=int, default={steps})'
-        assert expected in script, f"mujoco_{algorithm}.py no longer defaults --start-timesteps to {steps}"
+        if expected not in script:
+            raise SystemExit(f"mujoco_{algorithm}.py no longer defaults --start-timesteps to {steps}")
 
 
 def tianshou(git_dir):
@@ -57,7 +58,8 @@ def tianshou(git_dir):
             header, body = table[0], table[1:]
             seeds = [(i, int(h.split("seed_")[1].split("_")[0])) for i, h in enumerate(header)
                      if h.startswith("rew:seed_")]
-            assert len(seeds) == 10, (task, algorithm, header)
+            if len(seeds) != 10:
+                raise SystemExit(f"{task} {algorithm}: {len(seeds)} seed columns, not 10")
             for line in body:
                 step = int(float(line[0]))
                 if step > LAST_STEP:
@@ -68,11 +70,13 @@ def tianshou(git_dir):
 
 
 def npy(data):
-    assert data[:6] == b"\x93NUMPY", "not a .npy file"
+    if data[:6] != b"\x93NUMPY":
+        raise SystemExit("not a .npy file")
     major = data[6]
     (length,), start = (struct.unpack("<H", data[8:10]), 10) if major == 1 else (struct.unpack("<I", data[8:12]), 12)
     header = ast.literal_eval(data[start:start + length].decode("latin1"))
-    assert header["descr"] == "<f8" and not header["fortran_order"], header
+    if header["descr"] != "<f8" or header["fortran_order"]:
+        raise SystemExit(f"unexpected .npy layout: {header}")
     body = data[start + length:]
     return list(struct.unpack(f"<{len(body) // 8}d", body))
 
@@ -83,7 +87,8 @@ def td3_paper(git_dir):
         file_task = "Walker2d" if name == "Walker" else name
         for seed in range(10):
             curve = npy(show(git_dir, TD3_COMMIT, f"learning_curves/{name}/TD3_{file_task}-v1_{seed}.npy"))
-            assert len(curve) == 201, f"{name} seed {seed}: {len(curve)} evaluations, not the README's 201"
+            if len(curve) != 201:
+                raise SystemExit(f"{name} seed {seed}: {len(curve)} evaluations, not the README's 201")
             for i, value in enumerate(curve):
                 if i * 5000 <= LAST_STEP:
                     rows.append((task, i * 5000, seed, repr(value)))

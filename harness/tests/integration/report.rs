@@ -109,7 +109,13 @@ fn fidelity_fixture_table() -> harness::output::report::table::Table {
         ..scope(&["hopper"], &["td3-paper2018"], &[0])
     };
     let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
-    fidelity_table(&runs, &scope, &learner, &[3, 4])
+    let mut table = fidelity_table(&runs, &scope, &learner, &[3, 4]);
+    assert!(table.csv().is_ok(), "every row has a field per column");
+    // The real report's twelve rows (4 configurations × 3 tasks), which no page holds in one
+    // float with its notes.
+    let row = table.rows[0].clone();
+    table.rows = vec![row; 12];
+    table
 }
 
 /// Anchors for the fixture: random 0 on both tasks, references 1,000 and 1,500.
@@ -185,6 +191,11 @@ fn compiles_with_pdflatex(tables: &str) {
     assert!(std::fs::metadata(&page).unwrap().len() > 1_000, "the first page rendered");
     keep_pages(dir.path());
     assert!(!log.contains("Overfull \\hbox"), "a table overflows its column or page:\n{log}");
+    // What pdflatex writes only to its log: a glyph the font lacks, a float taller than the page.
+    let full_log = std::fs::read_to_string(dir.path().join("paper.log")).unwrap();
+    for problem in ["Missing character", "Float too large", "Overfull \\vbox"] {
+        assert!(!full_log.contains(problem), "{problem} in the log:\n{full_log}");
+    }
     assert!(
         !tables.contains("resizebox") && !tables.contains("\\tiny") && !tables.contains("\\scriptsize"),
         "no table shrunk below 8 pt"

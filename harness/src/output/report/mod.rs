@@ -89,6 +89,13 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
     }
 }
 
+/// `report.confirmatory_seeds` among the seeds this profile runs (none under a profile
+/// that runs none of them, so that no column claims seeds that did not run).
+fn confirmatory_seeds(experiment: &Experiment) -> Vec<u64> {
+    let run = experiment.seeds();
+    experiment.confirmatory_seeds.iter().copied().filter(|s| run.contains(s)).collect()
+}
+
 /// The fidelity table's rows (none without one) and each row's reference curves, once per
 /// task and reference, to draw on that task's figure.
 fn fidelity_parts(
@@ -103,7 +110,7 @@ fn fidelity_parts(
         runs,
         &scope,
         &|variant, task| learner_of(experiment, variant, task),
-        &experiment.confirmatory_seeds,
+        &confirmatory_seeds(experiment),
     );
     let mut references: Vec<report_figures::ReferenceCurves> = Vec::new();
     for row in &rows {

@@ -128,6 +128,12 @@ const WRAP_SHARE: f64 = 0.22;
 /// The share of a float's width its columns are packed to: the character widths above are
 /// estimates (capitals are wider), and an overfull table is the failure to avoid.
 const FILL: f64 = 0.9;
+/// A line of the 8 pt tables and notes (`\fontsize{8}{9.5}`), the caption's lines, and the
+/// height a float may take: about 80% of a two-column page's text height, so that a float
+/// and its caption never pass the page.
+const LINE_PT: f64 = 9.5;
+const CAPTION_PT: f64 = 40.0;
+const FLOAT_PT: f64 = 520.0;
 
 /// Whether an entry reads as text (left-aligned) rather than as a number (right-aligned).
 fn is_text(display: &str) -> bool {
@@ -142,7 +148,7 @@ fn latex_escape(text: &str) -> String {
     let mut chars = text.chars().peekable();
     while let Some(c) = chars.next() {
         let next_is_digit = chars.peek().is_some_and(char::is_ascii_digit);
-        let starts_number = previous.is_none_or(|p| p == ' ' || p == '[' || p == '(');
+        let starts_number = previous.is_none_or(|p| matches!(p, ' ' | '[' | '(' | ',' | '=' | '/'));
         match c {
             '\\' => out.push_str(r"\textbackslash{}"),
             '&' | '%' | '_' | '#' | '$' | '{' | '}' => {
@@ -159,8 +165,12 @@ fn latex_escape(text: &str) -> String {
             '"' | '”' => out.push_str("''"),
             // A hyphen that starts a number is a minus sign.
             '-' if next_is_digit && starts_number => out.push_str("$-$"),
+            // `--` (a command-line flag) stays two hyphens, not an en dash.
+            '-' if chars.peek() == Some(&'-') => out.push_str("-{}"),
             '±' => out.push_str(r"$\pm$"),
             '–' => out.push_str("--"),
+            '—' => out.push_str("---"),
+            '…' => out.push_str(r"\ldots{}"),
             'Δ' => out.push_str(r"$\Delta$"),
             '§' => out.push_str(r"\S{}"),
             'α' => out.push_str(r"$\alpha$"),
@@ -309,56 +319,101 @@ impl Table {
         let parts = self.latex_parts();
         let wide = parts.iter().any(|(_, wide)| *wide);
         let float = if wide { "table*" } else { "table" };
-        let width = if wide { "\\textwidth" } else { "\\columnwidth" };
+        let (width, width_pt) = if wide { ("\\textwidth", TEXT_PT) } else { ("\\columnwidth", COLUMN_PT) };
+        let tabulars: Vec<(String, f64)> =
+            parts.iter().map(|(columns, _)| self.latex_tabular(columns, width, width_pt)).collect();
+        let notes = (!self.notes.is_empty()).then(|| {
+            let text = latex_escape(&self.notes.replace(['*', '`'], ""));
+            let lines = (self.notes.chars().count() as f64 * CHAR_PT / width_pt).ceil();
+            (format!("\\par\\smallskip\n\\parbox{{{width}}}{{\\raggedright {text}}}\n"), lines * LINE_PT)
+        });
+        // Floats cannot break across pages: parts that would not fit one page go on in
+        // further floats, "(continued)", the notes after the last.
+        let mut floats: Vec<Vec<String>> = vec![Vec::new()];
+        let mut height = CAPTION_PT;
+        for (tabular, part_height) in tabulars {
+            if !floats.last().is_some_and(Vec::is_empty) && height + part_height > FLOAT_PT {
+                floats.push(Vec::new());
+                height = CAPTION_PT;
+            }
+            height += part_height;
+            if let Some(current) = floats.last_mut() {
+                current.push(tabular);
+            }
+        }
+        if let Some((text, notes_height)) = notes {
+            if height + notes_height > FLOAT_PT {
+                floats.push(Vec::new());
+            }
+            if let Some(current) = floats.last_mut() {
+                current.push(text);
+            }
+        }
         let mut text = String::from(
             "% Needs \\usepackage{booktabs} (the rules) and \\usepackage{array} (wrapped columns).\n",
         );
-        let _ = writeln!(
-            text,
-            "\\begin{{{float}}}[t]\n\\centering\n\\fontsize{{8}}{{9.5}}\\selectfont\n\\caption{{{}}}\n\\label{{{label}}}",
-            latex_escape(&self.float_caption())
-        );
-        for (k, (columns, _)) in parts.iter().enumerate() {
-            if k > 0 {
-                text.push_str("\\par\\medskip\n");
-            }
-            let align: String = columns
-                .iter()
-                .map(|&i| match (self.wraps(i), self.is_text_column(i)) {
-                    (true, _) => format!(">{{\\raggedright\\arraybackslash}}p{{{WRAP_SHARE}{width}}}"),
-                    (false, true) => "l".to_owned(),
-                    (false, false) => "r".to_owned(),
-                })
-                .collect();
-            let _ = writeln!(text, "\\begin{{tabular}}{{{align}}}\n\\toprule");
-            let headings: Vec<String> =
-                columns.iter().map(|&i| latex_escape(&self.columns[i].heading)).collect();
-            let _ = writeln!(text, "{} \\\\\n\\midrule", headings.join(" & "));
-            for row in &self.rows {
-                let cells: Vec<String> = columns
-                    .iter()
-                    .filter_map(|&i| row.get(i))
-                    .map(|e| {
-                        if e.bold {
-                            format!("\\textbf{{{}}}", latex_escape(&e.display))
-                        } else {
-                            latex_escape(&e.display)
-                        }
-                    })
-                    .collect();
-                let _ = writeln!(text, "{} \\\\", cells.join(" & "));
-            }
-            text.push_str("\\bottomrule\n\\end{tabular}\n");
-        }
-        if !self.notes.is_empty() {
+        let caption = latex_escape(&self.float_caption());
+        for (k, blocks) in floats.iter().enumerate() {
+            let (caption, part_label) = if k == 0 {
+                (caption.clone(), label.to_owned())
+            } else {
+                (format!("{caption} (continued)"), format!("{label}-{}", k + 1))
+            };
             let _ = writeln!(
                 text,
-                "\\par\\smallskip\n\\parbox{{{width}}}{{\\raggedright {}}}",
-                latex_escape(&self.notes.replace(['*', '`'], ""))
+                "\\begin{{{float}}}[t]\n\\centering\n\\fontsize{{8}}{{9.5}}\\selectfont\n\\caption{{{caption}}}\n\\label{{{part_label}}}"
             );
+            for (i, block) in blocks.iter().enumerate() {
+                // Parts are spaced apart; the notes carry their own smaller space.
+                if i > 0 && !block.starts_with("\\par\\smallskip") {
+                    text.push_str("\\par\\medskip\n");
+                }
+                text.push_str(block);
+            }
+            let _ = writeln!(text, "\\end{{{float}}}");
         }
-        let _ = writeln!(text, "\\end{{{float}}}");
         text
+    }
+
+    /// One part's tabular over `columns`, and its estimated height in points.
+    fn latex_tabular(&self, columns: &[usize], width: &str, width_pt: f64) -> (String, f64) {
+        let align: String = columns
+            .iter()
+            .map(|&i| match (self.wraps(i), self.is_text_column(i)) {
+                (true, _) => format!(">{{\\raggedright\\arraybackslash}}p{{{WRAP_SHARE}{width}}}"),
+                (false, true) => "l".to_owned(),
+                (false, false) => "r".to_owned(),
+            })
+            .collect();
+        let mut text = format!("\\begin{{tabular}}{{{align}}}\n\\toprule\n");
+        let headings: Vec<String> = columns.iter().map(|&i| latex_escape(&self.columns[i].heading)).collect();
+        let _ = writeln!(text, "{} \\\\\n\\midrule", headings.join(" & "));
+        // A wrapped cell takes as many lines as its text needs at its column's width.
+        let per_line = (WRAP_SHARE * width_pt / CHAR_PT).max(1.0);
+        let mut lines = 3.0;
+        for row in &self.rows {
+            let cells: Vec<String> = columns
+                .iter()
+                .filter_map(|&i| row.get(i))
+                .map(|e| {
+                    if e.bold {
+                        format!("\\textbf{{{}}}", latex_escape(&e.display))
+                    } else {
+                        latex_escape(&e.display)
+                    }
+                })
+                .collect();
+            let _ = writeln!(text, "{} \\\\", cells.join(" & "));
+            let tallest = columns
+                .iter()
+                .filter(|&&i| self.wraps(i))
+                .filter_map(|&i| row.get(i))
+                .map(|e| (e.display.chars().count() as f64 / per_line).ceil())
+                .fold(1.0, f64::max);
+            lines += tallest;
+        }
+        text.push_str("\\bottomrule\n\\end{tabular}\n");
+        (text, lines * LINE_PT)
     }
 }
 
@@ -413,6 +468,8 @@ mod tests {
             "a hyphen in a name stays"
         );
         assert_eq!(latex_escape("ours − ref."), "ours $-$ ref.");
+        assert_eq!(latex_escape("(--allow-stale)"), "(-{}-allow-stale)", "a flag, not an en dash");
+        assert_eq!(latex_escape("[-5,-3]"), "[$-$5,$-$3]");
         assert_eq!(latex_escape("50% & a_b"), "50\\% \\& a\\_b");
         assert_eq!(latex_escape("\"detectable\" is “x”"), "``detectable'' is ``x''");
     }

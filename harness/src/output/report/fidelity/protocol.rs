@@ -180,8 +180,9 @@ pub struct Equivalence {
     /// The smallest |difference| the design detects with power [`POWER`] at [`ALPHA`]
     /// (two-sided, unadjusted, the pooled per-seed std: as the protocol declared it).
     pub detectable: f64,
-    /// The smallest margin TOST could establish at [`ALPHA`] were the observed difference 0:
-    /// t(1 − α) times the difference's standard error. A margin below it was out of reach.
+    /// The smallest margin [`ratio_tost`] could establish at [`ALPHA`] (unadjusted) were the
+    /// observed difference 0: t(1 − α) times the standard error of its binding bound,
+    /// a − (1 + share)·b. A margin below it was out of reach.
     pub reach: f64,
 }
 
@@ -202,7 +203,7 @@ impl Equivalence {
             p_tost_holm: f64::NAN,
             p_difference_holm: f64::NAN,
             detectable: detectable_difference(pooled, a.n, b.n, ALPHA, POWER),
-            reach: t_quantile(1.0 - ALPHA, test.df) * test.standard_error,
+            reach: reach(a, b),
         })
     }
 
@@ -217,6 +218,15 @@ impl Equivalence {
             Verdict::Undecided
         }
     }
+}
+
+/// [`Equivalence::reach`]: the binding bound's t(1 − α)·SE, on its own Welch degrees of
+/// freedom, the reference's variance scaled by (1 + share)².
+fn reach(a: Summary, b: Summary) -> f64 {
+    let k = 1.0 + MARGIN_SHARE;
+    let (va, vb) = (a.sample_variance() / a.n as f64, k * k * b.sample_variance() / b.n as f64);
+    let df = (va + vb).powi(2) / (va * va / (a.n as f64 - 1.0) + vb * vb / (b.n as f64 - 1.0));
+    t_quantile(1.0 - ALPHA, df) * (va + vb).sqrt()
 }
 
 /// The `q` quantile of Student's t with `df` degrees of freedom (NaN where undefined).
