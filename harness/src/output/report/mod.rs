@@ -116,7 +116,7 @@ fn fidelity_parts(
     for row in &rows {
         let label = row.reference.short().to_owned();
         if !references.iter().any(|r| r.0 == row.task && r.1 == label) {
-            references.push((row.task.clone(), label, fidelity::reference_curves(row.reference, &row.task)));
+            references.push((row.task.clone(), label, row.reference_curves.clone()));
         }
     }
     (rows, references)

@@ -10,7 +10,7 @@ use algorithms::seeding::stream;
 use super::aggregate::{self, Interval, RESAMPLES};
 use super::aggregate_tables::{ScoreKind, improvement_pairs, normalised_strata};
 use super::claims;
-use super::fidelity::Curve;
+use super::fidelity::{Curve, curve_on_grid};
 use super::fidelity::{FidelityRow, MARGIN_SHARE};
 use super::figures::aggregates::{Bands, Improvements, IntervalEstimates};
 use super::figures::curves::{MethodCurves, Panel, TaskCurves, grid};
@@ -77,12 +77,10 @@ pub fn per_task(
         let grid = grid(experiment.total_steps, experiment.eval.freq_steps);
         if let Some(mut c) = TaskCurves::of(runs, task, &methods, grid.clone(), x_end) {
             for (_, label, seeds) in references.iter().filter(|r| r.0 == task) {
-                let on_grid: Vec<Vec<Option<f64>>> = seeds
-                    .iter()
-                    .map(|seed| grid.iter().map(|&s| seed.iter().find(|p| p.0 == s).map(|p| p.1)).collect())
-                    .collect();
+                let seeds_on_grid: Vec<Vec<Option<f64>>> =
+                    seeds.iter().map(|seed| curve_on_grid(seed, &grid)).collect();
                 c.methods.extend(
-                    MethodCurves::of(label, on_grid, &grid, task)
+                    MethodCurves::of(label, seeds_on_grid, &grid, task)
                         .map(|m| MethodCurves { reference: true, ..m }),
                 );
             }

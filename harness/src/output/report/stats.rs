@@ -120,6 +120,16 @@ pub fn t_interval(estimate: f64, standard_error: f64, df: f64, alpha: f64) -> (f
     (estimate - q * standard_error, estimate + q * standard_error)
 }
 
+/// The standard error of the contrast mean(a) − k·mean(b), √(s²a/na + k²·s²b/nb), and its
+/// Welch–Satterthwaite degrees of freedom: Welch's test at k = 1, and each bound of a TOST
+/// whose margin is a share of b's mean at k = 1 ± share.
+#[must_use]
+pub fn contrast(a: Summary, b: Summary, k: f64) -> (f64, f64) {
+    let (va, vb) = (a.sample_variance() / a.n as f64, k * k * b.sample_variance() / b.n as f64);
+    let df = (va + vb).powi(2) / (va * va / (a.n as f64 - 1.0) + vb * vb / (b.n as f64 - 1.0));
+    ((va + vb).sqrt(), df)
+}
+
 /// Welch's t-test of `a` against `b` from their summaries alone (so that a published
 /// mean ± std over n seeds can be one side). `None` when a side has fewer than 2 runs or both
 /// have zero spread, where the test is undefined.
@@ -129,13 +139,12 @@ pub fn welch(a: Summary, b: Summary) -> Option<Welch> {
     if a.n < 2 || b.n < 2 {
         return None;
     }
-    let (va, vb) = (a.sample_variance() / a.n as f64, b.sample_variance() / b.n as f64);
-    if va + vb <= 0.0 {
+    let (standard_error, df) = contrast(a, b, 1.0);
+    if standard_error <= 0.0 {
         return None;
     }
-    let (difference, standard_error) = (a.mean - b.mean, (va + vb).sqrt());
+    let difference = a.mean - b.mean;
     let t = difference / standard_error;
-    let df = (va + vb).powi(2) / (va * va / (a.n as f64 - 1.0) + vb * vb / (b.n as f64 - 1.0));
     let p = 2.0 * StudentsT::new(0.0, 1.0, df).ok()?.sf(t.abs());
     Some(Welch { t, df, p, difference, standard_error })
 }

@@ -137,7 +137,7 @@ const FLOAT_PT: f64 = 520.0;
 
 /// Whether an entry reads as text (left-aligned) rather than as a number (right-aligned).
 fn is_text(display: &str) -> bool {
-    display.chars().next().is_some_and(|c| c.is_alphabetic() && c != '–')
+    display.chars().next().is_some_and(char::is_alphabetic)
 }
 
 /// `text` escaped for LaTeX: its special characters, and the Unicode our entries use set in
@@ -254,12 +254,9 @@ impl Table {
         if number.is_empty() || number.len() > 3 || number.chars().any(char::is_lowercase) {
             return self.caption.clone();
         }
+        // [`Self::float_caption`] capitalises what is left.
         let words = words.trim().trim_start_matches('(').trim_end_matches(')');
-        let mut chars = words.chars();
-        match chars.next() {
-            Some(first) => format!("{}{}: {rest}", first.to_uppercase(), chars.as_str()),
-            None => rest.to_owned(),
-        }
+        if words.is_empty() { rest.to_owned() } else { format!("{words}: {rest}") }
     }
 
     /// The longest entry of column `i`, heading included, in characters (see [`CHAR_PT`]).
@@ -283,30 +280,30 @@ impl Table {
         }
     }
 
-    /// The columns of each LaTeX part, and whether it spans the page: the whole table where
+    /// The columns of each LaTeX part, and whether the table spans the page: the whole table where
     /// it fits a column or the page, else its leading text columns (the rows' names, at most
     /// two) repeated in front of as many of the rest as fit the page.
-    fn latex_parts(&self) -> Vec<(Vec<usize>, bool)> {
+    fn latex_parts(&self) -> (Vec<Vec<usize>>, bool) {
         let n = self.columns.len();
         let total = |columns: &[usize], float_pt: f64| {
             columns.iter().map(|&i| self.width_pt(i, float_pt)).sum::<f64>()
         };
         let all: Vec<usize> = (0..n).collect();
         if total(&all, COLUMN_PT) <= FILL * COLUMN_PT {
-            return vec![(all, false)];
+            return (vec![all], false);
         }
+        // Column 0 is always a text column, so there is at least one key.
         let keys: Vec<usize> = (0..n).take_while(|&i| self.is_text_column(i)).take(2).collect();
-        let keys = if keys.is_empty() { vec![0] } else { keys };
-        let mut parts: Vec<(Vec<usize>, bool)> = Vec::new();
+        let mut parts: Vec<Vec<usize>> = Vec::new();
         let mut part = keys.clone();
         for i in keys.len()..n {
             if part.len() > keys.len() && total(&part, TEXT_PT) + self.width_pt(i, TEXT_PT) > FILL * TEXT_PT {
-                parts.push((std::mem::replace(&mut part, keys.clone()), true));
+                parts.push(std::mem::replace(&mut part, keys.clone()));
             }
             part.push(i);
         }
-        parts.push((part, true));
-        parts
+        parts.push(part);
+        (parts, true)
     }
 
     #[must_use]
@@ -316,12 +313,11 @@ impl Table {
     /// page in parts, stacked in the same float, that repeat the rows' names. The notes
     /// (what each column means) follow the table in the float, so that none is undefined.
     pub fn latex(&self, label: &str) -> String {
-        let parts = self.latex_parts();
-        let wide = parts.iter().any(|(_, wide)| *wide);
+        let (parts, wide) = self.latex_parts();
         let float = if wide { "table*" } else { "table" };
         let (width, width_pt) = if wide { ("\\textwidth", TEXT_PT) } else { ("\\columnwidth", COLUMN_PT) };
         let tabulars: Vec<(String, f64)> =
-            parts.iter().map(|(columns, _)| self.latex_tabular(columns, width, width_pt)).collect();
+            parts.iter().map(|columns| self.latex_tabular(columns, width, width_pt)).collect();
         let notes = (!self.notes.is_empty()).then(|| {
             let text = latex_escape(&self.notes.replace(['*', '`'], ""));
             let lines = (self.notes.chars().count() as f64 * CHAR_PT / width_pt).ceil();
@@ -502,7 +498,7 @@ mod tests {
             "{page}"
         );
         let latex = table(9).latex("tab:w");
-        assert_eq!(table(9).latex_parts().len(), 3);
+        assert_eq!(table(9).latex_parts().0.len(), 3);
         assert_eq!(
             (latex.matches("\\begin{table*}").count(), latex.matches("\\caption").count()),
             (1, 1),

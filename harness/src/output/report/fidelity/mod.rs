@@ -10,8 +10,7 @@ mod protocol;
 mod reference_runs;
 mod references;
 
-pub use protocol::{Curve, Equivalence, MARGIN_SHARE, PerSeed, Verdict};
-pub use reference_runs::curves as reference_curves;
+pub use protocol::{Curve, Equivalence, MARGIN_SHARE, PerSeed, Verdict, on_grid as curve_on_grid};
 pub use references::{Learner, Reference};
 
 use super::aggregate::Interval;
@@ -34,6 +33,9 @@ pub struct FidelityRow {
     pub learner: Learner,
     pub task: String,
     pub reference: Reference,
+    /// The reference's per-seed curves on the row's task, in environment steps (drawn on the
+    /// task's figure).
+    pub reference_curves: Vec<Curve>,
     /// Both sides' per-seed statistics (empty without runs or a reference there).
     pub ours: PerSeed,
     pub theirs: PerSeed,
@@ -111,7 +113,7 @@ pub fn fidelity_rows(
             let after = reference.uncounted_steps();
             let (ours_old, theirs_old) = (
                 protocol::max_of_mean_curve(&ours, after, budget),
-                references::anchor(reference, task, budget),
+                protocol::max_of_mean_curve(&theirs, after, budget),
             );
             let confirmed = (!confirmatory.is_empty()).then(|| {
                 PerSeed::of(&our_curves(runs, task, variant, Some(confirmatory)), &window, &span).final_window
@@ -124,6 +126,7 @@ pub fn fidelity_rows(
                 learner,
                 task: task.to_owned(),
                 reference,
+                reference_curves: theirs,
                 equivalence: Equivalence::test(&ours_seeds.final_window, &theirs_seeds.final_window),
                 auc_test: welch(Summary::of(&ours_seeds.auc), Summary::of(&theirs_seeds.auc)),
                 old_test: ours_old.zip(theirs_old).and_then(|(o, t)| welch(o.max, t.max)),
@@ -550,9 +553,9 @@ mod tests {
             100_000.0,
         )
         .unwrap();
-        let seeds: Vec<Vec<Option<f64>>> = reference_curves(Reference::Td3Paper, "hopper")
+        let seeds: Vec<Vec<Option<f64>>> = reference_runs::curves(Reference::Td3Paper, "hopper")
             .iter()
-            .map(|c| grid.iter().map(|&s| c.iter().find(|p| p.0 == s).map(|p| p.1)).collect())
+            .map(|c| protocol::on_grid(c, &grid))
             .collect();
         let reference = MethodCurves::of(Reference::Td3Paper.short(), seeds, &grid, "hopper").unwrap();
         curves.methods.push(MethodCurves { reference: true, ..reference });

@@ -19,7 +19,7 @@
 use std::fmt;
 
 use super::super::inference::{detectable_difference, holm};
-use super::super::stats::{ALPHA, Summary, Welch, mean, welch};
+use super::super::stats::{ALPHA, Summary, Welch, contrast, mean, welch};
 use super::Statistics;
 
 /// One seed's evaluations: (environment steps, mean return of the evaluation's episodes).
@@ -32,12 +32,17 @@ pub const MARGIN_SHARE: f64 = 0.15;
 /// The power the detectable difference is computed for.
 pub const POWER: f64 = 0.8;
 
+/// The evaluation grid after step 0: every `freq` up to `budget`.
+fn grid(budget: usize, freq: usize) -> impl Iterator<Item = usize> {
+    (1..=budget / freq.max(1)).map(move |k| k * freq.max(1))
+}
+
 /// The grid steps of the primary statistic's window: every `freq` in [budget − budget/10,
 /// budget].
 #[must_use]
 pub fn final_window(budget: usize, freq: usize) -> Vec<usize> {
     let start = budget - (budget as f64 * FINAL_SHARE).round() as usize;
-    (1..=budget / freq.max(1)).map(|k| k * freq.max(1)).filter(|&s| s >= start).collect()
+    grid(budget, freq).filter(|&s| s >= start).collect()
 }
 
 /// The return of `curve` at `step`, if it evaluated there.
@@ -45,11 +50,17 @@ fn at(curve: &[(usize, f64)], step: usize) -> Option<f64> {
     curve.iter().find(|p| p.0 == step).map(|p| p.1)
 }
 
+/// `curve` read at each of `steps` (`None` where it did not evaluate).
+#[must_use]
+pub fn on_grid(curve: &[(usize, f64)], steps: &[usize]) -> Vec<Option<f64>> {
+    steps.iter().map(|&s| at(curve, s)).collect()
+}
+
 /// The mean of `curve`'s evaluations at `steps`; `None` unless it has every one.
 #[must_use]
 pub fn mean_at(curve: &[(usize, f64)], steps: &[usize]) -> Option<f64> {
-    let values: Option<Vec<f64>> = steps.iter().map(|&s| at(curve, s)).collect();
-    values.filter(|v| !v.is_empty()).map(|v| v.iter().sum::<f64>() / v.len() as f64)
+    let values: Option<Vec<f64>> = on_grid(curve, steps).into_iter().collect();
+    values.filter(|v| !v.is_empty()).map(|v| mean(&v))
 }
 
 /// The trapezoid mean of `curve` over the grid `steps` (ascending, evenly spaced): the area
@@ -57,7 +68,7 @@ pub fn mean_at(curve: &[(usize, f64)], steps: &[usize]) -> Option<f64> {
 /// has every step, or with fewer than two.
 #[must_use]
 pub fn trapezoid_mean(curve: &[(usize, f64)], steps: &[usize]) -> Option<f64> {
-    let values: Vec<f64> = steps.iter().map(|&s| at(curve, s)).collect::<Option<_>>()?;
+    let values: Vec<f64> = on_grid(curve, steps).into_iter().collect::<Option<_>>()?;
     let (first, last) = (*steps.first()?, *steps.last()?);
     if values.len() < 2 || last == first {
         return None;
@@ -74,9 +85,8 @@ pub fn trapezoid_mean(curve: &[(usize, f64)], steps: &[usize]) -> Option<f64> {
 /// an evaluation, to the budget.
 #[must_use]
 pub fn auc_span(reference: &[Curve], budget: usize, freq: usize) -> Vec<usize> {
-    let grid: Vec<usize> = (1..=budget / freq.max(1)).map(|k| k * freq.max(1)).collect();
-    let start = grid.iter().copied().find(|&s| reference.iter().all(|c| at(c, s).is_some()));
-    start.map_or_else(Vec::new, |start| grid.into_iter().filter(|&s| s >= start).collect())
+    let start = grid(budget, freq).find(|&s| reference.iter().all(|c| at(c, s).is_some()));
+    start.map_or_else(Vec::new, |start| grid(budget, freq).filter(|&s| s >= start).collect())
 }
 
 /// The old statistic, kept as a secondary column: over the evaluations after step `after`
@@ -152,12 +162,11 @@ pub fn ratio_tost(a: Summary, b: Summary, share: f64) -> f64 {
     let sign = b.mean.signum();
     // One-sided p of "μa − k·μb ≤ 0" (upper = false) or "≥ 0" (upper = true).
     let one_sided = |k: f64, upper: bool| -> f64 {
-        let (va, vb) = (a.sample_variance() / a.n as f64, k * k * b.sample_variance() / b.n as f64);
-        if va + vb <= 0.0 {
+        let (standard_error, df) = contrast(a, b, k);
+        if standard_error <= 0.0 {
             return f64::NAN;
         }
-        let df = (va + vb).powi(2) / (va * va / (a.n as f64 - 1.0) + vb * vb / (b.n as f64 - 1.0));
-        let t = (a.mean - k * b.mean) / (va + vb).sqrt();
+        let t = (a.mean - k * b.mean) / standard_error;
         StudentsT::new(0.0, 1.0, df).map_or(f64::NAN, |d| if upper { d.cdf(t) } else { d.sf(t) })
     };
     // For a negative reference mean the lower bound is (1 + share)·μb.
@@ -223,10 +232,8 @@ impl Equivalence {
 /// [`Equivalence::reach`]: the binding bound's t(1 − α)·SE, on its own Welch degrees of
 /// freedom, the reference's variance scaled by (1 + share)².
 fn reach(a: Summary, b: Summary) -> f64 {
-    let k = 1.0 + MARGIN_SHARE;
-    let (va, vb) = (a.sample_variance() / a.n as f64, k * k * b.sample_variance() / b.n as f64);
-    let df = (va + vb).powi(2) / (va * va / (a.n as f64 - 1.0) + vb * vb / (b.n as f64 - 1.0));
-    t_quantile(1.0 - ALPHA, df) * (va + vb).sqrt()
+    let (standard_error, df) = contrast(a, b, 1.0 + MARGIN_SHARE);
+    t_quantile(1.0 - ALPHA, df) * standard_error
 }
 
 /// The `q` quantile of Student's t with `df` degrees of freedom (NaN where undefined).

@@ -1,5 +1,5 @@
-//! The published references the fidelity table holds our learners against, their numbers at
-//! a budget, and their settings written in our configuration keys.
+//! The published references the fidelity table holds our learners against, how their step
+//! counts map to ours, and their settings written in our configuration keys.
 //!
 //! The references (10 seeds each, every 5,000 steps, 10 deterministic episodes each):
 //! - TD3's paper curves (Fujimoto et al. 2018, gym v1): the paper's own code, as the
@@ -15,10 +15,6 @@
 
 use algorithms::agents::{SacConfig, SacPreset, Td3Config, Td3Preset, TrainSchedule};
 use algorithms::named::Named as _;
-
-use super::Statistics;
-use super::protocol::max_of_mean_curve;
-use super::reference_runs;
 
 /// A published reference.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -199,19 +195,20 @@ fn setting(value: &serde_json::Value) -> String {
     }
 }
 
-/// A reference's old statistics on `task` after `budget` environment steps, from its
-/// per-seed curves, if it published any there: over its evaluations after its warm-up (its own
-/// step 0 excluded, as TD3's max average return excludes step 0), at the same environment
-/// steps as ours.
-#[must_use]
-pub fn anchor(reference: Reference, task: &str, budget: usize) -> Option<Statistics> {
-    max_of_mean_curve(&reference_runs::curves(reference, task), reference.uncounted_steps(), budget)
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::Statistics;
+    use super::super::protocol::max_of_mean_curve;
+    use super::super::reference_runs;
     use super::*;
     use crate::output::report::stats::Summary;
+
+    /// A reference's old statistics on `task` after `budget` environment steps, as a row
+    /// computes them from its per-seed curves: over its evaluations after its warm-up (its
+    /// own step 0 excluded, as TD3's max average return excludes step 0).
+    fn anchor(reference: Reference, task: &str, budget: usize) -> Option<Statistics> {
+        max_of_mean_curve(&reference_runs::curves(reference, task), reference.uncounted_steps(), budget)
+    }
 
     #[test]
     fn every_preset_has_a_reference_at_both_budgets_on_the_fidelity_tasks() {
