@@ -113,12 +113,18 @@ env-list: setup
 conformance dir="tests/data/conformance": setup
     cargo run --release --quiet -- env conformance {{dir}}
 
-# Everything CI checks: formatting, lints, the whole test suite (optimised).
+# Everything CI checks: formatting, lints, the whole test suite (optimised). Each phase's
+# wall time goes to stderr ("test: 412 s for cargo test ..."), so a CI log says where its
+# time went; the build is its own phase (--no-run) so that compiling and testing are apart.
 [group('test')]
 test: setup
-    cargo fmt --all --check
-    cargo clippy --workspace --all-targets --quiet -- -D warnings
-    cargo test --workspace
+    #!/usr/bin/env bash
+    set -euo pipefail
+    timed() { local start=$SECONDS; "$@"; echo "test: $((SECONDS - start)) s for $*" >&2; }
+    timed cargo fmt --all --check
+    timed cargo clippy --workspace --all-targets --quiet -- -D warnings
+    timed cargo test --workspace --no-run --quiet
+    timed cargo test --workspace
 
 # Every kind of report table compiled by pdflatex in a two-column article, its page read back
 # (pdftotext) and rendered to PNG (pdftoppm; C2HRL_KEEP_FIGURES=<dir> keeps the pages): no "¿"
