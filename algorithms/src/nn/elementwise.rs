@@ -34,25 +34,40 @@ pub(super) fn sum_columns<T: Copy + std::ops::Add<Output = T>>(sums: &mut [T], m
     }
 }
 
-/// A layer norm's gain and shift gradients: `d_gain[r] = Σ_columns grad[r, c] · normalised[r, c]`
-/// and `d_shift[r] = Σ_columns grad[r, c]`, each sum from zero in column order.
+/// A layer norm's gain and shift gradients, added column by column: `d_gain[r] += Σ_c grad[r, c]
+/// · normalised[r, c]` and `d_shift[r] += Σ_c grad[r, c]`, the columns in order. Called on
+/// consecutive blocks of columns after zeroing both, each sum is the one-pass sum from zero.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-pub(super) fn gain_and_shift_gradients<T>(
+pub(super) fn accumulate_gain_and_shift_gradients<T>(
     d_gain: &mut [T],
     d_shift: &mut [T],
     grad: &[T],
     normalised: &[T],
-    zero: T,
 ) where
     T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
 {
-    d_gain.fill(zero);
-    d_shift.fill(zero);
     let rows = d_gain.len();
     for (column, normalised) in grad.chunks_exact(rows).zip(normalised.chunks_exact(rows)) {
         for (((dg, ds), &g), &x) in d_gain.iter_mut().zip(d_shift.iter_mut()).zip(column).zip(normalised) {
             *dg = *dg + g * x;
             *ds = *ds + g;
+        }
+    }
+}
+
+/// A layer norm's output from x̂ in `values`, keeping x̂ in `kept`: `kept[i] = x̂` and
+/// `values[i] = gain[r] · x̂ + shift[r]`, the product rounded before the sum (Rust does not
+/// fuse them), as two separate passes would give it.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub(super) fn keep_and_scale_shift<T>(values: &mut [T], kept: &mut [T], gain: &[T], shift: &[T])
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
+{
+    let rows = gain.len();
+    for (column, kept) in values.chunks_exact_mut(rows).zip(kept.chunks_exact_mut(rows)) {
+        for (((v, k), &g), &s) in column.iter_mut().zip(kept).zip(gain).zip(shift) {
+            *k = *v;
+            *v = g * *v + s;
         }
     }
 }
@@ -71,9 +86,18 @@ mod tests {
         let mut sums = vec![9.0_f32; 3];
         sum_columns(&mut sums, &values, 0.0);
         assert_eq!(sums, vec![39.0, 12.5, -33.0]);
-        let (mut d_gain, mut d_shift) = (vec![7.0_f32; 3], vec![7.0_f32; 3]);
-        gain_and_shift_gradients(&mut d_gain, &mut d_shift, &values, &[1.0, 2.0, 3.0, -1.0, 0.0, 1.0], 0.0);
-        assert_eq!(d_gain, vec![11.0 - 28.0, 0.0, -99.0]);
-        assert_eq!(d_shift, vec![39.0, 12.5, -33.0]);
+        let (mut d_gain, mut d_shift) = (vec![1.0_f32; 3], vec![2.0_f32; 3]);
+        accumulate_gain_and_shift_gradients(
+            &mut d_gain,
+            &mut d_shift,
+            &values,
+            &[1.0, 2.0, 3.0, -1.0, 0.0, 1.0],
+        );
+        assert_eq!(d_gain, vec![1.0 + 11.0 - 28.0, 1.0, 1.0 - 99.0]);
+        assert_eq!(d_shift, vec![2.0 + 39.0, 2.0 + 12.5, 2.0 - 33.0]);
+        let mut kept = vec![0.0_f32; 6];
+        keep_and_scale_shift(&mut values, &mut kept, &[2.0, 3.0, 0.5], &[1.0, -1.0, 0.0]);
+        assert_eq!(kept, vec![11.0, 0.0, -33.0, 28.0, 12.5, 0.0]);
+        assert_eq!(values, vec![23.0, -1.0, -16.5, 57.0, 36.5, 0.0]);
     }
 }

@@ -5,7 +5,9 @@ use faer_ext::IntoFaer;
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut, Dyn};
 
 use super::{Layer, LayerSpec, LayerTape, Mlp, Tape, is_narrow};
-use crate::nn::elementwise::{columns_with, gain_and_shift_gradients, sum_columns};
+use crate::nn::elementwise::{
+    accumulate_gain_and_shift_gradients, columns_with, keep_and_scale_shift, sum_columns,
+};
 use crate::nn::layer_norm::LANES;
 use crate::nn::{Float, Norm, narrow, whole, whole_mut};
 
@@ -71,22 +73,25 @@ impl<T: Float> Mlp<T> {
         let gain = &self.params[layer.gain..layer.gain + outputs];
         let shift = &self.params[layer.shift..layer.shift + outputs];
         here.stats.clear();
-        // Blocks of LANES columns, each normalised with its sums interleaved while in cache.
+        // Blocks of LANES columns, each taken from W·x to the layer's output while in cache: the
+        // same operations on each element as whole-matrix passes, in one sweep over memory.
         let block_len = outputs * LANES;
         let after = layer.spec.norm_after_activation;
-        if after {
-            activation.apply_with_bias(here.out.as_mut_slice(), bias);
-            here.activated.as_mut_slice().copy_from_slice(here.out.as_slice());
-        }
         let blocks = here.out.as_mut_slice().chunks_mut(block_len);
-        for (block, normalised) in blocks.zip(here.normalised.as_mut_slice().chunks_mut(block_len)) {
-            if !after {
+        let normalised = here.normalised.as_mut_slice().chunks_mut(block_len);
+        // Empty unless the norm follows the activation.
+        let mut activated = here.activated.as_mut_slice().chunks_mut(block_len);
+        for (block, normalised) in blocks.zip(normalised) {
+            if after {
+                activation.apply_with_bias(block, bias);
+                if let Some(activated) = activated.next() {
+                    activated.copy_from_slice(block);
+                }
+            } else {
                 columns_with(block, bias, |v, b| v + b);
             }
             norm.normalise_block(block, outputs, &mut here.stats);
-            normalised.copy_from_slice(block);
-            columns_with(block, gain, |v, g| g * v);
-            columns_with(block, shift, |v, s| v + s);
+            keep_and_scale_shift(block, normalised, gain, shift);
             if !after {
                 activation.apply_in_place(block);
             }
@@ -173,26 +178,29 @@ impl<T: Float> Mlp<T> {
         if !norm_after_activation {
             activation.backpropagate(here.grad.as_mut_slice(), here.out.as_slice());
         }
-        if let Some(grads) = grads {
+        // Per block of LANES columns, while in cache: the gain and shift gradients (summed
+        // column by column, so in the same order as one pass over the matrix), the norm's
+        // backward pass, and the activation's when it came before the norm.
+        let mut gain_and_shift = grads.map(|grads| {
             let (d_gain, d_shift) = grads[layer.gain..layer.shift + outputs].split_at_mut(outputs);
-            gain_and_shift_gradients(
-                d_gain,
-                d_shift,
-                here.grad.as_slice(),
-                here.normalised.as_slice(),
-                T::zero(),
-            );
-        }
+            d_gain.fill(T::zero());
+            d_shift.fill(T::zero());
+            (d_gain, d_shift)
+        });
         let gain = &self.params[layer.gain..layer.gain + outputs];
         let block_len = outputs * LANES;
         let blocks = here.grad.as_mut_slice().chunks_mut(block_len);
         let normalised = here.normalised.as_slice().chunks(block_len);
+        let mut activated = here.activated.as_slice().chunks(block_len);
         for ((block, normalised), stats) in blocks.zip(normalised).zip(here.stats.chunks(LANES)) {
+            if let Some((d_gain, d_shift)) = gain_and_shift.as_mut() {
+                accumulate_gain_and_shift_gradients(d_gain, d_shift, block, normalised);
+            }
             columns_with(block, gain, |g, gamma| g * gamma);
             Norm::backward_block(stats, normalised, block, outputs);
-        }
-        if norm_after_activation {
-            activation.backpropagate(here.grad.as_mut_slice(), here.activated.as_slice());
+            if norm_after_activation && let Some(activated) = activated.next() {
+                activation.backpropagate(block, activated);
+            }
         }
     }
 
