@@ -11,6 +11,10 @@ use crate::nn::elementwise::{
 use crate::nn::layer_norm::LANES;
 use crate::nn::{Float, Norm, narrow, whole, whole_mut};
 
+/// A tape holds every column of a layer's activated output when its norm follows the
+/// activation (`Mlp::tape`).
+const KEEPS_ACTIVATED: &str = "the tape keeps the activated output of a layer whose norm follows it";
+
 impl<T: Float> Mlp<T> {
     /// A tape for batches of `batch` samples.
     #[must_use]
@@ -79,14 +83,12 @@ impl<T: Float> Mlp<T> {
         let after = layer.spec.norm_after_activation;
         let blocks = here.out.as_mut_slice().chunks_mut(block_len);
         let normalised = here.normalised.as_mut_slice().chunks_mut(block_len);
-        // Empty unless the norm follows the activation.
+        // No columns unless the norm follows the activation.
         let mut activated = here.activated.as_mut_slice().chunks_mut(block_len);
         for (block, normalised) in blocks.zip(normalised) {
             if after {
                 activation.apply_with_bias(block, bias);
-                if let Some(activated) = activated.next() {
-                    activated.copy_from_slice(block);
-                }
+                activated.next().expect(KEEPS_ACTIVATED).copy_from_slice(block);
             } else {
                 columns_with(block, bias, |v, b| v + b);
             }
@@ -198,8 +200,8 @@ impl<T: Float> Mlp<T> {
             }
             columns_with(block, gain, |g, gamma| g * gamma);
             Norm::backward_block(stats, normalised, block, outputs);
-            if norm_after_activation && let Some(activated) = activated.next() {
-                activation.backpropagate(block, activated);
+            if norm_after_activation {
+                activation.backpropagate(block, activated.next().expect(KEEPS_ACTIVATED));
             }
         }
     }
