@@ -163,6 +163,16 @@ bench-learner: setup
     for args in "td3" "td3 --preset repo2019" "sac" "sac --preset spinup2020"; do \
       target/release/c2hrl bench learner --method $args --updates 500 --trials 5; done
 
+# bench/peers/: TD3 repo2019 and SAC spinup2020, one thread each, trials interleaved; PyTorch
+# and Gymnasium go into peers-venv in the build's target folder (about 6 GB from PyPI, once).
+# Our TD3 and SAC against PyTorch loops of the same algorithms and shapes (about 8 min).
+[group('bench')]
+bench-peers trials="5" updates="1000": setup
+    cargo build --release --quiet --bin c2hrl
+    target="${CARGO_TARGET_DIR:-target}" && bash bench/peers/venv.sh "$target/peers-venv" && \
+      "$target/peers-venv/bin/python" bench/peers/compare.py --c2hrl "$target/release/c2hrl" \
+      --trials {{trials}} --updates {{updates}}
+
 # Every method on two tasks for 3,000 steps, all cells in parallel (a few minutes).
 [group('run')]
 smoke jobs="2": setup

@@ -442,5 +442,9 @@ pub(crate) enum BenchCommand {
         /// Interleaved trials (medians are reported).
         #[arg(long, default_value_t = 5)]
         trials: usize,
+        /// Print the medians as one JSON object instead of the table (what `just bench-peers`
+        /// reads).
+        #[arg(long)]
+        json: bool,
     },
 }

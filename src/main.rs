@@ -120,8 +120,8 @@ fn main() -> ExitCode {
             let eval = commands::BenchEval { episodes: eval_episodes, every_steps: eval_every };
             commands::bench_cell(&method, &task, steps, &threads, trials, eval)
         }
-        Command::Bench(BenchCommand::Learner { method, preset, task, updates, trials }) => {
-            commands::bench_learner(&method, preset.as_deref(), &task, updates, trials)
+        Command::Bench(BenchCommand::Learner { method, preset, task, updates, trials, json }) => {
+            commands::bench_learner(&method, preset.as_deref(), &task, (updates, trials), json)
         }
     };
     match result {

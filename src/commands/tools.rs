@@ -351,13 +351,17 @@ pub fn bench_learner(
     method: &str,
     preset: Option<&str>,
     task: &str,
-    updates: usize,
-    trials: usize,
+    (updates, trials): (usize, usize),
+    json: bool,
 ) -> Result<ExitCode> {
     anyhow::ensure!(updates > 0 && trials > 0, "--updates and --trials must be positive");
     let cell = Experiment::resolve_one(&OneCell::with_defaults(task, method, preset))?;
     let (method, task) = (cell.method, cell.task);
     if let MethodConfig::C2hrl { .. } = cell.config {
+        anyhow::ensure!(
+            !json,
+            "--json prints a learner's rates (td3, sac, cerl); C2HRL's overhead over its TD3 member has the table only"
+        );
         let r = bench::learner::bench_pool_overhead(task, updates, trials)?;
         println!(
             "{method} on {task}: {updates} steps per trial with its TD3 member running, {trials} interleaved trials, medians"
@@ -371,6 +375,23 @@ pub fn bench_learner(
         return Ok(ExitCode::SUCCESS);
     }
     let r = bench::learner::bench_learner(&cell, updates, trials)?;
+    if json {
+        let line = serde_json::json!({
+            "side": "c2hrl",
+            "method": method.to_string(),
+            "preset": r.preset,
+            "task": task.to_string(),
+            "updates": updates,
+            "trials": trials,
+            "updates_per_sec": r.updates_per_sec,
+            "env_steps_per_sec": r.env_steps_per_sec,
+            "gemm_gflops": r.gemm_gflops,
+            "ratio_to_gemm": r.ratio(),
+            "ratio_ceiling": r.ratio_ceiling(),
+        });
+        println!("{line}");
+        return Ok(ExitCode::SUCCESS);
+    }
     println!(
         "{} {} on {task} ({updates} updates per trial, {trials} interleaved trials, medians)",
         r.method, r.preset

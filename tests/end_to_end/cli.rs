@@ -136,6 +136,96 @@ fn bench_learner_splits_an_update_into_its_products_and_the_rest() {
     assert!((ceiling * share / 100.0 - ratio).abs() < 0.02, "{ceiling} × {share}% against {ratio}: {text}");
 }
 
+/// `bench learner --json` is what the peer benchmark's driver (bench/peers/compare.py) reads;
+/// a stand-in peer with fixed rates (100 updates/s, 50 env steps/s) checks the driver's
+/// reading, interleaving and ratios without PyTorch.
+#[test]
+fn the_peer_benchmark_reads_our_learner_rates_and_divides_them_by_the_peers() {
+    let output = c2hrl(&[
+        "bench",
+        "learner",
+        "--method",
+        "sac",
+        "--preset",
+        "spinup2020",
+        "--task",
+        "hopper",
+        "--updates",
+        "20",
+        "--trials",
+        "1",
+        "--json",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let line: serde_json::Value = serde_json::from_str(stdout(&output).trim()).expect("one JSON object");
+    assert_eq!(
+        (line["method"].as_str(), line["preset"].as_str()),
+        (Some("sac"), Some("spinup2020")),
+        "{line}"
+    );
+    for key in ["updates_per_sec", "env_steps_per_sec", "gemm_gflops", "ratio_to_gemm"] {
+        assert!(line[key].as_f64().is_some_and(|v| v > 0.0), "{key} in {line}");
+    }
+
+    // C2HRL's line is its overhead over its TD3 member, not a learner's rates: no JSON for it.
+    let pool =
+        c2hrl(&["bench", "learner", "--method", "c2hrl", "--updates", "20", "--trials", "1", "--json"]);
+    assert!(
+        !pool.status.success() && stderr(&pool).contains("--json prints a learner's rates"),
+        "{}",
+        stderr(&pool)
+    );
+
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The PyTorch loops need a 6 GB venv to run; here they are at least parsed (without
+    // writing bytecode into the tree).
+    let peers: Vec<_> = std::fs::read_dir(root.join("bench/peers"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "py"))
+        .collect();
+    assert!(peers.len() >= 6, "{peers:?}");
+    let parsed = Command::new("python3")
+        .args(["-c", "import ast, sys\nfor f in sys.argv[1:]: ast.parse(open(f).read(), f)"])
+        .args(&peers)
+        .output()
+        .expect("python3 runs (the project's setup needs it too)");
+    assert!(parsed.status.success(), "{}", stderr(&parsed));
+    let driver = Command::new("python3")
+        .arg(root.join("bench/peers/compare.py"))
+        .args([
+            "--c2hrl",
+            env!("CARGO_BIN_EXE_c2hrl"),
+            "--methods",
+            "td3",
+            "--trials",
+            "2",
+            "--updates",
+            "20",
+        ])
+        .arg("--peer")
+        .arg(root.join("tests/python/stub_peer.py"))
+        .output()
+        .expect("python3 runs (the project's setup needs it too)");
+    assert!(driver.status.success(), "{}{}", stdout(&driver), stderr(&driver));
+    let text = stdout(&driver);
+    assert_eq!(text.matches(" td3    ours: ").count() + text.matches(" td3 pytorch: ").count(), 4, "{text}");
+    for (label, peer_rate) in [("updates/s", 100.0), ("env steps/s", 50.0)] {
+        let row = text
+            .lines()
+            .find(|l| l.trim_start().starts_with("td3 repo2019") && l.contains(label))
+            .unwrap_or_else(|| panic!("a {label} row in {text}"));
+        // ours, PyTorch, the ratio of the medians, the per-trial ratios' median (min–max, n).
+        let numbers: Vec<f64> =
+            row.split_whitespace().filter_map(|w| w.trim_end_matches('x').parse().ok()).collect();
+        let [ours, peer, ratio, per_trial] = numbers[..4] else { panic!("four numbers in {row:?}") };
+        assert!(ours > 0.0 && (peer - peer_rate).abs() < 1e-9, "{row}");
+        assert!((ratio - ours / peer).abs() < 0.006, "{row}");
+        // With a constant peer, each trial's ratio is ours / peer: their median is the ratio.
+        assert!((per_trial - ratio).abs() < 0.011 && row.ends_with(", n 2)"), "{row}");
+    }
+}
+
 #[test]
 fn demo_runs_an_episode_of_every_task() {
     let output = c2hrl(&["demo", "--episodes", "1", "--seed", "3"]);
