@@ -215,9 +215,10 @@ fn two_runners_on_one_folder_run_each_cell_once_and_match_a_single_runner() {
 
 #[test]
 fn a_runner_killed_mid_cell_is_taken_over_from_its_checkpoint() {
-    // TD3 trains after its 1,000-step warm-up, so 6,000 steps take several seconds.
+    // TD3 trains after its 1,000-step warm-up, so the 2,000 steps after the checkpoint the
+    // second runner waits for take seconds: time to start it and kill the first.
     let one = SIX_CELLS
-        .replace("total_steps = 1_500", "total_steps = 6_000")
+        .replace("total_steps = 1_500", "total_steps = 4_000")
         .replace("seeds = [0, 1]", "seeds = [0]");
     let (_dir, file, out) =
         setup(&one.replace("methods = [\"td3\", \"sac\", \"ea\"]", "methods = [\"td3\"]"));

@@ -84,7 +84,7 @@ fn scope<'a>(tasks: &[&'a str], methods: &[&'a str], seeds: &[u64]) -> Scope<'a>
 /// seeds: the widest table of the reports.
 fn fidelity_fixture_table() -> harness::output::report::table::Table {
     use algorithms::agents::{Td3Config, Td3Preset};
-    use harness::output::report::fidelity::{Learner, fidelity_table};
+    use harness::output::report::fidelity::{Learner, fidelity_rows, fidelity_table};
     let mut runs = Runs::default();
     for seed in 0..5_u64 {
         let curve = (0..=20)
@@ -109,7 +109,8 @@ fn fidelity_fixture_table() -> harness::output::report::table::Table {
         ..scope(&["hopper"], &["td3-paper2018"], &[0])
     };
     let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
-    let mut table = fidelity_table(&runs, &scope, &learner, &[3, 4]);
+    let rows = fidelity_rows(&runs, &scope, &learner, &[3, 4]);
+    let mut table = fidelity_table(&rows, &runs, &scope, &[3, 4]);
     assert!(table.csv().is_ok(), "every row has a field per column");
     // The real report's twelve rows (4 configurations × 3 tasks), which no page holds in one
     // float with its notes.

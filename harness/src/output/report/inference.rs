@@ -131,9 +131,12 @@ fn for_each_subset(n: usize, k: usize, visit: &mut dyn FnMut(&[usize])) {
 /// The two one-sided tests of equivalence (Schuirmann 1987) within `±margin`, on Welch's
 /// statistic: the larger of the p-values of "difference ≤ −margin" and "difference ≥
 /// margin". Below alpha, the difference is within the margin at level alpha (and the
-/// `1 − 2·alpha` interval lies inside it).
+/// `1 − 2·alpha` interval lies inside it). The reports test equivalence within a share of
+/// the reference's estimated mean instead (`fidelity::protocol::ratio_tost`); this
+/// fixed-margin test is what that one is checked against.
+#[cfg(test)]
 #[must_use]
-pub fn tost(test: &Welch, margin: f64) -> f64 {
+pub(crate) fn tost(test: &Welch, margin: f64) -> f64 {
     let Ok(t) = StudentsT::new(0.0, 1.0, test.df) else { return f64::NAN };
     let below = t.sf((test.difference + margin) / test.standard_error);
     let above = t.cdf((test.difference - margin) / test.standard_error);

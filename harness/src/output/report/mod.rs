@@ -122,7 +122,13 @@ fn fidelity_parts(
     (rows, references)
 }
 
-fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, OutputError> {
+/// Table `id` of the experiment; the fidelity table from the report's `fidelity_rows`.
+fn build(
+    runs: &Runs,
+    experiment: &Experiment,
+    id: TableId,
+    fidelity_rows: &[fidelity::FidelityRow],
+) -> Result<Table, OutputError> {
     let scope = scope(experiment, id);
     if scope.tasks.is_empty() || scope.methods.is_empty() || scope.seeds.is_empty() {
         return Err(OutputError::EmptyTable { path: experiment.path.clone(), table: id.to_string() });
@@ -132,12 +138,9 @@ fn build(runs: &Runs, experiment: &Experiment, id: TableId) -> Result<Table, Out
         TableId::Table2 => tables::comparison_table(runs, &scope, "Table 2", paper::TABLE2),
         TableId::Table3 => table3::table3(runs, &scope),
         TableId::Table4 => tables::comparison_table(runs, &scope, "Table 4 (ablations)", paper::TABLE4),
-        TableId::Fidelity => fidelity::fidelity_table(
-            runs,
-            &scope,
-            &|variant, task| learner_of(experiment, variant, task),
-            &experiment.confirmatory_seeds,
-        ),
+        TableId::Fidelity => {
+            fidelity::fidelity_table(fidelity_rows, runs, &scope, &confirmatory_seeds(experiment))
+        }
         TableId::Claims => return Err(OutputError::NotATable { table: id.to_string() }),
     })
 }
@@ -255,6 +258,7 @@ fn write(path: &Path, text: &str) -> Result<(), OutputError> {
 fn tables_section(
     experiment: &Experiment,
     runs: &Runs,
+    fidelity_rows: &[fidelity::FidelityRow],
     dir: &Path,
     readme: &mut String,
 ) -> Result<(Vec<TableId>, Option<Normaliser>), OutputError> {
@@ -276,7 +280,7 @@ fn tables_section(
             claims_section(runs, experiment, dir, readme)?;
             continue;
         }
-        let table = build(runs, experiment, id)?;
+        let table = build(runs, experiment, id, fidelity_rows)?;
         let stem = id.to_string();
         write_table(dir, &stem, &table, &label(&stem))?;
         let _ = writeln!(readme, "## {}\n\n{}", id.title(), table.markdown());
@@ -410,8 +414,8 @@ pub fn render(
     if !commits.is_empty() {
         let _ = writeln!(readme, "Computed by c2hrl at commit(s) {}.\n", commits.join(", "));
     }
-    let (comparisons, normaliser) = tables_section(experiment, &runs, dir, &mut readme)?;
     let (fidelity_rows, references) = fidelity_parts(experiment, &runs);
+    let (comparisons, normaliser) = tables_section(experiment, &runs, &fidelity_rows, dir, &mut readme)?;
     let mut figures = report_figures::per_task(experiment, &runs, &references, dir, &mut readme)?;
     figures.extend(report_figures::sensitivity(experiment, &runs, dir, &mut readme)?);
     if !fidelity_rows.is_empty() {

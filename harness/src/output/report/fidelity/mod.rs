@@ -325,17 +325,12 @@ fn row_entries(row: &FidelityRow, budget: usize, confirmatory: bool) -> Vec<Entr
     entries
 }
 
-/// The fidelity table of `scope`, with each row's learner from `learner_of` and, with
-/// `confirmatory` seeds, their verdict beside the all-seeds one.
+/// The fidelity table of `scope` from its [`fidelity_rows`] (computed once per report, for this
+/// table and the figures) and, with the `confirmatory` seeds those rows were computed with,
+/// their verdict beside the all-seeds one.
 #[must_use]
-pub fn fidelity_table(
-    runs: &Runs,
-    scope: &Scope,
-    learner_of: &dyn Fn(&str, &str) -> Option<Learner>,
-    confirmatory: &[u64],
-) -> Table {
+pub fn fidelity_table(rows: &[FidelityRow], runs: &Runs, scope: &Scope, confirmatory: &[u64]) -> Table {
     let budget = scope.total_steps;
-    let rows = fidelity_rows(runs, scope, learner_of, confirmatory);
     let mut caption = format!(
         "Fidelity at {budget} steps: each configuration's mean return over the last {:.0}% of the budget against its \
          published reference, per seed; equivalence within ±{:.0}% of the reference (TOST, Holm-adjusted).",
@@ -409,6 +404,16 @@ mod tests {
         }
     }
 
+    /// The table of the rows `learner_of` gives, as a report makes it.
+    fn table_of(
+        runs: &Runs,
+        scope: &Scope,
+        learner_of: &dyn Fn(&str, &str) -> Option<Learner>,
+        confirmatory: &[u64],
+    ) -> Table {
+        fidelity_table(&fidelity_rows(runs, scope, learner_of, confirmatory), runs, scope, confirmatory)
+    }
+
     fn display(table: &Table, row: usize) -> Vec<&str> {
         table.rows[row].iter().map(|e| e.display.as_str()).collect()
     }
@@ -416,8 +421,7 @@ mod tests {
     #[test]
     fn a_row_holds_both_sides_per_seed_statistics_the_tests_and_the_verdict() {
         let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
-        let table =
-            fidelity_table(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner, &[]);
+        let table = table_of(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner, &[]);
         let row = display(&table, 0);
         // Our last 10%: steps 90k, 95k, 100k of a line to 100, mean 95, + 10·seed: 115 ± 14.
         assert_eq!(row[..4], ["td3-paper2018", "hopper", "5 / 10", "115 ± 14"]);
@@ -439,11 +443,10 @@ mod tests {
         // Tianshou's curves are read at the same environment steps as ours: after our 100,000,
         // its TD3 has counted 75,000 (its 25,000 random steps are not in its count).
         let repo = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Repo2019, task)));
-        let tianshou =
-            fidelity_table(&runs("td3-paper2018", 300.0), &scope("td3-paper2018", 100_000), &repo, &[]);
+        let tianshou = table_of(&runs("td3-paper2018", 300.0), &scope("td3-paper2018", 100_000), &repo, &[]);
         assert_eq!(display(&tianshou, 0)[19], "Tianshou TD3 (gym v3), its step 75000");
         let elsewhere =
-            fidelity_table(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 500_000), &learner, &[]);
+            table_of(&runs("td3-paper2018", 800.0), &scope("td3-paper2018", 500_000), &learner, &[]);
         assert_eq!(display(&elsewhere, 0)[12], "—");
         assert!(
             elsewhere.caption.contains("No reference evaluated at 500000 steps"),
@@ -455,7 +458,7 @@ mod tests {
         one.curves.retain(|key, _| key.seed == 0);
         let mut two_tasks = scope("td3-paper2018", 100_000);
         two_tasks.tasks.push("walker2d");
-        let partial = fidelity_table(&one, &two_tasks, &learner, &[]);
+        let partial = table_of(&one, &two_tasks, &learner, &[]);
         assert_eq!(
             (display(&partial, 0)[2], display(&partial, 0)[3], display(&partial, 0)[12]),
             ("1 / 10", "760", "—")
@@ -464,25 +467,20 @@ mod tests {
             (display(&partial, 1)[2], display(&partial, 1)[3], display(&partial, 1)[5]),
             ("0 / 10", "–", "–")
         );
-        let none = fidelity_table(&runs("cerl", 800.0), &scope("cerl", 100_000), &|_, _| None, &[]);
+        let none = table_of(&runs("cerl", 800.0), &scope("cerl", 100_000), &|_, _| None, &[]);
         assert!(none.rows.is_empty(), "only TD3 and SAC configurations have references");
     }
 
     #[test]
     fn confirmatory_seeds_get_their_own_verdict_beside_the_all_seeds_one() {
         let learner = |_: &str, task: &str| Some(Learner::Td3(Td3Config::preset(Td3Preset::Paper2018, task)));
-        let plain =
-            fidelity_table(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner, &[]);
+        let plain = table_of(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner, &[]);
         assert!(
             plain.columns.iter().all(|c| !c.heading.starts_with("verdict, seeds")),
             "none declared, no column"
         );
-        let confirmed = fidelity_table(
-            &runs("td3-paper2018", 100.0),
-            &scope("td3-paper2018", 100_000),
-            &learner,
-            &[3, 4],
-        );
+        let confirmed =
+            table_of(&runs("td3-paper2018", 100.0), &scope("td3-paper2018", 100_000), &learner, &[3, 4]);
         let k = confirmed.columns.iter().position(|c| c.heading == "verdict, seeds 3,4").unwrap();
         assert_eq!(
             confirmed.rows[0][k].display, "different (n 2)",
