@@ -104,20 +104,15 @@ fn bench_env_prints_both_rates_and_their_ratio() {
     assert!((ratio - task_rate / bare_rate).abs() < 0.01, "{text}");
 }
 
+/// `c2hrl bench learner` on Hopper, short: 20 updates, one trial, then `args`.
+fn bench_learner_on_hopper(args: &[&str]) -> Output {
+    let short = ["bench", "learner", "--task", "hopper", "--updates", "20", "--trials", "1"];
+    c2hrl(&[&short[..], args].concat())
+}
+
 #[test]
 fn bench_learner_splits_an_update_into_its_products_and_the_rest() {
-    let output = c2hrl(&[
-        "bench",
-        "learner",
-        "--method",
-        "td3",
-        "--task",
-        "hopper",
-        "--updates",
-        "20",
-        "--trials",
-        "1",
-    ]);
+    let output = bench_learner_on_hopper(&["--method", "td3"]);
     assert!(output.status.success(), "{}", stderr(&output));
     let text = stdout(&output);
     // TD3 paper2018 on Hopper: 14 → 400 → 300 → 1 critics and an 11 → 400 → 300 → 3 actor.
@@ -141,21 +136,7 @@ fn bench_learner_splits_an_update_into_its_products_and_the_rest() {
 /// reading, interleaving and ratios without PyTorch.
 #[test]
 fn the_peer_benchmark_reads_our_learner_rates_and_divides_them_by_the_peers() {
-    let output = c2hrl(&[
-        "bench",
-        "learner",
-        "--method",
-        "sac",
-        "--preset",
-        "spinup2020",
-        "--task",
-        "hopper",
-        "--updates",
-        "20",
-        "--trials",
-        "1",
-        "--json",
-    ]);
+    let output = bench_learner_on_hopper(&["--method", "sac", "--preset", "spinup2020", "--json"]);
     assert!(output.status.success(), "{}", stderr(&output));
     let line: serde_json::Value = serde_json::from_str(stdout(&output).trim()).expect("one JSON object");
     assert_eq!(
@@ -168,8 +149,7 @@ fn the_peer_benchmark_reads_our_learner_rates_and_divides_them_by_the_peers() {
     }
 
     // C2HRL's line is its overhead over its TD3 member, not a learner's rates: no JSON for it.
-    let pool =
-        c2hrl(&["bench", "learner", "--method", "c2hrl", "--updates", "20", "--trials", "1", "--json"]);
+    let pool = bench_learner_on_hopper(&["--method", "c2hrl", "--json"]);
     assert!(
         !pool.status.success() && stderr(&pool).contains("--json prints a learner's rates"),
         "{}",
