@@ -336,15 +336,31 @@ fn claims_section(
         experiment.path.display(),
         claims::markdown(&fair, &paper_reading)
     );
-    let cerl_fair = claims::cerl_secondary(runs, &scope.tasks, grid, claims::Reading::Fair);
-    if !cerl_fair.is_empty() {
-        let cerl_paper = claims::cerl_secondary(runs, &scope.tasks, grid, claims::Reading::Paper);
+    if scope.methods.contains(&"cerl") {
+        // CERL's cells run last and may be missing: the section says which, and how to price them.
+        let cerl_missing = tables::completeness(
+            runs,
+            |k| scope.expects(k) && k.variant == "cerl",
+            scope.tasks.len() * scope.seeds.len(),
+        );
         let _ = write!(
             text,
             "\n### Secondary analysis: CERL\n\nC1–C3 against CERL, by the same rules, as the header fixed them before \
-             any CERL cell ran; reported apart, never changing a verdict above.\n\n{}",
-            claims::markdown(&cerl_fair, &cerl_paper)
+             any CERL cell ran; reported apart, never changing a verdict above.{cerl_missing}\n\n"
         );
+        let cerl_fair = claims::cerl_secondary(runs, &scope.tasks, grid, claims::Reading::Fair);
+        if cerl_fair.is_empty() {
+            let _ = writeln!(
+                text,
+                "No CERL cell is complete yet. CERL's learners take four gradient updates per environment step, \
+                 so its cells are most of this experiment's compute: `c2hrl estimate {} --out <results>` prices \
+                 the work left on the machine at hand.",
+                experiment.path.display()
+            );
+        } else {
+            let cerl_paper = claims::cerl_secondary(runs, &scope.tasks, grid, claims::Reading::Paper);
+            text.push_str(&claims::markdown(&cerl_fair, &cerl_paper));
+        }
     }
     write(&dir.join("claims.md"), &text)?;
     let _ = writeln!(readme, "## {}\n\n{text}", TableId::Claims.title());

@@ -99,6 +99,17 @@ pub fn table3(task: &str, agent: &str, seed: u64) -> Option<f64> {
         .and_then(|(_, _, rates)| rates.get(seed as usize).copied())
 }
 
+/// The agent with the largest Table 3 rate on `task` for `seed` (0–4), if the table has it.
+#[must_use]
+pub fn table3_top(task: &str, seed: u64) -> Option<&'static str> {
+    TABLE3
+        .iter()
+        .filter(|(t, ..)| *t == task)
+        .filter_map(|&(_, agent, rates)| Some((agent, *rates.get(seed as usize)?)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(agent, _)| agent)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -152,11 +152,15 @@ pub fn welch(a: Summary, b: Summary) -> Option<Welch> {
 /// The significance level of every test in the reports.
 pub const ALPHA: f64 = 0.05;
 
-/// The `q` quantile of sorted values, linearly interpolated (NumPy's default).
+/// The `q` quantile of sorted values, linearly interpolated (NumPy's default). Between two
+/// equal neighbours it is their value, infinite ones included (where ∞ − ∞ would be NaN).
 #[must_use]
 pub fn quantile(sorted: &[f64], q: f64) -> f64 {
     let position = q * (sorted.len() - 1) as f64;
     let (low, high) = (position.floor() as usize, position.ceil() as usize);
+    if sorted[low] == sorted[high] {
+        return sorted[low];
+    }
     sorted[low] + (sorted[high] - sorted[low]) * (position - low as f64)
 }
 

@@ -24,6 +24,8 @@ pub enum Verdict {
     Descriptive,
     /// A comparison lacks a seed on either side, or holds a value that is not a number.
     Missing,
+    /// A part the paper states at 1M steps, past this budget (C3's end, C4's Table 4 part).
+    NotTestable,
 }
 
 impl Verdict {
@@ -36,6 +38,7 @@ impl Verdict {
             Self::Inconclusive => "inconclusive",
             Self::Descriptive => "descriptive (no verdict)",
             Self::Missing => "missing runs",
+            Self::NotTestable => "not testable at this budget",
         }
     }
 }
@@ -48,6 +51,9 @@ pub struct Comparison {
     pub difference: f64,
     pub interval: (f64, f64),
     pub p: f64,
+    /// The t statistic was undefined (no spread on either side, or in the paired
+    /// differences), so `p` is the exact permutation p and the interval is the point.
+    pub exact_only: bool,
     /// Holm-adjusted within the claim (equal to `p` where the protocol takes no Holm step).
     pub p_adjusted: f64,
     pub permutation_p: f64,
@@ -78,11 +84,15 @@ pub(super) fn values(
         .unwrap_or_default()
 }
 
-/// The paper's std of `variant` on `task` (Tables 2 and 4), for the a priori detectable difference.
+/// The paper's std of `variant` on `task` (Tables 2 and 4), for the a priori detectable
+/// difference, as the sample std (ddof 1) the power computation takes: the tables' std is
+/// read as ddof 0 over their 5 runs (spec D-27), so it is scaled by √(5/4).
 pub(super) fn paper_std(task: &str, variant: &str) -> Option<f64> {
-    paper::mean_std(paper::TABLE2, task, variant)
+    let ddof0 = paper::mean_std(paper::TABLE2, task, variant)
         .or_else(|| paper::mean_std(paper::TABLE4, task, variant))
-        .map(|(_, s)| s)
+        .map(|(_, s)| s)?;
+    let runs = paper::RUNS as f64;
+    Some(ddof0 * (runs / (runs - 1.0)).sqrt())
 }
 
 /// Welch's comparison of `x` − `y` (or the paired one by seed), before the claim's Holm step.
@@ -106,13 +116,22 @@ pub(super) fn compare(
         return None;
     }
     let differences: Vec<f64> = a.iter().zip(&b).map(|(p, q)| p - q).collect();
-    let (difference, interval, p, permutation) = if by_seed {
-        let test = paired(&a, &b)?;
-        (test.difference, test.interval(ALPHA), test.p, sign_flip_p(&differences))
+    let (t_test, permutation) = if by_seed {
+        let test = paired(&a, &b).map(|t| (t.difference, t.interval(ALPHA), t.p));
+        (test, sign_flip_p(&differences))
     } else {
-        let test = welch_of(&a, &b)?;
-        (test.difference, test.interval(ALPHA), test.p, permutation_p(&a, &b))
+        let test = welch_of(&a, &b).map(|t| (t.difference, t.interval(ALPHA), t.p));
+        (test, permutation_p(&a, &b))
     };
+    // Without spread (both sides constant, or paired runs that differ by one constant on
+    // every seed, zero included, as ablations sharing C2HRL's streams can before their
+    // choices part) the t statistic is undefined: the exact permutation test, computed as a
+    // check otherwise, decides, and the interval is the observed difference alone.
+    let exact_only = t_test.is_none();
+    let (difference, interval, p) = t_test.unwrap_or_else(|| {
+        let d = mean(&a) - mean(&b);
+        (d, (d, d), permutation)
+    });
     let alpha = ALPHA / tests.max(1) as f64;
     let detectable = sigma.map_or(f64::NAN, |s| {
         if by_seed {
@@ -137,6 +156,7 @@ pub(super) fn compare(
         difference,
         interval,
         p,
+        exact_only,
         p_adjusted: p,
         permutation_p: permutation,
         detectable,
@@ -146,8 +166,9 @@ pub(super) fn compare(
 }
 
 /// The 95% bootstrap interval of std(x) / std(y) (ddof 0), each side's seeds resampled on its
-/// own (10,000 resamples, a stream named after the comparison; a resample with no spread on
-/// the second side, 5 · 5⁻⁵ of them at 5 seeds, is left out). NaN without two runs a side.
+/// own (10,000 resamples, a stream named after the comparison). A resample with no spread on
+/// the second side (5 · 5⁻⁵ of them at 5 seeds) has an infinite ratio, which sorts last and
+/// stays in; only 0/0 (no spread on either side) is left out. NaN without two runs a side.
 pub(super) fn std_ratio_interval(x: &[f64], y: &[f64], name: &str) -> (f64, f64) {
     use rand::Rng;
     if x.len() < 2 || y.len() < 2 {
@@ -162,7 +183,7 @@ pub(super) fn std_ratio_interval(x: &[f64], y: &[f64], name: &str) -> (f64, f64)
             let (a, b) = (draw(x), draw(y));
             std_ddof0(&a) / std_ddof0(&b)
         })
-        .filter(|r| r.is_finite())
+        .filter(|r| !r.is_nan())
         .collect();
     if ratios.is_empty() {
         return (f64::NAN, f64::NAN);

@@ -1,7 +1,9 @@
 //! C1–C6, each decided by its pre-registered test (the header of `experiments/claims.toml`).
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 
+use super::super::paper;
 use super::super::runs::{Iteration, Runs};
 use super::super::stats::{ALPHA, std_ddof0};
 use super::comparison::{Comparison, Verdict, compare, pooled, std_ratio_interval, values};
@@ -58,6 +60,9 @@ pub(super) fn behind_in_every_comparison(comparisons: &mut [Comparison], expecte
 /// C1: C2HRL above every baseline on each task.
 pub(super) fn c1(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     let final_of = |t: &str, v: &str| values(stats, t, v, |s| s.final_return);
+    let m = tasks.len() * BASELINES.len();
+    // The detectable difference at 0.05/m, Holm's strictest step over the claim's m tests
+    // (the protocol's rule for every claim; "supported" itself takes each at 0.05).
     let mut c1: Vec<Comparison> = pairs(tasks, &BASELINES)
         .filter_map(|(t, b)| {
             compare(
@@ -66,11 +71,11 @@ pub(super) fn c1(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
                 &final_of(t, b),
                 false,
                 pooled(t, "c2hrl", b),
-                1,
+                m,
             )
         })
         .collect();
-    let verdict = above_in_every_comparison(&mut c1, tasks.len() * BASELINES.len());
+    let verdict = above_in_every_comparison(&mut c1, m);
     // The secondary statistic beside it, descriptive (no Holm step, no verdict).
     let auc_of = |t: &str, v: &str| values(stats, t, v, |s| s.auc);
     c1.extend(pairs(tasks, &BASELINES).filter_map(|(t, b)| {
@@ -122,6 +127,7 @@ pub(super) fn c2(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
 /// C3: slower early than the paper's best baseline; the end is not testable here.
 pub(super) fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     let at_of = |t: &str, v: &str, k: usize| values(stats, t, v, move |s| s.at[k]);
+    let m = PAPER_BEST_BASELINE.iter().filter(|(t, _)| tasks.contains(t)).count();
     let mut c3: Vec<Comparison> = PAPER_BEST_BASELINE
         .iter()
         .filter(|(t, _)| tasks.contains(t))
@@ -132,11 +138,11 @@ pub(super) fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
                 &at_of(t, b, 0),
                 false,
                 pooled(t, "c2hrl", b),
-                2,
+                m,
             )
         })
         .collect();
-    let early = behind_in_every_comparison(&mut c3, 2);
+    let early = behind_in_every_comparison(&mut c3, m);
     // Descriptive: the same baseline later, and the other baseline at every third.
     let best_later =
         PAPER_BEST_BASELINE.iter().flat_map(|(t, b)| [(1, "200k"), (2, "300k")].map(|(k, x)| (t, b, k, x)));
@@ -158,12 +164,28 @@ pub(super) fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
         })
         .collect();
     c3.extend(later);
-    ClaimResult { id: "C3 (slower early)", verdict: early, comparisons: c3, note: "verdict of \"slower early\" (Holm over the two tasks); \"better at the end\" (1M) is not testable at this budget".into() }
+    ClaimResult {
+        id: "C3 (slower early)",
+        verdict: early,
+        comparisons: c3,
+        note: "Holm over the tasks; at 200k and 300k, and the other baseline, descriptive".into(),
+    }
+}
+
+/// C3's second part, "better at the end": the paper's end is 1M steps.
+pub(super) fn c3_end() -> ClaimResult {
+    ClaimResult {
+        id: "C3 (better at the end)",
+        verdict: Verdict::NotTestable,
+        comparisons: Vec::new(),
+        note: "the paper's end is 1M steps; the evidence so far is C3's comparisons at 200k and 300k and \
+               the C2HRL − best baseline difference curve"
+            .into(),
+    }
 }
 
 /// C4: ablations ahead at 100k, C2HRL ahead at 300k; paired by seed.
 pub(super) fn c4(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
-    let final_of = |t: &str, v: &str| values(stats, t, v, |s| s.final_return);
     let at_of = |t: &str, v: &str, k: usize| values(stats, t, v, move |s| s.at[k]);
     let mut c4: Vec<Comparison> = Vec::new();
     for t in tasks {
@@ -197,6 +219,19 @@ pub(super) fn c4(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     } else {
         Verdict::Inconclusive
     };
+    ClaimResult {
+        id: "C4",
+        verdict,
+        comparisons: c4,
+        note: "Holm over the 8 paired tests: ablations ahead at 100k, C2HRL ahead at 300k".into(),
+    }
+}
+
+/// C4's Table 4 part, "a higher mean and a smaller std" at 1M: not testable here; the std
+/// (ddof 0) of `final` across seeds, C2HRL's against each ablation's, is reported with a
+/// bootstrap interval of the ratio, outside any verdict.
+pub(super) fn c4_spread(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
+    let final_of = |t: &str, v: &str| values(stats, t, v, |s| s.final_return);
     let stds: Vec<String> = pairs(tasks, &ABLATIONS)
         .map(|(t, a)| {
             let seeds = |v: &str| final_of(t, v).values().copied().collect::<Vec<_>>();
@@ -211,13 +246,10 @@ pub(super) fn c4(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
         })
         .collect();
     ClaimResult {
-        id: "C4",
-        verdict,
-        comparisons: c4,
-        note: format!(
-            "Holm over the 8 paired tests; the std part (Table 4, at 1M) is not testable here: {}",
-            stds.join("; ")
-        ),
+        id: "C4 (Table 4: higher mean, smaller std)",
+        verdict: Verdict::NotTestable,
+        comparisons: Vec::new(),
+        note: format!("Table 4 is at 1M steps; the std of `final` at this budget: {}", stds.join("; ")),
     }
 }
 
@@ -241,8 +273,15 @@ pub(super) fn top_agent(log: &[Iteration]) -> (Option<String>, f64, bool, bool) 
     (top, most as f64 / total.max(1) as f64, 2 * most > total, 2 * most < total)
 }
 
-/// C5: one agent takes most of the steps in every run (C5a), and which (C5b, in the note).
-pub(super) fn c5(runs: &Runs, tasks: &[&str]) -> ClaimResult {
+/// The iterations of `log` that end within `budget` steps (a cell extended past the
+/// experiment's budget is read as its first `budget` steps).
+fn within(log: &[Iteration], budget: usize) -> &[Iteration] {
+    &log[..log.partition_point(|i| i.total_steps as usize <= budget)]
+}
+
+/// C5: one agent takes most of the steps in every run (C5a), and which (C5b, in the note);
+/// beside each run, the paper's top agent for that seed number (Table 3, descriptive only).
+pub(super) fn c5(runs: &Runs, tasks: &[&str], budget: usize) -> ClaimResult {
     let mut lines = Vec::new();
     let (mut dominated, mut below, mut total) = (0, 0, 0);
     let mut c5b = Vec::new();
@@ -252,11 +291,16 @@ pub(super) fn c5(runs: &Runs, tasks: &[&str]) -> ClaimResult {
             .iter()
             .filter(|(k, _)| k.is(t, "c2hrl"))
             .map(|(k, log)| {
-                let (top, share, above, under) = top_agent(log);
+                let (top, share, above, under) = top_agent(within(log, budget));
                 total += 1;
                 dominated += usize::from(above);
                 below += usize::from(under);
-                lines.push(format!("{t} seed {}: {} {share:.2}", k.seed, top.as_deref().unwrap_or("(tie)")));
+                let paper_top = paper::table3_top(t, k.seed).unwrap_or("none");
+                lines.push(format!(
+                    "{t} seed {}: {} {share:.2} (paper: {paper_top})",
+                    k.seed,
+                    top.as_deref().unwrap_or("(tie)")
+                ));
                 (k.seed, top)
             })
             .collect();
@@ -297,19 +341,43 @@ pub(super) fn c5(runs: &Runs, tasks: &[&str]) -> ClaimResult {
 }
 
 /// C6: Hopper seeds where TD3 alone fails and the pool's TD3 learns (counts, no verdict).
-pub(super) fn c6(runs: &Runs, stats: &Statistics) -> ClaimResult {
+/// A seed with only one of the two runs is named as missing.
+pub(super) fn c6(runs: &Runs, stats: &Statistics, budget: usize) -> ClaimResult {
     let td3 = values(stats, "hopper", "td3", |s| s.final_return);
-    let mut seeds = Vec::new();
-    for (key, log) in runs.selections.iter().filter(|(k, _)| k.is("hopper", "c2hrl")) {
-        let pool_td3 = log.iter().rev().find(|i| i.agent_name == "td3").map(|i| i.fitness);
-        if let (Some(alone), Some(pooled)) = (td3.get(&key.seed), pool_td3) {
-            let shown = *alone < TD3_FAILS_BELOW && pooled > TD3_LEARNS_ABOVE;
-            seeds.push(format!(
-                "seed {}: TD3 alone {alone:.0}, in the pool {pooled:.0}{}",
-                key.seed,
-                if shown { " (shown)" } else { "" }
-            ));
-        }
+    let pool: BTreeMap<u64, Option<f64>> = runs
+        .selections
+        .iter()
+        .filter(|(k, _)| k.is("hopper", "c2hrl"))
+        .map(|(k, log)| {
+            let latest = within(log, budget).iter().rev().find(|i| i.agent_name == "td3").map(|i| i.fitness);
+            (k.seed, latest)
+        })
+        .collect();
+    let seeds: std::collections::BTreeSet<u64> = td3.keys().chain(pool.keys()).copied().collect();
+    let (mut lines, mut missing) = (Vec::new(), Vec::new());
+    let (mut fails, mut learns, mut both) = (0, 0, 0);
+    for seed in &seeds {
+        let (Some(alone), Some(Some(pooled))) = (td3.get(seed), pool.get(seed)) else {
+            missing.push(seed.to_string());
+            continue;
+        };
+        let (failed, learned) = (*alone < TD3_FAILS_BELOW, *pooled > TD3_LEARNS_ABOVE);
+        fails += usize::from(failed);
+        learns += usize::from(learned);
+        both += usize::from(failed && learned);
+        lines.push(format!(
+            "seed {seed}: TD3 alone {alone:.0}, in the pool {pooled:.0}{}",
+            if failed && learned { " (shown)" } else { "" }
+        ));
     }
-    ClaimResult { id: "C6", verdict: Verdict::Descriptive, comparisons: Vec::new(), note: seeds.join("; ") }
+    let complete = seeds.len() - missing.len();
+    let mut note = format!(
+        "of {complete} seeds: TD3 alone fails (final < {TD3_FAILS_BELOW:.0}) in {fails}, the pool's TD3 learns \
+         (latest FITNESS > {TD3_LEARNS_ABOVE:.0}) in {learns}, both in {both}; {}",
+        lines.join("; ")
+    );
+    if !missing.is_empty() {
+        let _ = write!(note, "; missing a run: seed {}", missing.join(", "));
+    }
+    ClaimResult { id: "C6", verdict: Verdict::Descriptive, comparisons: Vec::new(), note }
 }

@@ -16,7 +16,7 @@ use std::fmt::Write as _;
 use super::inference::holm;
 use super::runs::Runs;
 pub use comparison::{Comparison, Verdict};
-use decisions::{c1, c2, c3, c4, c5, c6};
+use decisions::{c1, c2, c3, c3_end, c4, c4_spread, c5, c6};
 pub use per_seed::PerSeed;
 use per_seed::statistics;
 
@@ -75,9 +75,11 @@ pub fn claims(
         c1(&stats, tasks),
         c2(&stats, tasks),
         c3(&stats, tasks),
+        c3_end(),
         c4(&stats, tasks),
-        c5(runs, tasks),
-        c6(runs, &stats),
+        c4_spread(&stats, tasks),
+        c5(runs, tasks, total),
+        c6(runs, &stats, total),
     ]
 }
 
@@ -96,12 +98,13 @@ pub fn cerl_secondary(
     let stats = statistics(runs, total, freq, reading);
     vec![
         secondary::c1_cerl(&stats, tasks),
-        secondary::c2_cerl(&stats, tasks),
+        secondary::c2_cerl(&stats, tasks, c2(&stats, tasks).verdict),
         secondary::c3_cerl(&stats, tasks),
     ]
 }
 
-/// The claims table in Markdown: a row per claim, both readings, then every comparison.
+/// The claims table in Markdown: a row per claim, both readings, then every comparison under
+/// each reading.
 #[must_use]
 pub fn markdown(fair: &[ClaimResult], paper_reading: &[ClaimResult]) -> String {
     let mut text = String::from(
@@ -110,32 +113,55 @@ pub fn markdown(fair: &[ClaimResult], paper_reading: &[ClaimResult]) -> String {
     for (f, p) in fair.iter().zip(paper_reading) {
         let _ = writeln!(text, "| {} | {} | {} | {} |", f.id, f.verdict.word(), p.verdict.word(), f.note);
     }
-    text.push_str(
-        "\n| claim | comparison | n | difference [95% CI] | p | p (Holm) | p (exact permutation) | P(X > Y) [95% CI] | \
-         detectable: a priori | post hoc |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
+    let _ = writeln!(
+        text,
+        "\nWith n = {SEEDS} a side, \"inconclusive\" is the expected outcome of a real but moderate difference, \
+         not evidence of no difference."
     );
-    for claim in fair {
-        for c in &claim.comparisons {
-            let _ = writeln!(
-                text,
-                "| {} | {} | {} vs {} | {:.0} [{:.0}, {:.0}] | {:.3} | {:.3} | {:.3} | {:.2} [{:.2}, {:.2}] | {:.0} | {:.0} |",
-                claim.id,
-                c.what,
-                c.n.0,
-                c.n.1,
-                c.difference,
-                c.interval.0,
-                c.interval.1,
-                c.p,
-                c.p_adjusted,
-                c.permutation_p,
-                c.improvement.point,
-                c.improvement.low,
-                c.improvement.high,
-                c.detectable,
-                c.detectable_observed
-            );
+    let readings = [
+        ("fair reading", fair, ""),
+        (
+            "paper's reading",
+            paper_reading,
+            " C2HRL's score exists only once every agent has a FITNESS, after the forced phase, so its `auc` \
+             (which needs every evaluation from the first) is missing under this reading.",
+        ),
+    ];
+    for (title, claims, remark) in readings {
+        let _ = writeln!(
+            text,
+            "\n#### Comparisons, {title}\n\nDifferences are x − y of the row's label.{remark}\n\n\
+             | claim | comparison | n | difference [95% CI] | p | p (Holm) | p (exact permutation) | P(X > Y) [95% CI] | \
+             detectable: a priori | post hoc |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+        );
+        for claim in claims {
+            for c in &claim.comparisons {
+                comparison_row(&mut text, claim.id, c);
+            }
         }
     }
     text
+}
+
+/// One comparison as a table row; a test decided by the exact permutation p alone (no spread,
+/// so no t statistic) says so, and its interval is the difference itself.
+fn comparison_row(text: &mut String, claim: &str, c: &Comparison) {
+    let p = if c.exact_only { format!("{:.3} (exact: no spread)", c.p) } else { format!("{:.3}", c.p) };
+    let _ = writeln!(
+        text,
+        "| {claim} | {} | {} vs {} | {:.0} [{:.0}, {:.0}] | {p} | {:.3} | {:.3} | {:.2} [{:.2}, {:.2}] | {:.0} | {:.0} |",
+        c.what,
+        c.n.0,
+        c.n.1,
+        c.difference,
+        c.interval.0,
+        c.interval.1,
+        c.p_adjusted,
+        c.permutation_p,
+        c.improvement.point,
+        c.improvement.low,
+        c.improvement.high,
+        c.detectable,
+        c.detectable_observed
+    );
 }

@@ -70,10 +70,14 @@ pub(super) fn paper_reading(log: &[Iteration], total: usize, freq: usize) -> Opt
     for iteration in log {
         latest_of.insert(&iteration.agent_name, iteration.fitness);
         if latest_of.len() == agents {
-            points.push((
-                iteration.total_steps as usize,
-                latest_of.values().copied().fold(f64::NEG_INFINITY, f64::max),
-            ));
+            // A FITNESS that is not a number makes the best one so too (a missing value,
+            // never skipped): `f64::max` alone would pass over it.
+            let best = latest_of
+                .values()
+                .copied()
+                .reduce(|a, b| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) })
+                .unwrap_or(f64::NAN);
+            points.push((iteration.total_steps as usize, best));
         }
     }
     per_seed(&points, total, freq)

@@ -17,7 +17,8 @@ pub(super) fn c1_cerl(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
         .iter()
         .filter_map(|t| {
             let what = format!("{t}: C2HRL − CERL (final)");
-            compare(what, &final_of(t, "c2hrl"), &final_of(t, CERL), false, pooled(t, "c2hrl", CERL), 1)
+            let sigma = pooled(t, "c2hrl", CERL);
+            compare(what, &final_of(t, "c2hrl"), &final_of(t, CERL), false, sigma, tasks.len())
         })
         .collect();
     let verdict = above_in_every_comparison(&mut comparisons, tasks.len());
@@ -26,8 +27,9 @@ pub(super) fn c1_cerl(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
 }
 
 /// C2-CERL: with CERL among the baselines, contradicted if CERL is significantly above both
-/// TD3 and SAC on both tasks (Holm over the four); otherwise the primary C2 stands.
-pub(super) fn c2_cerl(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
+/// TD3 and SAC on both tasks (Holm over the four); otherwise the primary C2's verdict
+/// (`primary`) stands, marked as not contradicted by CERL.
+pub(super) fn c2_cerl(stats: &Statistics, tasks: &[&str], primary: Verdict) -> ClaimResult {
     let final_of = |t: &str, v: &str| values(stats, t, v, |s| s.final_return);
     let m = tasks.len() * 2;
     let mut comparisons: Vec<Comparison> = tasks
@@ -44,10 +46,7 @@ pub(super) fn c2_cerl(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     } else if comparisons.iter().all(|c| c.significant() && c.difference > 0.0) {
         (Verdict::Contradicted, "CERL is best on every task (Holm over the four)".to_owned())
     } else {
-        (
-            Verdict::Descriptive,
-            "not contradicted by CERL: the primary C2's verdict stands (Holm over the four)".to_owned(),
-        )
+        (primary, "the primary C2's verdict, not contradicted by CERL (Holm over the four)".to_owned())
     };
     ClaimResult { id: "C2-CERL", verdict, comparisons, note }
 }

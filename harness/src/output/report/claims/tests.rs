@@ -77,13 +77,81 @@ fn each_claim_follows_its_pre_registered_test() {
     assert_eq!(verdict("C5"), Verdict::Supported, "every run's top agent holds 27 of 30 iterations or more");
     assert!(results.iter().find(|r| r.id == "C5").unwrap().note.contains("C5b supported"));
     assert_eq!(verdict("C6"), Verdict::Descriptive);
-    let c4 = &results.iter().find(|r| r.id == "C4").unwrap().note;
-    assert!(c4.contains("ratio") && !c4.contains("NaN"), "{c4}");
+    // The parts the paper states at 1M have rows of their own, never a test.
+    assert_eq!(verdict("C3 (better at the end)"), Verdict::NotTestable);
+    assert_eq!(verdict("C4 (Table 4: higher mean, smaller std)"), Verdict::NotTestable);
+    let spread = &results.iter().find(|r| r.id.starts_with("C4 (Table 4")).unwrap().note;
+    assert!(spread.contains("ratio") && !spread.contains("NaN"), "{spread}");
     let c1 = &results[0].comparisons;
     assert_eq!(c1.len(), 8, "four on final, four on auc");
     let c1 = &c1[..4];
     assert!(c1.iter().all(|c| c.n == (5, 5) && c.permutation_p < 0.01 && c.detectable.is_finite()));
     assert!(c1.iter().all(|c| c.improvement.point == 1.0 && c.detectable_observed < c.difference));
+    assert!(c1.iter().all(|c| !c.exact_only));
+    // C1's detectable difference is at 0.05/4 (Holm's strictest step over its four tests), on
+    // the paper's std made a sample std: Hopper, C2HRL 125 and SAC 139 (ddof 0 over 5 runs).
+    let sigma = (f64::midpoint(125.0_f64.powi(2), 139.0_f64.powi(2)) * 5.0 / 4.0).sqrt();
+    let expected = crate::output::report::inference::detectable_difference(sigma, 5, 5, 0.05 / 4.0, 0.8);
+    let hopper_sac = c1.iter().find(|c| c.what.starts_with("hopper: C2HRL − sac")).unwrap();
+    assert!((hopper_sac.detectable - expected).abs() < 1e-9, "{} against {expected}", hopper_sac.detectable);
+    // C5 names the paper's top agent of each seed beside ours (Table 3: Hopper seed 2, SAC).
+    let c5 = &results.iter().find(|r| r.id == "C5").unwrap().note;
+    assert!(c5.contains("hopper seed 2: td3 0.93 (paper: sac)"), "{c5}");
+    // C6 counts: TD3 alone ends near 1,000, not below it, so it fails in no seed.
+    let c6 = &results.iter().find(|r| r.id == "C6").unwrap().note;
+    assert!(c6.starts_with("of 5 seeds: TD3 alone fails (final < 1000) in 0"), "{c6}");
+}
+
+/// An ablation that is C2HRL's run to the bit up to 100k (they share every stream until
+/// their choices part) has no spread in its paired differences there: the exact sign-flip
+/// test decides (p = 1 for no difference), not a missing comparison; nor a constant shift.
+#[test]
+fn a_comparison_without_spread_is_decided_by_the_exact_test() {
+    let mut runs = runs();
+    for task in ["hopper", "walker2d"] {
+        for seed in 0..5_u64 {
+            let c2hrl = runs.curves[&RunKey::new(task, "c2hrl", seed)].clone();
+            let shifted: Vec<EvalPoint> =
+                c2hrl.iter().map(|p| EvalPoint { mean_return: p.mean_return + 50.0, ..p.clone() }).collect();
+            runs.curves.insert(RunKey::new(task, "c2hrl-gc", seed), c2hrl);
+            runs.curves.insert(RunKey::new(task, "c2hrl-hm", seed), shifted);
+        }
+    }
+    let results = claims(&runs, &["hopper", "walker2d"], (TOTAL, FREQ), Reading::Fair);
+    let c4 = results.iter().find(|r| r.id == "C4").unwrap();
+    assert_eq!(c4.comparisons.len(), 8, "no comparison missing");
+    assert_ne!(c4.verdict, Verdict::Missing);
+    let row = |what: &str| c4.comparisons.iter().find(|c| c.what == what).unwrap();
+    let same = row("hopper: c2hrl-gc − C2HRL (at 100k, paired)");
+    assert!(same.exact_only && same.p == 1.0 && same.interval == (0.0, 0.0), "{same:?}");
+    // Five equal differences of 50: only the two all-same-sign flips are as extreme, 2/32.
+    let shift = row("hopper: c2hrl-hm − C2HRL (at 100k, paired)");
+    assert!(shift.exact_only && (shift.p - 2.0 / 32.0).abs() < 1e-12, "{shift:?}");
+    assert!((shift.difference - 50.0).abs() < 1e-9 && shift.interval.0 == shift.interval.1, "{shift:?}");
+    let table = markdown(&results, &results);
+    assert!(table.contains("(exact: no spread)"), "{table}");
+}
+
+/// A FITNESS that is not a number makes the paper's reading missing from there on, and the
+/// claims that need it missing, instead of passing over it.
+#[test]
+fn a_fitness_that_is_not_a_number_is_missing_under_the_paper_s_reading() {
+    let mut runs = runs();
+    let log = runs.selections.get_mut(&RunKey::new("hopper", "c2hrl", 0)).unwrap();
+    log.last_mut().unwrap().fitness = f64::NAN;
+    let read = paper_reading(&runs.selections[&RunKey::new("hopper", "c2hrl", 0)], TOTAL, FREQ).unwrap();
+    assert!(read.final_return.is_nan(), "{read:?}");
+    let results = claims(&runs, &["hopper", "walker2d"], (TOTAL, FREQ), Reading::Paper);
+    assert_eq!(results[0].verdict, Verdict::Missing, "C1 lacks Hopper seed 0's C2HRL");
+}
+
+/// The std ratio's interval keeps the resamples whose second side has no spread (an
+/// infinite ratio, the largest draws): here a third of them, so the upper bound is infinite.
+#[test]
+fn the_std_ratio_interval_keeps_infinite_ratios() {
+    let (low, high) =
+        comparison::std_ratio_interval(&[1.0, 2.0, 3.0, 4.0, 5.0], &[1.0, 1.0, 1.0, 1.0, 2.0], "t");
+    assert!(low.is_finite() && high == f64::INFINITY, "[{low}, {high}]");
 }
 
 /// The paper's reading replaces C2HRL's curve by the best latest FITNESS of its log
@@ -106,7 +174,8 @@ fn the_paper_s_reading_comes_from_the_iteration_log_and_reversals_are_named() {
     }
     let results = claims(&reversed, &["hopper", "walker2d"], (TOTAL, FREQ), Reading::Fair);
     assert_eq!(results[0].verdict, Verdict::Reversed);
-    assert_eq!(results[3].verdict, Verdict::Contradicted, "C2HRL below its ablations at 300k");
+    let c4 = results.iter().find(|r| r.id == "C4").unwrap();
+    assert_eq!(c4.verdict, Verdict::Contradicted, "C2HRL below its ablations at 300k");
     let mut missing = runs;
     missing.curves.retain(|k, _| k.variant != "sac");
     assert_eq!(
@@ -162,4 +231,16 @@ fn cerl_s_secondary_analysis_follows_its_pre_registered_tests() {
     assert_eq!(verdict("C3-CERL"), Verdict::Supported);
     let primary = claims(&runs, &["hopper", "walker2d"], grid, Reading::Fair);
     assert_eq!(primary[1].verdict, Verdict::Supported, "CERL never changes the primary C2");
+
+    // CERL between TD3 and SAC: C2-CERL is the primary C2's verdict, not contradicted.
+    for task in ["hopper", "walker2d"] {
+        for seed in 0..5_u64 {
+            let wobble = ((seed * 7 + 11) % 5) as f64 * 20.0;
+            runs.curves.insert(RunKey::new(task, "cerl", seed), curve(|_| 1_250.0, wobble));
+        }
+    }
+    let results = cerl_secondary(&runs, &["hopper", "walker2d"], grid, Reading::Fair);
+    let c2 = results.iter().find(|r| r.id == "C2-CERL").unwrap();
+    assert_eq!(c2.verdict, Verdict::Supported, "{}", c2.note);
+    assert!(c2.note.contains("not contradicted by CERL"), "{}", c2.note);
 }
