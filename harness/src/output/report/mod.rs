@@ -325,10 +325,12 @@ fn claims_section(
     let grid = (experiment.total_steps, experiment.eval.freq_steps);
     let fair = claims::claims(runs, &scope.tasks, grid, claims::Reading::Fair);
     let paper_reading = claims::claims(runs, &scope.tasks, grid, claims::Reading::Paper);
+    // The primary analysis's cells (CERL's run last and have a section of their own below).
+    let primary_methods = scope.methods.iter().filter(|m| **m != "cerl").count();
     let missing = tables::completeness(
         runs,
-        |k| scope.expects(k),
-        scope.tasks.len() * scope.methods.len() * scope.seeds.len(),
+        |k| scope.expects(k) && k.variant != "cerl",
+        scope.tasks.len() * primary_methods * scope.seeds.len(),
     );
     let mut text = format!(
         "Each claim decided by the test `{}`'s header fixed before the results existed; a claim counts as \
