@@ -75,7 +75,7 @@ fn scope<'a>(tasks: &[&'a str], methods: &[&'a str], seeds: &[u64]) -> Scope<'a>
         total_steps: 4_000,
         freq_steps: 1_000,
         eval_episodes: 2,
-        paper_profile: false,
+        at_papers_budget: false,
         std_ddof: 0,
     }
 }
@@ -277,7 +277,7 @@ fn the_sample_std_is_printed_under_std_ddof_1() {
 fn at_the_papers_budget_table2_tests_the_difference_and_bolds_only_a_separated_leader() {
     let runs = fixture();
     let mut paper_scope = scope(&["walker2d", "hopper"], &["c2hrl", "td3"], &[0, 1, 2]);
-    paper_scope.paper_profile = true;
+    paper_scope.at_papers_budget = true;
     let table = comparison_table(&runs, &paper_scope, "Table 2", paper::TABLE2);
     let headings: Vec<&str> = table.columns.iter().map(|c| c.heading.as_str()).collect();
     assert!(headings.contains(&"Δ vs paper") && headings.contains(&"p (Welch)"), "{headings:?}");

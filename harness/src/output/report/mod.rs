@@ -84,9 +84,18 @@ fn scope(experiment: &Experiment, id: TableId) -> Scope<'_> {
         total_steps: experiment.total_steps,
         freq_steps: experiment.eval.freq_steps,
         eval_episodes: experiment.eval.episodes,
-        paper_profile: experiment.profile == crate::experiment::PAPER_PROFILE && experiment.scale >= 1.0,
+        at_papers_budget: at_papers_budget(experiment),
         std_ddof: experiment.std_ddof,
     }
+}
+
+/// Whether the experiment's runs are the paper's (profile `paper`, unscaled, 1M steps), so
+/// that a gap to the paper's published numbers tests the reproduction. A paper-profile run
+/// stopped earlier (the claims experiment's 300k) has every setting but not the budget.
+fn at_papers_budget(experiment: &Experiment) -> bool {
+    experiment.profile == crate::experiment::PAPER_PROFILE
+        && experiment.scale >= 1.0
+        && experiment.total_steps == paper::BUDGET_STEPS
 }
 
 /// `report.confirmatory_seeds` among the seeds this profile runs (none under a profile
@@ -414,6 +423,15 @@ pub fn render(
              leave out `Δ vs paper`: only the `paper` profile tests a reproduction.\n",
             experiment.profile, experiment.scale
         );
+    } else if !at_papers_budget(experiment) {
+        let _ = writeln!(
+            readme,
+            "**A shorter budget.** Every setting is the paper's, but the runs stop at {} environment steps \
+             where the paper's ran to {}, so the tables leave out `Δ vs paper`: the gap to a number \
+             published at another budget is not a test.\n",
+            experiment.total_steps,
+            paper::BUDGET_STEPS
+        );
     }
     let _ = writeln!(readme, "{}\n", task_versions(experiment));
     let (path, profile) = (experiment.path.display(), &experiment.profile);
@@ -558,6 +576,19 @@ mod tests {
         // td3 paper2018 is the TD3 paper's code on every task, its per-task warm-up included.
         assert!(fidelity[..3].iter().all(|(_, text)| text.starts_with("same settings")), "{fidelity:?}");
         assert!(fidelity[3..].iter().all(|(_, text)| text.starts_with("differs: ")), "{fidelity:?}");
+    }
+
+    /// Only the paper's settings at the paper's budget are held against its numbers: the
+    /// claims experiment (the paper profile stopped at 300k) and a scaled profile are not.
+    #[test]
+    fn only_runs_of_the_papers_budget_are_tested_against_its_numbers() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+        let budget = |file: &str, profile: &str| {
+            at_papers_budget(&Experiment::load(&dir.join(file), profile).unwrap())
+        };
+        assert!(budget("table2.toml", "paper"));
+        assert!(!budget("table2.toml", "quick"));
+        assert!(!budget("claims.toml", "paper"), "300,000 steps are not the paper's 1,000,000");
     }
 
     #[test]

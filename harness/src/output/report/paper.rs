@@ -18,6 +18,10 @@ pub const TABLE1: &[(&str, &str, f64)] = &[
 /// Runs behind each of the paper's Table 2 and Table 4 numbers (five seeds, §9).
 pub const RUNS: usize = 5;
 
+/// The environment steps of each run behind the paper's Tables 2–4 (its §6.1: 1M steps per
+/// run, every method): only runs of this length are held against those numbers as a test.
+pub const BUDGET_STEPS: usize = 1_000_000;
+
 /// Table 2: mean ± std (ddof 0) over 5 seeds of the per-run max average return.
 pub const TABLE2: &[(&str, &str, f64, f64)] = &[
     ("humanoid", "c2hrl", 5300.0, 98.0),

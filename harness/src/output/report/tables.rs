@@ -112,9 +112,10 @@ pub struct Scope<'a> {
     /// The evaluation grid's step (for the mean curve, §9 D-26).
     pub freq_steps: usize,
     pub eval_episodes: usize,
-    /// Whether this is the paper's budget (profile `paper`, scale 1), where a difference to
-    /// the paper's numbers is a test of the reproduction.
-    pub paper_profile: bool,
+    /// Whether the runs have the paper's settings and budget (profile `paper`, scale 1, and
+    /// `paper::BUDGET_STEPS` steps), where a difference to the paper's numbers is a test of
+    /// the reproduction; a shorter run of the same settings is not.
+    pub at_papers_budget: bool,
     /// `metrics.std_ddof` of every printed std over runs (0: population, 1: sample).
     pub std_ddof: usize,
 }
@@ -202,13 +203,13 @@ pub fn comparison_table(
              no estimate (the aggregate table pools all tasks instead)."
         );
     }
-    if scope.paper_profile {
+    if scope.at_papers_budget {
         notes.push_str(
             " Δ vs paper: our mean minus the paper's, with the p-value of Welch's t-test from both sides' mean, std \
              and n.",
         );
     } else {
-        notes.push_str(" No Δ vs paper: this profile's budget is not the paper's, so the gap is not a test.");
+        notes.push_str(" No Δ vs paper: these runs' budget is not the paper's, so the gap is not a test.");
     }
     let mut columns = vec![
         ColumnSpec::new("task", &["task"]),
@@ -217,7 +218,7 @@ pub fn comparison_table(
         ColumnSpec::new("max average return", &["max_average_mean", "max_average_std"]),
         ColumnSpec::new("paper", &["paper_mean", "paper_std"]),
     ];
-    if scope.paper_profile {
+    if scope.at_papers_budget {
         columns.push(ColumnSpec::new("Δ vs paper", &["difference"]));
         columns.push(ColumnSpec::new("p (Welch)", &["difference_p"]));
     }
@@ -251,7 +252,7 @@ pub fn comparison_table(
                 Entry::mean_std(shown(ours)).bold(bold.is_some_and(|(b, _)| b == i)),
                 Entry::mean_std(theirs),
             ];
-            if scope.paper_profile {
+            if scope.at_papers_budget {
                 let test = s.as_ref().zip(theirs).and_then(|(s, (mean, std_ddof0))| {
                     welch(s.summary, Summary { mean, std_ddof0, n: paper::RUNS })
                 });

@@ -143,15 +143,46 @@ pub(super) fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
         })
         .collect();
     let early = behind_in_every_comparison(&mut c3, m);
-    // Descriptive: the same baseline later, and the other baseline at every third.
-    let best_later =
-        PAPER_BEST_BASELINE.iter().flat_map(|(t, b)| [(1, "200k"), (2, "300k")].map(|(k, x)| (t, b, k, x)));
-    let other = OTHER_BASELINE
+    // Descriptive: the other baseline at 100k.
+    c3.extend(later_comparisons(stats, tasks, &OTHER_BASELINE, &[(0, "100k")]));
+    ClaimResult {
+        id: "C3 (slower early)",
+        verdict: early,
+        comparisons: c3,
+        note: "Holm over the tasks; the other baseline, descriptive".into(),
+    }
+}
+
+/// C3's second part, "better at the end": the paper's end is 1M steps, so it is not tested;
+/// both baselines at 200k and 300k are its evidence so far, descriptive.
+pub(super) fn c3_end(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
+    let later = [(1, "200k"), (2, "300k")];
+    let mut comparisons = later_comparisons(stats, tasks, &PAPER_BEST_BASELINE, &later);
+    comparisons.extend(later_comparisons(stats, tasks, &OTHER_BASELINE, &later));
+    ClaimResult {
+        id: "C3 (better at the end)",
+        verdict: Verdict::NotTestable,
+        comparisons,
+        note:
+            "the paper's end is 1M steps; the evidence so far: both baselines at 200k and 300k (descriptive) \
+               and the C2HRL − best baseline difference curve"
+                .into(),
+    }
+}
+
+/// C2HRL against one baseline per task on `at(x)` for the given points (index into `at`,
+/// label), each descriptive (its own test, no Holm step).
+fn later_comparisons(
+    stats: &Statistics,
+    tasks: &[&str],
+    baselines: &[(&str, &str)],
+    points: &[(usize, &str)],
+) -> Vec<Comparison> {
+    let at_of = |t: &str, v: &str, k: usize| values(stats, t, v, move |s| s.at[k]);
+    baselines
         .iter()
-        .flat_map(|(t, b)| [(0, "100k"), (1, "200k"), (2, "300k")].map(|(k, x)| (t, b, k, x)));
-    let later: Vec<Comparison> = best_later
-        .chain(other)
-        .filter(|(t, ..)| tasks.contains(t))
+        .filter(|(t, _)| tasks.contains(t))
+        .flat_map(|(t, b)| points.iter().map(move |&(k, x)| (*t, *b, k, x)))
         .filter_map(|(t, b, k, x)| {
             compare(
                 format!("{t}: C2HRL − {b} (at {x}, descriptive)"),
@@ -162,26 +193,7 @@ pub(super) fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
                 1,
             )
         })
-        .collect();
-    c3.extend(later);
-    ClaimResult {
-        id: "C3 (slower early)",
-        verdict: early,
-        comparisons: c3,
-        note: "Holm over the tasks; at 200k and 300k, and the other baseline, descriptive".into(),
-    }
-}
-
-/// C3's second part, "better at the end": the paper's end is 1M steps.
-pub(super) fn c3_end() -> ClaimResult {
-    ClaimResult {
-        id: "C3 (better at the end)",
-        verdict: Verdict::NotTestable,
-        comparisons: Vec::new(),
-        note: "the paper's end is 1M steps; the evidence so far is C3's comparisons at 200k and 300k and \
-               the C2HRL − best baseline difference curve"
-            .into(),
-    }
+        .collect()
 }
 
 /// C4: ablations ahead at 100k, C2HRL ahead at 300k; paired by seed.

@@ -75,7 +75,7 @@ pub fn claims(
         c1(&stats, tasks),
         c2(&stats, tasks),
         c3(&stats, tasks),
-        c3_end(),
+        c3_end(&stats, tasks),
         c4(&stats, tasks),
         c4_spread(&stats, tasks),
         c5(runs, tasks, total),
@@ -130,7 +130,7 @@ pub fn markdown(fair: &[ClaimResult], paper_reading: &[ClaimResult]) -> String {
     for (title, claims, remark) in readings {
         let _ = writeln!(
             text,
-            "\n#### Comparisons, {title}\n\nDifferences are x − y of the row's label.{remark}\n\n\
+            "\n### Comparisons, {title}\n\nDifferences are x − y of the row's label.{remark}\n\n\
              | claim | comparison | n | difference [95% CI] | p | p (Holm) | p (exact permutation) | P(X > Y) [95% CI] | \
              detectable: a priori | post hoc |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
         );

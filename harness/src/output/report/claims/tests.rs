@@ -79,6 +79,12 @@ fn each_claim_follows_its_pre_registered_test() {
     assert_eq!(verdict("C6"), Verdict::Descriptive);
     // The parts the paper states at 1M have rows of their own, never a test.
     assert_eq!(verdict("C3 (better at the end)"), Verdict::NotTestable);
+    // Its evidence so far is both baselines at 200k and 300k, apart from "slower early"'s.
+    let part = |id: &str| &results.iter().find(|r| r.id == id).unwrap().comparisons;
+    let end: Vec<&str> = part("C3 (better at the end)").iter().map(|c| c.what.as_str()).collect();
+    assert_eq!(end.len(), 8, "{end:?}");
+    assert!(end.iter().all(|w| w.contains("at 200k, descriptive") || w.contains("at 300k, descriptive")));
+    assert!(part("C3 (slower early)").iter().all(|c| c.what.contains("at 100k")));
     assert_eq!(verdict("C4 (Table 4: higher mean, smaller std)"), Verdict::NotTestable);
     let spread = &results.iter().find(|r| r.id.starts_with("C4 (Table 4")).unwrap().note;
     assert!(spread.contains("ratio") && !spread.contains("NaN"), "{spread}");

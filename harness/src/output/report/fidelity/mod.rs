@@ -399,7 +399,7 @@ mod tests {
             total_steps,
             freq_steps: 5_000,
             eval_episodes: 10,
-            paper_profile: true,
+            at_papers_budget: true,
             std_ddof: 0,
         }
     }

@@ -13,13 +13,19 @@ use super::{
     pixels, plot_error, row_label, steps_label, text_px, title_px,
 };
 
-/// Decimals that tell apart the ticks of an axis spanning `span`.
+/// Decimals that tell apart the ticks of an axis spanning `span` with at most five labels:
+/// as many as the tick step needs (plotters steps by 1, 2 or 5 × 10^k), no more, so that
+/// the labels of a narrow panel do not run into each other ("0.4", not "0.40").
 fn decimals(span: f64) -> usize {
-    match span.abs() {
-        s if s < 0.5 => 2,
-        s if s < 5.0 => 1,
-        _ => 0,
+    let raw = span.abs() / 5.0;
+    if !(raw.is_finite() && raw > 0.0) {
+        return 0;
     }
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * magnitude).find(|&s| s >= raw * (1.0 - 1e-9));
+    let step = step.unwrap_or(10.0 * magnitude);
+    // A step of 0.5 or 0.05 needs one more decimal than its power of ten.
+    (-step.log10()).ceil().max(0.0) as usize
 }
 
 /// A value range covering `intervals`, with a margin.
@@ -295,5 +301,19 @@ impl Figure for Bands {
                 .map_err(plot_error)?;
         }
         draw_legend(&legend, &self.legend())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn tick_labels_carry_the_decimals_their_step_needs() {
+        // A span of 0.45 over five labels steps by 0.1: one decimal.
+        assert_eq!(super::decimals(0.45), 1);
+        assert_eq!(super::decimals(0.2), 2, "steps of 0.05");
+        assert_eq!(super::decimals(3.0), 0, "steps of 1");
+        assert_eq!(super::decimals(2.0), 1, "steps of 0.5");
+        assert_eq!(super::decimals(300_000.0), 0);
+        assert_eq!(super::decimals(0.0), 0);
     }
 }
