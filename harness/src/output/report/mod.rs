@@ -98,6 +98,29 @@ fn at_papers_budget(experiment: &Experiment) -> bool {
         && experiment.total_steps == paper::BUDGET_STEPS
 }
 
+/// Why a run's tables leave out `Δ vs paper`, when they do: a reduced profile, or the
+/// paper's settings stopped before the paper's budget.
+fn budget_note(experiment: &Experiment) -> Option<String> {
+    if experiment.scale < 1.0 {
+        Some(format!(
+            "**A reduced run.** Profile `{}` gives every method {}× the paper's budget (every step-based \
+             parameter scaled alike), so its returns are far below the paper's at 1M steps, and the tables \
+             leave out `Δ vs paper`: only the `paper` profile tests a reproduction.",
+            experiment.profile, experiment.scale
+        ))
+    } else if at_papers_budget(experiment) {
+        None
+    } else {
+        Some(format!(
+            "**A shorter budget.** Every setting is the paper's, but the runs stop at {} environment steps \
+             where the paper's ran to {}, so the tables leave out `Δ vs paper`: the gap to a number \
+             published at another budget is not a test.",
+            experiment.total_steps,
+            paper::BUDGET_STEPS
+        ))
+    }
+}
+
 /// `report.confirmatory_seeds` among the seeds this profile runs (none under a profile
 /// that runs none of them, so that no column claims seeds that did not run).
 fn confirmatory_seeds(experiment: &Experiment) -> Vec<u64> {
@@ -342,10 +365,24 @@ fn claims_section(
         scope.tasks.len() * primary_methods * scope.seeds.len(),
     );
     let mut text = format!(
-        "Each claim decided by the test `{}`'s header fixed before the results existed; a claim counts as \
-         supported only under the fair reading (every method's curve measured by one rule).{missing}\n\n{}",
+        "Each claim decided by the test `{}`'s header fixed before the results were opened; a claim counts as \
+         supported only under the fair reading (every method's curve measured by one rule). The baselines of \
+         C1–C3 are TD3 and SAC; CERL, also in the paper's Table 2, is the secondary analysis below.{missing}\n\n{}",
         experiment.path.display(),
         claims::markdown(&fair, &paper_reading)
+    );
+    let primary: Vec<&str> = scope.methods.iter().copied().filter(|m| *m != "cerl").collect();
+    let _ = write!(
+        text,
+        "\n### Every run's statistics, fair reading\n\nPer seed, in seed order: `final` (the mean of the last 10 \
+         evaluations), `at(x)` (the mean of the evaluations at x − {}, x − {} and x) and `auc` (the mean of the \
+         evaluations at {}, {}, ..., {}).\n\n{}",
+        2 * grid.1,
+        grid.1,
+        grid.1,
+        2 * grid.1,
+        grid.0,
+        claims::per_seed_markdown(runs, &scope.tasks, grid, &primary)
     );
     if scope.methods.contains(&"cerl") {
         // CERL's cells run last and may be missing: the section says which, and how to price them.
@@ -415,23 +452,8 @@ pub fn render(
             ""
         }
     );
-    if experiment.scale < 1.0 {
-        let _ = writeln!(
-            readme,
-            "**A reduced run.** Profile `{}` gives every method {}× the paper's budget (every step-based \
-             parameter scaled alike), so its returns are far below the paper's at 1M steps, and the tables \
-             leave out `Δ vs paper`: only the `paper` profile tests a reproduction.\n",
-            experiment.profile, experiment.scale
-        );
-    } else if !at_papers_budget(experiment) {
-        let _ = writeln!(
-            readme,
-            "**A shorter budget.** Every setting is the paper's, but the runs stop at {} environment steps \
-             where the paper's ran to {}, so the tables leave out `Δ vs paper`: the gap to a number \
-             published at another budget is not a test.\n",
-            experiment.total_steps,
-            paper::BUDGET_STEPS
-        );
+    if let Some(note) = budget_note(experiment) {
+        let _ = writeln!(readme, "{note}\n");
     }
     let _ = writeln!(readme, "{}\n", task_versions(experiment));
     let (path, profile) = (experiment.path.display(), &experiment.profile);
@@ -448,7 +470,13 @@ pub fn render(
     commits.sort();
     commits.dedup();
     if !commits.is_empty() {
-        let _ = writeln!(readme, "Computed by c2hrl at commit(s) {}.\n", commits.join(", "));
+        let _ = writeln!(
+            readme,
+            "Computed by c2hrl at commit(s) {}; rendered by the build of commit {}{}.\n",
+            commits.join(", "),
+            env!("C2HRL_GIT_COMMIT"),
+            if env!("C2HRL_GIT_DIRTY") == "true" { " (with uncommitted changes)" } else { "" }
+        );
     }
     let (fidelity_rows, references) = fidelity_parts(experiment, &runs);
     let (comparisons, normaliser) = tables_section(experiment, &runs, &fidelity_rows, dir, &mut readme)?;

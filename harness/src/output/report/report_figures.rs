@@ -435,7 +435,11 @@ pub fn claims(
          C2HRL − the paper's best baseline on that task (Table 2: SAC on Hopper, TD3 on Walker2d) with Welch's \
          95% t-interval at each step (pointwise, the interval the claims table gives each comparison; a step \
          needs 2 runs of each): C3's evidence for \"better at the end\", reported and not tested. The curve's \
-         points are single evaluations, not the claims' `final` or `at(x)` (means of several).\n"
+         points are single evaluations, not the claims' `final` or `at(x)` (means of several). The first two \
+         figures shade a 95% percentile bootstrap interval of each mean curve (10000 resamples of whole runs), \
+         which with 5 runs is narrower than a t-interval: read it as descriptive. Every interval is pointwise, \
+         with no correction across steps, and neighbouring points are not independent (C2HRL's deployed \
+         policy changes once an iteration, so two evaluations in a row often evaluate the same policy).\n"
     );
     for task in experiment.tasks() {
         let task = task.name();

@@ -216,7 +216,11 @@ pub fn comparison_table(
         ColumnSpec::new("method", &["method"]),
         ColumnSpec::new("n", &["n"]),
         ColumnSpec::new("max average return", &["max_average_mean", "max_average_std"]),
-        ColumnSpec::new("paper", &["paper_mean", "paper_std"]),
+        // At another budget the paper's column says which budget it is from.
+        ColumnSpec::new(
+            if scope.at_papers_budget { "paper" } else { "paper (1M steps)" },
+            &["paper_mean", "paper_std"],
+        ),
     ];
     if scope.at_papers_budget {
         columns.push(ColumnSpec::new("Δ vs paper", &["difference"]));

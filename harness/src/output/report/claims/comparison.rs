@@ -48,6 +48,8 @@ impl Verdict {
 pub struct Comparison {
     pub what: String,
     pub n: (usize, usize),
+    /// Paired by seed (C2HRL against an ablation sharing its streams): `n` counts pairs.
+    pub paired: bool,
     pub difference: f64,
     pub interval: (f64, f64),
     pub p: f64,
@@ -152,6 +154,7 @@ pub(super) fn compare(
         improvement_interval(std::slice::from_ref(&a), std::slice::from_ref(&b), RESAMPLES, &mut rng);
     Some(Comparison {
         n: (a.len(), b.len()),
+        paired: by_seed,
         what,
         difference,
         interval,

@@ -130,9 +130,12 @@ pub fn markdown(fair: &[ClaimResult], paper_reading: &[ClaimResult]) -> String {
     for (title, claims, remark) in readings {
         let _ = writeln!(
             text,
-            "\n### Comparisons, {title}\n\nDifferences are x − y of the row's label.{remark}\n\n\
+            "\n### Comparisons, {title}\n\nDifferences are x − y of the row's label. Paired rows (C2HRL against an \
+             ablation, by seed) give the paired t-test, the sign-flip permutation p and the paired detectable \
+             difference; their P(X > Y), like every other row's, compares all {pairs} pairs of runs, not seeds.{remark}\n\n\
              | claim | comparison | n | difference [95% CI] | p | p (Holm) | p (exact permutation) | P(X > Y) [95% CI] | \
-             detectable: a priori | post hoc |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+             detectable: a priori | post hoc |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+            pairs = SEEDS * SEEDS
         );
         for claim in claims {
             for c in &claim.comparisons {
@@ -143,16 +146,53 @@ pub fn markdown(fair: &[ClaimResult], paper_reading: &[ClaimResult]) -> String {
     text
 }
 
+/// Every run's protocol statistics under the fair reading, one row per task and method, the
+/// seeds in order: what each comparison above is computed from (with 5 runs a side, a reader
+/// should see them, not only their means).
+#[must_use]
+pub fn per_seed_markdown(
+    runs: &Runs,
+    tasks: &[&str],
+    (total, freq): (usize, usize),
+    methods: &[&str],
+) -> String {
+    let stats = statistics(runs, total, freq, Reading::Fair);
+    let thirds = [1, 2, 3].map(|k| k * total / 3 / freq * freq / 1_000);
+    let mut text = format!(
+        "| task | method | seeds | final | at({}k) | at({}k) | at({}k) | auc |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+        thirds[0], thirds[1], thirds[2]
+    );
+    let list = |values: Vec<f64>| values.iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", ");
+    for task in tasks {
+        for method in methods {
+            let Some(by_seed) = stats.get(&((*task).to_owned(), (*method).to_owned())) else { continue };
+            let seeds: Vec<String> = by_seed.keys().map(u64::to_string).collect();
+            let column = |f: &dyn Fn(&per_seed::PerSeed) -> f64| list(by_seed.values().map(f).collect());
+            let _ = writeln!(
+                text,
+                "| {task} | {} | {} | {} | {} | {} | {} | {} |",
+                super::style::display_name(method),
+                seeds.join(", "),
+                column(&|s| s.final_return),
+                column(&|s| s.at[0]),
+                column(&|s| s.at[1]),
+                column(&|s| s.at[2]),
+                column(&|s| s.auc),
+            );
+        }
+    }
+    text
+}
+
 /// One comparison as a table row; a test decided by the exact permutation p alone (no spread,
 /// so no t statistic) says so, and its interval is the difference itself.
 fn comparison_row(text: &mut String, claim: &str, c: &Comparison) {
     let p = if c.exact_only { format!("{:.3} (exact: no spread)", c.p) } else { format!("{:.3}", c.p) };
+    let n = if c.paired { format!("{} pairs", c.n.0) } else { format!("{} vs {}", c.n.0, c.n.1) };
     let _ = writeln!(
         text,
-        "| {claim} | {} | {} vs {} | {:.0} [{:.0}, {:.0}] | {p} | {:.3} | {:.3} | {:.2} [{:.2}, {:.2}] | {:.0} | {:.0} |",
+        "| {claim} | {} | {n} | {:.0} [{:.0}, {:.0}] | {p} | {:.3} | {:.3} | {:.2} [{:.2}, {:.2}] | {:.0} | {:.0} |",
         c.what,
-        c.n.0,
-        c.n.1,
         c.difference,
         c.interval.0,
         c.interval.1,

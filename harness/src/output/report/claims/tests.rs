@@ -136,6 +136,29 @@ fn a_comparison_without_spread_is_decided_by_the_exact_test() {
     assert!((shift.difference - 50.0).abs() < 1e-9 && shift.interval.0 == shift.interval.1, "{shift:?}");
     let table = markdown(&results, &results);
     assert!(table.contains("(exact: no spread)"), "{table}");
+    // A paired row counts pairs; an unpaired one both sides.
+    let paired_row = table.lines().find(|l| l.contains("(at 100k, paired)")).unwrap();
+    assert!(paired_row.contains("| 5 pairs |"), "{paired_row}");
+    assert!(table.lines().any(|l| l.contains("(final)") && l.contains("| 5 vs 5 |")), "{table}");
+}
+
+/// The per-seed table lists every primary method on every task, each seed's statistics in
+/// seed order, as the comparisons read them.
+#[test]
+fn every_run_s_statistics_are_listed_by_seed() {
+    let runs = runs();
+    let methods = ["c2hrl", "c2hrl-hm", "c2hrl-gc", "td3", "sac"];
+    let table = per_seed_markdown(&runs, &["hopper", "walker2d"], (TOTAL, FREQ), &methods);
+    assert!(
+        table.starts_with("| task | method | seeds | final | at(100k) | at(200k) | at(300k) | auc |"),
+        "{table}"
+    );
+    let stats = statistics(&runs, TOTAL, FREQ, Reading::Fair);
+    let hopper_td3 = &stats[&("hopper".to_owned(), "td3".to_owned())];
+    let finals: Vec<String> = hopper_td3.values().map(|s| format!("{:.0}", s.final_return)).collect();
+    let row = table.lines().find(|l| l.starts_with("| hopper | TD3 |")).unwrap();
+    assert!(row.contains(&format!("| 0, 1, 2, 3, 4 | {} |", finals.join(", "))), "{row}");
+    assert_eq!(table.lines().count(), 2 + 2 * methods.len(), "{table}");
 }
 
 /// A FITNESS that is not a number makes the paper's reading missing from there on, and the

@@ -71,7 +71,7 @@ impl DifferenceCurve {
         vec![LegendEntry {
             colour_of: self.minuend.clone(),
             label: format!(
-                "{} (n={}) − {} (n={}), pointwise 95% CI",
+                "{} (n={}) − {} (n={}), pointwise Welch 95% CI",
                 display_name(&self.minuend),
                 self.n.0,
                 display_name(&self.subtrahend),
