@@ -444,8 +444,10 @@ fn figures_render_as_png_and_svg_at_column_and_text_width() {
             aggregate::stratified_bootstrap(&strata, 500, &mut rng, |d| aggregate::fraction_above(d, &taus)),
         )],
         x: taus,
+        runs: vec![6],
     };
-    check_figure(dir, "profile", &profile, "fraction");
+    // The legend says how many runs each band is from.
+    check_figure(dir, "profile", &profile, "C2HRL (n=6)");
 }
 
 #[test]

@@ -269,8 +269,14 @@ pub fn aggregates(
         "### {title}: figures over all tasks\n\nNormalised scores (0 = uniform random policy, 1 = {} in the paper's \
          Table 2), 95% stratified-bootstrap intervals; n is each method's runs over all tasks. An interval drawn as a \
          dot has zero width: every resample gave the same value (with so few runs, or all of them past the reference), \
-         which is no certainty.\n",
-        normaliser.to.describe()
+         which is no certainty.{}\n",
+        normaliser.to.describe(),
+        // The median over tasks of the per-task means is their mean when there are two.
+        if scope.tasks.len() == 2 {
+            " With two tasks the median is the mean of the two, so it adds nothing."
+        } else {
+            ""
+        }
     );
     for kind in ScoreKind::ALL {
         score_figures((stem, title, kind), runs, scope, normaliser, (dir, readme, &mut files))?;
@@ -330,6 +336,7 @@ fn score_figures(
             })
             .collect(),
         x: taus.clone(),
+        runs: strata.iter().map(|(_, s)| s.iter().map(Vec::len).sum()).collect(),
     };
     add(dir, &format!("{stem}-profile-{}", kind.field()), "performance profile", &profile, readme, files)?;
     let pairs: Vec<(String, String, Interval)> = improvement_pairs(&scope.methods)
@@ -368,7 +375,7 @@ fn sample_efficiency(
     (dir, readme, files): (&Path, &mut String, &mut Vec<PathBuf>),
 ) -> Result<(), OutputError> {
     let steps = grid(scope.total_steps, scope.freq_steps);
-    let methods: Vec<(String, Vec<Interval>)> = scope
+    let methods: Vec<((String, Vec<Interval>), usize)> = scope
         .methods
         .iter()
         .filter_map(|m| {
@@ -390,9 +397,11 @@ fn sample_efficiency(
                 return None;
             }
             let mut rng = stream(0, &format!("report/sample-efficiency/{m}"));
-            Some(((*m).to_owned(), aggregate::iqm_curve(&curves, RESAMPLES, &mut rng)))
+            let n = curves.iter().map(Vec::len).sum::<usize>();
+            Some((((*m).to_owned(), aggregate::iqm_curve(&curves, RESAMPLES, &mut rng)), n))
         })
         .collect();
+    let (methods, runs): (Vec<(String, Vec<Interval>)>, Vec<usize>) = methods.into_iter().unzip();
     if !methods.is_empty() {
         let figure = Bands {
             title: "Sample efficiency".into(),
@@ -401,6 +410,7 @@ fn sample_efficiency(
             steps: true,
             x: steps.iter().map(|&s| s as f64).collect(),
             methods,
+            runs,
         };
         add(dir, &format!("{stem}-sample-efficiency"), "sample efficiency", &figure, readme, files)?;
     }

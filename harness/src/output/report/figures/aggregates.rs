@@ -236,11 +236,17 @@ pub struct Bands {
     pub steps: bool,
     pub x: Vec<f64>,
     pub methods: Vec<(String, Vec<Interval>)>,
+    /// Each method's runs over all tasks, in `methods`' order (its legend entry says n).
+    pub runs: Vec<usize>,
 }
 
 impl Bands {
     fn legend(&self) -> Vec<LegendEntry> {
-        method_entries(self.methods.iter().map(|(m, _)| m))
+        let mut entries = method_entries(self.methods.iter().map(|(m, _)| m));
+        for (entry, n) in entries.iter_mut().zip(&self.runs) {
+            entry.label = format!("{} (n={n})", entry.label);
+        }
+        entries
     }
 }
 
