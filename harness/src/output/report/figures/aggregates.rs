@@ -24,7 +24,7 @@ fn decimals(span: f64) -> usize {
     let magnitude = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * magnitude).find(|&s| s >= raw * (1.0 - 1e-9));
     let step = step.unwrap_or(10.0 * magnitude);
-    // A step of 0.5 or 0.05 needs one more decimal than its power of ten.
+    // −log10 of the step, rounded up: 1 → 0, 0.5 → 1, 0.2 → 1, 0.05 → 2.
     (-step.log10()).ceil().max(0.0) as usize
 }
 
