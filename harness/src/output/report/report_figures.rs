@@ -302,9 +302,11 @@ fn score_figures(
     if strata.is_empty() {
         return Ok(());
     }
+    // Each method's runs over all tasks, which every figure below states as its n.
+    let run_counts: Vec<usize> = strata.iter().map(|(_, s)| s.iter().map(Vec::len).sum()).collect();
     let estimates = IntervalEstimates {
         title: format!("{title}, {} (normalised), 95% CIs", kind.name()),
-        runs: strata.iter().map(|(_, s)| s.iter().map(Vec::len).sum()).collect(),
+        runs: run_counts.clone(),
         methods: strata
             .iter()
             .map(|(m, s)| {
@@ -336,7 +338,7 @@ fn score_figures(
             })
             .collect(),
         x: taus.clone(),
-        runs: strata.iter().map(|(_, s)| s.iter().map(Vec::len).sum()).collect(),
+        runs: run_counts.clone(),
     };
     add(dir, &format!("{stem}-profile-{}", kind.field()), "performance profile", &profile, readme, files)?;
     let pairs: Vec<(String, String, Interval)> = improvement_pairs(&scope.methods)
@@ -349,9 +351,8 @@ fn score_figures(
         })
         .collect();
     if !pairs.is_empty() {
-        let runs: Vec<usize> = strata.iter().map(|(_, s)| s.iter().map(Vec::len).sum()).collect();
         let (fewest, most) =
-            (runs.iter().min().copied().unwrap_or(0), runs.iter().max().copied().unwrap_or(0));
+            (run_counts.iter().min().copied().unwrap_or(0), run_counts.iter().max().copied().unwrap_or(0));
         let n = if fewest == most { format!("n={most}") } else { format!("n={fewest}–{most}") };
         let figure = Improvements { title: format!("P(X > Y), {} ({n} runs a method)", kind.name()), pairs };
         add(

@@ -121,6 +121,16 @@ pub struct Scope<'a> {
 }
 
 impl Scope<'_> {
+    /// The heading of the paper's column: at another budget it says which budget the
+    /// paper's numbers are from.
+    fn papers_heading(&self) -> String {
+        if self.at_papers_budget {
+            "paper".to_owned()
+        } else {
+            format!("paper ({}M steps)", paper::BUDGET_STEPS / 1_000_000)
+        }
+    }
+
     pub(super) fn describe(&self) -> String {
         let seeds: Vec<String> = self.seeds.iter().map(u64::to_string).collect();
         format!("profile {}, {} env steps per run, seeds {}", self.profile, self.total_steps, seeds.join(","))
@@ -216,11 +226,7 @@ pub fn comparison_table(
         ColumnSpec::new("method", &["method"]),
         ColumnSpec::new("n", &["n"]),
         ColumnSpec::new("max average return", &["max_average_mean", "max_average_std"]),
-        // At another budget the paper's column says which budget it is from.
-        ColumnSpec::new(
-            if scope.at_papers_budget { "paper" } else { "paper (1M steps)" },
-            &["paper_mean", "paper_std"],
-        ),
+        ColumnSpec::new(&scope.papers_heading(), &["paper_mean", "paper_std"]),
     ];
     if scope.at_papers_budget {
         columns.push(ColumnSpec::new("Δ vs paper", &["difference"]));

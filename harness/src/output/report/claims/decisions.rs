@@ -126,25 +126,11 @@ pub(super) fn c2(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
 
 /// C3: slower early than the paper's best baseline; the end is not testable here.
 pub(super) fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
-    let at_of = |t: &str, v: &str, k: usize| values(stats, t, v, move |s| s.at[k]);
     let m = PAPER_BEST_BASELINE.iter().filter(|(t, _)| tasks.contains(t)).count();
-    let mut c3: Vec<Comparison> = PAPER_BEST_BASELINE
-        .iter()
-        .filter(|(t, _)| tasks.contains(t))
-        .filter_map(|(t, b)| {
-            compare(
-                format!("{t}: C2HRL − {b} (at 100k)"),
-                &at_of(t, "c2hrl", 0),
-                &at_of(t, b, 0),
-                false,
-                pooled(t, "c2hrl", b),
-                m,
-            )
-        })
-        .collect();
+    let mut c3 = at_comparisons(stats, tasks, &PAPER_BEST_BASELINE, &[(0, "100k")], Some(m));
     let early = behind_in_every_comparison(&mut c3, m);
     // Descriptive: the other baseline at 100k.
-    c3.extend(later_comparisons(stats, tasks, &OTHER_BASELINE, &[(0, "100k")]));
+    c3.extend(at_comparisons(stats, tasks, &OTHER_BASELINE, &[(0, "100k")], None));
     ClaimResult {
         id: "C3 (slower early)",
         verdict: early,
@@ -157,8 +143,8 @@ pub(super) fn c3(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
 /// both baselines at 200k and 300k are its evidence so far, descriptive.
 pub(super) fn c3_end(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
     let later = [(1, "200k"), (2, "300k")];
-    let mut comparisons = later_comparisons(stats, tasks, &PAPER_BEST_BASELINE, &later);
-    comparisons.extend(later_comparisons(stats, tasks, &OTHER_BASELINE, &later));
+    let mut comparisons = at_comparisons(stats, tasks, &PAPER_BEST_BASELINE, &later, None);
+    comparisons.extend(at_comparisons(stats, tasks, &OTHER_BASELINE, &later, None));
     ClaimResult {
         id: "C3 (better at the end)",
         verdict: Verdict::NotTestable,
@@ -171,12 +157,14 @@ pub(super) fn c3_end(stats: &Statistics, tasks: &[&str]) -> ClaimResult {
 }
 
 /// C2HRL against one baseline per task on `at(x)` for the given points (index into `at`,
-/// label), each descriptive (its own test, no Holm step).
-fn later_comparisons(
+/// label): tested with Holm over `holm_over` comparisons, or, with `None`, descriptive (its
+/// own test, no Holm step, and labelled so).
+fn at_comparisons(
     stats: &Statistics,
     tasks: &[&str],
     baselines: &[(&str, &str)],
     points: &[(usize, &str)],
+    holm_over: Option<usize>,
 ) -> Vec<Comparison> {
     let at_of = |t: &str, v: &str, k: usize| values(stats, t, v, move |s| s.at[k]);
     baselines
@@ -184,13 +172,14 @@ fn later_comparisons(
         .filter(|(t, _)| tasks.contains(t))
         .flat_map(|(t, b)| points.iter().map(move |&(k, x)| (*t, *b, k, x)))
         .filter_map(|(t, b, k, x)| {
+            let descriptive = if holm_over.is_some() { "" } else { ", descriptive" };
             compare(
-                format!("{t}: C2HRL − {b} (at {x}, descriptive)"),
+                format!("{t}: C2HRL − {b} (at {x}{descriptive})"),
                 &at_of(t, "c2hrl", k),
                 &at_of(t, b, k),
                 false,
                 pooled(t, "c2hrl", b),
-                1,
+                holm_over.unwrap_or(1),
             )
         })
         .collect()

@@ -157,7 +157,7 @@ pub fn per_seed_markdown(
     methods: &[&str],
 ) -> String {
     let stats = statistics(runs, total, freq, Reading::Fair);
-    let thirds = [1, 2, 3].map(|k| k * total / 3 / freq * freq / 1_000);
+    let thirds = per_seed::thirds(total, freq).map(|x| x / 1_000);
     let mut text = format!(
         "| task | method | seeds | final | at({}k) | at({}k) | at({}k) | auc |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
         thirds[0], thirds[1], thirds[2]

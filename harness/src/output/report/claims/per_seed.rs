@@ -19,6 +19,12 @@ pub struct PerSeed {
     pub at: [f64; 3],
 }
 
+/// The budget's thirds on the evaluation grid: 100k, 200k and 300k at the protocol's 300k (a
+/// reduced profile's thirds of its own budget), the x of `at(x)`.
+pub(super) fn thirds(total: usize, freq: usize) -> [usize; 3] {
+    [1, 2, 3].map(|k| k * total / 3 / freq * freq)
+}
+
 /// The latest score at or before `x` of a curve (§8's step function).
 pub(super) fn latest(points: &[(usize, f64)], x: usize) -> Option<f64> {
     points.iter().take_while(|(s, _)| *s <= x).last().map(|(_, v)| *v)
@@ -33,11 +39,8 @@ pub(super) fn per_seed(points: &[(usize, f64)], total: usize, freq: usize) -> Op
     let scores: Vec<Option<f64>> = grid.iter().map(|&x| latest(points, x)).collect();
     let tail: Vec<f64> =
         scores[scores.len().saturating_sub(FINAL_EVALUATIONS)..].iter().copied().collect::<Option<_>>()?;
-    // The budget's thirds on the grid: 100k, 200k and 300k at the protocol's 300k (a reduced
-    // profile's thirds of its own budget).
-    let thirds = [1, 2, 3].map(|k| k * total / 3 / freq * freq);
     let mut at = [f64::NAN; 3];
-    for (slot, &x) in at.iter_mut().zip(&thirds) {
+    for (slot, &x) in at.iter_mut().zip(&thirds(total, freq)) {
         let window: Option<Vec<f64>> = [x.saturating_sub(2 * freq), x.saturating_sub(freq), x]
             .iter()
             .map(|&s| latest(points, s))
